@@ -1,0 +1,220 @@
+"""The roto-translation RT(1st pose → GT frame), given or fitted.
+
+A BS names how its RT was found (item 15): a submitted value, a least-squares fit of its
+trajectory to the poseGT (what the RAWSEEDS toolkit does), or a fit of its features to the
+mappingGT corners through its associations. Fits are closed form (2D Umeyama), never reflect,
+and optionally fit a scale for BSs that cannot observe it (monocular).
+
+Convention: GT ≈ scale·R(theta)·p + (x, y) for a BS point p, and an estimated heading maps to
+heading + theta. Applying the fitted similarity uses exactly this formula: the 2009 MATLAB
+toolkit fitted s·(R·p + t) and then applied R·(s·p) + t, which this engine does not copy.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from scoring.engine.data import Associations, Landmarks, Trajectory
+from scoring.engine.errors import MeasureError
+from scoring.engine.interpolate import interpolate
+from scoring.engine.se2 import rotate, wrap
+
+# A BS is flagged when its mirrored fit leaves residuals below this share of the proper fit's:
+# such a trajectory or map was most likely written with one axis flipped.
+MIRROR_FLAG_RATIO = 0.5
+
+
+class RTSource(enum.Enum):
+    """How a BS's RT was determined (item 15); the values are the manifest's words."""
+
+    VALUE = "value"
+    FIT_TRAJECTORY = "fit-trajectory"
+    FIT_CORNERS = "fit-corners"
+
+
+class ScaleMode(enum.Enum):
+    """Whether the BS knows the metric scale (monocular BSs do not: it is fitted)."""
+
+    KNOWN = "known"
+    UNKNOWN = "unknown"
+
+
+@dataclass(frozen=True)
+class RT:
+    """A planar similarity: x, y in metres (GT frame), theta in radians, scale unitless."""
+
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+    scale: float = 1.0
+
+    def apply_points(self, xy: np.ndarray) -> np.ndarray:
+        """(N, 2) BS points in metres of the BS → (N, 2) GT-frame points."""
+        return self.scale * rotate(xy, self.theta) + np.array([self.x, self.y])
+
+    def apply_headings(self, theta: np.ndarray) -> np.ndarray:
+        """(N,) BS headings → (N,) GT-frame headings, wrapped."""
+        return wrap(np.asarray(theta) + self.theta)
+
+    def to_dict(self) -> dict[str, float]:
+        return {"x": self.x, "y": self.y, "theta": self.theta, "scale": self.scale}
+
+    @classmethod
+    def parse(cls, text: str) -> RT:
+        """`X,Y,THETA` or `X,Y,THETA,SCALE`, as the command line takes it."""
+        parts = [part for part in text.replace(" ", "").split(",") if part]
+        if len(parts) not in (3, 4):
+            raise ValueError(f"RT must be X,Y,THETA or X,Y,THETA,SCALE, got {text!r}")
+        numbers = [float(part) for part in parts]
+        if not all(np.isfinite(numbers)):
+            raise ValueError(f"RT must be finite numbers, got {text!r}")
+        if len(numbers) == 4 and numbers[3] <= 0:
+            raise ValueError(f"RT scale must be positive, got {numbers[3]}")
+        return cls(*numbers)
+
+
+@dataclass(frozen=True, eq=False)
+class Fit:
+    """A least-squares fit of BS points onto GT points.
+
+    residuals: (N,) metres, ||gt_i − RT(bs_i)|| per pair. mirrored_rmse: the residual RMSE of
+    the best fit of the mirrored points (y → −y); mirrored_better flags a BS whose mirrored fit
+    is far better (below MIRROR_FLAG_RATIO of the proper one).
+    """
+
+    rt: RT
+    residuals: np.ndarray
+    rmse: float
+    mirrored_rmse: float
+    pairs: int
+
+    @property
+    def mirrored_better(self) -> bool:
+        return self.mirrored_rmse < MIRROR_FLAG_RATIO * self.rmse
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "rt": self.rt.to_dict(),
+            "pairs": self.pairs,
+            "residual_rmse": self.rmse,
+            "residual_max": float(self.residuals.max()),
+            "mirrored_residual_rmse": self.mirrored_rmse,
+            "mirrored_better": self.mirrored_better,
+        }
+
+
+def _similarity(
+    source: np.ndarray, target: np.ndarray, with_scale: bool
+) -> tuple[float, float, np.ndarray]:
+    """theta, scale, translation minimising Σ||target − s·R·source − t||² (closed form)."""
+    mu_s, mu_t = source.mean(axis=0), target.mean(axis=0)
+    ps, pt = source - mu_s, target - mu_t
+    a = float(np.sum(ps[:, 0] * pt[:, 0] + ps[:, 1] * pt[:, 1]))
+    b = float(np.sum(ps[:, 0] * pt[:, 1] - ps[:, 1] * pt[:, 0]))
+    theta = float(np.arctan2(b, a))
+    scale = 1.0
+    if with_scale:
+        spread = float(np.sum(ps**2))
+        if spread == 0.0:
+            raise MeasureError("cannot fit a scale: all the BS points coincide")
+        scale = float(np.hypot(a, b) / spread)
+    translation = mu_t - scale * rotate(mu_s, theta)
+    return theta, scale, translation
+
+
+def fit_points(
+    source: np.ndarray, target: np.ndarray, *, scale: ScaleMode = ScaleMode.KNOWN
+) -> Fit:
+    """Fit RT so that target ≈ RT(source). source, target: (N, 2) metres, N ≥ 2."""
+    source = np.asarray(source, dtype=np.float64)
+    target = np.asarray(target, dtype=np.float64)
+    if len(source) < 2:
+        raise MeasureError(f"an RT fit needs at least 2 pairs of points, got {len(source)}")
+    with_scale = scale is ScaleMode.UNKNOWN
+    theta, s, translation = _similarity(source, target, with_scale)
+    rt = RT(x=float(translation[0]), y=float(translation[1]), theta=theta, scale=s)
+    residuals = np.linalg.norm(target - rt.apply_points(source), axis=1)
+    mirrored = source * np.array([1.0, -1.0])
+    m_theta, m_s, m_translation = _similarity(mirrored, target, with_scale)
+    m_fit = m_s * rotate(mirrored, m_theta) + m_translation
+    mirrored_rmse = float(np.sqrt(np.mean(np.sum((target - m_fit) ** 2, axis=1))))
+    return Fit(
+        rt=rt,
+        residuals=residuals,
+        rmse=float(np.sqrt(np.mean(residuals**2))),
+        mirrored_rmse=mirrored_rmse,
+        pairs=len(source),
+    )
+
+
+def fit_trajectory(
+    estimate: Trajectory,
+    ground_truth: Trajectory,
+    *,
+    interval: tuple[float, float] | None = None,
+    scale: ScaleMode = ScaleMode.KNOWN,
+    max_gap: float | None = None,
+) -> Fit:
+    """Fit RT of a BS trajectory to the poseGT, over the GT timestamps the estimate covers.
+
+    interval: (t0, t1) seconds; only the GT timestamps inside it take part in the fit.
+    """
+    times = ground_truth.t
+    if interval is not None:
+        t0, t1 = interval
+        if not t0 < t1:
+            raise MeasureError(f"the fit interval {t0}..{t1} is empty")
+        times = times[(times >= t0) & (times <= t1)]
+    sampled = interpolate(estimate, times, max_gap=max_gap)
+    if len(sampled) < 2:
+        raise MeasureError(
+            "fewer than 2 ground-truth timestamps fall inside the estimate's time span"
+            + (" and the fit interval" if interval is not None else ""),
+            file=estimate.name,
+        )
+    gt_index = np.searchsorted(ground_truth.t, sampled.t)
+    return fit_points(sampled.xy, ground_truth.xy[gt_index], scale=scale)
+
+
+def associated_points(
+    features: Landmarks, corners: Landmarks, associations: Associations
+) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 2) feature points and (N, 2) corner points, row i for association i.
+
+    Refuses an association naming an id its file does not contain, with its line.
+    """
+    feature_rows = _rows_of(features, associations.rec_ids, associations, "rec_id")
+    corner_rows = _rows_of(corners, associations.gt_ids, associations, "gt_id")
+    return features.xy[feature_rows], corners.xy[corner_rows]
+
+
+def _rows_of(
+    landmarks: Landmarks, ids: np.ndarray, associations: Associations, what: str
+) -> np.ndarray:
+    order = np.argsort(landmarks.ids)
+    sorted_ids = landmarks.ids[order]
+    position = np.clip(np.searchsorted(sorted_ids, ids), 0, max(len(sorted_ids) - 1, 0))
+    found = sorted_ids[position] == ids if len(sorted_ids) else np.zeros(len(ids), dtype=bool)
+    if not found.all():
+        row = int(np.flatnonzero(~found)[0])
+        raise MeasureError(
+            f"{what} {ids[row]} is not in {landmarks.name}",
+            file=associations.name,
+            line=associations.origin.line_of(row),
+        )
+    return order[position]
+
+
+def fit_corners(
+    features: Landmarks,
+    corners: Landmarks,
+    associations: Associations,
+    *,
+    scale: ScaleMode = ScaleMode.KNOWN,
+) -> Fit:
+    """Fit RT of a BS map to the mappingGT through its associations (residual per association)."""
+    feature_xy, corner_xy = associated_points(features, corners, associations)
+    return fit_points(feature_xy, corner_xy, scale=scale)

@@ -1,0 +1,686 @@
+"""Readers for every file format the portal accepts (DESIGN.md, "File formats").
+
+All plain-text formats share one grammar: one record per line; fields separated by commas
+and/or white space (runs of spaces, trailing spaces and one trailing comma are fine); `#`
+starts a comment; one header line of names is allowed before the data. Numbers are decimal
+floats. Anything else is refused with a `FormatError` naming the file, the line and the reason.
+
+Parsing runs in numpy's C reader; the line-by-line Python scan only runs once a file is known
+to be bad, to say exactly where.
+"""
+
+from __future__ import annotations
+
+import enum
+import io
+import os
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import BinaryIO
+
+import numpy as np
+
+from scoring.engine.data import (
+    Associations,
+    Landmarks,
+    Origin,
+    RecLog,
+    Relations,
+    Segments,
+    Trajectory,
+)
+from scoring.engine.errors import FormatError
+from scoring.engine.se2 import wrap
+
+Source = str | os.PathLike[str] | bytes | BinaryIO
+
+# A strict decimal float: what the slow scan accepts. np.loadtxt accepts the same language
+# (plus nan/inf, which are refused afterwards as not finite).
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)\Z", re.IGNORECASE)
+_SPLIT = re.compile(r"[,\s]+")
+_COMMENT = re.compile(r"#[^\n]*")
+_EMPTY_FIELD = re.compile(r",[ \t]*,")
+
+# RTK-GPS fixes are kept when both horizontal standard deviations of $GPGST are below this,
+# as the RAWSEEDS metrics toolkit does (metres).
+GPS_MAX_STD_M = 0.2
+# REC timestamps count from the dataset's start (D4.1); a first timestamp beyond this many
+# seconds is Unix time by mistake.
+REC_MAX_FIRST_TIMESTAMP_S = 1.0e6
+# A TUM quaternion must be unit within this tolerance.
+QUATERNION_NORM_TOLERANCE = 1e-3
+
+
+class Format(enum.Enum):
+    """File formats the engine reads. AUTO detects by content, never by file name."""
+
+    AUTO = "auto"
+    TRAJECTORY = "trajectory"  # t x y theta (BS item 13, SLE runs, GT-extended)
+    GROUNDTRUTH = "groundtruth"  # RAWSEEDS SESSION-GROUNDTRUTH.csv: t x y theta + 3x3 covariance
+    GPS = "gps"  # RAWSEEDS SESSION-GPS.csv: NMEA $GPGGA / $GPGST with Unix timestamps
+    TUM = "tum"  # t x y z qx qy qz qw
+    RELATIONS = "relations"  # t1 t2 x y z roll pitch yaw
+    LANDMARKS = "landmarks"  # id x y (features, corners)
+    ASSOCIATIONS = "associations"  # gt_id rec_id
+    REC = "rec"  # t running_time
+    SEGMENTS = "segments"  # x1 y1 x2 y2 or x1 y1 z1 x2 y2 z2
+
+    def __str__(self) -> str:
+        return self.value
+
+
+GROUND_TRUTH_FORMATS = (Format.TRAJECTORY, Format.GROUNDTRUTH, Format.GPS, Format.TUM)
+ESTIMATE_FORMATS = (Format.TRAJECTORY, Format.TUM)
+
+
+# --------------------------------------------------------------------------------------------
+# Bytes in, text out
+
+
+def _load_bytes(source: Source, name: str | None) -> tuple[bytes, str]:
+    if isinstance(source, bytes):
+        return source, name or "<memory>"
+    if isinstance(source, str | os.PathLike):
+        path = Path(source)
+        return path.read_bytes(), name or path.name
+    data = source.read()
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    return data, name or getattr(source, "name", None) or "<stream>"
+
+
+def _line_at_offset(data: bytes, offset: int) -> int:
+    return data.count(b"\n", 0, offset) + 1
+
+
+def _decode(data: bytes, name: str) -> str:
+    if not data.strip():
+        raise FormatError("the file is empty", file=name, line=1)
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in data:
+        offset = max(data.find(b"\x00"), 0)
+        raise FormatError(
+            "not a plain text file (UTF-16 or binary content); save it as UTF-8 text",
+            file=name,
+            line=_line_at_offset(data, offset),
+        )
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise FormatError(
+            f"not UTF-8 text (byte 0x{data[error.start]:02x})",
+            file=name,
+            line=_line_at_offset(data, error.start),
+        ) from None
+    text = text.removeprefix("\ufeff").replace("\r\n", "\n")
+    if "\r" in text:
+        raise FormatError(
+            "carriage return inside a line (old Mac line endings?)",
+            file=name,
+            line=text.count("\n", 0, text.index("\r")) + 1,
+        )
+    return text
+
+
+# --------------------------------------------------------------------------------------------
+# The shared table grammar
+
+
+@dataclass(frozen=True)
+class Table:
+    """A parsed numeric table: `values` (N, C) float64, and how rows map to file lines."""
+
+    values: np.ndarray
+    origin: Origin
+
+    @property
+    def name(self) -> str:
+        return self.origin.name
+
+    def error(self, row: int, reason: str) -> FormatError:
+        return FormatError(reason, file=self.name, line=self.origin.line_of(int(row)))
+
+
+def _data_line_numbers(lines: list[str], skip_header: bool) -> list[int]:
+    numbers = [i + 1 for i, line in enumerate(lines) if line.strip()]
+    return numbers[1:] if skip_header else numbers
+
+
+def _is_number(token: str) -> bool:
+    return bool(_NUMBER.match(token) or _NON_FINITE.match(token))
+
+
+def _tokens(line: str) -> list[str]:
+    stripped = line.strip().removesuffix(",").strip()
+    return [token for token in _SPLIT.split(stripped) if token]
+
+
+def _scan_for_error(
+    lines: list[str], name: str, ncols: tuple[int, ...], skip_header: bool
+) -> FormatError:
+    """Find the first bad line of a table that numpy refused (slow: error path only)."""
+    expected: int | None = None
+    seen_data = False
+    for index, line in enumerate(lines):
+        if not line.strip():
+            continue
+        if skip_header and not seen_data:
+            seen_data = True
+            continue
+        seen_data = True
+        number = index + 1
+        tokens = _tokens(line)
+        for column, token in enumerate(tokens, start=1):
+            if not _is_number(token):
+                shown = token if len(token) <= 40 else token[:37] + "..."
+                return FormatError(
+                    f"field {column} is not a number: {shown!r}", file=name, line=number
+                )
+        if len(tokens) not in ncols:
+            return FormatError(
+                f"expected {_columns_text(ncols)}, found {len(tokens)}", file=name, line=number
+            )
+        if expected is None:
+            expected = len(tokens)
+        elif len(tokens) != expected:
+            return FormatError(
+                f"expected {expected} columns like the lines before, found {len(tokens)}",
+                file=name,
+                line=number,
+            )
+    return FormatError("could not be read as a numeric table", file=name, line=1)
+
+
+def _columns_text(ncols: tuple[int, ...]) -> str:
+    if len(ncols) == 1:
+        return f"{ncols[0]} columns"
+    return " or ".join(str(n) for n in ncols) + " columns"
+
+
+def _first_data_line(lines: list[str]) -> tuple[int, str] | None:
+    for index, line in enumerate(lines):
+        if line.strip():
+            return index, line
+    return None
+
+
+def read_table(
+    source: Source,
+    *,
+    ncols: int | tuple[int, ...],
+    name: str | None = None,
+    header: list[str] | None = None,
+) -> Table:
+    """Parse a file of the shared grammar into an (N, C) float64 table.
+
+    ncols: the accepted column counts. header: column names for error messages (unused in
+    parsing; any header line of names is skipped). Refuses non-numeric fields, NaN/inf,
+    wrong or changing column counts, empty fields, empty and header-only files.
+    """
+    allowed = (ncols,) if isinstance(ncols, int) else tuple(ncols)
+    data, name = _load_bytes(source, name)
+    text = _decode(data, name)
+    if "#" in text:
+        text = _COMMENT.sub("", text)
+    empty_field = _EMPTY_FIELD.search(text)
+    if empty_field:
+        line = text.count("\n", 0, empty_field.start()) + 1
+        raise FormatError("empty field between two commas", file=name, line=line)
+
+    lines: list[str] | None = None
+    first = _first_data_line(text.split("\n", 64)[:64])
+    if first is None:
+        lines = text.split("\n")
+        first = _first_data_line(lines)
+    if first is None:
+        raise FormatError("the file has no data lines (only comments)", file=name, line=1)
+    first_index, first_line = first
+    first_tokens = _tokens(first_line)
+    skip_header = not all(_is_number(token) for token in first_tokens)
+    if skip_header and any(_is_number(token) for token in first_tokens):
+        # A line mixing names and numbers is a data line with a bad field, not a header.
+        skip_header = False
+
+    def lines_of_text() -> list[str]:
+        nonlocal lines
+        if lines is None:
+            lines = text.split("\n")
+        return lines
+
+    body = text.replace(",", " ")
+    if skip_header:
+        # Keep the header's newline so that the remaining lines keep their numbers.
+        end = body.find("\n", _offset_of_line(body, first_index))
+        body = body[end:] if end >= 0 else ""
+        if not body.strip():
+            raise FormatError(
+                "only a header line, no data", file=name, line=first_index + 1
+            )
+    try:
+        values = np.loadtxt(io.StringIO(body), dtype=np.float64, ndmin=2, comments=None)
+    except ValueError:
+        raise _scan_for_error(lines_of_text(), name, allowed, skip_header) from None
+    if values.shape[0] == 0:
+        raise FormatError("the file has no data lines", file=name, line=1)
+
+    line_numbers: list[int] | None = None
+
+    def line_of(row: int) -> int:
+        nonlocal line_numbers
+        if line_numbers is None:
+            line_numbers = _data_line_numbers(lines_of_text(), skip_header)
+        return line_numbers[row] if 0 <= row < len(line_numbers) else row + 1
+
+    table = Table(values=values, origin=Origin(name=name, line_of=line_of))
+    if values.shape[1] not in allowed:
+        raise table.error(0, f"expected {_columns_text(allowed)}, found {values.shape[1]}")
+    finite = np.isfinite(values)
+    if not finite.all():
+        row, column = np.argwhere(~finite)[0]
+        raise table.error(row, f"field {column + 1} is not a finite number")
+    return table
+
+
+def _offset_of_line(text: str, index: int) -> int:
+    offset = 0
+    for _ in range(index):
+        offset = text.index("\n", offset) + 1
+    return offset
+
+
+# --------------------------------------------------------------------------------------------
+# Checks shared by several formats
+
+
+def _check_increasing(table: Table, column: int, what: str, *, strict: bool = True) -> None:
+    values = table.values[:, column]
+    step = np.diff(values)
+    bad = np.flatnonzero(step <= 0) if strict else np.flatnonzero(step < 0)
+    if bad.size:
+        row = int(bad[0]) + 1
+        relation = "does not increase" if strict else "decreases"
+        reason = (
+            f"{what} {values[row]:.6f} {relation} after {values[row - 1]:.6f} on the line before"
+        )
+        if strict and values[row] == values[row - 1]:
+            reason = f"duplicate {what} {values[row]:.6f}"
+        raise table.error(row, reason)
+
+
+def _integer_column(table: Table, column: int, what: str) -> np.ndarray:
+    values = table.values[:, column]
+    bad = np.flatnonzero((values != np.round(values)) | (np.abs(values) > 2**53))
+    if bad.size:
+        row = int(bad[0])
+        raise table.error(row, f"{what} must be an integer, found {values[row]!r}")
+    return values.astype(np.int64)
+
+
+def _check_unique(table: Table, ids: np.ndarray, what: str) -> None:
+    order = np.argsort(ids, kind="stable")
+    repeated = np.flatnonzero(ids[order][1:] == ids[order][:-1])
+    if repeated.size:
+        rows = order[repeated + 1]
+        row = int(rows.min())
+        first = int(np.flatnonzero(ids == ids[row])[0])
+        raise table.error(
+            row,
+            f"duplicate {what} {ids[row]} (first on line {table.origin.line_of(first)})",
+        )
+
+
+# --------------------------------------------------------------------------------------------
+# Formats
+
+
+def read_trajectory(source: Source, *, name: str | None = None) -> Trajectory:
+    """`timestamp x y theta`: a BS trajectory (item 13), an SLE run, or a GT-extended file."""
+    table = read_table(source, ncols=4, name=name)
+    _check_increasing(table, 0, "timestamp")
+    values = table.values
+    return Trajectory(
+        t=values[:, 0], xy=values[:, 1:3], theta=wrap(values[:, 3]), origin=table.origin
+    )
+
+
+def read_groundtruth(source: Source, *, name: str | None = None) -> Trajectory:
+    """RAWSEEDS `SESSION-GROUNDTRUTH.csv`: `t x y theta` then the 3x3 covariance, row-major."""
+    table = read_table(source, ncols=13, name=name)
+    _check_increasing(table, 0, "timestamp")
+    values = table.values
+    variances = values[:, [4, 8, 12]]
+    negative = np.argwhere(variances < 0)
+    if negative.size:
+        row, which = negative[0]
+        axis = ("x", "y", "theta")[which]
+        raise table.error(row, f"negative variance of {axis} in the covariance")
+    return Trajectory(
+        t=values[:, 0],
+        xy=values[:, 1:3],
+        theta=wrap(values[:, 3]),
+        xy_std=np.sqrt(variances[:, :2]),
+        origin=table.origin,
+        kind="groundtruth",
+    )
+
+
+def read_tum(source: Source, *, name: str | None = None) -> Trajectory:
+    """TUM `timestamp x y z qx qy qz qw`; the yaw is taken from the unit quaternion."""
+    table = read_table(source, ncols=8, name=name)
+    _check_increasing(table, 0, "timestamp")
+    values = table.values
+    qx, qy, qz, qw = values[:, 4], values[:, 5], values[:, 6], values[:, 7]
+    norm = np.sqrt(qx**2 + qy**2 + qz**2 + qw**2)
+    bad = np.flatnonzero(np.abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE)
+    if bad.size:
+        row = int(bad[0])
+        raise table.error(row, f"quaternion is not unit (norm {norm[row]:.6f})")
+    yaw = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy**2 + qz**2))
+    return Trajectory(
+        t=values[:, 0], xy=values[:, 1:3], theta=wrap(yaw), origin=table.origin, kind="tum"
+    )
+
+
+def read_relations(source: Source, *, name: str | None = None) -> Relations:
+    """RAWSEEDS `SESSION.relations`: `t1 t2 x y z roll pitch yaw`, planar, yaw unwrapped."""
+    table = read_table(source, ncols=8, name=name)
+    values = table.values
+    same = np.flatnonzero(values[:, 0] == values[:, 1])
+    if same.size:
+        raise table.error(int(same[0]), "t1 equals t2: a relation needs two different poses")
+    out_of_plane = np.argwhere(values[:, 4:7] != 0.0)
+    if out_of_plane.size:
+        row, which = out_of_plane[0]
+        field_name = ("z", "roll", "pitch")[which]
+        raise table.error(row, f"{field_name} is {values[row, 4 + which]}: relations are planar")
+    delta = np.column_stack([values[:, 2:4], wrap(values[:, 7])])
+    return Relations(t1=values[:, 0], t2=values[:, 1], delta=delta, origin=table.origin)
+
+
+def read_landmarks(source: Source, *, name: str | None = None) -> Landmarks:
+    """`id x y`: BS features (item 10) or mappingGT corners; ids are unique integers."""
+    table = read_table(source, ncols=3, name=name)
+    ids = _integer_column(table, 0, "id")
+    _check_unique(table, ids, "id")
+    return Landmarks(ids=ids, xy=table.values[:, 1:3], origin=table.origin)
+
+
+read_features = read_landmarks
+read_corners = read_landmarks
+
+
+def read_associations(source: Source, *, name: str | None = None) -> Associations:
+    """`gt_id rec_id` pairs (item 11): each corner and each feature used at most once."""
+    table = read_table(source, ncols=2, name=name)
+    gt_ids = _integer_column(table, 0, "gt_id")
+    rec_ids = _integer_column(table, 1, "rec_id")
+    _check_unique(table, gt_ids, "gt_id")
+    _check_unique(table, rec_ids, "rec_id")
+    return Associations(gt_ids=gt_ids, rec_ids=rec_ids, origin=table.origin)
+
+
+def read_rec(source: Source, *, name: str | None = None) -> RecLog:
+    """REC `timestamp running_time`: seconds from the dataset's start, running time in seconds."""
+    table = read_table(source, ncols=2, name=name)
+    values = table.values
+    negative = np.argwhere(values < 0)
+    if negative.size:
+        row, column = negative[0]
+        what = ("timestamp", "running time")[column]
+        raise table.error(row, f"{what} is negative")
+    if values[0, 0] > REC_MAX_FIRST_TIMESTAMP_S:
+        raise table.error(
+            0,
+            "timestamps must count seconds from the dataset's start (D4.1), "
+            f"not Unix time: found {values[0, 0]:.6f}",
+        )
+    _check_increasing(table, 0, "timestamp")
+    _check_increasing(table, 1, "running time", strict=False)
+    return RecLog(t=values[:, 0], running_time=values[:, 1], origin=table.origin)
+
+
+def read_segments(source: Source, *, name: str | None = None) -> Segments:
+    """Map segments `x1 y1 x2 y2`, or 3D `x1 y1 z1 x2 y2 z2` projected on the floor (z dropped)."""
+    table = read_table(source, ncols=(4, 6), name=name)
+    values = table.values
+    if values.shape[1] == 6:
+        values = values[:, [0, 1, 3, 4]]
+    ends = values.reshape(-1, 2, 2)
+    length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+    short = np.flatnonzero(length == 0)
+    if short.size:
+        raise table.error(int(short[0]), "the segment has zero length on the floor")
+    return Segments(ends=ends, origin=table.origin)
+
+
+# --------------------------------------------------------------------------------------------
+# RTK-GPS
+
+
+def _gps_error(name: str, number: int, reason: str) -> FormatError:
+    return FormatError(reason, file=name, line=number)
+
+
+def _nmea_degrees(value: str, hemisphere: str, positive: str, negative: str) -> float:
+    if hemisphere not in (positive, negative):
+        raise ValueError(f"hemisphere {hemisphere!r} is not {positive} or {negative}")
+    number = float(value)
+    degrees = int(number // 100)
+    minutes = number - 100 * degrees
+    if not 0 <= minutes < 60:
+        raise ValueError(f"minutes {minutes} out of range")
+    result = degrees + minutes / 60.0
+    return result if hemisphere == positive else -result
+
+
+def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
+    """RAWSEEDS `SESSION-GPS.csv`: each line `unix_time, $GPGGA,...` or `unix_time, $GPGST,...`.
+
+    As the RAWSEEDS toolkit does: keep a fix when its $GPGST latitude and longitude standard
+    deviations are both below `GPS_MAX_STD_M`, pair it with the preceding $GPGGA position,
+    convert to UTM (zone of the first kept fix) and subtract the first kept fix. Returns
+    positions only (theta None) with per-fix standard deviations (x east, y north), at the
+    Unix timestamps of the paired $GPGGA lines.
+
+    The file has a few tens of thousands of lines at most (5 Hz); the per-line parse is of
+    NMEA sentences, which numpy's reader cannot split, and the projection is vectorised.
+    """
+    data, name = _load_bytes(source, name)
+    text = _decode(data, name)
+    times: list[float] = []
+    lat: list[float] = []
+    lon: list[float] = []
+    std: list[tuple[float, float]] = []
+    fix_lines: list[int] = []
+    last_gga: tuple[float, float, float, int] | None = None
+    sentences = 0
+    for index, raw in enumerate(text.split("\n")):
+        line = raw.split("#", 1)[0].strip()  # NMEA uses `*` for checksums, never `#`
+        if not line:
+            continue
+        number = index + 1
+        stamp, sep, sentence = line.partition(",")
+        if not sep:
+            raise _gps_error(name, number, "expected `unix_time, $GPxxx,...`")
+        try:
+            unix_time = float(stamp)
+        except ValueError:
+            raise _gps_error(name, number, f"timestamp is not a number: {stamp.strip()!r}") from None
+        if not np.isfinite(unix_time):
+            raise _gps_error(name, number, "timestamp is not a finite number")
+        sentence = sentence.strip().split("*", 1)[0]
+        fields = sentence.split(",")
+        kind = fields[0]
+        if kind == "$GPGGA":
+            sentences += 1
+            if len(fields) < 10:
+                raise _gps_error(name, number, f"$GPGGA has {len(fields) - 1} fields, expected 14")
+            if not fields[2] or not fields[4]:
+                last_gga = None  # no fix in this epoch
+                continue
+            try:
+                la = _nmea_degrees(fields[2], fields[3], "N", "S")
+                lo = _nmea_degrees(fields[4], fields[5], "E", "W")
+            except ValueError as error:
+                raise _gps_error(name, number, f"bad $GPGGA position: {error}") from None
+            if not (-90 <= la <= 90 and -180 <= lo <= 180):
+                raise _gps_error(name, number, "latitude or longitude out of range")
+            last_gga = (unix_time, la, lo, number)
+        elif kind == "$GPGST":
+            sentences += 1
+            if len(fields) < 9:
+                raise _gps_error(name, number, f"$GPGST has {len(fields) - 1} fields, expected 8")
+            try:
+                lat_std, lon_std = float(fields[6]), float(fields[7])
+            except ValueError:
+                raise _gps_error(
+                    name, number, "$GPGST latitude/longitude deviation is not a number"
+                ) from None
+            if not (np.isfinite(lat_std) and np.isfinite(lon_std)) or lat_std < 0 or lon_std < 0:
+                raise _gps_error(name, number, "$GPGST deviation is not a finite positive number")
+            if lat_std < GPS_MAX_STD_M and lon_std < GPS_MAX_STD_M and last_gga is not None:
+                gga_time, la, lo, gga_line = last_gga
+                times.append(gga_time)
+                lat.append(la)
+                lon.append(lo)
+                std.append((lon_std, lat_std))
+                fix_lines.append(gga_line)
+                last_gga = None  # one fix per position
+        elif kind.startswith("$"):
+            continue  # other NMEA sentences carry nothing the measures use
+        else:
+            raise _gps_error(name, number, f"expected an NMEA sentence, found {kind[:20]!r}")
+    if sentences == 0:
+        raise _gps_error(name, 1, "no $GPGGA or $GPGST sentence in the file")
+    if not times:
+        raise _gps_error(
+            name,
+            1,
+            f"no fix with $GPGST latitude and longitude deviations below {GPS_MAX_STD_M} m",
+        )
+    t = np.asarray(times)
+    step = np.diff(t)
+    bad = np.flatnonzero(step <= 0)
+    if bad.size:
+        row = int(bad[0]) + 1
+        raise _gps_error(name, fix_lines[row], f"fix timestamp {t[row]:.6f} does not increase")
+    east, north = _utm(np.asarray(lat), np.asarray(lon))
+    xy = np.column_stack([east - east[0], north - north[0]])
+    origin = Origin(name=name, line_of=lambda row: fix_lines[row])
+    return Trajectory(t=t, xy=xy, theta=None, xy_std=np.asarray(std), origin=origin, kind="gps")
+
+
+def _utm(lat: np.ndarray, lon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    from pyproj import Transformer  # imported here: only GPS ground truth needs it
+
+    zone = int((lon[0] + 180.0) // 6.0) % 60 + 1
+    epsg = (32600 if lat[0] >= 0 else 32700) + zone
+    transformer = Transformer.from_crs("EPSG:4326", f"EPSG:{epsg}", always_xy=True)
+    east, north = transformer.transform(lon, lat)
+    return np.asarray(east, dtype=np.float64), np.asarray(north, dtype=np.float64)
+
+
+# --------------------------------------------------------------------------------------------
+# Detection by content
+
+
+def detect_format(source: Source, *, name: str | None = None) -> Format:
+    """Guess a file's format from its content (its first data lines), never from its name.
+
+    `$GP` sentences: GPS. 13 columns: GROUNDTRUTH. 8 columns: TUM when the last four form unit
+    quaternions, RELATIONS otherwise. 4 columns: TRAJECTORY. 3: LANDMARKS. 2: REC when the
+    first column increases, the second never decreases and some value is not an integer;
+    ASSOCIATIONS otherwise.
+    """
+    data, name = _load_bytes(source, name)
+    truncated = len(data) > _DETECT_BYTES
+    head = _decode(data[:_DETECT_BYTES], name) if not truncated else _decode_head(data, name)
+    if "$GP" in head:
+        return Format.GPS
+    lines = _COMMENT.sub("", head).split("\n")
+    if truncated:
+        lines = lines[:-1]  # the last line may be cut in the middle
+    rows = [_tokens(line) for line in lines if line.strip()][:_DETECT_ROWS]
+    rows = [row for row in rows if all(_is_number(token) for token in row)]
+    if not rows:
+        raise FormatError("cannot tell the format: no numeric data line", file=name, line=1)
+    ncols = len(rows[0])
+    sample = np.array([[float(token) for token in row] for row in rows if len(row) == ncols])
+    if ncols == 13:
+        return Format.GROUNDTRUTH
+    if ncols == 4:
+        return Format.TRAJECTORY
+    if ncols == 3:
+        return Format.LANDMARKS
+    if ncols == 8:
+        norms = np.linalg.norm(sample[:, 4:8], axis=1)
+        if np.all(np.abs(norms - 1.0) <= QUATERNION_NORM_TOLERANCE):
+            return Format.TUM
+        return Format.RELATIONS
+    if ncols == 2:
+        increasing = np.all(np.diff(sample[:, 0]) > 0) and np.all(np.diff(sample[:, 1]) >= 0)
+        if increasing and np.any(sample != np.round(sample)):
+            return Format.REC
+        return Format.ASSOCIATIONS
+    raise FormatError(f"cannot tell the format from {ncols} columns", file=name, line=1)
+
+
+_DETECT_BYTES = 65536
+_DETECT_ROWS = 50
+
+
+def _decode_head(data: bytes, name: str) -> str:
+    head = data[:_DETECT_BYTES]
+    # A multi-byte character may be cut at the end: decoding stops before it.
+    return _decode(head[: head.rfind(b"\n") + 1] or head, name)
+
+
+_READERS: dict[Format, Callable[..., object]] = {
+    Format.TRAJECTORY: read_trajectory,
+    Format.GROUNDTRUTH: read_groundtruth,
+    Format.GPS: read_gps,
+    Format.TUM: read_tum,
+    Format.RELATIONS: read_relations,
+    Format.LANDMARKS: read_landmarks,
+    Format.ASSOCIATIONS: read_associations,
+    Format.REC: read_rec,
+    Format.SEGMENTS: read_segments,
+}
+
+
+def read(source: Source, fmt: Format = Format.AUTO, *, name: str | None = None) -> object:
+    """Read any supported file; `fmt=AUTO` detects the format by content."""
+    data, name = _load_bytes(source, name)
+    if fmt is Format.AUTO:
+        fmt = detect_format(data, name=name)
+    return _READERS[fmt](data, name=name)
+
+
+def _read_one_of(
+    source: Source, fmt: Format, allowed: tuple[Format, ...], what: str, name: str | None
+) -> Trajectory:
+    data, name = _load_bytes(source, name)
+    if fmt is Format.AUTO:
+        fmt = detect_format(data, name=name)
+    if fmt not in allowed:
+        names = ", ".join(str(f) for f in allowed)
+        raise FormatError(f"a {fmt} file is not a {what} (expected {names})", file=name, line=1)
+    result = _READERS[fmt](data, name=name)
+    assert isinstance(result, Trajectory)
+    return result
+
+
+def read_ground_truth(
+    source: Source, fmt: Format = Format.AUTO, *, name: str | None = None
+) -> Trajectory:
+    """A poseGT in any format the engine reads: trajectory/GT-extended, GROUNDTRUTH, GPS, TUM."""
+    return _read_one_of(source, fmt, GROUND_TRUTH_FORMATS, "ground truth", name)
+
+
+def read_estimate(
+    source: Source, fmt: Format = Format.AUTO, *, name: str | None = None
+) -> Trajectory:
+    """A BS trajectory or localization run: `timestamp x y theta` or TUM."""
+    return _read_one_of(source, fmt, ESTIMATE_FORMATS, "trajectory", name)
