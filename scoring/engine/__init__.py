@@ -8,9 +8,25 @@ changed in place.
 
 import logging
 
-from scoring.engine.align import RT, Fit, RTSource, ScaleMode, fit_corners, fit_points, fit_trajectory
+from scoring.engine.align import (
+    RT,
+    Fit,
+    RTSource,
+    ScaleMode,
+    fit_corners,
+    fit_points,
+    fit_trajectory,
+)
 from scoring.engine.ate import ATEResult, ate
-from scoring.engine.data import Associations, Landmarks, Origin, RecLog, Relations, Segments, Trajectory
+from scoring.engine.data import (
+    Associations,
+    Landmarks,
+    Origin,
+    RecLog,
+    Relations,
+    Segments,
+    Trajectory,
+)
 from scoring.engine.errors import FormatError, MeasureError, ScoringError
 from scoring.engine.me import MEResult, me
 from scoring.engine.rec import RECResult, Shape, rec
@@ -24,9 +40,37 @@ ENGINE_VERSION = "1.0.0"
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __all__ = [
-    "ENGINE_VERSION", "RT", "ATEResult", "Associations", "Fit", "FormatError", "Landmarks",
-    "LocalizationRun", "MEResult", "MeasureError", "Origin", "RECResult", "RPEResult",
-    "RTSource", "RecLog", "Relations", "SLEResult", "ScaleMode", "ScoringError", "Segments",
-    "Shape", "Stats", "Trajectory", "ate", "fit_corners", "fit_points", "fit_trajectory", "me",
-    "rec", "relations_from_ground_truth", "rpe", "sle", "stats",
+    "ENGINE_VERSION",
+    "RT",
+    "ATEResult",
+    "Associations",
+    "Fit",
+    "FormatError",
+    "Landmarks",
+    "LocalizationRun",
+    "MEResult",
+    "MeasureError",
+    "Origin",
+    "RECResult",
+    "RPEResult",
+    "RTSource",
+    "RecLog",
+    "Relations",
+    "SLEResult",
+    "ScaleMode",
+    "ScoringError",
+    "Segments",
+    "Shape",
+    "Stats",
+    "Trajectory",
+    "ate",
+    "fit_corners",
+    "fit_points",
+    "fit_trajectory",
+    "me",
+    "rec",
+    "relations_from_ground_truth",
+    "rpe",
+    "sle",
+    "stats",
 ]

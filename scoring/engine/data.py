@@ -13,7 +13,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-def frozen_array(values: object, *, dtype: type = np.float64, ndim: int | None = None) -> np.ndarray:
+def frozen_array(
+    values: object, *, dtype: type = np.float64, ndim: int | None = None
+) -> np.ndarray:
     """A read-only copy of `values`."""
     array = np.array(values, dtype=dtype, copy=True)
     if ndim is not None and array.ndim != ndim:

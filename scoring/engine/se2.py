@@ -43,4 +43,6 @@ def rotate(xy: np.ndarray, theta: np.ndarray | float) -> np.ndarray:
     """Points (N, 2) rotated by theta (radians, scalar or (N,)) about the origin."""
     xy = np.asarray(xy, dtype=np.float64)
     cos, sin = np.cos(theta), np.sin(theta)
-    return np.stack([cos * xy[..., 0] - sin * xy[..., 1], sin * xy[..., 0] + cos * xy[..., 1]], axis=-1)
+    return np.stack(
+        [cos * xy[..., 0] - sin * xy[..., 1], sin * xy[..., 0] + cos * xy[..., 1]], axis=-1
+    )

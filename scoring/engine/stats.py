@@ -16,7 +16,16 @@ import numpy as np
 from scoring.engine.errors import MeasureError
 
 STATS_KEYS = (
-    "n", "mean", "std", "ci3_low", "ci3_high", "ci_mean_low", "ci_mean_high", "rmse", "median", "max",
+    "n",
+    "mean",
+    "std",
+    "ci3_low",
+    "ci3_high",
+    "ci_mean_low",
+    "ci_mean_high",
+    "rmse",
+    "median",
+    "max",
 )
 
 

@@ -1,0 +1,342 @@
+"""`python -m scoring`: score a Benchmark Solution's files offline, exactly as the portal does.
+
+Each subcommand prints one JSON object on stdout and exits 0. Any problem with the input goes
+to stderr as `file:line: reason` and exits 2, so scripts can tell bad input from a crash.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from scoring.engine import ENGINE_VERSION
+from scoring.engine import readers as r
+from scoring.engine.align import RT, ScaleMode, fit_corners
+from scoring.engine.ate import ate
+from scoring.engine.errors import ScoringError
+from scoring.engine.me import me
+from scoring.engine.rec import rec
+from scoring.engine.rpe import relations_from_ground_truth, rpe
+from scoring.engine.sle import LocalizationRun, sle
+
+EXIT_BAD_INPUT = 2
+
+
+class _UsageError(ScoringError):
+    """A command-line value that cannot be used (reported like a file error, exit 2)."""
+
+
+def _floats(text: str, count: int, what: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(part) for part in text.split(","))
+    except ValueError:
+        raise _UsageError(f"{what} must be {count} comma-separated numbers, got {text!r}") from None
+    if len(values) != count or not all(np.isfinite(values)):
+        raise _UsageError(f"{what} must be {count} comma-separated finite numbers, got {text!r}")
+    return values
+
+
+def _rt(text: str) -> RT:
+    try:
+        return RT.parse(text)
+    except ValueError as error:
+        raise _UsageError(f"--rt: {error}") from None
+
+
+def _scale(args: argparse.Namespace) -> ScaleMode:
+    return ScaleMode.UNKNOWN if args.unknown_scale else ScaleMode.KNOWN
+
+
+def _format(text: str) -> r.Format:
+    return r.Format(text)
+
+
+def _write_columns(
+    path: str, header: str, columns: Sequence[np.ndarray], formats: Sequence[str]
+) -> None:
+    """Write per-item values; timestamps keep their microseconds, values get nanometres."""
+    table = np.column_stack(columns)
+    np.savetxt(path, table, fmt=list(formats), delimiter=" ", header=header, comments="# ")
+
+
+def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
+    if args.rt is not None and args.align is not None:
+        raise _UsageError("give either --rt or --align, not both")
+    if args.rt is not None and args.align_interval is not None:
+        raise _UsageError("--align-interval applies to --align trajectory, not to --rt")
+    rt = _rt(args.rt) if args.rt is not None else None
+    if rt is not None and args.unknown_scale:
+        raise _UsageError(
+            "--unknown-scale fits the scale: use --align trajectory, or give it in --rt"
+        )
+    interval = None
+    if args.align_interval is not None:
+        interval = _floats(args.align_interval, 2, "--align-interval")
+    gt = r.read_ground_truth(args.gt, args.gt_format)
+    est = r.read_estimate(args.est, args.est_format)
+    result = ate(est, gt, rt=rt, fit_interval=interval, scale=_scale(args), max_gap=args.max_gap)
+    if args.errors_out:
+        _write_columns(
+            args.errors_out, "timestamp d_j", [result.t, result.errors], ["%.6f", "%.9f"]
+        )
+    summary = result.summary()
+    summary["gt_source"] = gt.kind
+    return summary
+
+
+def _cmd_rpe(args: argparse.Namespace) -> dict[str, object]:
+    est = r.read_estimate(args.est, args.est_format)
+    if args.relations is not None:
+        relations = r.read_relations(args.relations)
+    else:
+        relations = relations_from_ground_truth(r.read_ground_truth(args.gt, args.gt_format))
+    result = rpe(est, relations, scale=args.scale, max_gap=args.max_gap)
+    if args.errors_out:
+        _write_columns(
+            args.errors_out,
+            "t1 t2 translation_error rotation_error",
+            [result.t1, result.t2, result.translation_errors, result.rotation_errors],
+            ["%.6f", "%.6f", "%.9f", "%.9f"],
+        )
+    return result.summary()
+
+
+def _map_inputs(args: argparse.Namespace) -> tuple[object, object, object]:
+    return (
+        r.read_landmarks(args.features),
+        r.read_landmarks(args.corners),
+        r.read_associations(args.associations),
+    )
+
+
+def _cmd_me(args: argparse.Namespace) -> dict[str, object]:
+    features, corners, associations = _map_inputs(args)
+    result = me(features, corners, associations, scale=_scale(args))
+    if args.errors_out:
+        _write_columns(
+            args.errors_out,
+            "gt_id_a gt_id_b d_gt d normalized",
+            [result.gt_a, result.gt_b, result.d_gt, result.d, result.normalized_values],
+            ["%d", "%d", "%.9f", "%.9f", "%.12f"],
+        )
+    return result.summary()
+
+
+def _cmd_align(args: argparse.Namespace) -> dict[str, object]:
+    features, corners, associations = _map_inputs(args)
+    fit = fit_corners(features, corners, associations, scale=_scale(args))
+    summary = fit.to_dict()
+    summary["residuals"] = [
+        {"gt_id": int(g), "rec_id": int(f), "residual": float(d)}
+        for g, f, d in zip(associations.gt_ids, associations.rec_ids, fit.residuals, strict=True)
+    ]
+    return summary
+
+
+def _parse_run(text: str) -> tuple[float, str]:
+    kidnap, sep, path = text.partition(":")
+    if not sep or not path:
+        raise _UsageError(f"--run must be T_KIDNAP:FILE, got {text!r}")
+    return _floats(kidnap, 1, "the kidnap timestamp of --run")[0], path
+
+
+def _cmd_sle(args: argparse.Namespace) -> dict[str, object]:
+    rt = _rt(args.rt)
+    gt = r.read_ground_truth(args.gt, args.gt_format)
+    runs = []
+    for text in args.run:
+        kidnap, path = _parse_run(text)
+        runs.append(
+            LocalizationRun(kidnap=kidnap, trajectory=r.read_estimate(path), ground_truth=gt)
+        )
+    return sle(runs, rt=rt, runs_expected=args.expected_runs, max_gap=args.max_gap).summary()
+
+
+def _cmd_rec(args: argparse.Namespace) -> dict[str, object]:
+    return rec(r.read_rec(args.rec)).summary()
+
+
+def _cmd_corners(args: argparse.Namespace) -> dict[str, object]:
+    from scoring.engine.maps import corners_from_segments, corners_text
+
+    segments = r.read_segments(args.segments)
+    result = corners_from_segments(segments, tolerance=args.tolerance, min_angle_deg=args.min_angle)
+    if args.out:
+        Path(args.out).write_text(corners_text(result.corners))
+    return result.summary()
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not np.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m scoring",
+        description="Score RAWSEEDS Benchmark Solution files with the portal's engine (D4.1).",
+    )
+    parser.add_argument("--version", action="version", version=f"scoring engine {ENGINE_VERSION}")
+    commands = parser.add_subparsers(dest="command", required=True)
+    formats = [f.value for f in r.Format]
+
+    def add_max_gap(command: argparse.ArgumentParser) -> None:
+        command.add_argument(
+            "--max-gap",
+            type=_positive,
+            metavar="S",
+            help="do not interpolate across estimate gaps longer than S seconds "
+            "(default: bridge all, as the RAWSEEDS toolkit)",
+        )
+
+    def add_map(command: argparse.ArgumentParser) -> None:
+        command.add_argument("--corners", required=True, help="mappingGT corners `id x y`")
+        command.add_argument("--features", required=True, help="BS features `id x y` (item 10)")
+        command.add_argument("--associations", required=True, help="`gt_id rec_id` pairs (item 11)")
+        command.add_argument(
+            "--unknown-scale", action="store_true", help="fit the scale (monocular BSs)"
+        )
+
+    p = commands.add_parser("ate", help="Absolute Trajectory Error (mandatory)")
+    p.add_argument("--gt", required=True, help="poseGT in any supported format")
+    p.add_argument("--est", required=True, help="BS trajectory `timestamp x y theta` or TUM")
+    p.add_argument(
+        "--gt-format",
+        type=_format,
+        default=r.Format.AUTO,
+        choices=r.Format,
+        metavar="{" + ",".join(formats) + "}",
+    )
+    p.add_argument(
+        "--est-format", type=_format, default=r.Format.AUTO, choices=r.Format, metavar="FORMAT"
+    )
+    p.add_argument("--rt", metavar="X,Y,THETA[,SCALE]", help="the BS's RT to the GT frame")
+    p.add_argument(
+        "--align",
+        choices=["trajectory"],
+        help="fit RT to the poseGT (the default when --rt is not given)",
+    )
+    p.add_argument("--align-interval", metavar="T0,T1", help="fit over GT timestamps in [T0, T1]")
+    p.add_argument("--unknown-scale", action="store_true", help="fit a scale too (monocular)")
+    add_max_gap(p)
+    p.add_argument("--errors-out", metavar="FILE", help="write per-instant `timestamp d_j`")
+    p.set_defaults(handler=_cmd_ate)
+
+    p = commands.add_parser("rpe", help="Relative Pose Error (recommended)")
+    p.add_argument("--est", required=True)
+    p.add_argument(
+        "--est-format", type=_format, default=r.Format.AUTO, choices=r.Format, metavar="FORMAT"
+    )
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--relations", help="relations `t1 t2 x y z roll pitch yaw`")
+    source.add_argument("--gt", help="poseGT: every consecutive pair is a relation")
+    p.add_argument(
+        "--gt-format", type=_format, default=r.Format.AUTO, choices=r.Format, metavar="FORMAT"
+    )
+    p.add_argument(
+        "--scale",
+        type=_positive,
+        default=1.0,
+        help="scale applied to the estimate's translations (monocular BSs)",
+    )
+    add_max_gap(p)
+    p.add_argument("--errors-out", metavar="FILE", help="write per-relation errors")
+    p.set_defaults(handler=_cmd_rpe)
+
+    p = commands.add_parser("me", help="Mapping Error (recommended)")
+    add_map(p)
+    p.add_argument("--errors-out", metavar="FILE", help="write per-pair values")
+    p.set_defaults(handler=_cmd_me)
+
+    p = commands.add_parser("sle", help="Self-Localization Error (recommended)")
+    p.add_argument("--gt", required=True, help="poseGT of the localization dataset")
+    p.add_argument(
+        "--gt-format", type=_format, default=r.Format.AUTO, choices=r.Format, metavar="FORMAT"
+    )
+    p.add_argument(
+        "--rt",
+        required=True,
+        metavar="X,Y,THETA[,SCALE]",
+        help="the BS's RT (map frame → GT frame)",
+    )
+    p.add_argument(
+        "--run",
+        required=True,
+        action="append",
+        metavar="T_KIDNAP:FILE",
+        help="a localization run from a kidnap timestamp (repeat)",
+    )
+    p.add_argument(
+        "--expected-runs",
+        type=int,
+        metavar="N",
+        help="how many runs the BP instance expects (10 per localization dataset)",
+    )
+    add_max_gap(p)
+    p.set_defaults(handler=_cmd_sle)
+
+    p = commands.add_parser("rec", help="Rough Estimate of Complexity (mandatory)")
+    p.add_argument("--rec", required=True, help="`timestamp running_time`, once per second")
+    p.set_defaults(handler=_cmd_rec)
+
+    p = commands.add_parser("align", help="fit RT of features to corners (helper)")
+    add_map(p)
+    p.set_defaults(handler=_cmd_align)
+
+    p = commands.add_parser("corners", help="derive corners from a segment map (helper)")
+    p.add_argument("--segments", required=True, help="`x1 y1 x2 y2` or `x1 y1 z1 x2 y2 z2`")
+    p.add_argument(
+        "--tolerance",
+        type=_positive,
+        default=0.5,
+        help="max distance (m) between end points of adjacent segments",
+    )
+    p.add_argument(
+        "--min-angle",
+        type=_positive,
+        default=20.0,
+        help="min angle (degrees) between two segments meeting at a corner",
+    )
+    p.add_argument("--out", metavar="FILE", help="write the corners as `id x y`")
+    p.set_defaults(handler=_cmd_corners)
+    return parser
+
+
+def _json_default(value: object) -> object:
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        result = args.handler(args)
+    except ScoringError as error:
+        print(str(error), file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as error:
+        print(f"{error.filename or '?'}: cannot read: {error.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        json.dump(result, sys.stdout, indent=2, default=_json_default, allow_nan=False)
+        sys.stdout.write("\n")
+        sys.stdout.flush()
+    except BrokenPipeError:
+        sys.stderr.close()  # the reader went away (`| head`): nothing left to say
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

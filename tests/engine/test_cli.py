@@ -1,0 +1,175 @@
+"""`python -m scoring`: JSON on stdout and exit 0, or `file:line: reason` on stderr and exit 2."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from scoring.engine import readers
+from scoring.engine.ate import ate
+from scoring.engine.cli import main
+from scoring.engine.stats import STATS_KEYS
+
+BICOCCA = "Bicocca_2009-02-25b"
+
+
+def run(*args: str) -> tuple[int, dict, str]:
+    process = subprocess.run(
+        [sys.executable, "-m", "scoring", *args], capture_output=True, text=True, check=False
+    )
+    payload = json.loads(process.stdout) if process.returncode == 0 else {}
+    return process.returncode, payload, process.stderr
+
+
+def cli(capsys, *args: str) -> tuple[int, dict, str]:
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, (json.loads(out) if code == 0 else {}), err
+
+
+@pytest.fixture
+def files(tmp_path):
+    def write(name: str, text: str) -> str:
+        path = tmp_path / name
+        path.write_text(text)
+        return str(path)
+
+    return write
+
+
+def test_ate_prints_what_the_engine_computes_and_writes_per_instant_errors(rawseeds, tmp_path):
+    gt = rawseeds / BICOCCA / f"{BICOCCA}-GT-extended.csv"
+    est = rawseeds / BICOCCA / "GraphSLAM Laser.csv"
+    errors_out = tmp_path / "ate.txt"
+    code, printed, _ = run(
+        "ate", "--gt", str(gt), "--est", str(est), "--errors-out", str(errors_out)
+    )
+    assert code == 0
+    expected = ate(readers.read_estimate(est), readers.read_ground_truth(gt))
+    assert printed["translation"] == pytest.approx(expected.translation.to_dict())
+    assert printed["rt"] == pytest.approx(expected.rt.to_dict())
+    assert set(printed) >= {"translation", "rotation", "rt", "coverage"}
+    assert tuple(printed["translation"]) == STATS_KEYS
+    assert tuple(printed["rotation"]) == STATS_KEYS
+    assert printed["gt_source"] == "trajectory"
+    table = np.loadtxt(errors_out)
+    np.testing.assert_allclose(table[:, 0], expected.t, atol=1e-6)
+    np.testing.assert_allclose(table[:, 1], expected.errors, atol=1e-9)
+
+
+def test_ate_with_a_given_rt_and_an_interval(capsys, files):
+    gt = files("gt.csv", "0,0,0,0\n1,1,0,0\n2,2,0,0\n3,3,0,0\n")
+    est = files("est.csv", "0,0,0,0\n1,0,1,0\n2,0,2,0\n3,0,3,0\n")
+    code, printed, _ = cli(
+        capsys, "ate", "--gt", gt, "--est", est, "--rt", "0,0,-1.5707963267948966"
+    )
+    assert code == 0 and printed["translation"]["max"] == pytest.approx(0.0, abs=1e-12)
+    assert printed["rt"]["scale"] == 1.0
+    code, printed, _ = cli(
+        capsys, "ate", "--gt", gt, "--est", est, "--align", "trajectory", "--align-interval", "0,2"
+    )
+    assert code == 0 and printed["alignment"]["interval"] == [0.0, 2.0]
+    assert printed["alignment"]["pairs"] == 3
+
+
+def test_unknown_scale_is_reported_as_the_factor_applied_to_the_bs(capsys, files):
+    gt = files("gt.csv", "0,0,0,0\n1,2,0,0\n2,4,2,0\n3,4,4,0\n")
+    est = files("est.csv", "0,0,0,0\n1,1,0,0\n2,2,1,0\n3,2,2,0\n")
+    code, printed, _ = cli(capsys, "ate", "--gt", gt, "--est", est, "--unknown-scale")
+    assert code == 0
+    assert printed["rt"]["scale"] == pytest.approx(2.0)
+    assert printed["translation"]["max"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_rpe_with_relations_and_with_gt(capsys, rawseeds):
+    est = str(rawseeds / BICOCCA / "GraphSLAM Laser.csv")
+    relations = str(rawseeds / BICOCCA / f"{BICOCCA}.relations")
+    code, printed, _ = cli(capsys, "rpe", "--est", est, "--relations", relations)
+    assert code == 0
+    for block in ("translation", "rotation"):
+        assert tuple(printed[block]) == (*STATS_KEYS, "mean_sq", "mean_abs")
+    assert printed["relations_used"] > 9000
+    gt = str(rawseeds / BICOCCA / f"{BICOCCA}-GT-extended.csv")
+    code, printed, _ = cli(capsys, "rpe", "--est", est, "--gt", gt)
+    assert code == 0 and printed["relations_used"] == 6579  # every consecutive pair
+
+
+def test_me_align_and_rec(capsys, files):
+    corners = files("corners.txt", "# mappingGT\nid x y\n1 0 0\n2 3 0\n3 0 4\n")
+    features = files("features.txt", "10 0 0\n20 3.3 0\n30 0 4\n")
+    associations = files("associations.txt", "1 10\n2 20\n3 30\n")
+    code, printed, _ = cli(
+        capsys, "me", "--corners", corners, "--features", features, "--associations", associations
+    )
+    assert code == 0
+    assert set(printed) >= {"normalized", "pairs", "scale"}
+    assert printed["pairs"] == 3 and printed["scale"] == 1.0
+    assert printed["normalized"]["max"] == pytest.approx(0.1)
+    code, printed, _ = cli(
+        capsys,
+        "align",
+        "--corners",
+        corners,
+        "--features",
+        features,
+        "--associations",
+        associations,
+    )
+    assert code == 0
+    assert [row["gt_id"] for row in printed["residuals"]] == [1, 2, 3]
+    assert printed["mirrored_better"] is False
+    rec = files("rec.csv", "1 0.5\n2 1.0\n3 1.5\n4 2.0\n")
+    code, printed, _ = cli(capsys, "rec", "--rec", rec)
+    assert code == 0
+    assert set(printed) >= {"total_s", "realtime_factor", "growth_exponent", "shape"}
+    assert printed["realtime_factor"] == pytest.approx(0.5)
+    assert printed["shape"] == "linear"
+
+
+def test_sle_with_two_runs(capsys, files):
+    gt = files("gt.csv", "".join(f"{t},{t},0,0\n" for t in range(10)))
+    run_a = files("a.csv", "".join(f"{t},{t},0.1,0\n" for t in range(2, 10)))
+    run_b = files("b:odd name.csv", "".join(f"{t},{t},0.3,0\n" for t in range(5, 10)))
+    code, printed, _ = cli(
+        capsys,
+        "sle",
+        "--gt",
+        gt,
+        "--rt",
+        "0,0,0",
+        "--run",
+        f"2:{run_a}",
+        "--run",
+        f"5.0:{run_b}",
+        "--expected-runs",
+        "10",
+    )
+    assert code == 0
+    assert [run["scored"] for run in printed["runs"]] == [8, 5]
+    assert printed["translation"]["mean"] == pytest.approx((8 * 0.1 + 5 * 0.3) / 13)
+    assert printed["runs_share"] == pytest.approx(0.2)
+
+
+def test_bad_file_is_reported_with_file_line_and_reason_and_exit_2(files):
+    gt = files("gt.csv", "0,0,0,0\n1,1,0,0\n")
+    est = files("est.csv", "# header comment\n0,0,0,0\n1,abc,0,0\n")
+    code, _, err = run("ate", "--gt", gt, "--est", est)
+    assert code == 2
+    assert err.strip() == "est.csv:3: field 2 is not a number: 'abc'"
+
+
+def test_measure_errors_and_bad_options_also_exit_2(capsys, files):
+    gt = files("gt.csv", "0,0,0,0\n1,1,0,0\n")
+    late = files("late.csv", "5,0,0,0\n6,1,0,0\n")
+    code, _, err = cli(capsys, "ate", "--gt", gt, "--est", late, "--rt", "0,0,0")
+    assert code == 2 and err.startswith("late.csv: no ground-truth timestamp")
+    code, _, err = cli(capsys, "ate", "--gt", gt, "--est", gt, "--rt", "1,2")
+    assert code == 2 and "--rt" in err
+    code, _, err = cli(
+        capsys, "ate", "--gt", gt, "--est", gt, "--rt", "0,0,0", "--align", "trajectory"
+    )
+    assert code == 2 and "either --rt or --align" in err
+    code, _, err = cli(capsys, "rec", "--rec", str(files("x", "1 1\n")) + ".missing")
+    assert code == 2 and "cannot read" in err

@@ -1,0 +1,72 @@
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+
+from scoring.engine.align import ScaleMode
+from scoring.engine.data import Associations, Landmarks, Origin
+from scoring.engine.errors import MeasureError
+from scoring.engine.me import me
+from scoring.engine.se2 import rotate
+from tests.engine.strategies import rigid
+
+CORNERS = Landmarks(ids=[1, 2, 3], xy=[[0.0, 0.0], [3.0, 0.0], [0.0, 4.0]], origin=Origin("c.txt"))
+ASSOCIATIONS = Associations(gt_ids=[1, 2, 3], rec_ids=[10, 20, 30])
+
+
+def test_hand_computed_normalized_differences():
+    features = Landmarks(ids=[30, 10, 20], xy=[[0.0, 4.0], [0.0, 0.0], [3.3, 0.0]])
+    result = me(features, CORNERS, ASSOCIATIONS)
+    # Pairs (1,2), (1,3), (2,3): D_GT 3, 4, 5; D 3.3, 4, sqrt(3.3² + 4²).
+    expected = [0.1, 0.0, (math.sqrt(3.3**2 + 16.0) - 5.0) / 5.0]
+    np.testing.assert_allclose(result.normalized_values, expected, atol=1e-12)
+    np.testing.assert_array_equal(result.gt_a, [1, 1, 2])
+    np.testing.assert_array_equal(result.gt_b, [2, 3, 3])
+    assert result.pairs == 3 and result.scale == 1.0
+    assert result.normalized.mean == pytest.approx(sum(expected) / 3)
+
+
+def test_unknown_scale_is_fitted_from_the_mapping_gt():
+    features_xy = 0.25 * rotate(np.array(CORNERS.xy), 1.0) + [7.0, -3.0]
+    features = Landmarks(ids=[10, 20, 30], xy=features_xy)
+    assert me(features, CORNERS, ASSOCIATIONS).normalized.mean == pytest.approx(-0.75)
+    scaled = me(features, CORNERS, ASSOCIATIONS, scale=ScaleMode.UNKNOWN)
+    assert scaled.scale == pytest.approx(4.0)
+    assert np.abs(scaled.normalized_values).max() < 1e-12
+
+
+@settings(max_examples=80)
+@given(rigid)
+def test_me_is_unchanged_by_any_rigid_motion_of_the_features(motion):
+    rng = np.random.default_rng(4)
+    corners = Landmarks(ids=np.arange(1, 31), xy=rng.uniform(-20, 20, (30, 2)))
+    features_xy = np.array(corners.xy) + rng.normal(0, 0.2, (30, 2))
+    features = Landmarks(ids=np.arange(101, 131), xy=features_xy)
+    associations = Associations(gt_ids=np.arange(1, 31), rec_ids=np.arange(101, 131))
+    x, y, theta = motion
+    moved = Landmarks(ids=features.ids, xy=rotate(features_xy, theta) + [x, y])
+    a, b = me(features, corners, associations), me(moved, corners, associations)
+    assert a.pairs == b.pairs == 30 * 29 // 2
+    np.testing.assert_allclose(b.normalized_values, a.normalized_values, atol=1e-7)
+
+
+def test_unknown_feature_id_names_the_association_line():
+    features = Landmarks(ids=[10, 20, 31], xy=[[0, 0], [1, 0], [0, 1]], origin=Origin("f.txt"))
+    associations = Associations(
+        gt_ids=[1, 2, 3], rec_ids=[10, 20, 30], origin=Origin("a.txt", lambda row: row + 2)
+    )
+    with pytest.raises(MeasureError) as error:
+        me(features, CORNERS, associations)
+    assert str(error.value) == "a.txt:4: rec_id 30 is not in f.txt"
+
+
+def test_me_needs_two_associations():
+    with pytest.raises(MeasureError, match="at least 2 associations"):
+        me(CORNERS, CORNERS, Associations(gt_ids=[1], rec_ids=[1]))
+
+
+def test_coincident_corners_are_refused():
+    corners = Landmarks(ids=[1, 2], xy=[[1.0, 1.0], [1.0, 1.0]])
+    with pytest.raises(MeasureError, match="coincide"):
+        me(corners, corners, Associations(gt_ids=[1, 2], rec_ids=[1, 2]))
