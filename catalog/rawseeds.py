@@ -1,0 +1,103 @@
+"""The RAWSEEDS catalog itself: 2 locations, 11 sessions, 7 BPs (loaded by a data migration).
+
+Session names come from ../shared/data/rawseeds/README.md. Environment types follow the
+RAWSEEDS site's description of the sessions (Bicocca indoor; Bovisa outdoor and mixed);
+curators correct details in the admin. Durations are unknown here and left empty.
+"""
+
+SENSOR_STREAMS = [
+    # key, name, always available to every BP (D4.1: IMU and odometry)
+    ("laser", "laser scanners (SICK, Hokuyo)", False),
+    ("monocular", "monocular camera", False),
+    ("stereo", "stereo camera", False),
+    ("trinocular", "trinocular camera", False),
+    ("omnidirectional", "omnidirectional camera", False),
+    ("sonar", "sonar belt", False),
+    ("gps", "RTK-GPS receiver", False),
+    ("odometry", "wheel odometry", True),
+    ("imu", "inertial measurement unit", True),
+]
+
+LOCATIONS = [
+    ("bicocca", "Bicocca", "Università di Milano-Bicocca, indoor: offices, corridors, halls."),
+    ("bovisa", "Bovisa", "Politecnico di Milano, Bovisa campus: outdoor and mixed areas."),
+]
+
+_ONBOARD = [
+    "laser",
+    "monocular",
+    "stereo",
+    "trinocular",
+    "omnidirectional",
+    "sonar",
+    "odometry",
+    "imu",
+]
+
+DATASETS = [
+    # session name, location, environment, poseGT sources
+    ("Bicocca_2009-02-25a", "bicocca", "indoor", ["groundtruth", "extended"]),
+    ("Bicocca_2009-02-25b", "bicocca", "indoor", ["groundtruth", "extended"]),
+    ("Bicocca_2009-02-26a", "bicocca", "indoor", ["groundtruth", "extended"]),
+    ("Bicocca_2009-02-26b", "bicocca", "indoor", ["groundtruth", "extended"]),
+    ("Bicocca_2009-02-27a", "bicocca", "indoor", ["groundtruth", "extended"]),
+    ("Bovisa_2008-09-01", "bovisa", "outdoor", ["gps"]),
+    ("Bovisa_2008-10-04", "bovisa", "outdoor", ["gps"]),
+    ("Bovisa_2008-10-06", "bovisa", "mixed", ["gps"]),
+    ("Bovisa_2008-10-07", "bovisa", "mixed", ["gps"]),
+    ("Bovisa_2008-10-11a", "bovisa", "outdoor", ["gps"]),
+    ("Bovisa_2008-10-11b", "bovisa", "mixed", ["gps"]),
+]
+
+
+def dataset_streams(location: str) -> list[str]:
+    return _ONBOARD + (["gps"] if location == "bovisa" else [])
+
+
+BENCHMARK_PROBLEMS = [
+    # key, name, sensor streams besides IMU and odometry, "more than one sensor", description
+    (
+        "laser",
+        "Laser SLAM",
+        ["laser"],
+        False,
+        "SLAM from the laser scanner streams: accurate, long range, expensive and bulky.",
+    ),
+    (
+        "monocular",
+        "Monocular SLAM",
+        ["monocular"],
+        False,
+        "SLAM from a single perspective low-cost camera; the scale is not observable.",
+    ),
+    (
+        "stereo",
+        "Stereo SLAM",
+        ["stereo"],
+        False,
+        "SLAM from stereo vision: segments or points, 2D or 3D.",
+    ),
+    (
+        "trinocular",
+        "Trinocular SLAM",
+        ["trinocular"],
+        False,
+        "SLAM from trinocular stereo vision: the third camera simplifies stereo matching.",
+    ),
+    (
+        "omnidirectional",
+        "Omnidirectional vision SLAM",
+        ["omnidirectional"],
+        False,
+        "SLAM from an omnidirectional camera; 3D comes from the parallax of the motion.",
+    ),
+    ("sonar", "Sonar SLAM", ["sonar"], False, "SLAM from the sonar sensors."),
+    (
+        "multisensor",
+        "Multisensor SLAM",
+        [],
+        True,
+        "SLAM from more than one sensor stream at the same time: reliability and accuracy of "
+        "complex sensor suites.",
+    ),
+]

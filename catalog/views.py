@@ -1,0 +1,70 @@
+"""Read-only catalog pages: open to everyone, as the benchmark itself is public."""
+
+from django.http import HttpRequest, HttpResponse
+from django.shortcuts import get_object_or_404, render
+
+from catalog import selectors
+from catalog.models import BenchmarkProblem, BPInstance, Dataset, Location, PoseSource
+from groundtruth.models import GroundTruthKind
+from groundtruth.selectors import series_list
+
+DATASET_KINDS = [(k.value, k.label) for k in GroundTruthKind if k != GroundTruthKind.CORNERS]
+
+
+def bp_index(request: HttpRequest) -> HttpResponse:
+    return render(request, "catalog/bp_index.html", {"bps": selectors.bp_list()})
+
+
+def bp_detail(request: HttpRequest, key: str) -> HttpResponse:
+    bp = get_object_or_404(BenchmarkProblem.objects.prefetch_related("sensor_streams"), key=key)
+    return render(
+        request, "catalog/bp_detail.html", {"bp": bp, "instances": selectors.bp_instances(bp)}
+    )
+
+
+def dataset_index(request: HttpRequest) -> HttpResponse:
+    return render(request, "catalog/dataset_index.html", {"datasets": selectors.dataset_list()})
+
+
+def dataset_detail(request: HttpRequest, key: str) -> HttpResponse:
+    dataset = get_object_or_404(
+        Dataset.objects.select_related("location").prefetch_related("sensor_streams"), key=key
+    )
+    return render(
+        request,
+        "catalog/dataset_detail.html",
+        {
+            "dataset": dataset,
+            "instances": selectors.dataset_instances(dataset),
+            "series": series_list(dataset=dataset),
+            "create_kinds": DATASET_KINDS,
+            "pose_sources": PoseSource.choices,
+        },
+    )
+
+
+def location_detail(request: HttpRequest, key: str) -> HttpResponse:
+    location = get_object_or_404(Location, key=key)
+    return render(
+        request,
+        "catalog/location_detail.html",
+        {
+            "location": location,
+            "datasets": selectors.location_datasets(location),
+            "series": series_list(location=location),
+            "create_kinds": [(GroundTruthKind.CORNERS.value, GroundTruthKind.CORNERS.label)],
+        },
+    )
+
+
+def instance_detail(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
+    instance = get_object_or_404(
+        BPInstance.objects.select_related("bp", "dataset__location"),
+        bp__key=bp,
+        dataset__key=dataset,
+    )
+    return render(
+        request,
+        "catalog/instance_detail.html",
+        {"instance": instance, "series": series_list(dataset=instance.dataset)},
+    )

@@ -1,0 +1,111 @@
+"""Changes to the ground truth: the only way a version is stored."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+
+from django.conf import settings
+from django.contrib.auth.models import AbstractBaseUser
+from django.core.files.base import ContentFile
+from django.db import transaction
+
+from catalog.models import Dataset, Location, PoseSource
+from groundtruth import diff as gt_diff
+from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
+from groundtruth.parsing import parse, summarize
+from groundtruth.selectors import version_parse
+
+
+class GroundTruthError(Exception):
+    """An amendment that cannot be stored (the reason is for the curator to read)."""
+
+
+@dataclass(frozen=True)
+class Amendment:
+    version: GroundTruthVersion
+    diff: dict[str, object] | None
+
+
+def ground_truth_series_get_or_create(
+    *,
+    kind: str,
+    location: Location | None = None,
+    dataset: Dataset | None = None,
+    source: str = "",
+) -> GroundTruthSeries:
+    if kind == GroundTruthKind.CORNERS:
+        if location is None:
+            raise GroundTruthError("a corner list belongs to a location")
+        series, _ = GroundTruthSeries.objects.get_or_create(kind=kind, location=location)
+        return series
+    if dataset is None:
+        raise GroundTruthError(f"a {kind} series belongs to a dataset")
+    if kind == GroundTruthKind.POSE and source not in PoseSource.values:
+        raise GroundTruthError(f"a poseGT needs a source among {PoseSource.values}")
+    if kind != GroundTruthKind.POSE:
+        source = ""
+    series, _ = GroundTruthSeries.objects.get_or_create(kind=kind, dataset=dataset, source=source)
+    return series
+
+
+def ground_truth_amend(
+    *,
+    series: GroundTruthSeries,
+    content: bytes,
+    file_name: str,
+    author: AbstractBaseUser | None,
+    justification: str = "",
+    author_name: str = "",
+) -> Amendment:
+    """Store `content` as the next version of `series` and return it with its diff.
+
+    The file is read with the engine first (a bad file raises FormatError naming file and
+    line, and nothing is stored). Every version after the first needs a justification; a
+    file identical to the current version is refused. Versions are numbered under a row lock
+    on the series, so two curators amending at once get N+1 and N+2, never two N+1.
+    """
+    justification = justification.strip()
+    if len(content) > settings.GROUND_TRUTH_MAX_BYTES:
+        raise GroundTruthError(
+            f"{file_name}: {len(content)} bytes is above the limit of "
+            f"{settings.GROUND_TRUTH_MAX_BYTES} bytes"
+        )
+    parsed = parse(series.kind, content, name=file_name)
+    sha256 = hashlib.sha256(content).hexdigest()
+    stored_name: str | None = None
+    try:
+        with transaction.atomic():
+            locked = GroundTruthSeries.objects.select_for_update().get(pk=series.pk)
+            previous = locked.versions.order_by("-number").first()
+            if previous is not None and not justification:
+                raise GroundTruthError(
+                    f"version {previous.number + 1} of {locked} needs a written justification"
+                )
+            if previous is not None and previous.sha256 == sha256:
+                raise GroundTruthError(
+                    f"{file_name} is identical to version {previous.number}: nothing to amend"
+                )
+            changes = gt_diff.diff(version_parse(previous), parsed) if previous else None
+            version = GroundTruthVersion(
+                series=locked,
+                number=previous.number + 1 if previous else 1,
+                original_name=file_name[:255],
+                sha256=sha256,
+                size=len(content),
+                rows=len(parsed),
+                author=author if author is not None and author.is_authenticated else None,
+                author_name=author_name or (author.get_username() if author else "") or "import",
+                justification=justification,
+                summary=summarize(parsed),
+                diff=changes,
+            )
+            version.file.save(file_name, ContentFile(content), save=False)
+            stored_name = version.file.name
+            version.save()
+    except BaseException:
+        if stored_name is not None:
+            # The row was not committed: do not leave its file behind.
+            version.file.storage.delete(stored_name)
+        raise
+    return Amendment(version=version, diff=changes)

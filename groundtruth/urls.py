@@ -1,0 +1,13 @@
+from django.urls import path
+
+from groundtruth import views
+
+app_name = "groundtruth"
+urlpatterns = [
+    path("", views.series_index, name="index"),
+    path("new/", views.series_create, name="create"),
+    path("<int:pk>/", views.series_detail, name="series"),
+    path("<int:pk>/amend/", views.series_amend, name="amend"),
+    path("<int:pk>/v<int:number>/", views.version_detail, name="version"),
+    path("<int:pk>/v<int:number>/download/", views.version_download, name="download"),
+]
