@@ -28,6 +28,12 @@ from scoring.engine.data import (
     Trajectory,
 )
 from scoring.engine.errors import FormatError, MeasureError, ScoringError
+from scoring.engine.maps import (
+    corners_from_clusters,
+    corners_from_segments,
+    fit_line,
+    intersect_lines,
+)
 from scoring.engine.me import MEResult, me
 from scoring.engine.rec import RECResult, Shape, rec
 from scoring.engine.rpe import RPEResult, relations_from_ground_truth, rpe
@@ -64,9 +70,13 @@ __all__ = [
     "Stats",
     "Trajectory",
     "ate",
+    "corners_from_clusters",
+    "corners_from_segments",
     "fit_corners",
+    "fit_line",
     "fit_points",
     "fit_trajectory",
+    "intersect_lines",
     "me",
     "rec",
     "relations_from_ground_truth",

@@ -173,3 +173,18 @@ def test_measure_errors_and_bad_options_also_exit_2(capsys, files):
     assert code == 2 and "either --rt or --align" in err
     code, _, err = cli(capsys, "rec", "--rec", str(files("x", "1 1\n")) + ".missing")
     assert code == 2 and "cannot read" in err
+
+
+def test_corners_from_a_segment_map_round_trip_to_a_corner_file(capsys, files, tmp_path):
+    # A 6 m × 4 m room drawn as four 3D wall segments (z is dropped: projected on the floor).
+    walls = files(
+        "walls.txt",
+        "0 0 1.2 6 0 0.1\n6 0.1 0 6 4 2\n6 4 0 0 4 0\n0 4 3 0 0.1 0\n",
+    )
+    out = tmp_path / "corners.txt"
+    code, printed, _ = cli(capsys, "corners", "--segments", walls, "--out", str(out))
+    assert code == 0 and printed["n"] == 4
+    corners = readers.read_landmarks(out)
+    np.testing.assert_allclose(
+        sorted(map(tuple, np.round(corners.xy, 9))), [(0, 0), (0, 4), (6, 0), (6, 4)], atol=1e-9
+    )
