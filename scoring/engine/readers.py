@@ -38,11 +38,12 @@ Source = str | os.PathLike[str] | bytes | BinaryIO
 
 # A strict decimal float: what the slow scan accepts. np.loadtxt accepts the same language
 # (plus nan/inf, which are refused afterwards as not finite).
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)\Z", re.IGNORECASE)
 _SPLIT = re.compile(r"[,\s]+")
 _COMMENT = re.compile(r"#[^\n]*")
-_EMPTY_FIELD = re.compile(r",[ \t]*,")
+_EMPTY_FIELD = re.compile(r",[^\S\n]*,")
+_LEADING_COMMA = re.compile(r"\n[^\S\n]*,")  # searched in "\n" + text (faster than ^)
 
 # RTK-GPS fixes are kept when both horizontal standard deviations of $GPGST are below this,
 # as the RAWSEEDS metrics toolkit does (metres).
@@ -228,6 +229,11 @@ def read_table(
     if empty_field:
         line = text.count("\n", 0, empty_field.start()) + 1
         raise FormatError("empty field between two commas", file=name, line=line)
+    padded = "\n" + text
+    leading_comma = _LEADING_COMMA.search(padded)
+    if leading_comma:
+        line = padded.count("\n", 0, leading_comma.start() + 1)
+        raise FormatError("empty field before the first comma", file=name, line=line)
 
     lines: list[str] | None = None
     first = _first_data_line(text.split("\n", 64)[:64])
@@ -264,6 +270,7 @@ def read_table(
         raise _scan_for_error(lines_of_text(), name, allowed, skip_header) from None
     if values.shape[0] == 0:
         raise FormatError("the file has no data lines", file=name, line=1)
+    values.setflags(write=False)
 
     line_numbers: list[int] | None = None
 
@@ -296,8 +303,8 @@ def _offset_of_line(text: str, index: int) -> int:
 
 def _check_increasing(table: Table, column: int, what: str, *, strict: bool = True) -> None:
     values = table.values[:, column]
-    step = np.diff(values)
-    bad = np.flatnonzero(step <= 0) if strict else np.flatnonzero(step < 0)
+    previous, current = values[:-1], values[1:]
+    bad = np.flatnonzero(current <= previous) if strict else np.flatnonzero(current < previous)
     if bad.size:
         row = int(bad[0]) + 1
         relation = "does not increase" if strict else "decreases"
@@ -372,7 +379,8 @@ def read_tum(source: Source, *, name: str | None = None) -> Trajectory:
     _check_increasing(table, 0, "timestamp")
     values = table.values
     qx, qy, qz, qw = values[:, 4], values[:, 5], values[:, 6], values[:, 7]
-    norm = np.sqrt(qx**2 + qy**2 + qz**2 + qw**2)
+    with np.errstate(over="ignore"):  # a huge component: an infinite norm, refused below
+        norm = np.sqrt(qx**2 + qy**2 + qz**2 + qw**2)
     bad = np.flatnonzero(np.abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE)
     if bad.size:
         row = int(bad[0])
@@ -448,7 +456,8 @@ def read_segments(source: Source, *, name: str | None = None) -> Segments:
     if values.shape[1] == 6:
         values = values[:, [0, 1, 3, 4]]
     ends = values.reshape(-1, 2, 2)
-    length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
+    with np.errstate(over="ignore"):  # ends ~1e308 apart: an infinite length, not a zero one
+        length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
     short = np.flatnonzero(length == 0)
     if short.size:
         raise table.error(int(short[0]), "the segment has zero length on the floor")
@@ -463,10 +472,19 @@ def _gps_error(name: str, number: int, reason: str) -> FormatError:
     return FormatError(reason, file=name, line=number)
 
 
+def _decimal(token: str) -> float:
+    """float(), without the underscores and non-ASCII digits it also takes (`1_5`, `٣`)."""
+    if "_" in token or not token.isascii():
+        raise ValueError(f"not a decimal number: {token.strip()[:20]!r}")
+    return float(token)
+
+
 def _nmea_degrees(value: str, hemisphere: str, positive: str, negative: str) -> float:
     if hemisphere not in (positive, negative):
         raise ValueError(f"hemisphere {hemisphere!r} is not {positive} or {negative}")
-    number = float(value)
+    number = _decimal(value)
+    if number < 0:
+        raise ValueError(f"{value!r} is negative: NMEA gives the sign by the hemisphere letter")
     degrees = int(number // 100)
     minutes = number - 100 * degrees
     if not 0 <= minutes < 60:
@@ -505,9 +523,10 @@ def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
         if not sep:
             raise _gps_error(name, number, "expected `unix_time, $GPxxx,...`")
         try:
-            unix_time = float(stamp)
+            unix_time = _decimal(stamp)
         except ValueError:
-            raise _gps_error(name, number, f"timestamp is not a number: {stamp.strip()!r}") from None
+            reason = f"timestamp is not a number: {stamp.strip()[:40]!r}"
+            raise _gps_error(name, number, reason) from None
         if not np.isfinite(unix_time):
             raise _gps_error(name, number, "timestamp is not a finite number")
         sentence = sentence.strip().split("*", 1)[0]
@@ -533,13 +552,14 @@ def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
             if len(fields) < 9:
                 raise _gps_error(name, number, f"$GPGST has {len(fields) - 1} fields, expected 8")
             try:
-                lat_std, lon_std = float(fields[6]), float(fields[7])
+                lat_std, lon_std = _decimal(fields[6]), _decimal(fields[7])
             except ValueError:
                 raise _gps_error(
                     name, number, "$GPGST latitude/longitude deviation is not a number"
                 ) from None
             if not (np.isfinite(lat_std) and np.isfinite(lon_std)) or lat_std < 0 or lon_std < 0:
-                raise _gps_error(name, number, "$GPGST deviation is not a finite positive number")
+                reason = "$GPGST deviation is not a finite non-negative number"
+                raise _gps_error(name, number, reason)
             if lat_std < GPS_MAX_STD_M and lon_std < GPS_MAX_STD_M and last_gga is not None:
                 gga_time, la, lo, gga_line = last_gga
                 times.append(gga_time)
@@ -561,8 +581,7 @@ def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
             f"no fix with $GPGST latitude and longitude deviations below {GPS_MAX_STD_M} m",
         )
     t = np.asarray(times)
-    step = np.diff(t)
-    bad = np.flatnonzero(step <= 0)
+    bad = np.flatnonzero(t[1:] <= t[:-1])
     if bad.size:
         row = int(bad[0]) + 1
         raise _gps_error(name, fix_lines[row], f"fix timestamp {t[row]:.6f} does not increase")
@@ -615,12 +634,14 @@ def detect_format(source: Source, *, name: str | None = None) -> Format:
     if ncols == 3:
         return Format.LANDMARKS
     if ncols == 8:
-        norms = np.linalg.norm(sample[:, 4:8], axis=1)
+        with np.errstate(over="ignore"):  # a huge value: an infinite norm, not a unit one
+            norms = np.linalg.norm(sample[:, 4:8], axis=1)
         if np.all(np.abs(norms - 1.0) <= QUATERNION_NORM_TOLERANCE):
             return Format.TUM
         return Format.RELATIONS
     if ncols == 2:
-        increasing = np.all(np.diff(sample[:, 0]) > 0) and np.all(np.diff(sample[:, 1]) >= 0)
+        first, second = sample[:, 0], sample[:, 1]
+        increasing = np.all(first[1:] > first[:-1]) and np.all(second[1:] >= second[:-1])
         if increasing and np.any(sample != np.round(sample)):
             return Format.REC
         return Format.ASSOCIATIONS
@@ -666,7 +687,10 @@ def _read_one_of(
         fmt = detect_format(data, name=name)
     if fmt not in allowed:
         names = ", ".join(str(f) for f in allowed)
-        raise FormatError(f"a {fmt} file is not a {what} (expected {names})", file=name, line=1)
+        article = "an" if str(fmt)[0] in "aeiou" else "a"
+        raise FormatError(
+            f"{article} {fmt} file is not a {what} (expected {names})", file=name, line=1
+        )
     result = _READERS[fmt](data, name=name)
     assert isinstance(result, Trajectory)
     return result

@@ -11,8 +11,13 @@ import numpy as np
 
 
 def wrap(angle: np.ndarray | float) -> np.ndarray:
-    """Angles wrapped to (-pi, pi]: pi stays pi, -pi becomes pi."""
-    return np.pi - np.mod(np.pi - np.asarray(angle, dtype=np.float64), 2.0 * np.pi)
+    """Angles wrapped to (-pi, pi]: pi stays pi, -pi becomes pi.
+
+    Angles already inside are returned bit for bit (the modulo would round them).
+    """
+    angle = np.asarray(angle, dtype=np.float64)
+    wrapped = np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
+    return np.where((angle > -np.pi) & (angle <= np.pi), angle, wrapped)
 
 
 def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
