@@ -3,6 +3,10 @@ PYTHON ?= python3.11
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-test
+RUN_STAMP := $(VENV)/.installed-run
+# Where `make run` serves the portal: `make run RUN_PORT=8001`.
+RUN_HOST ?= 127.0.0.1
+RUN_PORT ?= 8000
 
 .PHONY: run test lint bench clean
 
@@ -15,9 +19,19 @@ $(STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $@
 
-run: $(STAMP)
-	@echo "make run: the portal arrives with the portal-foundation issue."
-	@echo "Meanwhile the scoring engine runs offline: $(PY) -m scoring --help"
+# `make run` needs only the project's own dependencies, not the test extras.
+$(RUN_STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e .
+	touch $@
+
+# The embedded default (SQLite + Celery filesystem broker under ./var): migrate, load the demo
+# benchmark and the demo curator (both idempotent), then the web server and one worker in the
+# foreground until Ctrl-C. `exec` makes the launcher make's own child, so signals reach it.
+run: $(RUN_STAMP)
+	$(PY) manage.py migrate --noinput
+	$(PY) manage.py seed_demo
+	$(PY) manage.py demo_curator --url http://$(RUN_HOST):$(RUN_PORT)/
+	exec $(PY) -m portal.run --host $(RUN_HOST) --port $(RUN_PORT)
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -11,5 +11,6 @@ urlpatterns = [
     path("accounts/signup/", views.signup, name="signup"),
     path("benchmark/", include("catalog.urls")),
     path("ground-truth/", include("groundtruth.urls")),
+    path("solutions/", include("submissions.urls")),
     path("admin/", admin.site.urls),
 ]

@@ -32,6 +32,8 @@ INSTALLED_APPS = [
     "portal",
     "catalog",
     "groundtruth",
+    "submissions",
+    "scoring",
 ]
 
 MIDDLEWARE = [
@@ -121,6 +123,18 @@ STORAGES = {
 FILE_UPLOAD_MAX_MEMORY_SIZE = 2 * 1024 * 1024
 DATA_UPLOAD_MAX_MEMORY_SIZE = 5 * 1024 * 1024
 GROUND_TRUTH_MAX_BYTES = env.int("GROUND_TRUTH_MAX_BYTES", default=200 * 1024 * 1024)
+SUBMISSION_DATA_MAX_BYTES = env.int("SUBMISSION_DATA_MAX_BYTES", default=256 * 1024 * 1024)
+SUBMISSION_DOCUMENT_MAX_BYTES = env.int("SUBMISSION_DOCUMENT_MAX_BYTES", default=20 * 1024 * 1024)
+SUBMISSION_ARCHIVE_MAX_BYTES = env.int("SUBMISSION_ARCHIVE_MAX_BYTES", default=512 * 1024 * 1024)
+SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES = env.int(
+    "SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES", default=4 * 1024 * 1024 * 1024
+)
+# Scoring reliability (see scoring/services.py): a worker holds a lease on the BS it scores;
+# past it the sweep re-enqueues the BS, and a BS that used up its attempts ends as failed.
+SCORING_MAX_ATTEMPTS = env.int("SCORING_MAX_ATTEMPTS", default=3)
+SCORING_LEASE_S = env.int("SCORING_LEASE_S", default=660)  # above the hard time limit
+SCORING_QUEUE_LEASE_S = env.int("SCORING_QUEUE_LEASE_S", default=900)
+SCORING_SWEEP_INTERVAL_S = env.int("SCORING_SWEEP_INTERVAL_S", default=60)
 
 EMAIL_BACKEND = env("EMAIL_BACKEND", default="django.core.mail.backends.console.EmailBackend")
 DEFAULT_FROM_EMAIL = env("DEFAULT_FROM_EMAIL", default="portal@rawseeds.invalid")
@@ -158,7 +172,12 @@ else:
         "unacked_restore_interval": 2,
         "unacked_restore_throttle": 1,
     }
-CELERY_BEAT_SCHEDULE: dict[str, dict[str, object]] = {}
+CELERY_BEAT_SCHEDULE: dict[str, dict[str, object]] = {
+    "sweep-stuck-submissions": {
+        "task": "scoring.tasks.sweep_stuck_submissions",
+        "schedule": SCORING_SWEEP_INTERVAL_S,
+    },
+}
 
 LOGGING = {
     "version": 1,

@@ -33,4 +33,6 @@ SESSION_COOKIE_SECURE = True
 CSRF_COOKIE_SECURE = True
 SESSION_COOKIE_HTTPONLY = True
 X_FRAME_OPTIONS = "DENY"
-EMAIL_BACKEND = env("EMAIL_BACKEND", default="django.core.mail.backends.smtp.EmailBackend")
+# EMAIL_URL, e.g. smtp+tls://user:password@smtp.example.org:587; the console by default, so
+# that a portal without a mail server still logs what it would have sent.
+vars().update(env.email_url("EMAIL_URL", default="consolemail://"))

@@ -14,4 +14,5 @@ CELERY_BROKER_TRANSPORT_OPTIONS = {
 }
 PASSWORD_HASHERS = ["django.contrib.auth.hashers.MD5PasswordHasher"]  # speed: tests only
 EMAIL_BACKEND = "django.core.mail.backends.locmem.EmailBackend"
-MEDIA_ROOT = VAR_DIR / "test-media"  # noqa: F405
+# Worker processes started by the tests read the same files: they get the same folder.
+MEDIA_ROOT = env.path("TEST_MEDIA_ROOT", default=str(VAR_DIR / "test-media"))  # noqa: F405

@@ -28,12 +28,6 @@ from scoring.engine.data import (
     Trajectory,
 )
 from scoring.engine.errors import FormatError, MeasureError, ScoringError
-from scoring.engine.maps import (
-    corners_from_clusters,
-    corners_from_segments,
-    fit_line,
-    intersect_lines,
-)
 from scoring.engine.me import MEResult, me
 from scoring.engine.rec import RECResult, Shape, rec
 from scoring.engine.rpe import RPEResult, relations_from_ground_truth, rpe
@@ -44,6 +38,18 @@ from scoring.engine.stats import Stats, stats
 ENGINE_VERSION = "1.0.0"
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
+
+# The map helpers need scipy.spatial, whose import costs a quarter of a second: every
+# `python -m scoring ate` would pay it. They load on first use instead.
+_MAP_HELPERS = ("corners_from_clusters", "corners_from_segments", "fit_line", "intersect_lines")
+
+
+def __getattr__(name: str) -> object:
+    if name in _MAP_HELPERS:
+        from scoring.engine import maps
+
+        return getattr(maps, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
     "ENGINE_VERSION",

@@ -1,0 +1,122 @@
+# Production: PostgreSQL, Redis, gunicorn, N Celery workers and exactly one scheduler.
+#
+#   cp .env.example .env      # then set every value marked "required"
+#   docker compose up -d --build
+#   docker compose up -d --scale worker=4    # or WORKER_REPLICAS=4 in .env
+#
+# The web service listens on plain HTTP; put a TLS-terminating reverse proxy in front that
+# passes the Host header and sets X-Forwarded-Proto (production redirects plain HTTP to https
+# and marks cookies secure). `make run` is the embedded default for one machine; this is not.
+
+x-portal: &portal
+  build: .
+  image: rawseeds-portal:latest
+  env_file: .env
+  environment:
+    DJANGO_SETTINGS_MODULE: portal.settings.production
+    # Where the image and the media volume put things: not for .env to change.
+    VAR_DIR: /var/lib/portal
+    MEDIA_ROOT: /var/lib/portal/media
+    STATIC_ROOT: /app/staticfiles
+  volumes:
+    - media:/var/lib/portal/media  # uploads and ground truth: every worker reads them
+  restart: unless-stopped
+  depends_on:
+    db:
+      condition: service_healthy
+    redis:
+      condition: service_healthy
+    migrate:
+      condition: service_completed_successfully
+
+services:
+  db:
+    image: postgres:15
+    environment:
+      POSTGRES_DB: ${POSTGRES_DB:-rawseeds}
+      POSTGRES_USER: ${POSTGRES_USER:-rawseeds}
+      POSTGRES_PASSWORD: ${POSTGRES_PASSWORD:?set POSTGRES_PASSWORD in .env}
+    volumes:
+      - pgdata:/var/lib/postgresql/data
+    healthcheck:
+      test: ["CMD-SHELL", "pg_isready -U \"$${POSTGRES_USER}\" -d \"$${POSTGRES_DB}\""]
+      interval: 5s
+      timeout: 5s
+      retries: 10
+    restart: unless-stopped
+
+  redis:
+    image: redis:7
+    # Append-only file: queued tasks survive a restart of Redis.
+    command: ["redis-server", "--appendonly", "yes"]
+    volumes:
+      - redisdata:/data
+    healthcheck:
+      test: ["CMD", "redis-cli", "ping"]
+      interval: 5s
+      timeout: 5s
+      retries: 10
+    restart: unless-stopped
+
+  # One-shot: the schema is up to date before anything that uses it starts.
+  migrate:
+    <<: *portal
+    command: ["python", "manage.py", "migrate", "--noinput"]
+    restart: "no"
+    depends_on:
+      db:
+        condition: service_healthy
+
+  web:
+    <<: *portal
+    command: ["gunicorn", "portal.wsgi:application", "--bind", "0.0.0.0:8000",
+              "--access-logfile", "-"]
+    ports:
+      - "${WEB_BIND:-127.0.0.1}:${WEB_PORT:-8000}:8000"
+    healthcheck:
+      # The login page, asked as the proxy asks: a host from ALLOWED_HOSTS and
+      # X-Forwarded-Proto https (plain HTTP would get the redirect to https).
+      test:
+        - CMD
+        - python
+        - -c
+        - >-
+          import os, urllib.request as u;
+          host = os.environ['ALLOWED_HOSTS'].split(',')[0].strip().lstrip('*.') or 'localhost';
+          u.urlopen(u.Request('http://127.0.0.1:8000/accounts/login/',
+          headers={'Host': host, 'X-Forwarded-Proto': 'https'}), timeout=5)
+      interval: 30s
+      timeout: 10s
+      retries: 3
+      start_period: 20s
+
+  worker:
+    <<: *portal
+    command: ["celery", "-A", "portal", "worker", "--loglevel", "INFO",
+              "--concurrency", "${WORKER_CONCURRENCY:-2}"]
+    deploy:
+      replicas: ${WORKER_REPLICAS:-2}
+    # SIGTERM is a warm shutdown: the running scorings finish first. One still running when
+    # the grace period ends is killed, and Redis hands it to another worker after
+    # CELERY_VISIBILITY_TIMEOUT.
+    stop_grace_period: 2m
+    healthcheck:
+      test: ["CMD-SHELL", "celery -A portal inspect ping --timeout 10 -d \"celery@$${HOSTNAME}\""]
+      interval: 60s
+      timeout: 30s
+      retries: 3
+      start_period: 30s
+
+  # Celery beat: exactly one, or the periodic tasks run once per copy. Its schedule state is
+  # disposable (a restart only re-runs what was due), so it stays in the container.
+  scheduler:
+    <<: *portal
+    command: ["celery", "-A", "portal", "beat", "--loglevel", "INFO",
+              "--schedule", "/tmp/celerybeat-schedule"]
+    deploy:
+      replicas: 1
+
+volumes:
+  pgdata:
+  redisdata:
+  media:

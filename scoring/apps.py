@@ -1,0 +1,11 @@
+from django.apps import AppConfig
+
+
+class ScoringConfig(AppConfig):
+    """The portal's side of scoring: score records, the scoring service and its tasks.
+
+    The numbers come from `scoring.engine`, which never imports Django.
+    """
+
+    name = "scoring"
+    verbose_name = "Scoring"

@@ -1,0 +1,447 @@
+"""Scoring a BS on a worker, with nothing lost and nothing scored twice.
+
+PostgreSQL holds the truth about every BS's state. A worker claims a BS under a row lock
+(`queued` → `scoring`, one more attempt, a lease), computes every measure the BS has material
+for against the current ground truth, and stores one `Score` per (measure, poseGT source, GT
+versions, engine version): the unique constraint turns a second run into a no-op. A worker that
+dies leaves its lease to run out; the periodic sweep then re-enqueues the BS, and a BS that used
+up `SCORING_MAX_ATTEMPTS` ends as `failed` with a message. Celery is only the messenger.
+"""
+
+from __future__ import annotations
+
+import io
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from datetime import timedelta
+
+import numpy as np
+from django.conf import settings
+from django.core.files.base import ContentFile
+from django.core.mail import send_mail
+from django.db import IntegrityError, transaction
+from django.db.models import Q
+from django.utils import timezone
+
+from catalog.models import Measure
+from groundtruth.models import GroundTruthVersion
+from scoring.engine import ENGINE_VERSION
+from scoring.engine.align import RT, ScaleMode, fit_corners
+from scoring.engine.ate import ate
+from scoring.engine.data import Associations, Landmarks
+from scoring.engine.errors import ScoringError
+from scoring.engine.me import me
+from scoring.engine.rec import rec
+from scoring.engine.rpe import relations_from_ground_truth, rpe
+from scoring.engine.sle import LocalizationRun as EngineRun
+from scoring.engine.sle import sle
+from scoring.material import (
+    GroundTruth,
+    Material,
+    current_ground_truth,
+    kidnap_count,
+    submission_material,
+)
+from scoring.models import Score, gt_key_of
+from submissions.models import RTSource, Status, Submission
+
+logger = logging.getLogger(__name__)
+
+MANDATORY = (Measure.ATE, Measure.REC)
+
+
+def scoring_enqueue(*, submission: Submission) -> None:
+    """Give the BS a queue lease and send its scoring task once the transaction commits.
+
+    If the broker is down at that moment the BS stays `queued` in the database and the sweep
+    sends it again when its queue lease runs out: nothing is lost.
+    """
+    lease = timezone.now() + timedelta(seconds=settings.SCORING_QUEUE_LEASE_S)
+    Submission.objects.filter(pk=submission.pk).update(lease_until=lease)
+    submission.lease_until = lease
+    submission_id = submission.pk
+
+    def send() -> None:
+        from scoring.tasks import score_submission
+
+        score_submission.delay(submission_id)
+
+    transaction.on_commit(send, robust=True)
+
+
+@dataclass
+class Outcome:
+    """What one scoring run produced: scores stored, measures that failed and why."""
+
+    stored: list[Score] = field(default_factory=list)
+    errors: dict[str, str] = field(default_factory=dict)
+
+
+def _claim(submission_id: int) -> Submission | None:
+    now = timezone.now()
+    with transaction.atomic():
+        submission = Submission.objects.select_for_update().filter(pk=submission_id).first()
+        if submission is None:
+            return None
+        lease_over = submission.lease_until is None or submission.lease_until <= now
+        claimable = submission.status == Status.QUEUED or (
+            submission.status == Status.SCORING and lease_over
+        )
+        if not claimable:
+            return None
+        if submission.attempts >= settings.SCORING_MAX_ATTEMPTS:
+            _fail(
+                submission,
+                f"scoring stopped after {submission.attempts} attempts: each one ended without "
+                "a result (the worker died or ran out of time). The portal's staff have been "
+                "told; your files are kept.",
+            )
+            return None
+        submission.status = Status.SCORING
+        submission.attempts += 1
+        submission.lease_until = now + timedelta(seconds=settings.SCORING_LEASE_S)
+        submission.current_measure = ""
+        submission.save(
+            update_fields=["status", "attempts", "lease_until", "current_measure", "updated_at"]
+        )
+        return submission
+
+
+def _fail(submission: Submission, message: str) -> None:
+    submission.status = Status.FAILED
+    submission.failure = message
+    submission.lease_until = None
+    submission.current_measure = ""
+    submission.save(
+        update_fields=["status", "failure", "lease_until", "current_measure", "updated_at"]
+    )
+    owner_email = submission.owner.email
+    title = submission.title
+    if owner_email:
+        transaction.on_commit(
+            lambda: send_mail(
+                subject=f"[RAWSEEDS] Scoring of “{title}” failed",
+                message=f"Your Benchmark Solution “{title}” could not be scored:\n\n{message}\n",
+                from_email=settings.DEFAULT_FROM_EMAIL,
+                recipient_list=[owner_email],
+                fail_silently=True,
+            ),
+            robust=True,
+        )
+
+
+def _heartbeat(submission: Submission, attempt: int, measure: str) -> bool:
+    """Show progress and renew the lease; False when another worker took the BS over."""
+    lease = timezone.now() + timedelta(seconds=settings.SCORING_LEASE_S)
+    updated = Submission.objects.filter(
+        pk=submission.pk, status=Status.SCORING, attempts=attempt
+    ).update(current_measure=measure, lease_until=lease)
+    return updated == 1
+
+
+def _arrays_file(arrays: dict[str, np.ndarray]) -> ContentFile:
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    return ContentFile(buffer.getvalue(), name="arrays.npz")
+
+
+def _store(
+    submission: Submission,
+    measure: str,
+    source: str,
+    versions: list[GroundTruthVersion],
+    *,
+    headline: bool,
+    compute: Callable[[], tuple[dict[str, object], dict[str, np.ndarray]]],
+    outcome: Outcome,
+) -> Score | None:
+    key = gt_key_of(versions)
+    identity = {
+        "submission": submission,
+        "measure": measure,
+        "gt_source": source,
+        "gt_key": key,
+        "engine_version": ENGINE_VERSION,
+    }
+    existing = Score.objects.filter(**identity).first()
+    if existing is not None:
+        # Scored before against the same GT with the same engine: a no-op.
+        if existing.error and headline:
+            outcome.errors[measure] = existing.error
+        return existing
+    try:
+        summary, arrays = compute()
+        error = ""
+    except ScoringError as failure:
+        summary, arrays, error = None, {}, str(failure)
+        if headline:  # a secondary poseGT source that the estimate misses fails nothing
+            outcome.errors[measure] = error
+    score = Score(**identity, headline=headline, summary=summary, error=error)
+    stored_name = None
+    try:
+        with transaction.atomic():
+            if arrays:
+                score.arrays.save("arrays.npz", _arrays_file(arrays), save=False)
+                stored_name = score.arrays.name
+            score.save()
+            score.gt_versions.set(versions)
+    except IntegrityError:
+        # Another worker stored the same score in the meantime: keep theirs.
+        if stored_name:
+            score.arrays.storage.delete(stored_name)
+        return Score.objects.get(**identity)
+    outcome.stored.append(score)
+    return score
+
+
+def _rt_of(submission: Submission) -> RT | None:
+    if submission.rt_source == RTSource.VALUE:
+        return RT(submission.rt_x, submission.rt_y, submission.rt_theta)
+    return None
+
+
+def _usable_associations(
+    associations: Associations, corners: Landmarks
+) -> tuple[Associations, list[int]]:
+    """Drop associations to corners the current mappingGT no longer has (and say which)."""
+    known = np.isin(associations.gt_ids, corners.ids)
+    dropped = [int(i) for i in np.asarray(associations.gt_ids)[~known]]
+    if not dropped:
+        return associations, []
+    rows = np.flatnonzero(known)
+    return (
+        Associations(
+            gt_ids=np.asarray(associations.gt_ids)[rows],
+            rec_ids=np.asarray(associations.rec_ids)[rows],
+            origin=type(associations.origin)(
+                associations.name, lambda row: associations.origin.line_of(int(rows[row]))
+            ),
+        ),
+        dropped,
+    )
+
+
+def _score_all(submission: Submission, attempt: int, material: Material, truth: GroundTruth,
+               outcome: Outcome) -> None:
+    scale = ScaleMode.KNOWN if submission.scale_known else ScaleMode.UNKNOWN
+
+    def step(measure: str) -> None:
+        if not _heartbeat(submission, attempt, measure):
+            raise _TakenOver()
+
+    # RT: a value, a fit to the corners (once), or a fit to each poseGT source (in ATE).
+    rt = _rt_of(submission)
+    corner_fit_versions: list[GroundTruthVersion] = []
+    dropped: list[int] = []
+    if submission.rt_source == RTSource.FIT_CORNERS:
+        if truth.corners is None or material.features is None or material.associations is None:
+            outcome.errors[Measure.ATE] = "an RT fitted to the corners needs the mappingGT, " \
+                "the features and the associations"
+        else:
+            corners_version, corners = truth.corners
+            usable, dropped = _usable_associations(material.associations, corners)
+            try:
+                rt = fit_corners(material.features, corners, usable, scale=scale).rt
+                corner_fit_versions = [corners_version]
+            except ScoringError as error:
+                outcome.errors[Measure.ATE] = f"RT fit to the corners: {error}"
+
+    step(Measure.ATE)
+    headline_rt: RT | None = None
+    if Measure.ATE not in outcome.errors:
+        if not truth.poses:
+            outcome.errors[Measure.ATE] = "the dataset has no poseGT yet"
+        for source, (version, gt) in truth.poses.items():
+            is_headline = source == truth.headline_source
+
+            def compute_ate(gt=gt):
+                result = ate(material.trajectory, gt, rt=rt, scale=scale)
+                arrays = {"t": result.t, "errors": result.errors,
+                          "estimate_xy": result.estimate_xy,
+                          "ground_truth_xy": result.ground_truth_xy}
+                if result.rotation_errors is not None:
+                    arrays["rotation_errors"] = result.rotation_errors
+                summary = result.summary()
+                if dropped:
+                    summary["dropped_associations"] = dropped
+                return summary, arrays
+
+            score = _store(submission, Measure.ATE, source, [version, *corner_fit_versions],
+                           headline=is_headline, compute=compute_ate, outcome=outcome)
+            if is_headline and score is not None and score.ok:
+                headline_rt = RT(**score.summary["rt"])
+
+    step(Measure.RPE)
+    relations_source = None
+    if truth.relations is not None:
+        relations_version, relations = truth.relations
+        relations_source = "relations"
+    elif truth.headline_source and truth.poses[truth.headline_source][1].has_orientation:
+        relations_version, gt = truth.poses[truth.headline_source]
+        relations = relations_from_ground_truth(gt)
+        relations_source = truth.headline_source
+    if relations_source is not None:
+        rpe_scale = headline_rt.scale if headline_rt and not submission.scale_known else 1.0
+
+        def compute_rpe():
+            result = rpe(material.trajectory, relations, scale=rpe_scale)
+            return result.summary(), {
+                "t1": result.t1, "t2": result.t2,
+                "translation_errors": result.translation_errors,
+                "rotation_errors": result.rotation_errors,
+            }
+
+        _store(submission, Measure.RPE, relations_source, [relations_version], headline=True,
+               compute=compute_rpe, outcome=outcome)
+
+    step(Measure.ME)
+    if material.features is not None and material.associations is not None:
+        if truth.corners is None:
+            outcome.errors[Measure.ME] = "the location has no mappingGT corner list yet"
+        else:
+            corners_version, corners = truth.corners
+            usable, dropped_me = _usable_associations(material.associations, corners)
+
+            def compute_me():
+                result = me(material.features, corners, usable, scale=scale)
+                summary = result.summary()
+                summary["dropped_associations"] = dropped_me
+                return summary, {
+                    "gt_a": result.gt_a, "gt_b": result.gt_b, "d_gt": result.d_gt,
+                    "d": result.d, "normalized": result.normalized_values,
+                }
+
+            _store(submission, Measure.ME, "", [corners_version], headline=True,
+                   compute=compute_me, outcome=outcome)
+
+    step(Measure.SLE)
+    if material.runs and headline_rt is not None:
+        _score_sle(submission, material, headline_rt, corner_fit_versions, outcome)
+
+    step(Measure.REC)
+    _store(submission, Measure.REC, "", [], headline=True, outcome=outcome,
+           compute=lambda: _rec_arrays(material))
+
+
+def _rec_arrays(material: Material) -> tuple[dict[str, object], dict[str, np.ndarray]]:
+    result = rec(material.rec)
+    return result.summary(), {
+        "t": result.t, "running_time": result.running_time, "fitted": result.fitted(result.t)
+    }
+
+
+def _score_sle(submission: Submission, material: Material, rt: RT,
+               extra_versions: list[GroundTruthVersion], outcome: Outcome) -> None:
+    runs: list[EngineRun] = []
+    versions: list[GroundTruthVersion] = list(extra_versions)
+    truths: dict[int, GroundTruth] = {}
+    for record, trajectory in material.runs:
+        truth = truths.get(record.dataset_id) or current_ground_truth(record.dataset)
+        truths[record.dataset_id] = truth
+        if truth.headline_source is None:
+            outcome.errors[Measure.SLE] = f"{record.dataset.key} has no poseGT yet"
+            return
+        version, gt = truth.poses[truth.headline_source]
+        if version not in versions:
+            versions.append(version)
+        runs.append(EngineRun(kidnap=record.kidnap, trajectory=trajectory, ground_truth=gt,
+                              dataset=record.dataset.key))
+    location = submission.bp_instance.dataset.location
+    expected = sum(
+        kidnap_count(d) for d in location.datasets.exclude(pk=submission.bp_instance.dataset_id)
+    )
+
+    def compute_sle():
+        result = sle(runs, rt=rt, runs_expected=expected or None)
+        arrays = {"t": result.t, "errors": result.errors, "run": result.run_of_error}
+        if result.rotation_errors is not None:
+            arrays["rotation_errors"] = result.rotation_errors
+        return result.summary(), arrays
+
+    _store(submission, Measure.SLE, "", versions, headline=True, compute=compute_sle,
+           outcome=outcome)
+
+
+class _TakenOver(Exception):
+    """Another worker claimed the BS after this one's lease ran out: stop quietly."""
+
+
+def submission_score(*, submission_id: int) -> Outcome | None:
+    """Score one BS (the body of the Celery task). Safe to run any number of times."""
+    submission = _claim(submission_id)
+    if submission is None:
+        return None
+    attempt = submission.attempts
+    outcome = Outcome()
+    try:
+        material = submission_material(submission)
+        truth = current_ground_truth(submission.bp_instance.dataset)
+        _score_all(submission, attempt, material, truth, outcome)
+    except _TakenOver:
+        return None
+    except ScoringError as error:
+        outcome.errors["files"] = str(error)
+    except Exception:
+        _release(submission, attempt)
+        raise
+    _finish(submission, attempt, outcome)
+    return outcome
+
+
+def _release(submission: Submission, attempt: int) -> None:
+    """An unexpected error: give the BS back to the queue for another attempt."""
+    Submission.objects.filter(pk=submission.pk, status=Status.SCORING, attempts=attempt).update(
+        status=Status.QUEUED,
+        lease_until=timezone.now() + timedelta(seconds=settings.SCORING_QUEUE_LEASE_S),
+        current_measure="",
+    )
+
+
+def _finish(submission: Submission, attempt: int, outcome: Outcome) -> None:
+    with transaction.atomic():
+        locked = Submission.objects.select_for_update().get(pk=submission.pk)
+        if locked.status != Status.SCORING or locked.attempts != attempt:
+            return  # another worker took over; its result stands
+        mandatory_errors = {m: e for m, e in outcome.errors.items() if m in (*MANDATORY, "files")}
+        if mandatory_errors:
+            lines = [f"{m.upper()}: {e}" for m, e in outcome.errors.items()]
+            _fail(locked, "\n".join(lines))
+            return
+        locked.status = Status.SCORED
+        locked.scored_at = timezone.now()
+        locked.lease_until = None
+        locked.current_measure = ""
+        locked.failure = "\n".join(f"{m.upper()}: {e}" for m, e in outcome.errors.items())
+        locked.save(update_fields=["status", "scored_at", "lease_until", "current_measure",
+                                   "failure", "updated_at"])
+
+
+def submissions_sweep(*, now=None) -> list[int]:
+    """Re-enqueue every BS stuck in `queued` or `scoring` past its lease; returns their ids.
+
+    Run at worker start and periodically (Celery beat). A BS out of attempts ends as failed.
+    """
+    now = now or timezone.now()
+    swept: list[int] = []
+    with transaction.atomic():
+        stuck = (
+            Submission.objects.select_for_update(skip_locked=True)
+            .filter(Q(status__in=[Status.QUEUED, Status.SCORING]))
+            .filter(Q(lease_until__lt=now) | Q(lease_until__isnull=True))
+        )
+        for submission in stuck:
+            if submission.attempts >= settings.SCORING_MAX_ATTEMPTS:
+                _fail(
+                    submission,
+                    f"scoring stopped after {submission.attempts} attempts: each one ended "
+                    "without a result (the worker died or ran out of time). Your files are kept.",
+                )
+                continue
+            submission.status = Status.QUEUED
+            submission.save(update_fields=["status", "updated_at"])
+            scoring_enqueue(submission=submission)
+            swept.append(submission.pk)
+    if swept:
+        logger.info("swept %d stuck submission(s): %s", len(swept), swept)
+    return swept

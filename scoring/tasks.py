@@ -1,0 +1,34 @@
+"""Celery tasks: thin; they take ids, and the services do the work."""
+
+from __future__ import annotations
+
+from celery import shared_task
+from celery.signals import worker_ready
+
+
+@shared_task(
+    bind=True,
+    acks_late=True,
+    reject_on_worker_lost=True,
+    max_retries=None,  # the database attempt counter decides, not Celery
+)
+def score_submission(self, submission_id: int) -> None:
+    from scoring.services import submission_score
+
+    try:
+        submission_score(submission_id=submission_id)
+    except Exception as error:
+        raise self.retry(exc=error, countdown=min(5 * (self.request.retries + 1), 60)) from None
+
+
+@shared_task(acks_late=True)
+def sweep_stuck_submissions() -> list[int]:
+    from scoring.services import submissions_sweep
+
+    return submissions_sweep()
+
+
+@worker_ready.connect
+def sweep_at_start(sender=None, **kwargs) -> None:
+    """A worker that starts after a crash picks up what the crash left behind."""
+    sweep_stuck_submissions.delay()

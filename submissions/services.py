@@ -1,0 +1,490 @@
+"""Changes to Benchmark Solutions: the only code that writes a Submission or its files.
+
+Every function takes keyword arguments, checks who may do it and in which state, and raises
+`SubmissionError` (or the engine's `FormatError` for a bad file) with the field it concerns,
+so that the form, the API and the command line show the same texts.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+from django.contrib.auth.models import AbstractBaseUser
+from django.core.files.base import ContentFile
+from django.db import transaction
+from django.utils import timezone
+
+from catalog.models import BPInstance, Dataset, SensorStream
+from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from groundtruth.parsing import KidnapSet
+from groundtruth.selectors import series_current_version, version_parse
+from portal.roles import is_curator
+from scoring.engine import readers
+from scoring.engine.errors import FormatError
+from submissions.models import (
+    DATA_ITEMS,
+    Item,
+    LocalizationRun,
+    RTSource,
+    Status,
+    Submission,
+    SubmissionFile,
+)
+from submissions.validation import check_item, check_localization_run, safe_display_name
+
+# Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
+KIDNAP_TOLERANCE_S = 1e-6
+
+
+class SubmissionError(Exception):
+    """A change of a BS that cannot be made; `field` names the form field or item concerned."""
+
+    def __init__(self, message: str, *, field: str | None = None, code: str = "invalid"):
+        super().__init__(message)
+        self.message = message
+        self.field = field
+        self.code = code
+
+
+class SubmissionPermissionError(SubmissionError):
+    def __init__(self, message: str = "only the author of a BS may change it"):
+        super().__init__(message, code="permission_denied")
+
+
+@dataclass(frozen=True)
+class Upload:
+    """A file as it arrived: its bytes and the name the submitter gave it."""
+
+    name: str
+    content: bytes
+
+
+@dataclass(frozen=True)
+class RunUpload:
+    dataset: str
+    kidnap: float
+    upload: Upload
+
+
+@dataclass
+class Details:
+    """Items 1–4, 9 and the submitter's choices (what the first steps of the form collect)."""
+
+    bp_instance: BPInstance
+    title: str
+    authors: list[str]
+    corresponding_name: str
+    corresponding_email: str
+    faculty_name: str = ""
+    faculty_email: str = ""
+    sensor_streams: list[str] = field(default_factory=list)
+    scale_known: bool = True
+    features_derived: bool = False
+    trajectory_interpolated: bool = False
+    rt_source: str = RTSource.FIT_TRAJECTORY
+    rt_value: tuple[float, float, float] | None = None
+    mapping_gt_version: int | None = None
+
+
+def _check_owner(submission: Submission, user: AbstractBaseUser) -> None:
+    if submission.owner_id != user.pk:
+        raise SubmissionPermissionError()
+
+
+def _check_draft(submission: Submission) -> None:
+    if submission.status != Status.DRAFT:
+        raise SubmissionError(
+            f"the BS is {submission.status}: only a draft can be changed", code="not_draft"
+        )
+
+
+def _apply_details(submission: Submission, details: Details) -> list[SensorStream]:
+    title = details.title.strip()
+    if not title:
+        raise SubmissionError("item 1: the BS needs a title", field="title")
+    authors = [a.strip() for a in details.authors if a.strip()]
+    if not authors:
+        raise SubmissionError("item 2: name at least one author", field="authors")
+    if not details.corresponding_name.strip() or not details.corresponding_email.strip():
+        raise SubmissionError(
+            "item 3: the corresponding author's name and email are required",
+            field="corresponding_email",
+        )
+    if bool(details.faculty_name.strip()) != bool(details.faculty_email.strip()):
+        raise SubmissionError(
+            "item 3: give both the faculty person's name and email, or neither",
+            field="faculty_email",
+        )
+    if details.rt_source not in RTSource.values:
+        raise SubmissionError(f"unknown RT source {details.rt_source!r}", field="rt_source")
+    if details.rt_source == RTSource.VALUE:
+        if details.rt_value is None:
+            raise SubmissionError(
+                "item 15: an RT given as a value needs x, y and theta", field="rt_value"
+            )
+        if not details.scale_known:
+            raise SubmissionError(
+                "a BS without known scale has its scale fitted: choose a fit as RT source",
+                field="rt_source",
+            )
+    dataset = details.bp_instance.dataset
+    available = {s.key: s for s in dataset.sensor_streams.all()}
+    unknown = sorted(set(details.sensor_streams) - set(available))
+    if unknown:
+        raise SubmissionError(
+            f"{', '.join(unknown)}: not a sensor stream of {dataset.key} "
+            f"(it has {', '.join(sorted(available))})",
+            field="sensor_streams",
+        )
+    if not details.sensor_streams:
+        raise SubmissionError("name the sensor streams the BS used", field="sensor_streams")
+    _check_streams_fit_bp(details.bp_instance, set(details.sensor_streams))
+    version = None
+    if details.mapping_gt_version is not None:
+        version = GroundTruthVersion.objects.filter(
+            series__kind=GroundTruthKind.CORNERS,
+            series__location=dataset.location_id,
+            number=details.mapping_gt_version,
+        ).first()
+        if version is None:
+            raise SubmissionError(
+                f"item 9: {dataset.location} has no mappingGT version {details.mapping_gt_version}",
+                field="mapping_gt_version",
+            )
+    submission.bp_instance = details.bp_instance
+    submission.title = title[:200]
+    submission.authors = authors
+    submission.corresponding_name = details.corresponding_name.strip()
+    submission.corresponding_email = details.corresponding_email.strip()
+    submission.faculty_name = details.faculty_name.strip()
+    submission.faculty_email = details.faculty_email.strip()
+    submission.scale_known = details.scale_known
+    submission.features_derived = details.features_derived
+    submission.trajectory_interpolated = details.trajectory_interpolated
+    submission.rt_source = details.rt_source
+    submission.rt_x, submission.rt_y, submission.rt_theta = details.rt_value or (None,) * 3
+    submission.mapping_gt_version = version
+    return [available[key] for key in details.sensor_streams]
+
+
+def _check_streams_fit_bp(instance: BPInstance, used: set[str]) -> None:
+    bp = instance.bp
+    if bp.any_two_streams:
+        sensing = used - {"imu", "odometry"}
+        if len(sensing) < 1 or len(used) < 2:
+            raise SubmissionError(
+                f"{bp.name} uses streams from more than one sensor", field="sensor_streams"
+            )
+        return
+    allowed = set(bp.sensor_streams.values_list("key", flat=True))
+    extra = sorted(used - allowed)
+    if extra:
+        raise SubmissionError(
+            f"{bp.name} uses {', '.join(sorted(allowed))} only: {', '.join(extra)} "
+            "belongs to another BP (Multisensor SLAM combines streams)",
+            field="sensor_streams",
+        )
+    required = allowed - {"imu", "odometry"}
+    if not required & used:
+        raise SubmissionError(
+            f"{bp.name} is solved from {', '.join(sorted(required))}", field="sensor_streams"
+        )
+
+
+@transaction.atomic
+def submission_create(*, owner: AbstractBaseUser, details: Details) -> Submission:
+    """A new draft: private to its owner until it is submitted."""
+    submission = Submission(owner=owner, status=Status.DRAFT)
+    streams = _apply_details(submission, details)
+    submission.save()
+    submission.sensor_streams.set(streams)
+    return submission
+
+
+@transaction.atomic
+def submission_update(
+    *, submission: Submission, user: AbstractBaseUser, details: Details
+) -> Submission:
+    submission = Submission.objects.select_for_update().get(pk=submission.pk)
+    _check_owner(submission, user)
+    _check_draft(submission)
+    streams = _apply_details(submission, details)
+    submission.save()
+    submission.sensor_streams.set(streams)
+    return submission
+
+
+def _store_file(
+    submission: Submission, item: str, upload: Upload, stored: list[tuple[object, str]]
+) -> SubmissionFile:
+    """Check and store one item's file; its storage name joins `stored`, so that the caller
+    can delete it if the transaction does not commit (files are not transactional)."""
+    name = safe_display_name(upload.name)
+    checked = check_item(item, upload.content, name)
+    sha256 = hashlib.sha256(upload.content).hexdigest()
+    record = SubmissionFile(
+        submission=submission,
+        item=item,
+        original_name=name,
+        content_type=checked.content_type,
+        sha256=sha256,
+        size=len(upload.content),
+    )
+    record.file.save(name, ContentFile(upload.content), save=False)
+    stored.append((record.file.storage, record.file.name))
+    return record
+
+
+def _discard(stored: list[tuple[object, str]]) -> None:
+    for storage, name in stored:
+        storage.delete(name)
+
+
+def submission_file_attach(
+    *, submission: Submission, user: AbstractBaseUser, item: str, upload: Upload
+) -> SubmissionFile:
+    """Check one item's file and store it in the draft, replacing a previous one."""
+    if item not in Item.values:
+        raise SubmissionError(f"unknown item {item!r}", field=item)
+    stored: list[tuple[object, str]] = []
+    try:
+        with transaction.atomic():
+            locked = Submission.objects.select_for_update().get(pk=submission.pk)
+            _check_owner(locked, user)
+            _check_draft(locked)
+            old = locked.files.filter(item=item).first()
+            record = _store_file(locked, item, upload, stored)
+            if old is not None:
+                old_name = old.file.name
+                old.delete()
+                transaction.on_commit(lambda: old.file.storage.delete(old_name))
+            record.save()
+            Submission.objects.filter(pk=locked.pk).update(updated_at=timezone.now())
+    except BaseException:
+        _discard(stored)
+        raise
+    return record
+
+
+def _kidnap_set(dataset: Dataset) -> KidnapSet | None:
+    series = dataset.gt_series.filter(kind=GroundTruthKind.KIDNAPS).first()
+    version = series_current_version(series) if series else None
+    parsed = version_parse(version) if version else None
+    return parsed if isinstance(parsed, KidnapSet) else None
+
+
+def _store_run(
+    submission: Submission, run: RunUpload, stored: list[tuple[object, str]]
+) -> LocalizationRun:
+    dataset = Dataset.objects.filter(key=run.dataset).first()
+    location = submission.bp_instance.dataset.location_id
+    if dataset is None or dataset.location_id != location:
+        raise SubmissionError(
+            f"SLE: {run.dataset} is not a dataset of the BS's location", field="sle_runs"
+        )
+    kidnaps = _kidnap_set(dataset)
+    if kidnaps is None:
+        raise SubmissionError(
+            f"SLE: {dataset.key} has no kidnap timestamps yet", field="sle_runs"
+        )
+    if not any(abs(float(t) - run.kidnap) <= KIDNAP_TOLERANCE_S for t in kidnaps.t):
+        raise SubmissionError(
+            f"SLE: {run.kidnap:.6f} is not a kidnap timestamp of {dataset.key}", field="sle_runs"
+        )
+    name = safe_display_name(run.upload.name)
+    check_localization_run(run.upload.content, name)
+    record = LocalizationRun(
+        submission=submission,
+        dataset=dataset,
+        kidnap=run.kidnap,
+        original_name=name,
+        sha256=hashlib.sha256(run.upload.content).hexdigest(),
+        size=len(run.upload.content),
+    )
+    record.file.save(name, ContentFile(run.upload.content), save=False)
+    stored.append((record.file.storage, record.file.name))
+    return record
+
+
+def submission_run_attach(
+    *, submission: Submission, user: AbstractBaseUser, run: RunUpload
+) -> LocalizationRun:
+    """Check and store one SLE localization run in the draft (replacing the same kidnap's)."""
+    stored: list[tuple[object, str]] = []
+    try:
+        with transaction.atomic():
+            locked = Submission.objects.select_for_update().get(pk=submission.pk)
+            _check_owner(locked, user)
+            _check_draft(locked)
+            record = _store_run(locked, run, stored)
+            old = locked.localization_runs.filter(dataset=record.dataset, kidnap=run.kidnap)
+            for previous in old:
+                name = previous.file.name
+                previous.delete()
+                transaction.on_commit(lambda name=name: record.file.storage.delete(name))
+            record.save()
+    except BaseException:
+        _discard(stored)
+        raise
+    return record
+
+
+def missing_items(submission: Submission) -> list[tuple[str, str]]:
+    """(item, why) for every item D4.1 requires that the draft lacks, in item order."""
+    present = set(submission.files.values_list("item", flat=True))
+    required: list[tuple[str, str]] = [
+        (Item.ALGORITHM, "item 5 is required"),
+        (Item.FULL_OUTPUT, "item 7 is required"),
+        (Item.OUTPUT_FORMAT, "item 8 is required"),
+        (Item.TRAJECTORY, "item 13 is required: ATE is mandatory"),
+        (Item.RT_EXPLANATION, "item 15 is required"),
+        (Item.REC, "the REC file is required: REC is mandatory"),
+    ]
+    if Item.FEATURES in present or Item.ASSOCIATIONS in present:
+        required.append((Item.FEATURES, "item 10 goes with the associations (item 11)"))
+        required.append((Item.ASSOCIATIONS, "item 11 goes with the features (item 10)"))
+    if submission.features_derived:
+        required.append((Item.FEATURE_PROCEDURE, "item 12 is required: the features were derived"))
+    if submission.trajectory_interpolated:
+        required.append((Item.INTERPOLATION, "item 14 is required: the trajectory was interpolated"))
+    if submission.localization_runs.exists():
+        required.append((Item.SLE_ALGORITHM, "SLE runs need the localization algorithm's document"))
+    if submission.rt_source == RTSource.FIT_CORNERS:
+        required.append((Item.FEATURES, "an RT fitted to the corners needs the features"))
+        required.append((Item.ASSOCIATIONS, "an RT fitted to the corners needs the associations"))
+    seen: set[str] = set()
+    missing = []
+    for item, why in required:
+        if item not in present and item not in seen:
+            seen.add(item)
+            missing.append((item, why))
+    return missing
+
+
+def _check_map_material(submission: Submission) -> None:
+    """Associations must name known corners and features (D4.1: "each id known")."""
+    files = {f.item: f for f in submission.files.filter(item__in=DATA_ITEMS)}
+    if Item.ASSOCIATIONS not in files:
+        return
+    if submission.mapping_gt_version is None:
+        raise SubmissionError(
+            "item 9: name the mappingGT version the associations refer to",
+            field="mapping_gt_version",
+        )
+    from scoring.engine.align import associated_points  # the engine's own id check
+
+    features = readers.read_landmarks(_read(files[Item.FEATURES]), name=files[Item.FEATURES].original_name)
+    associations = readers.read_associations(
+        _read(files[Item.ASSOCIATIONS]), name=files[Item.ASSOCIATIONS].original_name
+    )
+    corners = version_parse(submission.mapping_gt_version)
+    associated_points(features, corners, associations)
+
+
+def _read(record: SubmissionFile | LocalizationRun) -> bytes:
+    with record.file.storage.open(record.file.name, "rb") as stored:
+        return stored.read()
+
+
+def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Submission:
+    """Commit the BS and its state `queued` in one transaction; scoring is enqueued on commit."""
+    from scoring.services import scoring_enqueue  # scoring depends on submissions, not back
+
+    with transaction.atomic():
+        locked = Submission.objects.select_for_update().get(pk=submission.pk)
+        _check_owner(locked, user)
+        _check_draft(locked)
+        missing = missing_items(locked)
+        if missing:
+            item, why = missing[0]
+            raise SubmissionError(why, field=item, code="incomplete")
+        try:
+            _check_map_material(locked)
+        except FormatError as error:
+            raise SubmissionError(str(error), field=Item.ASSOCIATIONS) from error
+        now = timezone.now()
+        locked.status = Status.QUEUED
+        locked.submitted_at = now
+        locked.attempts = 0
+        locked.failure = ""
+        locked.save()
+        scoring_enqueue(submission=locked)
+    return locked
+
+
+def submission_create_complete(
+    *,
+    owner: AbstractBaseUser,
+    details: Details,
+    files: Mapping[str, Upload],
+    runs: Iterable[RunUpload] = (),
+) -> Submission:
+    """Create, fill and submit a BS in one transaction: all of it is stored, or nothing."""
+    stored: list[tuple[object, str]] = []
+    try:
+        with transaction.atomic():
+            submission = submission_create(owner=owner, details=details)
+            for item, upload in files.items():
+                if item not in Item.values:
+                    raise SubmissionError(f"unknown item {item!r}", field=item)
+                _store_file(submission, item, upload, stored).save()
+            for run in runs:
+                _store_run(submission, run, stored).save()
+            return submission_submit(submission=submission, user=owner)
+    except BaseException:
+        _discard(stored)
+        raise
+
+
+def _admissibility_problem(submission: Submission) -> str | None:
+    from scoring.selectors import headline_scores
+
+    scores = headline_scores(submission)
+    for measure in ("ate", "rec"):
+        score = scores.get(measure)
+        if score is None or not score.ok:
+            why = score.error if score is not None and score.error else "it has no score"
+            return f"{measure.upper()} is mandatory (D4.1) and {why}"
+    return None
+
+
+@transaction.atomic
+def submission_publish(*, submission: Submission, user: AbstractBaseUser) -> Submission:
+    """Show a scored BS in the score table; refused without its mandatory measures."""
+    locked = Submission.objects.select_for_update().get(pk=submission.pk)
+    _check_owner(locked, user)
+    if locked.status != Status.SCORED:
+        raise SubmissionError(
+            f"only a scored BS can be published; this one is {locked.status}", code="not_scored"
+        )
+    problem = _admissibility_problem(locked)
+    if problem:
+        raise SubmissionError(f"not admissible: {problem}", code="not_admissible")
+    locked.published = True
+    locked.published_at = locked.published_at or timezone.now()
+    locked.save(update_fields=["published", "published_at", "updated_at"])
+    return locked
+
+
+@transaction.atomic
+def submission_hide(*, submission: Submission, user: AbstractBaseUser) -> Submission:
+    """Unpublish: D4.1 lets an author keep a BS out of the score table."""
+    locked = Submission.objects.select_for_update().get(pk=submission.pk)
+    _check_owner(locked, user)
+    locked.published = False
+    locked.save(update_fields=["published", "updated_at"])
+    return locked
+
+
+def submission_delete_draft(*, submission: Submission, user: AbstractBaseUser) -> None:
+    with transaction.atomic():
+        locked = Submission.objects.select_for_update().get(pk=submission.pk)
+        if locked.owner_id != user.pk and not is_curator(user):
+            raise SubmissionPermissionError()
+        _check_draft(locked)
+        names = [(f.file.storage, f.file.name) for f in locked.files.all()]
+        names += [(r.file.storage, r.file.name) for r in locked.localization_runs.all()]
+        locked.delete()
+        transaction.on_commit(lambda: [storage.delete(name) for storage, name in names])

@@ -1,0 +1,237 @@
+"""Content checks of every uploaded item, before anything is stored.
+
+Data items are read by the scoring engine's readers (their errors name file, line, reason).
+Documents must be PDF or plain UTF-8 text/Markdown, judged by their bytes, never by their
+name or the browser's content type. Archives (items 6 and 7) are inspected without extracting
+anything: size, member count, compression ratio, and every member's path and type.
+"""
+
+from __future__ import annotations
+
+import bz2
+import io
+import lzma
+import re
+import tarfile
+import zipfile
+import zlib
+from dataclasses import dataclass
+from pathlib import PurePosixPath
+
+from django.conf import settings
+
+from scoring.engine import readers
+from scoring.engine.errors import FormatError
+from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item
+
+# A member compressed more than this many times is a decompression bomb, not an output file.
+MAX_COMPRESSION_RATIO = 200
+MAX_ARCHIVE_MEMBERS = 20_000
+NESTED_ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".tbz2")
+_ACTIVE_CONTENT = re.compile(rb"<\s*(script|iframe|object|embed)\b|javascript:", re.IGNORECASE)
+_MARKUP_START = re.compile(rb"\A\s*<(!doctype|html|svg|\?xml|script|body|head)\b", re.IGNORECASE)
+_PDF_ACTIVE = re.compile(rb"/(JavaScript|JS|Launch|EmbeddedFile|OpenAction)\b")
+
+
+@dataclass(frozen=True)
+class Checked:
+    """What a check found out about a file: the content type it really has."""
+
+    content_type: str
+    detail: dict[str, object]
+
+
+class UploadRefused(FormatError):
+    """A document or archive that is refused (same shape as the readers' FormatError)."""
+
+
+def _refuse(name: str, reason: str, line: int = 1) -> UploadRefused:
+    return UploadRefused(reason, file=name, line=line)
+
+
+def _limit(item: str) -> int:
+    if item in ARCHIVE_ITEMS:
+        return settings.SUBMISSION_ARCHIVE_MAX_BYTES
+    if item in DOCUMENT_ITEMS:
+        return settings.SUBMISSION_DOCUMENT_MAX_BYTES
+    return settings.SUBMISSION_DATA_MAX_BYTES
+
+
+def check_size(item: str, size: int, name: str) -> None:
+    limit = _limit(item)
+    if size > limit:
+        raise _refuse(name, f"{size} bytes is above the limit of {limit} bytes for this item")
+    if size == 0:
+        raise _refuse(name, "the file is empty")
+
+
+def check_document(data: bytes, name: str) -> Checked:
+    """PDF, or plain UTF-8 text / Markdown without markup that would run in a browser."""
+    if data.startswith(b"%PDF-"):
+        if b"%%EOF" not in data[-2048:]:
+            raise _refuse(name, "a PDF must end with %%EOF: the file is truncated or not a PDF")
+        active = _PDF_ACTIVE.search(data)
+        if active:
+            raise _refuse(name, f"the PDF carries active content ({active.group(0).decode()})")
+        return Checked("application/pdf", {})
+    if b"\x00" in data or data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise _refuse(name, "not a PDF and not plain text (binary or UTF-16 content)")
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        line = data.count(b"\n", 0, error.start) + 1
+        raise _refuse(name, "not a PDF and not UTF-8 text", line=line) from None
+    if _MARKUP_START.match(data.removeprefix(b"\xef\xbb\xbf")):  # a BOM hides no markup
+        raise _refuse(name, "HTML, SVG or XML is not accepted: give a PDF or plain text/Markdown")
+    active = _ACTIVE_CONTENT.search(data)
+    if active:
+        line = data.count(b"\n", 0, active.start()) + 1
+        raise _refuse(name, "scripts and embedded objects are not accepted in documents", line)
+    return Checked("text/markdown; charset=utf-8", {})
+
+
+def _check_member_path(archive: str, member: str) -> None:
+    if not member or "\x00" in member:
+        raise _refuse(archive, "a member has an empty or invalid name")
+    if member.startswith(("/", "\\")) or re.match(r"^[A-Za-z]:", member):
+        raise _refuse(archive, f"member {member!r} has an absolute path")
+    parts = PurePosixPath(member.replace("\\", "/")).parts
+    if ".." in parts:
+        raise _refuse(archive, f"member {member!r} climbs out of the archive (..)")
+    if member.lower().endswith(NESTED_ARCHIVE_SUFFIXES):
+        raise _refuse(archive, f"member {member!r} is an archive: nested archives are not accepted")
+
+
+def _check_totals(archive: str, count: int, unpacked: int) -> None:
+    if count > MAX_ARCHIVE_MEMBERS:
+        raise _refuse(archive, f"more than {MAX_ARCHIVE_MEMBERS} members")
+    if unpacked > settings.SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES:
+        raise _refuse(
+            archive,
+            f"unpacks to more than {settings.SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES} bytes",
+        )
+
+
+def _check_zip(data: bytes, name: str) -> Checked:
+    try:
+        archive = zipfile.ZipFile(io.BytesIO(data))
+        members = archive.infolist()
+    except (zipfile.BadZipFile, ValueError, OSError) as error:
+        raise _refuse(name, f"not a readable zip archive ({error})") from None
+    if not members:
+        raise _refuse(name, "the archive is empty")  # as for a tar
+    unpacked = 0
+    for info in members:
+        _check_member_path(name, info.filename)
+        mode = info.external_attr >> 16
+        if (mode & 0o170000) == 0o120000:
+            raise _refuse(name, f"member {info.filename!r} is a symbolic link")
+        if info.flag_bits & 0x1:
+            raise _refuse(name, f"member {info.filename!r} is encrypted")
+        ratio = info.file_size / max(info.compress_size, 1)
+        if ratio > MAX_COMPRESSION_RATIO:
+            raise _refuse(name, f"member {info.filename!r} is compressed {ratio:.0f}:1 (a bomb?)")
+        unpacked += info.file_size
+        _check_totals(name, len(members), unpacked)
+    return Checked("application/zip", {"members": len(members), "unpacked_bytes": unpacked})
+
+
+class _CountingReader(io.RawIOBase):
+    """Decompressed stream that stops past the unpacked-size limit (tar bombs)."""
+
+    def __init__(self, stream: io.BufferedIOBase, limit: int, name: str):
+        self._stream, self._limit, self._name, self.count = stream, limit, name, 0
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer: memoryview) -> int:
+        chunk = self._stream.read(len(buffer))
+        self.count += len(chunk)
+        if self.count > self._limit:
+            raise _refuse(self._name, f"unpacks to more than {self._limit} bytes")
+        buffer[: len(chunk)] = chunk
+        return len(chunk)
+
+
+def _decompressor(data: bytes) -> io.BufferedIOBase | None:
+    if data.startswith(b"\x1f\x8b"):
+        import gzip
+
+        return gzip.GzipFile(fileobj=io.BytesIO(data))
+    if data.startswith(b"BZh"):
+        return bz2.BZ2File(io.BytesIO(data))
+    if data.startswith(b"\xfd7zXZ\x00"):
+        return lzma.LZMAFile(io.BytesIO(data))
+    return None
+
+
+def _check_tar(data: bytes, name: str) -> Checked:
+    limit = settings.SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES
+    stream = _decompressor(data)
+    raw = _CountingReader(stream if stream is not None else io.BytesIO(data), limit, name)
+    count = unpacked = 0
+    try:
+        with tarfile.open(fileobj=io.BufferedReader(raw), mode="r|") as archive:
+            for member in archive:
+                count += 1
+                _check_member_path(name, member.name)
+                if member.issym() or member.islnk():
+                    raise _refuse(name, f"member {member.name!r} is a link")
+                if not (member.isfile() or member.isdir()):
+                    raise _refuse(name, f"member {member.name!r} is a device or special file")
+                unpacked += member.size
+                _check_totals(name, count, unpacked)
+    except UploadRefused:
+        raise
+    except (tarfile.TarError, EOFError, OSError, zlib.error, lzma.LZMAError) as error:
+        raise _refuse(name, f"not a readable tar archive ({error})") from None
+    if count == 0:
+        raise _refuse(name, "the archive is empty")
+    return Checked("application/x-tar", {"members": count, "unpacked_bytes": unpacked})
+
+
+def check_archive(data: bytes, name: str) -> Checked:
+    """A zip or a (compressed) tar, judged by its magic bytes, never extracted."""
+    if data.startswith(b"PK\x03\x04") or data.startswith(b"PK\x05\x06"):
+        return _check_zip(data, name)
+    compressed = _decompressor(data) is not None
+    if compressed or data[257:262] == b"ustar":
+        return _check_tar(data, name)
+    raise _refuse(name, "not a zip or tar archive (.zip, .tar, .tar.gz, .tar.bz2, .tar.xz)")
+
+
+_DATA_READERS = {
+    Item.FEATURES: readers.read_landmarks,
+    Item.ASSOCIATIONS: readers.read_associations,
+    Item.TRAJECTORY: readers.read_estimate,
+    Item.REC: readers.read_rec,
+}
+
+
+def check_item(item: str, data: bytes, name: str) -> Checked:
+    """Check one uploaded item by its content; raises FormatError (file, line, reason)."""
+    check_size(item, len(data), name)
+    if item in DOCUMENT_ITEMS:
+        return check_document(data, name)
+    if item in ARCHIVE_ITEMS:
+        return check_archive(data, name)
+    parsed = _DATA_READERS[Item(item)](data, name=name)
+    return Checked("text/plain; charset=utf-8", {"records": len(parsed)})
+
+
+def check_localization_run(data: bytes, name: str) -> Checked:
+    check_size(Item.TRAJECTORY, len(data), name)
+    trajectory = readers.read_estimate(data, name=name)
+    return Checked("text/plain; charset=utf-8", {"records": len(trajectory)})
+
+
+def safe_display_name(name: str) -> str:
+    """The submitter's file name, for display only: no path, no control or bidi characters."""
+    base = name.replace("\\", "/").rsplit("/", 1)[-1]
+    cleaned = "".join(
+        ch for ch in base if ch.isprintable() and ch not in "\u202a\u202b\u202c\u202d\u202e"
+        "\u2066\u2067\u2068\u2069\u200e\u200f"
+    )
+    cleaned = cleaned.strip() or "upload"
+    return cleaned[:120]
