@@ -8,7 +8,14 @@ RUN_STAMP := $(VENV)/.installed-run
 RUN_HOST ?= 127.0.0.1
 RUN_PORT ?= 8000
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench clean services browser
+
+# The suite's services: PostgreSQL and Redis at their URLs (the local servers by default).
+# On the project's machines they run before the session and for CI; elsewhere, on Debian with
+# the packages installed, they are started here.
+TEST_DATABASE_URL ?= postgres://postgres@127.0.0.1:5432/postgres
+TEST_CELERY_BROKER_URL ?= redis://127.0.0.1:6379/15
+export TEST_CELERY_BROKER_URL
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -33,10 +40,19 @@ run: $(RUN_STAMP)
 	$(PY) manage.py demo_curator --url http://$(RUN_HOST):$(RUN_PORT)/
 	exec $(PY) -m portal.run --host $(RUN_HOST) --port $(RUN_PORT)
 
+services:
+	@pg_isready -q -d "$(TEST_DATABASE_URL)" || pg_ctlcluster --skip-systemctl-redirect $$(ls /etc/postgresql) main start
+	@redis-cli -u "$(TEST_CELERY_BROKER_URL)" ping >/dev/null 2>&1 || redis-server --daemonize yes --bind 127.0.0.1 -::1 --port 6379 --save "" --appendonly no
+	@pg_isready -d "$(TEST_DATABASE_URL)" && redis-cli -u "$(TEST_CELERY_BROKER_URL)" ping
+
+# Browser tests drive Debian's Chromium through Playwright (no browser download).
+browser:
+	@command -v chromium >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium)
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
-test: $(STAMP) lint
+test: $(STAMP) lint services browser
 	$(PY) -m pytest
 
 bench: $(STAMP)

@@ -902,3 +902,89 @@ def _documents(
     }
     # Read-only: demo_solutions hands out the same (cached) solutions to every caller.
     return MappingProxyType({int(item): text.encode() for item, text in texts.items()})
+
+
+DEMO_SUBMITTER = "demo-author"
+
+
+def demo_solutions_seed(*, stdout: TextIO | None = None) -> list[int]:
+    """Submit, score and publish the demo BSs of every demo dataset; returns their ids.
+
+    They belong to a `demo-author` account without a usable password. A BS already there
+    (same owner and title) is left alone, so the seed can run again. Scored in this process
+    rather than by a worker, so that the first look at the portal already shows numbers.
+    """
+    from django.contrib.auth import get_user_model
+
+    from catalog.models import BPInstance
+    from scoring.services import submission_score
+    from submissions.models import Status, Submission
+    from submissions.services import (
+        Details,
+        RunUpload,
+        Upload,
+        submission_create_complete,
+        submission_publish,
+    )
+
+    report = _Report(stdout)
+    user_model = get_user_model()
+    owner, created = user_model.objects.get_or_create(
+        username=DEMO_SUBMITTER, defaults={"email": "demo-author@rawseeds.invalid"}
+    )
+    if created:
+        owner.set_unusable_password()
+        owner.save(update_fields=["password"])
+    ids = []
+    for dataset_key in DEMO_DATASET_KEYS:
+        location = Location.objects.get(key=_dataset_spec(dataset_key).location)
+        corners = (
+            GroundTruthSeries.objects.get(kind=GroundTruthKind.CORNERS, location=location)
+            .versions.order_by("number")
+            .first()
+        )
+        for solution in demo_solutions(dataset_key=dataset_key):
+            existing = Submission.objects.filter(owner=owner, title=solution.title).first()
+            if existing is not None:
+                report.found(f"demo BS {solution.title}")
+                ids.append(existing.pk)
+                continue
+            uploads = solution.uploads()
+            instance = BPInstance.objects.get(bp__key=solution.bp_key, dataset__key=dataset_key)
+            details = Details(
+                bp_instance=instance,
+                title=solution.title,
+                authors=[solution.authors],
+                corresponding_name="Demo author (synthetic)",
+                corresponding_email="demo-author@rawseeds.invalid",
+                sensor_streams=list(solution.sensor_streams),
+                scale_known=solution.scale_known,
+                features_derived="feature_procedure" in uploads,
+                trajectory_interpolated="interpolation" in uploads,
+                rt_source=solution.rt_source.value,
+                rt_value=(solution.rt.x, solution.rt.y, solution.rt.theta)
+                if solution.rt_source is RTSource.VALUE
+                else None,
+                mapping_gt_version=corners.number if corners is not None else None,
+            )
+            runs = [
+                RunUpload(
+                    dataset=run.dataset_key,
+                    kidnap=run.kidnap_timestamp,
+                    upload=Upload(f"sle-{run.dataset_key}-{number:02d}.csv", run.trajectory),
+                )
+                for number, run in enumerate(solution.localization_runs, start=1)
+            ]
+            submission = submission_create_complete(
+                owner=owner,
+                details=details,
+                files={item: Upload(name, content) for item, (name, content) in uploads.items()},
+                runs=runs,
+            )
+            submission_score(submission_id=submission.pk)
+            submission.refresh_from_db()
+            if submission.status == Status.SCORED:
+                submission_publish(submission=submission, user=owner)
+            report.made(f"demo BS {solution.title}: {submission.status}")
+            ids.append(submission.pk)
+    return ids

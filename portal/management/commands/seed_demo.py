@@ -10,7 +10,7 @@ import time
 
 from django.core.management.base import BaseCommand, CommandError
 
-from portal.demo import DemoError, demo_benchmark_seed
+from portal.demo import DemoError, demo_benchmark_seed, demo_solutions_seed
 
 
 class Command(BaseCommand):
@@ -23,9 +23,11 @@ class Command(BaseCommand):
         started = time.perf_counter()
         try:
             result = demo_benchmark_seed(stdout=self.stdout)
+            solutions = demo_solutions_seed(stdout=self.stdout)
         except DemoError as error:
             raise CommandError(str(error)) from None
         self.stdout.write(
             f"demo benchmark (synthetic): {len(result.created)} created, "
-            f"{len(result.present)} already present, in {time.perf_counter() - started:.1f} s"
+            f"{len(result.present)} already present, {len(solutions)} demo BSs, "
+            f"in {time.perf_counter() - started:.1f} s"
         )
