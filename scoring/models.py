@@ -60,3 +60,104 @@ class Score(models.Model):
     @property
     def ok(self) -> bool:
         return self.summary is not None and not self.error
+
+
+class TableEntry(models.Model):
+    """A BS's row of the score table: its headline figures, kept beside the scores so that the
+    table sorts, groups and pages in SQL whatever the number of BSs (indexes on every sort and
+    group). Refreshed by `scoring.table.table_entry_refresh` whenever the BS's scores change.
+    """
+
+    submission = models.OneToOneField(
+        Submission, primary_key=True, on_delete=models.CASCADE, related_name="table_entry"
+    )
+    owner_id_copy = models.BigIntegerField(db_index=True, help_text="For visibility filters.")
+    published = models.BooleanField(default=False)
+    bp = models.ForeignKey("catalog.BenchmarkProblem", on_delete=models.PROTECT, related_name="+")
+    dataset = models.ForeignKey("catalog.Dataset", on_delete=models.PROTECT, related_name="+")
+    location = models.ForeignKey("catalog.Location", on_delete=models.PROTECT, related_name="+")
+    environment = models.CharField(max_length=10)
+    sensors = models.CharField(max_length=200, help_text="Sensor streams used, sorted, '+'-joined.")
+    title = models.CharField(max_length=200)
+    authors = models.CharField(max_length=500)
+    submitted_at = models.DateTimeField(null=True)
+    ate_mean = models.FloatField(null=True)
+    rpe_translation = models.FloatField(null=True)
+    rpe_rotation = models.FloatField(null=True)
+    me_mean = models.FloatField(null=True)
+    me_abs_mean = models.FloatField(null=True, help_text="|ME mean|: what 'better' sorts on.")
+    sle_mean = models.FloatField(null=True)
+    rec_realtime_factor = models.FloatField(null=True)
+    rec_shape = models.CharField(max_length=20, blank=True)
+    admissible = models.BooleanField(default=False)
+    vectors = models.JSONField(default=dict, help_text="The D4.1 vector behind each figure.")
+    gt_versions = models.JSONField(default=list, help_text="Labels of the GT versions used.")
+    rescoring = models.BooleanField(default=False, help_text="A re-scoring is running.")
+    updated_at = models.DateTimeField(auto_now=True)
+
+    class Meta:
+        indexes = [
+            models.Index(fields=[field], name=f"table_{field}")
+            for field in (
+                "ate_mean", "rpe_translation", "rpe_rotation", "me_abs_mean", "sle_mean",
+                "rec_realtime_factor", "submitted_at", "title", "environment", "sensors",
+            )
+        ] + [
+            models.Index(fields=["published", "bp", "dataset"], name="table_published_bp_dataset"),
+            models.Index(fields=["location", "dataset"], name="table_location_dataset"),
+        ]
+
+    def __str__(self) -> str:
+        return f"table row of {self.submission_id}"
+
+
+class RescoringStatus(models.TextChoices):
+    PENDING = "pending", "pending"
+    RUNNING = "running", "running"
+    DONE = "done", "done"
+    FAILED = "failed", "failed"
+
+
+class Rescoring(models.Model):
+    """The re-scoring of every BS affected by one new ground-truth version."""
+
+    version = models.OneToOneField(
+        GroundTruthVersion, on_delete=models.PROTECT, related_name="rescoring"
+    )
+    started_by = models.CharField(max_length=150, blank=True)
+    created_at = models.DateTimeField(auto_now_add=True)
+    total = models.PositiveIntegerField(default=0)
+
+    class Meta:
+        ordering = ["-created_at"]
+
+    def __str__(self) -> str:
+        return f"re-scoring after {self.version}"
+
+
+class RescoringEntry(models.Model):
+    """One affected BS: its figures before and after, and the state of its re-scoring."""
+
+    rescoring = models.ForeignKey(Rescoring, on_delete=models.CASCADE, related_name="entries")
+    submission = models.ForeignKey(Submission, on_delete=models.CASCADE, related_name="+")
+    status = models.CharField(
+        max_length=10, choices=RescoringStatus.choices, default=RescoringStatus.PENDING
+    )
+    attempts = models.PositiveSmallIntegerField(default=0)
+    lease_until = models.DateTimeField(null=True, blank=True)
+    before = models.JSONField(default=dict, help_text="Headline figures and rank before.")
+    after = models.JSONField(default=dict, help_text="Headline figures and rank after.")
+    message = models.TextField(blank=True)
+    finished_at = models.DateTimeField(null=True, blank=True)
+
+    class Meta:
+        ordering = ["rescoring", "submission_id"]
+        constraints = [
+            models.UniqueConstraint(
+                fields=["rescoring", "submission"], name="one_entry_per_bs_and_rescoring"
+            )
+        ]
+        indexes = [models.Index(fields=["status", "lease_until"], name="rescoring_status_lease")]
+
+    def __str__(self) -> str:
+        return f"{self.rescoring}: BS {self.submission_id}"

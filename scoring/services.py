@@ -44,6 +44,7 @@ from scoring.material import (
     submission_material,
 )
 from scoring.models import Score, gt_key_of
+from scoring.table import table_entry_refresh
 from submissions.models import RTSource, Status, Submission
 
 logger = logging.getLogger(__name__)
@@ -407,6 +408,7 @@ def _finish(submission: Submission, attempt: int, outcome: Outcome) -> None:
         if mandatory_errors:
             lines = [f"{m.upper()}: {e}" for m, e in outcome.errors.items()]
             _fail(locked, "\n".join(lines))
+            table_entry_refresh(submission=locked)
             return
         locked.status = Status.SCORED
         locked.scored_at = timezone.now()
@@ -415,6 +417,7 @@ def _finish(submission: Submission, attempt: int, outcome: Outcome) -> None:
         locked.failure = "\n".join(f"{m.upper()}: {e}" for m, e in outcome.errors.items())
         locked.save(update_fields=["status", "scored_at", "lease_until", "current_measure",
                                    "failure", "updated_at"])
+        table_entry_refresh(submission=locked)
 
 
 def submissions_sweep(*, now=None) -> list[int]:

@@ -22,7 +22,7 @@ from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import series_current_version, version_parse
 from portal.roles import is_curator
 from scoring.engine import readers
-from scoring.engine.errors import FormatError
+from scoring.engine.errors import ScoringError
 from submissions.models import (
     DATA_ITEMS,
     Item,
@@ -210,9 +210,16 @@ def submission_update(
     submission = Submission.objects.select_for_update().get(pk=submission.pk)
     _check_owner(submission, user)
     _check_draft(submission)
+    old_location = submission.bp_instance.dataset.location_id
     streams = _apply_details(submission, details)
     submission.save()
     submission.sensor_streams.set(streams)
+    if details.bp_instance.dataset.location_id != old_location:
+        # SLE runs localize in the location's datasets: another location's runs are moot.
+        runs = list(submission.localization_runs.all())
+        names = [(run.file.storage, run.file.name) for run in runs]
+        submission.localization_runs.all().delete()
+        transaction.on_commit(lambda: _discard(names))
     return submission
 
 
@@ -284,21 +291,27 @@ def _store_run(
         raise SubmissionError(
             f"SLE: {run.dataset} is not a dataset of the BS's location", field="sle_runs"
         )
+    if dataset.pk == submission.bp_instance.dataset_id:
+        raise SubmissionError(
+            f"SLE: localization runs come from the location's other datasets, not from "
+            f"{dataset.key}, the dataset the map was built on (D4.1)",
+            field="sle_runs",
+        )
     kidnaps = _kidnap_set(dataset)
     if kidnaps is None:
-        raise SubmissionError(
-            f"SLE: {dataset.key} has no kidnap timestamps yet", field="sle_runs"
-        )
-    if not any(abs(float(t) - run.kidnap) <= KIDNAP_TOLERANCE_S for t in kidnaps.t):
+        raise SubmissionError(f"SLE: {dataset.key} has no kidnap timestamps yet", field="sle_runs")
+    matches = [float(t) for t in kidnaps.t if abs(float(t) - run.kidnap) <= KIDNAP_TOLERANCE_S]
+    if not matches:
         raise SubmissionError(
             f"SLE: {run.kidnap:.6f} is not a kidnap timestamp of {dataset.key}", field="sle_runs"
         )
+    kidnap = matches[0]  # filed under the ground truth's own value, so replacing finds it
     name = safe_display_name(run.upload.name)
     check_localization_run(run.upload.content, name)
     record = LocalizationRun(
         submission=submission,
         dataset=dataset,
-        kidnap=run.kidnap,
+        kidnap=kidnap,
         original_name=name,
         sha256=hashlib.sha256(run.upload.content).hexdigest(),
         size=len(run.upload.content),
@@ -319,7 +332,7 @@ def submission_run_attach(
             _check_owner(locked, user)
             _check_draft(locked)
             record = _store_run(locked, run, stored)
-            old = locked.localization_runs.filter(dataset=record.dataset, kidnap=run.kidnap)
+            old = locked.localization_runs.filter(dataset=record.dataset, kidnap=record.kidnap)
             for previous in old:
                 name = previous.file.name
                 previous.delete()
@@ -348,7 +361,9 @@ def missing_items(submission: Submission) -> list[tuple[str, str]]:
     if submission.features_derived:
         required.append((Item.FEATURE_PROCEDURE, "item 12 is required: the features were derived"))
     if submission.trajectory_interpolated:
-        required.append((Item.INTERPOLATION, "item 14 is required: the trajectory was interpolated"))
+        required.append(
+            (Item.INTERPOLATION, "item 14 is required: the trajectory was interpolated")
+        )
     if submission.localization_runs.exists():
         required.append((Item.SLE_ALGORITHM, "SLE runs need the localization algorithm's document"))
     if submission.rt_source == RTSource.FIT_CORNERS:
@@ -375,7 +390,9 @@ def _check_map_material(submission: Submission) -> None:
         )
     from scoring.engine.align import associated_points  # the engine's own id check
 
-    features = readers.read_landmarks(_read(files[Item.FEATURES]), name=files[Item.FEATURES].original_name)
+    features = readers.read_landmarks(
+        _read(files[Item.FEATURES]), name=files[Item.FEATURES].original_name
+    )
     associations = readers.read_associations(
         _read(files[Item.ASSOCIATIONS]), name=files[Item.ASSOCIATIONS].original_name
     )
@@ -402,7 +419,7 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
             raise SubmissionError(why, field=item, code="incomplete")
         try:
             _check_map_material(locked)
-        except FormatError as error:
+        except ScoringError as error:  # a bad file, or an association naming an unknown id
             raise SubmissionError(str(error), field=Item.ASSOCIATIONS) from error
         now = timezone.now()
         locked.status = Status.QUEUED
@@ -465,7 +482,14 @@ def submission_publish(*, submission: Submission, user: AbstractBaseUser) -> Sub
     locked.published = True
     locked.published_at = locked.published_at or timezone.now()
     locked.save(update_fields=["published", "published_at", "updated_at"])
+    _table_publish(locked)
     return locked
+
+
+def _table_publish(submission: Submission) -> None:
+    from scoring.table import table_entry_publish  # the table is scoring's read model
+
+    table_entry_publish(submission=submission)
 
 
 @transaction.atomic
@@ -475,6 +499,7 @@ def submission_hide(*, submission: Submission, user: AbstractBaseUser) -> Submis
     _check_owner(locked, user)
     locked.published = False
     locked.save(update_fields=["published", "updated_at"])
+    _table_publish(locked)
     return locked
 
 

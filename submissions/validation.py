@@ -28,7 +28,10 @@ from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item
 MAX_COMPRESSION_RATIO = 200
 MAX_ARCHIVE_MEMBERS = 20_000
 NESTED_ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".tbz2")
-_ACTIVE_CONTENT = re.compile(rb"<\s*(script|iframe|object|embed)\b|javascript:", re.IGNORECASE)
+_ACTIVE_CONTENT = re.compile(
+    rb"<\s*(script|iframe|object|embed)\b|javascript:|<[^>]*\son[a-z]+\s*=", re.IGNORECASE
+)
+_PDF_NAME_ESCAPE = re.compile(rb"#([0-9A-Fa-f]{2})")
 _MARKUP_START = re.compile(rb"\A\s*<(!doctype|html|svg|\?xml|script|body|head)\b", re.IGNORECASE)
 _PDF_ACTIVE = re.compile(rb"/(JavaScript|JS|Launch|EmbeddedFile|OpenAction)\b")
 
@@ -70,7 +73,10 @@ def check_document(data: bytes, name: str) -> Checked:
     if data.startswith(b"%PDF-"):
         if b"%%EOF" not in data[-2048:]:
             raise _refuse(name, "a PDF must end with %%EOF: the file is truncated or not a PDF")
-        active = _PDF_ACTIVE.search(data)
+        # PDF names may spell letters as #xx escapes (/J#61vaScript is /JavaScript).
+        active = _PDF_ACTIVE.search(
+            _PDF_NAME_ESCAPE.sub(lambda m: bytes.fromhex(m[1].decode()), data)
+        )
         if active:
             raise _refuse(name, f"the PDF carries active content ({active.group(0).decode()})")
         return Checked("application/pdf", {})
@@ -230,8 +236,10 @@ def safe_display_name(name: str) -> str:
     """The submitter's file name, for display only: no path, no control or bidi characters."""
     base = name.replace("\\", "/").rsplit("/", 1)[-1]
     cleaned = "".join(
-        ch for ch in base if ch.isprintable() and ch not in "\u202a\u202b\u202c\u202d\u202e"
-        "\u2066\u2067\u2068\u2069\u200e\u200f"
+        ch
+        for ch in base
+        if ch.isprintable()
+        and ch not in "\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f"
     )
     cleaned = cleaned.strip() or "upload"
     return cleaned[:120]
