@@ -11,13 +11,10 @@ from catalog.models import Dataset, Location
 from groundtruth.forms import AmendForm
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
 from groundtruth.selectors import series_list, series_versions
-from groundtruth.services import (
-    GroundTruthError,
-    ground_truth_amend,
-    ground_truth_series_get_or_create,
-)
+from groundtruth.services import GroundTruthError, ground_truth_series_get_or_create
 from portal.roles import is_curator
 from scoring.engine.errors import FormatError
+from scoring.rescoring import ground_truth_amend_and_rescore
 
 
 def series_index(request: HttpRequest) -> HttpResponse:
@@ -68,7 +65,7 @@ def series_amend(request: HttpRequest, pk: int) -> HttpResponse:
     if form.is_valid():
         upload = form.cleaned_data["file"]
         try:
-            amendment = ground_truth_amend(
+            amendment, _ = ground_truth_amend_and_rescore(
                 series=series,
                 content=upload.read(),
                 file_name=upload.name,
@@ -110,7 +107,7 @@ def series_create(request: HttpRequest) -> HttpResponse:
             dataset=dataset,
             source=request.POST.get("source", ""),
         )
-        amendment = ground_truth_amend(
+        amendment, _ = ground_truth_amend_and_rescore(
             series=series,
             content=upload.read(),
             file_name=upload.name,

@@ -21,7 +21,9 @@ def headline_scores(submission: Submission) -> dict[str, Score]:
 def submission_scores(submission: Submission) -> list[Score]:
     """Every score of a BS, newest first, with the GT versions each was computed against."""
     return list(
-        submission.scores.prefetch_related("gt_versions__series")
+        submission.scores.prefetch_related(
+            "gt_versions__series__location", "gt_versions__series__dataset"
+        )
         .order_by("measure", "-headline", "gt_source", "-created_at")
     )
 

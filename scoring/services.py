@@ -223,27 +223,36 @@ def _usable_associations(
     )
 
 
-def _score_all(submission: Submission, attempt: int, material: Material, truth: GroundTruth,
-               outcome: Outcome) -> None:
-    scale = ScaleMode.KNOWN if submission.scale_known else ScaleMode.UNKNOWN
+def score_measures(
+    submission: Submission,
+    material: Material,
+    truth: GroundTruth,
+    outcome: Outcome,
+    step: Callable[[str], None],
+) -> None:
+    """Compute and store every measure the BS has material for, against `truth`.
 
-    def step(measure: str) -> None:
-        if not _heartbeat(submission, attempt, measure):
-            raise _TakenOver()
+    `step(measure)` is called before each measure: it shows progress and renews the caller's
+    lease, and raises TakenOver when another worker has taken the work over.
+    """
+    scale = ScaleMode.KNOWN if submission.scale_known else ScaleMode.UNKNOWN
 
     # RT: a value, a fit to the corners (once), or a fit to each poseGT source (in ATE).
     rt = _rt_of(submission)
     corner_fit_versions: list[GroundTruthVersion] = []
+    corner_fit = None
     dropped: list[int] = []
     if submission.rt_source == RTSource.FIT_CORNERS:
         if truth.corners is None or material.features is None or material.associations is None:
-            outcome.errors[Measure.ATE] = "an RT fitted to the corners needs the mappingGT, " \
-                "the features and the associations"
+            outcome.errors[Measure.ATE] = (
+                "an RT fitted to the corners needs the mappingGT, the features and the associations"
+            )
         else:
             corners_version, corners = truth.corners
             usable, dropped = _usable_associations(material.associations, corners)
             try:
-                rt = fit_corners(material.features, corners, usable, scale=scale).rt
+                corner_fit = fit_corners(material.features, corners, usable, scale=scale)
+                rt = corner_fit.rt
                 corner_fit_versions = [corners_version]
             except ScoringError as error:
                 outcome.errors[Measure.ATE] = f"RT fit to the corners: {error}"
@@ -258,18 +267,30 @@ def _score_all(submission: Submission, attempt: int, material: Material, truth: 
 
             def compute_ate(gt=gt):
                 result = ate(material.trajectory, gt, rt=rt, scale=scale)
-                arrays = {"t": result.t, "errors": result.errors,
-                          "estimate_xy": result.estimate_xy,
-                          "ground_truth_xy": result.ground_truth_xy}
+                arrays = {
+                    "t": result.t,
+                    "errors": result.errors,
+                    "estimate_xy": result.estimate_xy,
+                    "ground_truth_xy": result.ground_truth_xy,
+                }
                 if result.rotation_errors is not None:
                     arrays["rotation_errors"] = result.rotation_errors
                 summary = result.summary()
-                if dropped:
-                    summary["dropped_associations"] = dropped
+                if corner_fit is not None:
+                    fit = corner_fit.to_dict()
+                    fit.pop("rt")
+                    summary["corner_fit"] = {**fit, "dropped_associations": dropped}
                 return summary, arrays
 
-            score = _store(submission, Measure.ATE, source, [version, *corner_fit_versions],
-                           headline=is_headline, compute=compute_ate, outcome=outcome)
+            score = _store(
+                submission,
+                Measure.ATE,
+                source,
+                [version, *corner_fit_versions],
+                headline=is_headline,
+                compute=compute_ate,
+                outcome=outcome,
+            )
             if is_headline and score is not None and score.ok:
                 headline_rt = RT(**score.summary["rt"])
 
@@ -288,13 +309,21 @@ def _score_all(submission: Submission, attempt: int, material: Material, truth: 
         def compute_rpe():
             result = rpe(material.trajectory, relations, scale=rpe_scale)
             return result.summary(), {
-                "t1": result.t1, "t2": result.t2,
+                "t1": result.t1,
+                "t2": result.t2,
                 "translation_errors": result.translation_errors,
                 "rotation_errors": result.rotation_errors,
             }
 
-        _store(submission, Measure.RPE, relations_source, [relations_version], headline=True,
-               compute=compute_rpe, outcome=outcome)
+        _store(
+            submission,
+            Measure.RPE,
+            relations_source,
+            [relations_version],
+            headline=True,
+            compute=compute_rpe,
+            outcome=outcome,
+        )
 
     step(Measure.ME)
     if material.features is not None and material.associations is not None:
@@ -309,31 +338,55 @@ def _score_all(submission: Submission, attempt: int, material: Material, truth: 
                 summary = result.summary()
                 summary["dropped_associations"] = dropped_me
                 return summary, {
-                    "gt_a": result.gt_a, "gt_b": result.gt_b, "d_gt": result.d_gt,
-                    "d": result.d, "normalized": result.normalized_values,
+                    "gt_a": result.gt_a,
+                    "gt_b": result.gt_b,
+                    "d_gt": result.d_gt,
+                    "d": result.d,
+                    "normalized": result.normalized_values,
                 }
 
-            _store(submission, Measure.ME, "", [corners_version], headline=True,
-                   compute=compute_me, outcome=outcome)
+            _store(
+                submission,
+                Measure.ME,
+                "",
+                [corners_version],
+                headline=True,
+                compute=compute_me,
+                outcome=outcome,
+            )
 
     step(Measure.SLE)
     if material.runs and headline_rt is not None:
         _score_sle(submission, material, headline_rt, corner_fit_versions, outcome)
 
     step(Measure.REC)
-    _store(submission, Measure.REC, "", [], headline=True, outcome=outcome,
-           compute=lambda: _rec_arrays(material))
+    _store(
+        submission,
+        Measure.REC,
+        "",
+        [],
+        headline=True,
+        outcome=outcome,
+        compute=lambda: _rec_arrays(material),
+    )
 
 
 def _rec_arrays(material: Material) -> tuple[dict[str, object], dict[str, np.ndarray]]:
     result = rec(material.rec)
     return result.summary(), {
-        "t": result.t, "running_time": result.running_time, "fitted": result.fitted(result.t)
+        "t": result.t,
+        "running_time": result.running_time,
+        "fitted": result.fitted(result.t),
     }
 
 
-def _score_sle(submission: Submission, material: Material, rt: RT,
-               extra_versions: list[GroundTruthVersion], outcome: Outcome) -> None:
+def _score_sle(
+    submission: Submission,
+    material: Material,
+    rt: RT,
+    extra_versions: list[GroundTruthVersion],
+    outcome: Outcome,
+) -> None:
     runs: list[EngineRun] = []
     versions: list[GroundTruthVersion] = list(extra_versions)
     truths: dict[int, GroundTruth] = {}
@@ -346,8 +399,14 @@ def _score_sle(submission: Submission, material: Material, rt: RT,
         version, gt = truth.poses[truth.headline_source]
         if version not in versions:
             versions.append(version)
-        runs.append(EngineRun(kidnap=record.kidnap, trajectory=trajectory, ground_truth=gt,
-                              dataset=record.dataset.key))
+        runs.append(
+            EngineRun(
+                kidnap=record.kidnap,
+                trajectory=trajectory,
+                ground_truth=gt,
+                dataset=record.dataset.key,
+            )
+        )
     location = submission.bp_instance.dataset.location
     expected = sum(
         kidnap_count(d) for d in location.datasets.exclude(pk=submission.bp_instance.dataset_id)
@@ -360,12 +419,13 @@ def _score_sle(submission: Submission, material: Material, rt: RT,
             arrays["rotation_errors"] = result.rotation_errors
         return result.summary(), arrays
 
-    _store(submission, Measure.SLE, "", versions, headline=True, compute=compute_sle,
-           outcome=outcome)
+    _store(
+        submission, Measure.SLE, "", versions, headline=True, compute=compute_sle, outcome=outcome
+    )
 
 
-class _TakenOver(Exception):
-    """Another worker claimed the BS after this one's lease ran out: stop quietly."""
+class TakenOver(Exception):
+    """Another worker claimed the work after this one's lease ran out: stop quietly."""
 
 
 def submission_score(*, submission_id: int) -> Outcome | None:
@@ -378,15 +438,24 @@ def submission_score(*, submission_id: int) -> Outcome | None:
     try:
         material = submission_material(submission)
         truth = current_ground_truth(submission.bp_instance.dataset)
-        _score_all(submission, attempt, material, truth, outcome)
-    except _TakenOver:
+
+        def step(measure: str) -> None:
+            if not _heartbeat(submission, attempt, measure):
+                raise TakenOver()
+
+        score_measures(submission, material, truth, outcome, step)
+    except TakenOver:
         return None
     except ScoringError as error:
         outcome.errors["files"] = str(error)
     except Exception:
         _release(submission, attempt)
         raise
-    _finish(submission, attempt, outcome)
+    try:
+        _finish(submission, attempt, outcome)
+    except Exception:
+        _release(submission, attempt)  # the scores are stored: the next attempt finds them
+        raise
     return outcome
 
 
@@ -415,8 +484,16 @@ def _finish(submission: Submission, attempt: int, outcome: Outcome) -> None:
         locked.lease_until = None
         locked.current_measure = ""
         locked.failure = "\n".join(f"{m.upper()}: {e}" for m, e in outcome.errors.items())
-        locked.save(update_fields=["status", "scored_at", "lease_until", "current_measure",
-                                   "failure", "updated_at"])
+        locked.save(
+            update_fields=[
+                "status",
+                "scored_at",
+                "lease_until",
+                "current_measure",
+                "failure",
+                "updated_at",
+            ]
+        )
         table_entry_refresh(submission=locked)
 
 

@@ -21,11 +21,22 @@ def score_submission(self, submission_id: int) -> None:
         raise self.retry(exc=error, countdown=min(5 * (self.request.retries + 1), 60)) from None
 
 
+@shared_task(bind=True, acks_late=True, reject_on_worker_lost=True, max_retries=None)
+def rescore_entry(self, entry_id: int) -> None:
+    from scoring.rescoring import rescoring_run_entry
+
+    try:
+        rescoring_run_entry(entry_id=entry_id)
+    except Exception as error:
+        raise self.retry(exc=error, countdown=min(5 * (self.request.retries + 1), 60)) from None
+
+
 @shared_task(acks_late=True)
 def sweep_stuck_submissions() -> list[int]:
+    from scoring.rescoring import rescoring_sweep
     from scoring.services import submissions_sweep
 
-    return submissions_sweep()
+    return submissions_sweep() + rescoring_sweep()
 
 
 @worker_ready.connect

@@ -60,7 +60,9 @@ def _submit(owner, solution, *, trajectory: bytes | None = None, with_map: bool 
         sensor_streams=list(solution.sensor_streams),
         scale_known=solution.scale_known,
         rt_source=solution.rt_source.value,
-        rt_value=(solution.rt.x, solution.rt.y, solution.rt.theta) if solution.scale_known else None,
+        rt_value=(solution.rt.x, solution.rt.y, solution.rt.theta)
+        if solution.scale_known
+        else None,
         mapping_gt_version=corners.number if with_map else None,
         features_derived="feature_procedure" in files,
         trajectory_interpolated="interpolation" in files,
@@ -122,8 +124,13 @@ def test_associations_to_a_removed_corner_are_dropped_and_reported(demo):
     with v1.file.open("rb") as stored:
         lines = stored.read().decode().splitlines(keepends=True)
     kept = [line for line in lines if not line.split() or line.split()[0] != str(removed)]
-    ground_truth_amend(series=series, content="".join(kept).encode(), file_name="v2.txt",
-                       author=None, justification=f"corner {removed} does not exist")
+    ground_truth_amend(
+        series=series,
+        content="".join(kept).encode(),
+        file_name="v2.txt",
+        author=None,
+        justification=f"corner {removed} does not exist",
+    )
     submission = _submit(UserFactory(), solution)
     submission_score(submission_id=submission.pk)
     me = submission.scores.get(measure="me")
@@ -139,8 +146,9 @@ def test_the_sweep_requeues_expired_leases_and_fails_bs_out_of_attempts(
     spent = _submit(owner, demo["dead-reckoning"], with_map=False)
     fresh = _submit(owner, demo["monocular-slam"], with_map=False)
     past = timezone.now() - timedelta(seconds=1)
-    Submission.objects.filter(pk=stuck.pk).update(status=Status.SCORING, attempts=1,
-                                                  lease_until=past)
+    Submission.objects.filter(pk=stuck.pk).update(
+        status=Status.SCORING, attempts=1, lease_until=past
+    )
     Submission.objects.filter(pk=spent.pk).update(
         status=Status.SCORING, attempts=settings.SCORING_MAX_ATTEMPTS, lease_until=past
     )

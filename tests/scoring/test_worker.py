@@ -70,7 +70,10 @@ def _submit(owner, dataset: str, trajectory: Upload, *, rec_seconds: int) -> Sub
 
 def _cli(*args: str) -> dict:
     out = subprocess.run(
-        [sys.executable, "-m", "scoring", *args], cwd=ROOT, capture_output=True, text=True,
+        [sys.executable, "-m", "scoring", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
         check=True,
     )
     return json.loads(out.stdout)
@@ -104,8 +107,9 @@ def _heavy_dataset(dataset_key: str, tmp_path, hours: float = 1.0) -> Upload:
     series = ground_truth_series_get_or_create(
         kind=GroundTruthKind.POSE, dataset=Dataset.objects.get(key=dataset_key), source="extended"
     )
-    ground_truth_amend(series=series, content=gt.getvalue().encode(), file_name="gt.csv",
-                       author=None)
+    ground_truth_amend(
+        series=series, content=gt.getvalue().encode(), file_name="gt.csv", author=None
+    )
     est = io.StringIO()
     noisy = path(est_t) + rng.normal(0, 0.05, (len(est_t), 3))
     np.savetxt(est, np.column_stack([est_t, noisy]), fmt="%.6f", delimiter=", ")
@@ -116,12 +120,17 @@ def test_graphslam_laser_end_to_end_equals_python_m_scoring(rawseeds, start_work
     call_command("import_rawseeds", str(rawseeds / BICOCCA), stdout=io.StringIO())
     trajectory = (rawseeds / BICOCCA / "GraphSLAM Laser.csv").read_bytes()
     start_worker()
-    submission = _submit(UserFactory(), BICOCCA, Upload("GraphSLAM Laser.csv", trajectory),
-                         rec_seconds=1755)
+    submission = _submit(
+        UserFactory(), BICOCCA, Upload("GraphSLAM Laser.csv", trajectory), rec_seconds=1755
+    )
     assert _scored(submission).status == Status.SCORED, submission.failure
     scores = {(s.measure, s.gt_source): s for s in submission.scores.all()}
-    assert set(scores) == {("ate", "groundtruth"), ("ate", "extended"), ("rpe", "relations"),
-                           ("rec", "")}
+    assert set(scores) == {
+        ("ate", "groundtruth"),
+        ("ate", "extended"),
+        ("rpe", "relations"),
+        ("rec", ""),
+    }
     est = str(rawseeds / BICOCCA / "GraphSLAM Laser.csv")
     for source, name in (("groundtruth", "GROUNDTRUTH.csv"), ("extended", "GT-extended.csv")):
         expected = _cli("ate", "--gt", str(rawseeds / BICOCCA / f"{BICOCCA}-{name}"), "--est", est)
@@ -130,9 +139,12 @@ def test_graphslam_laser_end_to_end_equals_python_m_scoring(rawseeds, start_work
         assert stored["rotation"] == pytest.approx(expected["rotation"])
         assert stored["rt"] == pytest.approx(expected["rt"])
     assert scores[("ate", "groundtruth")].headline and not scores[("ate", "extended")].headline
-    expected = _cli("rpe", "--est", est, "--relations", str(rawseeds / BICOCCA / f"{BICOCCA}.relations"))
+    expected = _cli(
+        "rpe", "--est", est, "--relations", str(rawseeds / BICOCCA / f"{BICOCCA}.relations")
+    )
     assert scores[("rpe", "relations")].summary["translation"] == pytest.approx(
-        expected["translation"])
+        expected["translation"]
+    )
     versions = {v.series.source for v in scores[("ate", "groundtruth")].gt_versions.all()}
     assert versions == {"groundtruth"}
 
@@ -156,8 +168,11 @@ def test_killing_the_worker_while_it_scores_leaves_exactly_one_score_set(tmp_pat
     recovery_s = (submission.scored_at - killed_at).total_seconds()
     assert submission.attempts == 2
     assert recovery_s >= LEASE_S - 1  # recovered by the sweep, after the lease ran out
-    keys = list(Score.objects.filter(submission=submission).values_list(
-        "measure", "gt_source", "gt_key", "engine_version"))
+    keys = list(
+        Score.objects.filter(submission=submission).values_list(
+            "measure", "gt_source", "gt_key", "engine_version"
+        )
+    )
     assert sorted(keys) == sorted(set(keys))
     assert {k[0] for k in keys} == {"ate", "rpe", "rec"}
     print(f"recovered {recovery_s:.1f} s after the kill")

@@ -19,12 +19,9 @@ from catalog.models import Dataset, PoseSource
 from groundtruth.models import GroundTruthKind
 from groundtruth.parsing import parse
 from groundtruth.selectors import series_current_version
-from groundtruth.services import (
-    GroundTruthError,
-    ground_truth_amend,
-    ground_truth_series_get_or_create,
-)
+from groundtruth.services import GroundTruthError, ground_truth_series_get_or_create
 from scoring.engine.errors import FormatError
+from scoring.rescoring import ground_truth_amend_and_rescore
 
 
 def rawseeds_files(session: str) -> dict[str, tuple[str, str]]:
@@ -92,7 +89,7 @@ class Command(BaseCommand):
             self.stdout.write(f"skipped {path.name}: already {series} v{current.number}")
             return
         try:
-            amendment = ground_truth_amend(
+            amendment, rescoring = ground_truth_amend_and_rescore(
                 series=series,
                 content=content,
                 file_name=path.name,
@@ -106,4 +103,7 @@ class Command(BaseCommand):
             dataset.pose_sources = [*dataset.pose_sources, source]
             dataset.save(update_fields=["pose_sources"])
         version = amendment.version
-        self.stdout.write(f"took {path.name} as {series} v{version.number}: {version.rows} records")
+        rescored = f"; re-scoring {rescoring.total} BSs" if rescoring else ""
+        self.stdout.write(
+            f"took {path.name} as {series} v{version.number}: {version.rows} records{rescored}"
+        )

@@ -1,0 +1,279 @@
+"""Re-scoring every BS a new ground-truth version affects (D4.1: amending the GT must not make
+re-computing the measures of earlier BSs cumbersome).
+
+Storing a version starts a `Rescoring` with one `RescoringEntry` per affected BS, holding its
+headline figures and rank before. Workers take entries in parallel, each under a lease like a
+first scoring; scores land with the same unique key, so an entry run twice, or two amendments
+in a row, never score a BS twice against the same versions. Old scores stay as history.
+"""
+
+from __future__ import annotations
+
+import logging
+from datetime import timedelta
+
+from django.conf import settings
+from django.core.mail import send_mail
+from django.db import transaction
+from django.db.models import Q, QuerySet
+from django.utils import timezone
+
+from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from scoring.material import current_ground_truth, submission_material
+from scoring.models import Rescoring, RescoringEntry, RescoringStatus, TableEntry
+from scoring.services import MANDATORY, Outcome, TakenOver, score_measures
+from scoring.table import table_entry_mark_rescoring, table_entry_refresh
+from submissions.models import Item, RTSource, Status, Submission
+
+logger = logging.getLogger(__name__)
+
+FIGURES = (
+    "ate_mean",
+    "rpe_translation",
+    "rpe_rotation",
+    "me_mean",
+    "sle_mean",
+    "rec_realtime_factor",
+)
+
+
+def affected_submissions(version: GroundTruthVersion) -> QuerySet[Submission]:
+    """Scored BSs whose measures depend on the series of `version`.
+
+    Corners: ME, and RTs fitted to the corners (hence ATE, RPE, SLE). poseGT and relations:
+    ATE, RPE and fitted RTs of the dataset's BSs, and SLE runs localized in the dataset.
+    Kidnap timestamps: SLE (its share of expected runs) of the location's BSs.
+    """
+    series = version.series
+    scored = Submission.objects.filter(status=Status.SCORED)
+    if series.kind == GroundTruthKind.CORNERS:
+        uses_map = Q(files__item=Item.ASSOCIATIONS) | Q(rt_source=RTSource.FIT_CORNERS)
+        return scored.filter(uses_map, bp_instance__dataset__location=series.location).distinct()
+    if series.kind == GroundTruthKind.KIDNAPS:
+        return scored.filter(
+            localization_runs__isnull=False,
+            bp_instance__dataset__location=series.dataset.location_id,
+        ).distinct()
+    return scored.filter(
+        Q(bp_instance__dataset=series.dataset) | Q(localization_runs__dataset=series.dataset)
+    ).distinct()
+
+
+def _rank(entry: TableEntry | None) -> int | None:
+    """Rank by ATE mean among the published BSs of the same BP instance (1 = best)."""
+    if entry is None or entry.ate_mean is None:
+        return None
+    better = TableEntry.objects.filter(
+        published=True, bp=entry.bp_id, dataset=entry.dataset_id, ate_mean__lt=entry.ate_mean
+    )
+    return better.count() + 1
+
+
+def _snapshot(entry: TableEntry | None) -> dict[str, object]:
+    if entry is None:
+        return {}
+    return {
+        **{f: getattr(entry, f) for f in FIGURES},
+        "rank": _rank(entry),
+        "gt_versions": entry.gt_versions,
+    }
+
+
+def rescoring_start(*, version: GroundTruthVersion, started_by: str = "") -> Rescoring | None:
+    """Record the affected BSs and their figures now; enqueue their re-scoring on commit."""
+    submissions = list(affected_submissions(version).values_list("pk", flat=True))
+    if not submissions:
+        return None
+    with transaction.atomic():
+        rescoring, created = Rescoring.objects.get_or_create(
+            version=version, defaults={"started_by": started_by, "total": len(submissions)}
+        )
+        if not created:
+            return rescoring
+        entries = {e.submission_id: e for e in TableEntry.objects.filter(pk__in=submissions)}
+        lease = timezone.now() + timedelta(seconds=settings.SCORING_QUEUE_LEASE_S)
+        RescoringEntry.objects.bulk_create(
+            RescoringEntry(
+                rescoring=rescoring,
+                submission_id=pk,
+                lease_until=lease,
+                before=_snapshot(entries.get(pk)),
+            )
+            for pk in submissions
+        )
+        table_entry_mark_rescoring(submission_ids=submissions, running=True)
+        ids = list(rescoring.entries.values_list("pk", flat=True))
+        transaction.on_commit(lambda: _enqueue(ids), robust=True)
+    return rescoring
+
+
+def _enqueue(entry_ids: list[int]) -> None:
+    from scoring.tasks import rescore_entry
+
+    for entry_id in entry_ids:
+        rescore_entry.delay(entry_id)
+
+
+def _claim(entry_id: int) -> RescoringEntry | None:
+    now = timezone.now()
+    with transaction.atomic():
+        entry = (
+            RescoringEntry.objects.select_for_update()
+            .select_related("submission", "rescoring__version")
+            .filter(pk=entry_id)
+            .first()
+        )
+        if entry is None or entry.status in (RescoringStatus.DONE, RescoringStatus.FAILED):
+            return None
+        if (
+            entry.status == RescoringStatus.RUNNING
+            and entry.lease_until
+            and entry.lease_until > now
+        ):
+            return None  # another worker holds it
+        if entry.attempts >= settings.SCORING_MAX_ATTEMPTS:
+            _finish(
+                entry, failed=True, message=f"re-scoring stopped after {entry.attempts} attempts"
+            )
+            return None
+        entry.status = RescoringStatus.RUNNING
+        entry.attempts += 1
+        entry.lease_until = now + timedelta(seconds=settings.SCORING_LEASE_S)
+        entry.save(update_fields=["status", "attempts", "lease_until"])
+        return entry
+
+
+def rescoring_run_entry(*, entry_id: int) -> RescoringEntry | None:
+    """Re-score one affected BS against the current ground truth (the task's body)."""
+    entry = _claim(entry_id)
+    if entry is None:
+        return None
+    attempt = entry.attempts
+    submission = entry.submission
+
+    def step(measure: str) -> None:
+        lease = timezone.now() + timedelta(seconds=settings.SCORING_LEASE_S)
+        held = RescoringEntry.objects.filter(
+            pk=entry.pk, status=RescoringStatus.RUNNING, attempts=attempt
+        ).update(lease_until=lease)
+        if not held:
+            raise TakenOver()
+
+    outcome = Outcome()
+    try:
+        material = submission_material(submission)
+        truth = current_ground_truth(submission.bp_instance.dataset)
+        score_measures(submission, material, truth, outcome, step)
+    except TakenOver:
+        return None
+    except Exception:
+        RescoringEntry.objects.filter(pk=entry.pk, attempts=attempt).update(
+            status=RescoringStatus.PENDING,
+            lease_until=timezone.now() + timedelta(seconds=settings.SCORING_QUEUE_LEASE_S),
+        )
+        raise
+    with transaction.atomic():
+        locked = RescoringEntry.objects.select_for_update().get(pk=entry.pk)
+        if locked.status != RescoringStatus.RUNNING or locked.attempts != attempt:
+            return None
+        problems = {m: e for m, e in outcome.errors.items() if m in MANDATORY}
+        message = "\n".join(f"{m.upper()}: {e}" for m, e in outcome.errors.items())
+        table_entry_refresh(submission=submission)
+        _finish(locked, failed=bool(problems), message=message)
+    return locked
+
+
+def _finish(entry: RescoringEntry, *, failed: bool, message: str) -> None:
+    table = TableEntry.objects.filter(pk=entry.submission_id).first()
+    entry.after = _snapshot(table)
+    entry.status = RescoringStatus.FAILED if failed else RescoringStatus.DONE
+    entry.message = message
+    entry.lease_until = None
+    entry.finished_at = timezone.now()
+    entry.save(update_fields=["after", "status", "message", "lease_until", "finished_at"])
+    still_running = RescoringEntry.objects.filter(
+        submission_id=entry.submission_id,
+        status__in=[RescoringStatus.PENDING, RescoringStatus.RUNNING],
+    ).exclude(pk=entry.pk)
+    if not still_running.exists():
+        table_entry_mark_rescoring(submission_ids=[entry.submission_id], running=False)
+    _notify(entry)
+
+
+def _describe(figures: dict[str, object]) -> str:
+    parts = [f"{name} {figures[name]:.6g}" for name in FIGURES if figures.get(name) is not None]
+    if figures.get("rank"):
+        parts.append(f"rank {figures['rank']}")
+    return ", ".join(parts) or "no scores"
+
+
+def _notify(entry: RescoringEntry) -> None:
+    submission = entry.submission
+    email = submission.owner.email
+    if not email:
+        return
+    version = entry.rescoring.version
+    body = (
+        f"The ground truth your Benchmark Solution “{submission.title}” is scored against was "
+        f"amended: {version}.\nJustification: {version.justification}\n\n"
+        f"Before: {_describe(entry.before)}\nAfter:  {_describe(entry.after)}\n"
+        + (f"\nProblems: {entry.message}\n" if entry.message else "")
+    )
+    transaction.on_commit(
+        lambda: send_mail(
+            subject=f"[RAWSEEDS] “{submission.title}” re-scored after a ground-truth amendment",
+            message=body,
+            from_email=settings.DEFAULT_FROM_EMAIL,
+            recipient_list=[email],
+            fail_silently=True,
+        ),
+        robust=True,
+    )
+
+
+def rescoring_progress(rescoring: Rescoring) -> dict[str, int]:
+    counts = {status: 0 for status in RescoringStatus.values}
+    for status in rescoring.entries.values_list("status", flat=True):
+        counts[status] += 1
+    done = counts[RescoringStatus.DONE] + counts[RescoringStatus.FAILED]
+    return {
+        "total": rescoring.total,
+        "done": done,
+        "failed": counts[RescoringStatus.FAILED],
+        "running": counts[RescoringStatus.RUNNING],
+        "pending": counts[RescoringStatus.PENDING],
+        "finished": done == rescoring.total,
+    }
+
+
+def rescoring_sweep(*, now=None) -> list[int]:
+    """Re-enqueue re-scoring entries whose lease ran out (their worker died)."""
+    now = now or timezone.now()
+    stale = list(
+        RescoringEntry.objects.filter(status__in=[RescoringStatus.PENDING, RescoringStatus.RUNNING])
+        .filter(Q(lease_until__lt=now) | Q(lease_until__isnull=True))
+        .values_list("pk", flat=True)
+    )
+    if stale:
+        lease = now + timedelta(seconds=settings.SCORING_QUEUE_LEASE_S)
+        RescoringEntry.objects.filter(pk__in=stale, status=RescoringStatus.PENDING).update(
+            lease_until=lease
+        )
+        transaction.on_commit(lambda: _enqueue(stale), robust=True)
+        logger.info("swept %d re-scoring entries", len(stale))
+    return stale
+
+
+def ground_truth_amend_and_rescore(**amend: object) -> tuple[object, Rescoring | None]:
+    """Store a ground-truth version (groundtruth.services.ground_truth_amend, same keywords)
+    and start re-scoring what it affects, in one transaction: either both or neither."""
+    from groundtruth.services import ground_truth_amend
+
+    with transaction.atomic():
+        amendment = ground_truth_amend(**amend)
+        author = amend.get("author")
+        started_by = (
+            author.get_username() if author is not None else str(amend.get("author_name", ""))
+        )
+        rescoring = rescoring_start(version=amendment.version, started_by=started_by)
+    return amendment, rescoring
