@@ -10,4 +10,5 @@ urlpatterns = [
     path("<int:pk>/amend/", views.series_amend, name="amend"),
     path("<int:pk>/v<int:number>/", views.version_detail, name="version"),
     path("<int:pk>/v<int:number>/download/", views.version_download, name="download"),
+    path("<int:pk>/v<int:number>/rescoring/", views.rescoring_detail, name="rescoring"),
 ]

@@ -12,9 +12,10 @@ from groundtruth.forms import AmendForm
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
 from groundtruth.selectors import series_list, series_versions
 from groundtruth.services import GroundTruthError, ground_truth_series_get_or_create
-from portal.roles import is_curator
+from portal.roles import is_curator, is_reviewer
 from scoring.engine.errors import FormatError
-from scoring.rescoring import ground_truth_amend_and_rescore
+from scoring.models import Rescoring
+from scoring.rescoring import ground_truth_amend_and_rescore, rescoring_progress, rescoring_rows
 
 
 def series_index(request: HttpRequest) -> HttpResponse:
@@ -119,3 +120,22 @@ def series_create(request: HttpRequest) -> HttpResponse:
         return redirect(back)
     messages.success(request, f"Stored {amendment.version}.")
     return redirect(amendment.version)
+
+
+def rescoring_detail(request: HttpRequest, pk: int, number: int) -> HttpResponse:
+    """Progress and summary of the re-scoring a version started (curators and reviewers)."""
+    if not is_reviewer(request.user):
+        raise PermissionDenied("the re-scoring summary is for curators and reviewers")
+    version = get_object_or_404(
+        GroundTruthVersion.objects.select_related("series"), series_id=pk, number=number
+    )
+    rescoring = get_object_or_404(Rescoring, version=version)
+    progress = rescoring_progress(rescoring)
+    context = {"version": version, "rescoring": rescoring, "progress": progress}
+    if request.headers.get("HX-Request"):
+        response = render(request, "groundtruth/_rescoring_progress.html", context)
+        if progress["finished"]:
+            response["HX-Refresh"] = "true"
+        return response
+    context["rows"] = rescoring_rows(rescoring)
+    return render(request, "groundtruth/rescoring.html", context)

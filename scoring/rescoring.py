@@ -277,3 +277,29 @@ def ground_truth_amend_and_rescore(**amend: object) -> tuple[object, Rescoring |
         )
         rescoring = rescoring_start(version=amendment.version, started_by=started_by)
     return amendment, rescoring
+
+
+def rescoring_rows(rescoring: Rescoring) -> list[dict[str, object]]:
+    """Per affected BS: each headline figure before and after, and the rank change."""
+    rows = []
+    entries = rescoring.entries.select_related(
+        "submission__bp_instance__bp", "submission__bp_instance__dataset"
+    )
+    for entry in entries:
+        figures = []
+        for name in FIGURES:
+            old, new = entry.before.get(name), entry.after.get(name)
+            if old is None and new is None:
+                continue
+            changed = old is None or new is None or abs(new - old) > 1e-12 * max(1.0, abs(old))
+            figures.append({"name": name, "before": old, "after": new, "changed": changed})
+        rows.append(
+            {
+                "entry": entry,
+                "submission": entry.submission,
+                "figures": figures,
+                "rank_before": entry.before.get("rank"),
+                "rank_after": entry.after.get("rank"),
+            }
+        )
+    return rows

@@ -24,7 +24,7 @@ from scoring.rescoring import (
     rescoring_run_entry,
 )
 from submissions.models import Item, Submission
-from tests.scoring.conftest import ROOT, wait_for
+from tests.workers import ROOT, wait_for
 
 OFFICE = "demo-office"
 
@@ -220,3 +220,40 @@ def test_affected_bss_and_the_authors_email(settings, tmp_path, django_capture_o
     body = mail.outbox[0].body
     assert "Before: ate_mean" in body and "After:  ate_mean" in body
     assert f"{entry.before['me_mean']:.6g}" in body and f"{entry.after['me_mean']:.6g}" in body
+
+
+@pytest.mark.django_db
+def test_the_progress_page_shows_counts_and_before_after_for_curators_only(
+    client, settings, tmp_path, django_capture_on_commit_callbacks
+):
+    from django.urls import reverse
+
+    from tests.factories import CuratorFactory, UserFactory
+
+    settings.MEDIA_ROOT = tmp_path / "media"
+    demo_benchmark_seed()
+    demo_solutions_seed()
+    series = _corner_series()
+    bss = _office_bss()
+    corner, using, _ = _pick_corner(bss)
+    with django_capture_on_commit_callbacks(execute=False):
+        amendment, rescoring = ground_truth_amend_and_rescore(
+            series=series,
+            content=_moved(version_content(series.versions.get(number=1)), corner, 1.0),
+            file_name="v2.txt", author=None, justification="moved",
+        )
+    url = reverse("groundtruth:rescoring", args=[series.pk, 2])
+    client.force_login(UserFactory())
+    assert client.get(url).status_code == 403
+    client.force_login(CuratorFactory())
+    page = client.get(url).content.decode()
+    assert f"0 / {len(bss)}</strong> re-scored" in page and "updating" in page
+    for entry in rescoring.entries.all():
+        rescoring_run_entry(entry_id=entry.pk)
+    partial = client.get(url, HTTP_HX_REQUEST="true")
+    assert partial["HX-Refresh"] == "true"
+    page = client.get(url).content.decode()
+    assert f"{len(bss)} / {len(bss)}</strong> re-scored" in page and "finished" in page
+    changed = rescoring.entries.get(submission=using[0])
+    assert f"{changed.after['me_mean']:.6f}" in page
+    assert url in client.get(amendment.version.get_absolute_url()).content.decode()

@@ -22,7 +22,7 @@ from scoring.tasks import score_submission
 from submissions.models import Status, Submission
 from submissions.services import Details, Upload, submission_create_complete
 from tests.factories import UserFactory
-from tests.scoring.conftest import LEASE_S, ROOT, wait_for
+from tests.workers import LEASE_S, ROOT, wait_for
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 

@@ -1,4 +1,5 @@
-"""A real Celery worker process against the test PostgreSQL database and Redis.
+"""A real Celery worker process against the test PostgreSQL database and Redis (fixtures
+`start_worker` and `shared_media`, registered for the whole suite in tests/conftest.py).
 
 Tests that use it are transactional (the worker must see committed rows) and restore the
 catalog's migration data afterwards (`serialized_rollback`). Leases and the sweep are short so
