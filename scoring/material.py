@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from functools import cached_property
 
-from catalog.models import Dataset, PoseSource
+from catalog.models import POSE_SOURCE_PRIORITY, Dataset
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import series_current_version, version_parse
@@ -18,14 +19,50 @@ def read_stored(record: SubmissionFile | LocalizationRun) -> bytes:
         return stored.read()
 
 
-@dataclass
 class GroundTruth:
-    """The current ground-truth versions a BS is scored against."""
+    """The current ground-truth versions a BS is scored against, read only when needed.
 
-    poses: dict[str, tuple[GroundTruthVersion, Trajectory]] = field(default_factory=dict)
-    relations: tuple[GroundTruthVersion, Relations] | None = None
-    corners: tuple[GroundTruthVersion, Landmarks] | None = None
-    headline_source: str | None = None
+    A re-scoring after a corner amendment finds its ATE already stored: parsing the poseGT
+    for nothing would cost more than the ME it recomputes.
+    """
+
+    def __init__(self, dataset: Dataset):
+        series = {(s.kind, s.source): s for s in dataset.gt_series.all()}
+        self.pose_versions: dict[str, GroundTruthVersion] = {}
+        for source in dataset.pose_sources:
+            version = _current(series.get((GroundTruthKind.POSE, source)))
+            if version is not None:
+                self.pose_versions[source] = version
+        self.headline_source: str | None = next(
+            (s.value for s in POSE_SOURCE_PRIORITY if s.value in self.pose_versions), None
+        )
+        self.relations_version = _current(series.get((GroundTruthKind.RELATIONS, "")))
+        self.corners_version = _current(
+            dataset.location.gt_series.filter(kind=GroundTruthKind.CORNERS).first()
+        )
+        self.kidnaps_version = _current(series.get((GroundTruthKind.KIDNAPS, "")))
+        self._parsed: dict[int, object] = {}
+
+    def _parse(self, version: GroundTruthVersion, kind: type) -> object:
+        if version.pk not in self._parsed:
+            parsed = version_parse(version)
+            assert isinstance(parsed, kind)
+            self._parsed[version.pk] = parsed
+        return self._parsed[version.pk]
+
+    def pose(self, source: str) -> Trajectory:
+        return self._parse(self.pose_versions[source], Trajectory)
+
+    def relations(self) -> Relations:
+        return self._parse(self.relations_version, Relations)
+
+    def corners(self) -> Landmarks:
+        return self._parse(self.corners_version, Landmarks)
+
+    def kidnap_count(self) -> int:
+        if self.kidnaps_version is None:
+            return 0
+        return len(self._parse(self.kidnaps_version, KidnapSet))
 
 
 def _current(series: GroundTruthSeries | None) -> GroundTruthVersion | None:
@@ -33,67 +70,46 @@ def _current(series: GroundTruthSeries | None) -> GroundTruthVersion | None:
 
 
 def current_ground_truth(dataset: Dataset) -> GroundTruth:
-    truth = GroundTruth()
-    series = {(s.kind, s.source): s for s in dataset.gt_series.all()}
-    for source in dataset.pose_sources:
-        version = _current(series.get((GroundTruthKind.POSE, source)))
-        if version is not None:
-            parsed = version_parse(version)
-            assert isinstance(parsed, Trajectory)
-            truth.poses[source] = (version, parsed)
-    for source in (PoseSource.GROUNDTRUTH, PoseSource.GPS, PoseSource.EXTENDED):
-        if source.value in truth.poses:
-            truth.headline_source = source.value
-            break
-    version = _current(series.get((GroundTruthKind.RELATIONS, "")))
-    if version is not None:
-        parsed = version_parse(version)
-        assert isinstance(parsed, Relations)
-        truth.relations = (version, parsed)
-    corner_series = dataset.location.gt_series.filter(kind=GroundTruthKind.CORNERS).first()
-    version = _current(corner_series)
-    if version is not None:
-        parsed = version_parse(version)
-        assert isinstance(parsed, Landmarks)
-        truth.corners = (version, parsed)
-    return truth
+    return GroundTruth(dataset)
 
 
-def kidnap_count(dataset: Dataset) -> int:
-    series = dataset.gt_series.filter(kind=GroundTruthKind.KIDNAPS).first()
-    version = _current(series)
-    if version is None:
-        return 0
-    parsed = version_parse(version)
-    return len(parsed) if isinstance(parsed, KidnapSet) else 0
-
-
-@dataclass
 class Material:
-    """A BS's own files, read by the engine (None where the BS did not provide the item)."""
+    """A BS's own files, each read by the engine on first use."""
 
-    trajectory: Trajectory
-    rec: RecLog
-    features: Landmarks | None
-    associations: Associations | None
-    runs: list[tuple[LocalizationRun, Trajectory]]
+    def __init__(self, submission: Submission):
+        self._files = {f.item: f for f in submission.files.all()}
+        self._submission = submission
+
+    def has(self, item: str) -> bool:
+        return item in self._files
+
+    def _read(self, item: str, reader: Callable[..., object]) -> object:
+        record = self._files[item]
+        return reader(read_stored(record), name=record.original_name)
+
+    @cached_property
+    def trajectory(self) -> Trajectory:
+        return self._read(Item.TRAJECTORY, readers.read_estimate)
+
+    @cached_property
+    def rec(self) -> RecLog:
+        return self._read(Item.REC, readers.read_rec)
+
+    @cached_property
+    def features(self) -> Landmarks:
+        return self._read(Item.FEATURES, readers.read_landmarks)
+
+    @cached_property
+    def associations(self) -> Associations:
+        return self._read(Item.ASSOCIATIONS, readers.read_associations)
+
+    @cached_property
+    def run_records(self) -> list[LocalizationRun]:
+        return list(self._submission.localization_runs.select_related("dataset__location"))
+
+    def run_trajectory(self, run: LocalizationRun) -> Trajectory:
+        return readers.read_estimate(read_stored(run), name=run.original_name)
 
 
 def submission_material(submission: Submission) -> Material:
-    files = {f.item: f for f in submission.files.all()}
-
-    def parse(item: str, reader):
-        record = files.get(item)
-        return reader(read_stored(record), name=record.original_name) if record else None
-
-    runs = [
-        (run, readers.read_estimate(read_stored(run), name=run.original_name))
-        for run in submission.localization_runs.select_related("dataset")
-    ]
-    return Material(
-        trajectory=parse(Item.TRAJECTORY, readers.read_estimate),
-        rec=parse(Item.REC, readers.read_rec),
-        features=parse(Item.FEATURES, readers.read_landmarks),
-        associations=parse(Item.ASSOCIATIONS, readers.read_associations),
-        runs=runs,
-    )
+    return Material(submission)

@@ -36,16 +36,10 @@ from scoring.engine.rec import rec
 from scoring.engine.rpe import relations_from_ground_truth, rpe
 from scoring.engine.sle import LocalizationRun as EngineRun
 from scoring.engine.sle import sle
-from scoring.material import (
-    GroundTruth,
-    Material,
-    current_ground_truth,
-    kidnap_count,
-    submission_material,
-)
+from scoring.material import GroundTruth, Material, current_ground_truth, submission_material
 from scoring.models import Score, gt_key_of
 from scoring.table import table_entry_refresh
-from submissions.models import RTSource, Status, Submission
+from submissions.models import Item, RTSource, Status, Submission
 
 logger = logging.getLogger(__name__)
 
@@ -236,37 +230,46 @@ def score_measures(
     lease, and raises TakenOver when another worker has taken the work over.
     """
     scale = ScaleMode.KNOWN if submission.scale_known else ScaleMode.UNKNOWN
+    has_map = material.has(Item.FEATURES) and material.has(Item.ASSOCIATIONS)
 
-    # RT: a value, a fit to the corners (once), or a fit to each poseGT source (in ATE).
+    # RT: a value, a fit to the corners (computed only if an ATE needs it), or a fit to each
+    # poseGT source (inside ATE). Files are parsed only for the measures that are computed.
     rt = _rt_of(submission)
     corner_fit_versions: list[GroundTruthVersion] = []
-    corner_fit = None
-    dropped: list[int] = []
+    corner_fit_cache: dict[str, object] = {}
+
+    def corner_fit():
+        if "fit" not in corner_fit_cache:
+            usable, dropped = _usable_associations(material.associations, truth.corners())
+            try:
+                fit = fit_corners(material.features, truth.corners(), usable, scale=scale)
+            except ScoringError as error:
+                raise ScoringError(f"RT fit to the corners: {error}") from error
+            corner_fit_cache["fit"], corner_fit_cache["dropped"] = fit, dropped
+        return corner_fit_cache["fit"], corner_fit_cache["dropped"]
+
     if submission.rt_source == RTSource.FIT_CORNERS:
-        if truth.corners is None or material.features is None or material.associations is None:
+        if truth.corners_version is None or not has_map:
             outcome.errors[Measure.ATE] = (
                 "an RT fitted to the corners needs the mappingGT, the features and the associations"
             )
         else:
-            corners_version, corners = truth.corners
-            usable, dropped = _usable_associations(material.associations, corners)
-            try:
-                corner_fit = fit_corners(material.features, corners, usable, scale=scale)
-                rt = corner_fit.rt
-                corner_fit_versions = [corners_version]
-            except ScoringError as error:
-                outcome.errors[Measure.ATE] = f"RT fit to the corners: {error}"
+            corner_fit_versions = [truth.corners_version]
 
     step(Measure.ATE)
     headline_rt: RT | None = None
     if Measure.ATE not in outcome.errors:
-        if not truth.poses:
+        if not truth.pose_versions:
             outcome.errors[Measure.ATE] = "the dataset has no poseGT yet"
-        for source, (version, gt) in truth.poses.items():
+        for source, version in truth.pose_versions.items():
             is_headline = source == truth.headline_source
 
-            def compute_ate(gt=gt):
-                result = ate(material.trajectory, gt, rt=rt, scale=scale)
+            def compute_ate(source=source):
+                applied, fit = rt, None
+                if submission.rt_source == RTSource.FIT_CORNERS:
+                    fit, dropped = corner_fit()
+                    applied = fit.rt
+                result = ate(material.trajectory, truth.pose(source), rt=applied, scale=scale)
                 arrays = {
                     "t": result.t,
                     "errors": result.errors,
@@ -276,10 +279,10 @@ def score_measures(
                 if result.rotation_errors is not None:
                     arrays["rotation_errors"] = result.rotation_errors
                 summary = result.summary()
-                if corner_fit is not None:
-                    fit = corner_fit.to_dict()
-                    fit.pop("rt")
-                    summary["corner_fit"] = {**fit, "dropped_associations": dropped}
+                if fit is not None:
+                    details = fit.to_dict()
+                    details.pop("rt")
+                    summary["corner_fit"] = {**details, "dropped_associations": dropped}
                 return summary, arrays
 
             score = _store(
@@ -295,18 +298,20 @@ def score_measures(
                 headline_rt = RT(**score.summary["rt"])
 
     step(Measure.RPE)
-    relations_source = None
-    if truth.relations is not None:
-        relations_version, relations = truth.relations
-        relations_source = "relations"
-    elif truth.headline_source and truth.poses[truth.headline_source][1].has_orientation:
-        relations_version, gt = truth.poses[truth.headline_source]
-        relations = relations_from_ground_truth(gt)
+    relations_source = relations_version = None
+    if truth.relations_version is not None:
+        relations_version, relations_source = truth.relations_version, "relations"
+    elif truth.headline_source and truth.pose(truth.headline_source).has_orientation:
+        relations_version = truth.pose_versions[truth.headline_source]
         relations_source = truth.headline_source
     if relations_source is not None:
         rpe_scale = headline_rt.scale if headline_rt and not submission.scale_known else 1.0
 
         def compute_rpe():
+            if relations_source == "relations":
+                relations = truth.relations()
+            else:
+                relations = relations_from_ground_truth(truth.pose(relations_source))
             result = rpe(material.trajectory, relations, scale=rpe_scale)
             return result.summary(), {
                 "t1": result.t1,
@@ -326,14 +331,14 @@ def score_measures(
         )
 
     step(Measure.ME)
-    if material.features is not None and material.associations is not None:
-        if truth.corners is None:
+    if has_map:
+        if truth.corners_version is None:
             outcome.errors[Measure.ME] = "the location has no mappingGT corner list yet"
         else:
-            corners_version, corners = truth.corners
-            usable, dropped_me = _usable_associations(material.associations, corners)
 
             def compute_me():
+                corners = truth.corners()
+                usable, dropped_me = _usable_associations(material.associations, corners)
                 result = me(material.features, corners, usable, scale=scale)
                 summary = result.summary()
                 summary["dropped_associations"] = dropped_me
@@ -349,14 +354,14 @@ def score_measures(
                 submission,
                 Measure.ME,
                 "",
-                [corners_version],
+                [truth.corners_version],
                 headline=True,
                 compute=compute_me,
                 outcome=outcome,
             )
 
     step(Measure.SLE)
-    if material.runs and headline_rt is not None:
+    if material.run_records and headline_rt is not None:
         _score_sle(submission, material, headline_rt, corner_fit_versions, outcome)
 
     step(Measure.REC)
@@ -387,33 +392,44 @@ def _score_sle(
     extra_versions: list[GroundTruthVersion],
     outcome: Outcome,
 ) -> None:
-    runs: list[EngineRun] = []
+    """SLE over the runs; its GT key names every poseGT and kidnap set it depends on."""
     versions: list[GroundTruthVersion] = list(extra_versions)
     truths: dict[int, GroundTruth] = {}
-    for record, trajectory in material.runs:
-        truth = truths.get(record.dataset_id) or current_ground_truth(record.dataset)
-        truths[record.dataset_id] = truth
+    for record in material.run_records:
+        if record.dataset_id not in truths:
+            truths[record.dataset_id] = current_ground_truth(record.dataset)
+        truth = truths[record.dataset_id]
         if truth.headline_source is None:
             outcome.errors[Measure.SLE] = f"{record.dataset.key} has no poseGT yet"
             return
-        version, gt = truth.poses[truth.headline_source]
+        version = truth.pose_versions[truth.headline_source]
         if version not in versions:
             versions.append(version)
-        runs.append(
+    location = submission.bp_instance.dataset.location
+    localization = {
+        d.pk: truths.get(d.pk) or current_ground_truth(d)
+        for d in location.datasets.exclude(pk=submission.bp_instance.dataset_id)
+    }
+    for truth in localization.values():
+        if truth.kidnaps_version is not None and truth.kidnaps_version not in versions:
+            versions.append(truth.kidnaps_version)
+
+    def runs() -> list[EngineRun]:
+        return [
             EngineRun(
                 kidnap=record.kidnap,
-                trajectory=trajectory,
-                ground_truth=gt,
+                trajectory=material.run_trajectory(record),
+                ground_truth=truths[record.dataset_id].pose(
+                    truths[record.dataset_id].headline_source
+                ),
                 dataset=record.dataset.key,
             )
-        )
-    location = submission.bp_instance.dataset.location
-    expected = sum(
-        kidnap_count(d) for d in location.datasets.exclude(pk=submission.bp_instance.dataset_id)
-    )
+            for record in material.run_records
+        ]
 
     def compute_sle():
-        result = sle(runs, rt=rt, runs_expected=expected or None)
+        expected = sum(truth.kidnap_count() for truth in localization.values())
+        result = sle(runs(), rt=rt, runs_expected=expected or None)
         arrays = {"t": result.t, "errors": result.errors, "run": result.run_of_error}
         if result.rotation_errors is not None:
             arrays["rotation_errors"] = result.rotation_errors
