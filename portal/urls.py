@@ -12,5 +12,6 @@ urlpatterns = [
     path("benchmark/", include("catalog.urls")),
     path("ground-truth/", include("groundtruth.urls")),
     path("solutions/", include("submissions.urls")),
+    path("table/", include("scoring.urls")),
     path("admin/", admin.site.urls),
 ]

@@ -117,8 +117,10 @@ def _enqueue(entry_ids: list[int]) -> None:
 def _claim(entry_id: int) -> RescoringEntry | None:
     now = timezone.now()
     with transaction.atomic():
+        # Lock the entry only: `of` keeps the shared Rescoring row (joined here) unlocked, or
+        # every worker would queue behind the others on it.
         entry = (
-            RescoringEntry.objects.select_for_update()
+            RescoringEntry.objects.select_for_update(of=("self",))
             .select_related("submission", "rescoring__version")
             .filter(pk=entry_id)
             .first()

@@ -1,0 +1,321 @@
+"""Score-table speed: the table page and its exports with 10,000 scored BSs.
+
+Creates a dedicated PostgreSQL database (`rawseeds_bench`, dropped at the end, also after a
+failure), migrates it (which loads the RAWSEEDS catalog: 7 BPs × 11 datasets = 77 BP
+instances), then bulk-creates 10,000 scored BSs with their score-table rows spread over the 77
+instances — `bulk_create`, not the services: this is a read benchmark. Some rows are hidden,
+some are being re-scored, and measures are missing at realistic rates (SLE most often).
+
+Then it requests the score table through Django's test client (the whole middleware stack,
+in this process) and prints, per view, the median and the fastest server time of N runs after
+a warm-up, the time spent in SQL, the number of SQL queries and the response size. The target
+is the table page under 300 ms.
+
+Figures only: nothing here passes or fails. Run it with `.venv/bin/python benchmarks/portal.py`
+(`--runs`, `--bs`; PostgreSQL from BENCH_DATABASE_URL, default postgres@127.0.0.1:5432).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import random
+import statistics
+import sys
+import time
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
+from urllib.parse import urlsplit
+
+import psycopg
+from psycopg import sql
+
+ROOT = Path(__file__).resolve().parents[1]
+DATABASE = "rawseeds_bench"
+TARGET_MS = 300.0
+SERVER = os.environ.get("BENCH_DATABASE_URL", "postgres://postgres@127.0.0.1:5432")
+
+
+def _admin_connection() -> psycopg.Connection:
+    parts = urlsplit(SERVER)
+    return psycopg.connect(
+        host=parts.hostname or "127.0.0.1",
+        port=parts.port or 5432,
+        user=parts.username or "postgres",
+        password=parts.password,
+        dbname="postgres",
+        autocommit=True,
+    )
+
+
+def database_create() -> None:
+    with _admin_connection() as connection:
+        connection.execute(
+            sql.SQL("DROP DATABASE IF EXISTS {} WITH (FORCE)").format(sql.Identifier(DATABASE))
+        )
+        connection.execute(sql.SQL("CREATE DATABASE {}").format(sql.Identifier(DATABASE)))
+
+
+def database_drop() -> None:
+    with _admin_connection() as connection:
+        connection.execute(
+            sql.SQL("DROP DATABASE IF EXISTS {} WITH (FORCE)").format(sql.Identifier(DATABASE))
+        )
+
+
+def django_setup() -> None:
+    os.environ["DJANGO_SETTINGS_MODULE"] = "portal.settings.test"
+    os.environ["TEST_DATABASE_URL"] = f"{SERVER.rstrip('/')}/{DATABASE}"
+    os.environ["DEBUG"] = "0"  # as served: no query log kept
+    sys.path.insert(0, str(ROOT))
+    import django
+
+    django.setup()
+    from django.conf import settings
+
+    settings.ALLOWED_HOSTS = [*settings.ALLOWED_HOSTS, "testserver"]
+
+
+def populate(count: int, seed: int = 2009) -> dict[str, int]:
+    """`count` scored BSs and their table rows, spread over every BP instance."""
+    from django.contrib.auth import get_user_model
+    from django.contrib.auth.models import Group
+
+    from catalog.models import BPInstance, SensorStream
+    from portal.roles import REVIEWERS_GROUP
+    from scoring.models import TableEntry
+    from submissions.models import Status, Submission
+
+    rng = random.Random(seed)
+    users = get_user_model()
+    owners = users.objects.bulk_create(
+        [users(username=f"bench{i:03d}", email=f"bench{i:03d}@example.org") for i in range(200)]
+    )
+    reviewer = users.objects.create(username="bench-reviewer")
+    reviewer.groups.add(Group.objects.get(name=REVIEWERS_GROUP))
+    instances = list(BPInstance.objects.select_related("bp", "dataset__location"))
+    streams = {stream.key: stream for stream in SensorStream.objects.all()}
+    start = datetime(2009, 3, 1, tzinfo=UTC)
+    plans = []
+    for number in range(count):
+        instance = instances[number % len(instances)]
+        bp = instance.bp.key
+        if bp == "multisensor":
+            used = rng.choice([("laser", "monocular"), ("laser", "stereo"), ("laser", "sonar")])
+        else:
+            used = (bp,)
+        used = tuple(sorted({*used, *rng.choice([(), ("odometry",), ("odometry", "imu")])}))
+        published = rng.random() < 0.95
+        figures = {
+            "ate_mean": rng.lognormvariate(-1.5, 0.8),
+            "rpe_translation": rng.lognormvariate(-4.0, 0.6) if rng.random() < 0.9 else None,
+            "rpe_rotation": rng.lognormvariate(-6.0, 0.6),
+            "me_mean": rng.gauss(0.0, 0.02) if rng.random() < 0.75 else None,
+            "sle_mean": rng.lognormvariate(-1.0, 1.0)
+            if instance.dataset.location.key == "bicocca" and rng.random() < 0.6
+            else None,
+            "rec_realtime_factor": rng.lognormvariate(-0.5, 1.0),
+        }
+        if not published and rng.random() < 0.3:
+            figures["ate_mean"] = None  # an inadmissible one: its author keeps it hidden
+        if figures["rpe_translation"] is None:
+            figures["rpe_rotation"] = None
+        plans.append((instance, used, published, figures))
+    submissions = Submission.objects.bulk_create(
+        [
+            Submission(
+                owner=owners[number % len(owners)],
+                bp_instance=instance,
+                title=f"Benchmark SLAM variant {number:05d} on {instance.dataset.key}",
+                authors=[f"Author {number % 997}", f"Coauthor {number % 89}"],
+                corresponding_name=f"Author {number % 997}",
+                corresponding_email="author@example.org",
+                status=Status.SCORED,
+                published=published,
+                submitted_at=start + timedelta(hours=number),
+                scored_at=start + timedelta(hours=number, minutes=5),
+            )
+            for number, (instance, _, published, _) in enumerate(plans)
+        ],
+        batch_size=2000,
+    )
+    through = Submission.sensor_streams.through
+    through.objects.bulk_create(
+        [
+            through(submission_id=submission.pk, sensorstream_id=streams[key].pk)
+            for submission, (_, used, _, _) in zip(submissions, plans, strict=True)
+            for key in used
+        ],
+        batch_size=5000,
+    )
+    entries = []
+    for submission, (instance, used, published, figures) in zip(submissions, plans, strict=True):
+        vectors = {}
+        for key, vector in (
+            ("ate_mean", "ate"),
+            ("rpe_translation", "rpe_translation"),
+            ("rpe_rotation", "rpe_rotation"),
+            ("me_mean", "me"),
+            ("sle_mean", "sle"),
+        ):
+            mean = figures[key]
+            if mean is not None:
+                std = abs(mean) * 0.6
+                vectors[vector] = [mean, std, mean - 3 * std, mean + 3 * std]
+        rtf = figures["rec_realtime_factor"]
+        exponent = rng.uniform(0.8, 1.9)
+        shape = (
+            "sub-linear" if exponent < 0.95 else "linear" if exponent < 1.05 else ("super-linear")
+        )
+        vectors["rec"] = [rtf * 1800.0, rtf, exponent, shape]
+        dataset = instance.dataset
+        entries.append(
+            TableEntry(
+                submission=submission,
+                owner_id_copy=submission.owner_id,
+                published=published,
+                bp=instance.bp,
+                dataset=dataset,
+                location=dataset.location,
+                environment=dataset.environment,
+                sensors="+".join(used),
+                title=submission.title,
+                authors=", ".join(submission.authors),
+                submitted_at=submission.submitted_at,
+                **figures,
+                me_abs_mean=abs(figures["me_mean"]) if figures["me_mean"] is not None else None,
+                rec_shape=shape,
+                admissible=figures["ate_mean"] is not None,
+                vectors=vectors,
+                gt_versions=[
+                    f"poseGT ({(dataset.pose_sources or ['groundtruth'])[0]}) of {dataset.key} v1",
+                    f"RPE relations of {dataset.key} v1",
+                ],
+                rescoring=rng.random() < 0.02,
+            )
+        )
+    TableEntry.objects.bulk_create(entries, batch_size=2000)
+    from django.db import connection
+
+    with connection.cursor() as cursor:
+        cursor.execute("ANALYZE")
+    return {
+        "bs": len(entries),
+        "instances": len(instances),
+        "hidden": sum(1 for e in entries if not e.published),
+        "rescoring": sum(1 for e in entries if e.rescoring),
+        "reviewer": reviewer.pk,
+    }
+
+
+def measure(client, url: str, runs: int) -> dict[str, float]:
+    from django.db import connection
+    from django.test.utils import CaptureQueriesContext
+
+    response = client.get(url)  # warm-up: templates compiled, caches filled
+    assert response.status_code == 200, (url, response.status_code)
+    with CaptureQueriesContext(connection) as captured:
+        response = client.get(url)
+    queries = list(captured.captured_queries)  # a view of the log, which the next request resets
+    sql_ms = sum(float(q["time"]) for q in queries) * 1000.0
+    times = []
+    for _ in range(runs):
+        started = time.perf_counter()
+        response = client.get(url)
+        times.append((time.perf_counter() - started) * 1000.0)
+    return {
+        "median_ms": statistics.median(times),
+        "min_ms": min(times),
+        "sql_ms": sql_ms,
+        "queries": len(queries),
+        "kib": len(response.content) / 1024.0,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--bs", type=int, default=10_000, help="scored BSs to create")
+    parser.add_argument("--runs", type=int, default=15, help="timed requests per view")
+    args = parser.parse_args()
+
+    database_create()
+    try:
+        django_setup()
+        from django.contrib.auth import get_user_model
+        from django.core.management import call_command
+        from django.db import connection
+        from django.test import Client
+
+        started = time.perf_counter()
+        call_command("migrate", verbosity=0)
+        migrated = time.perf_counter()
+        made = populate(args.bs)
+        populated = time.perf_counter()
+        print(
+            f"database {DATABASE}: migrated in {migrated - started:.1f} s; "
+            f"{made['bs']:,} scored BSs over {made['instances']} BP instances "
+            f"({made['hidden']} hidden, {made['rescoring']} being re-scored) "
+            f"bulk-created in {populated - migrated:.1f} s"
+        )
+        with connection.cursor() as cursor:
+            cursor.execute("SELECT version()")
+            print(cursor.fetchone()[0].split(",")[0])
+        anonymous = Client()
+        reviewer = Client()
+        reviewer.force_login(get_user_model().objects.get(pk=made["reviewer"]))
+        views = [
+            ("table, flat (50 rows, ATE ascending)", anonymous, "/table/"),
+            ("table, grouped: BP within dataset", anonymous, "/table/?group=dataset&group=bp"),
+            ("table, grouped by sensor streams", anonymous, "/table/?group=sensors"),
+            ("table, flat, sorted -ME, page 40", anonymous, "/table/?sort=-me_mean&page=40"),
+            ("table, text filter 'variant 01'", anonymous, "/table/?text=variant+01"),
+            ("table, flat, reviewer (hidden too)", reviewer, "/table/"),
+            ("table, grouped, reviewer", reviewer, "/table/?group=dataset&group=bp"),
+            ("table, flat, 500 rows a page", anonymous, "/table/?size=500"),
+            ("export JSON (whole view)", anonymous, "/table/?format=json"),
+            ("export JSON, grouped", anonymous, "/table/?group=dataset&group=bp&format=json"),
+            ("export CSV (whole view)", anonymous, "/table/?format=csv"),
+            ("export LaTeX, grouped", anonymous, "/table/?group=dataset&group=bp&format=latex"),
+            ("compare page, choices only", anonymous, "/table/compare/laser/Bicocca_2009-02-25a/"),
+        ]
+        print()
+        print(
+            f"{'view':<40} {'median ms':>10} {'min ms':>8} {'SQL ms':>8} {'queries':>8} {'KiB':>8}"
+        )
+        results = {}
+        for label, client, url in views:
+            figures = measure(client, url, args.runs)
+            results[label] = figures
+            print(
+                f"{label:<40} {figures['median_ms']:>10.1f} {figures['min_ms']:>8.1f} "
+                f"{figures['sql_ms']:>8.1f} {figures['queries']:>8d} {figures['kib']:>8.0f}"
+            )
+        print()
+        for label in ("table, flat (50 rows, ATE ascending)", "table, grouped: BP within dataset"):
+            median = results[label]["median_ms"]
+            verdict = "under" if median < TARGET_MS else "OVER"
+            print(f"{label}: {median:.1f} ms median, {verdict} the {TARGET_MS:.0f} ms target")
+        print(
+            f"(median of {args.runs} requests after a warm-up, Django test client in-process, "
+            f"DEBUG off; SQL ms and queries from one more request)"
+        )
+    finally:
+        if "django.db" in sys.modules:
+            from django.db import connections
+
+            connections.close_all()
+        database_drop()
+        print(f"database {DATABASE} dropped")
+
+
+def rescoring() -> None:
+    """The re-scoring figures: their own process, database and workers (benchmarks/rescore.py)."""
+    import subprocess
+
+    print("\nre-scoring 1,000 BSs after a corner amendment (benchmarks/rescore.py):", flush=True)
+    subprocess.run([sys.executable, str(Path(__file__).with_name("rescore.py"))], check=False)
+
+
+if __name__ == "__main__":
+    main()
+    rescoring()

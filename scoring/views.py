@@ -1,0 +1,524 @@
+"""The score table's pages: the table itself (with its exports) and the comparison per BP instance.
+
+Views stay thin: what a user may see and how rows are grouped, sorted and filtered are
+`scoring.leaderboard`'s answers; a bad parameter (`TableParamError`) becomes a 400 here. What is
+left in this module is presentation: the cells as shown (4 significant digits, the exact value
+and the whole D4.1 vector in the `title` attribute and in an expandable <details>), the header
+links that keep the view's other parameters, and the comparison's plots, drawn server-side
+with plotly's Python API (plotly.js comes from `submissions:plotly_js`).
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import plotly
+import plotly.graph_objects as go
+from django.http import HttpRequest, HttpResponse
+from django.shortcuts import get_object_or_404, render
+from django.urls import reverse
+from django.views.decorators.http import require_safe
+
+from catalog.models import BPInstance
+from groundtruth.models import GroundTruthKind
+from scoring.leaderboard import (
+    COLUMNS,
+    EXPORT_MAX_ROWS,
+    FIGURE_COLUMNS,
+    GROUP_FIELDS,
+    MAX_COMPARE,
+    REC_VECTOR_LABELS,
+    VECTOR_LABELS,
+    Best,
+    Column,
+    Group,
+    ScoreTable,
+    TableParamError,
+    TableParams,
+    TableRow,
+    compare_ids_from_query,
+    headline_ate_scores,
+    instance_entries,
+    score_table,
+    table_choices,
+    table_csv,
+    table_json,
+    table_latex,
+    table_params_from_query,
+    table_sensor_options,
+)
+from scoring.selectors import score_arrays
+from submissions.views.page import break_gaps, figure_html, style_figure
+
+MAX_LINE_POINTS = 3_000  # per plotted line on the comparison page (numpy slicing)
+# One colour per compared BS (MAX_COMPARE of them), the poseGT in grey beneath.
+PALETTE = (
+    "#0b5cad",
+    "#d9480f",
+    "#2b8a3e",
+    "#862e9c",
+    "#c2255c",
+    "#1098ad",
+    "#e67700",
+    "#5c940d",
+)
+EXPORTS = {
+    "csv": ("text/csv; charset=utf-8", "csv", table_csv),
+    "json": ("application/json; charset=utf-8", "json", table_json),
+    "latex": ("application/x-tex; charset=utf-8", "tex", table_latex),
+}
+
+
+# --------------------------------------------------------------------------------------------
+# Cells
+
+
+def number_text(value: float | None) -> str:
+    if value is None:
+        return "—"
+    if not math.isfinite(value):
+        return str(value)
+    return f"{value:.1f}" if abs(value) >= 1e4 else f"{value:.4g}"
+
+
+@dataclass(frozen=True)
+class Cell:
+    text: str
+    title: str = ""  # the exact value and the D4.1 vector, for hovering
+    vector: tuple[tuple[str, str], ...] = ()  # (label, value) pairs, for the <details>
+    css: str = ""
+    best: bool = False
+
+
+def vector_items(column: Column, vector: object) -> tuple[tuple[str, str], ...]:
+    if not isinstance(vector, list):
+        return ()
+    labels = REC_VECTOR_LABELS if column.vector == "rec" else VECTOR_LABELS
+    return tuple(
+        (label, number_text(item) if isinstance(item, int | float) else str(item))
+        for label, item in zip(labels, vector, strict=False)
+    )
+
+
+def figure_cell(row: TableRow, column: Column, best: dict[str, Best] | None = None) -> Cell:
+    value = row.figures[column.key]
+    if value is None:
+        return Cell("—", "not computed", css="num missing")
+    items = vector_items(column, row.vectors.get(column.vector))
+    unit = f" {column.unit}" if column.unit else ""
+    title = f"{column.label}: {value!r}{unit}"
+    if items:
+        name = "REC" if column.vector == "rec" else "D4.1 vector"
+        title += f" · {name}: " + " · ".join(f"{label} {text}" for label, text in items)
+    chosen = (best or {}).get(column.key)
+    is_best = chosen is not None and chosen.submission_id == row.submission_id
+    return Cell(number_text(value), title, items, css="num", best=is_best)
+
+
+@dataclass(frozen=True)
+class RowView:
+    row: TableRow
+    url: str
+    compare_url: str
+    figures: list[Cell]
+
+
+def row_view(row: TableRow, best: dict[str, Best] | None = None) -> RowView:
+    compare = reverse("scoring:compare", args=[row.bp, row.dataset])
+    return RowView(
+        row=row,
+        url=reverse("submissions:detail", args=[row.submission_id]),
+        compare_url=f"{compare}?bs={row.submission_id}",
+        figures=[figure_cell(row, column, best) for column in FIGURE_COLUMNS],
+    )
+
+
+@dataclass(frozen=True)
+class BestCell:
+    label: str  # the measure's
+    text: str
+    title: str = ""
+    url: str = ""
+
+
+def best_cells(group: Group) -> list[BestCell]:
+    cells = []
+    for column in FIGURE_COLUMNS:
+        chosen = group.best.get(column.key)
+        if chosen is None:
+            cells.append(BestCell(column.label, "—"))
+            continue
+        cells.append(
+            BestCell(
+                column.label,
+                number_text(chosen.value),
+                f"best {column.label}: {chosen.title} (BS #{chosen.submission_id})",
+                reverse("submissions:detail", args=[chosen.submission_id]),
+            )
+        )
+    return cells
+
+
+@dataclass
+class GroupView:
+    group: Group
+    bests: list[BestCell]
+    rows: list[RowView] = field(default_factory=list)
+    children: list[GroupView] = field(default_factory=list)
+    compare_url: str = ""
+
+    @property
+    def shown(self) -> int:
+        return len(self.rows) + sum(len(child.rows) for child in self.children)
+
+
+@dataclass(frozen=True)
+class Header:
+    column: Column
+    url: str
+    state: str  # "asc", "desc" or ""
+    hint: str
+
+
+def headers(params: TableParams) -> list[Header]:
+    """The column headers as links that sort on them and keep the other parameters: the first
+    click sorts a column its natural way (lower is better: ascending), the next reverses it."""
+    current = params.sort.removeprefix("-")
+    descending = params.sort.startswith("-")
+    result = []
+    for column in COLUMNS:
+        if column.key == current:
+            target = column.key if descending else f"-{column.key}"
+            state = "desc" if descending else "asc"
+        else:
+            target = f"-{column.key}" if column.descending_first else column.key
+            state = ""
+        hint = "lower is better" if column.is_figure and column.lower_is_better else ""
+        if column.key == "me_mean":
+            hint = "sorted by |ME mean|: closer to 0 is better"
+        url = "?" + params.query(sort=target, page=1)
+        result.append(Header(column, url, state, hint))
+    return result
+
+
+def _group_views(table: ScoreTable, params: TableParams) -> list[GroupView]:
+    instance_levels = {"bp", "dataset"} == set(table.group_by)
+
+    def compare_url(group: Group, rows: list[TableRow]) -> str:
+        if not instance_levels or not rows:
+            return ""
+        ids = [str(b.submission_id) for b in group.best.values()]
+        ids = list(dict.fromkeys(ids))[:MAX_COMPARE]
+        base = reverse("scoring:compare", args=[rows[0].bp, rows[0].dataset])
+        return f"{base}?" + "&".join(f"bs={i}" for i in ids)
+
+    views = []
+    for page_group in table.page_groups:
+        view = GroupView(page_group.group, best_cells(page_group.group))
+        if page_group.children:
+            for child in page_group.children:
+                view.children.append(
+                    GroupView(
+                        child.group,
+                        best_cells(child.group),
+                        rows=[row_view(row, child.group.best) for row in child.rows],
+                        compare_url=compare_url(child.group, child.rows),
+                    )
+                )
+        else:
+            view.rows = [row_view(row, page_group.group.best) for row in page_group.rows]
+            view.compare_url = compare_url(page_group.group, page_group.rows)
+        views.append(view)
+    return views
+
+
+# --------------------------------------------------------------------------------------------
+# The table
+
+
+def _bad_request(request: HttpRequest, error: TableParamError) -> HttpResponse:
+    return render(
+        request,
+        "scoring/bad_params.html",
+        {"error": error, "table_url": reverse("scoring:table")},
+        status=400,
+    )
+
+
+def _export(table: ScoreTable, export: str) -> HttpResponse:
+    content_type, extension, render_export = EXPORTS[export]
+    response = HttpResponse(render_export(table), content_type=content_type)
+    response["Content-Disposition"] = f'attachment; filename="rawseeds-score-table.{extension}"'
+    response["X-Content-Type-Options"] = "nosniff"
+    return response
+
+
+@require_safe
+def score_table_view(request: HttpRequest) -> HttpResponse:
+    """The score table; its state is the query string (see table_params_from_query), and
+    `format=csv|json|latex` exports the whole view (up to EXPORT_MAX_ROWS rows)."""
+    choices = table_choices()
+    try:
+        params = table_params_from_query(request.GET, choices=choices)
+    except TableParamError as error:
+        return _bad_request(request, error)
+    common = {
+        "user": request.user,
+        "group_by": list(params.group_by),
+        "sort": params.sort,
+        "filters": dict(params.filters),
+    }
+    if params.format:
+        return _export(score_table(**common, page=1, page_size=EXPORT_MAX_ROWS), params.format)
+    table = score_table(**common, page=params.page, page_size=params.page_size)
+    if table.page != params.page:  # past the last page: the links say which page it is
+        params = replace(params, page=table.page)
+    flat_rows = (
+        [row_view(row, table.overall.best) for row in table.rows] if not table.group_by else []
+    )
+    context = {
+        "table": table,
+        "params": params,
+        "headers": headers(params),
+        "figure_columns": FIGURE_COLUMNS,
+        # The best-of-group row spans the columns before and after the figures.
+        "leading_columns": COLUMNS.index(FIGURE_COLUMNS[0]),
+        "trailing_columns": len(COLUMNS) - COLUMNS.index(FIGURE_COLUMNS[-1]) - 1,
+        "flat_rows": flat_rows,
+        "groups": _group_views(table, params),
+        "overall_bests": best_cells(table.overall),
+        "choices": choices,
+        "group_fields": [(key, level.label) for key, level in GROUP_FIELDS.items()],
+        "group_first": params.group_by[0] if params.group_by else "",
+        "group_second": params.group_by[1] if len(params.group_by) > 1 else "",
+        "sensor_options": table_sensor_options(user=request.user),
+        "export_links": [
+            (label, "?" + params.query(format=export, page=1))
+            for export, label in (("csv", "CSV"), ("json", "JSON"), ("latex", "LaTeX"))
+        ],
+        "previous_url": "?" + params.query(page=table.page - 1) if table.has_previous else "",
+        "next_url": "?" + params.query(page=table.page + 1) if table.has_next else "",
+        "page_sizes": (25, 50, 100, 200, 500),
+        "export_max": EXPORT_MAX_ROWS,
+    }
+    return render(request, "scoring/table.html", context)
+
+
+# --------------------------------------------------------------------------------------------
+# The comparison per BP instance
+
+
+def thin(n: int, limit: int = MAX_LINE_POINTS) -> slice:
+    """A stride keeping at most `limit` of n points."""
+    return slice(None, None, max(1, math.ceil(n / limit)))
+
+
+@dataclass
+class Compared:
+    """One chosen BS on the comparison page."""
+
+    row: RowView
+    color: str
+    arrays: dict[str, np.ndarray]
+    pose_version: object | None
+    note: str = ""
+
+
+def trace_name(row: TableRow) -> str:
+    """A BS's legend entry; plotly.js reads a few HTML tags in names, so the title is escaped
+    (it shows the entities as the characters)."""
+    return html.escape(f"#{row.submission_id} {row.title}")
+
+
+def trajectory_figure(compared: list[Compared]) -> go.Figure:
+    """The chosen BSs' trajectories (after RT, at the poseGT instants they were scored at)
+    over the poseGT: one line per poseGT version involved, then one per BS."""
+    fig = go.Figure()
+    drawn: set[object] = set()
+    with_arrays = [c for c in compared if "estimate_xy" in c.arrays]
+    # The poseGT line: from the BS scored over most of it, per poseGT version.
+    for item in sorted(with_arrays, key=lambda c: -len(c.arrays["t"])):
+        version = item.pose_version
+        key = getattr(version, "pk", None)
+        if key in drawn or "ground_truth_xy" not in item.arrays:
+            continue
+        drawn.add(key)
+        t, gt = item.arrays["t"], item.arrays["ground_truth_xy"]
+        keep = thin(len(t))
+        _, x, y = break_gaps(t[keep], gt[keep, 0], gt[keep, 1])
+        label = (
+            f"poseGT v{version.number} ({version.series.source})"
+            if version is not None
+            else "poseGT"
+        )
+        fig.add_trace(
+            go.Scatter(
+                x=x,
+                y=y,
+                mode="lines",
+                name=label,
+                line={"color": "#adb5bd", "width": 4},
+                meta="poseGT",
+            )
+        )
+    for item in with_arrays:
+        t, xy = item.arrays["t"], item.arrays["estimate_xy"]
+        keep = thin(len(t))
+        _, x, y = break_gaps(t[keep], xy[keep, 0], xy[keep, 1])
+        fig.add_trace(
+            go.Scatter(
+                x=x,
+                y=y,
+                mode="lines",
+                name=trace_name(item.row.row),
+                line={"color": item.color, "width": 1.5},
+                meta="bs",
+            )
+        )
+    style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
+    fig.update_yaxes(scaleanchor="x", scaleratio=1)
+    return fig
+
+
+def error_figure(compared: list[Compared]) -> go.Figure:
+    """ATE d_j over time of each chosen BS, on a common time axis."""
+    fig = go.Figure()
+    with_arrays = [c for c in compared if "errors" in c.arrays and len(c.arrays["t"])]
+    origin = min((float(c.arrays["t"][0]) for c in with_arrays), default=0.0)
+    for item in with_arrays:
+        t, errors = item.arrays["t"], item.arrays["errors"]
+        keep = thin(len(t))
+        x, y = break_gaps(t[keep] - origin, errors[keep])
+        fig.add_trace(
+            go.Scatter(
+                x=x,
+                y=y,
+                mode="lines",
+                name=trace_name(item.row.row),
+                line={"color": item.color, "width": 1.2},
+                meta="bs",
+            )
+        )
+    style_figure(
+        fig,
+        xaxis_title=f"time (s after {origin:.6f})",
+        yaxis_title="ATE translation error d_j (m)",
+        yaxis_rangemode="tozero",
+    )
+    return fig
+
+
+@dataclass(frozen=True)
+class SideBySide:
+    label: str
+    unit: str
+    cells: list[Cell]
+
+
+def side_by_side(compared: list[Compared]) -> list[SideBySide]:
+    """The chosen BSs' headline figures, a row per measure, a column per BS; the best of each
+    row marked (ME by |mean|)."""
+    lines = []
+    for index, column in enumerate(FIGURE_COLUMNS):
+        ranks = [
+            abs(v) if column.key == "me_mean" else v
+            for c in compared
+            if (v := c.row.row.figures[column.key]) is not None
+        ]
+        best = min(ranks, default=None)
+        cells = []
+        for item in compared:
+            cell = item.row.figures[index]
+            value = item.row.row.figures[column.key]
+            rank = abs(value) if value is not None and column.key == "me_mean" else value
+            cells.append(
+                Cell(
+                    cell.text,
+                    cell.title,
+                    cell.vector,
+                    cell.css,
+                    best=rank is not None and rank == best and len(compared) > 1,
+                )
+            )
+        lines.append(SideBySide(column.label, column.unit, cells))
+    return lines
+
+
+@require_safe
+def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
+    """One BP instance: its visible BSs to choose from, the chosen ones' trajectories over the
+    poseGT, their ATE error over time and their figures side by side (`?bs=1&bs=2…`)."""
+    instance = get_object_or_404(
+        BPInstance.objects.select_related("bp", "dataset__location"),
+        bp__key=bp,
+        dataset__key=dataset,
+    )
+    try:
+        chosen_ids = compare_ids_from_query(request.GET)
+    except TableParamError as error:
+        return _bad_request(request, error)
+    candidates = instance_entries(user=request.user, bp_key=bp, dataset_key=dataset)
+    by_id = {row.submission_id: row for row in candidates}
+    missing = [pk for pk in chosen_ids if pk not in by_id]
+    chosen = [by_id[pk] for pk in chosen_ids if pk in by_id]
+    scores = headline_ate_scores(submission_ids=[row.submission_id for row in chosen])
+    compared = []
+    for number, row in enumerate(chosen):
+        score = scores.get(row.submission_id)
+        arrays = score_arrays(score) if score is not None and score.ok else {}
+        pose = None
+        if score is not None:
+            pose = next(
+                (v for v in score.gt_versions.all() if v.series.kind == GroundTruthKind.POSE),
+                None,
+            )
+        compared.append(
+            Compared(
+                row=row_view(row),
+                color=PALETTE[number % len(PALETTE)],
+                arrays=arrays,
+                pose_version=pose,
+                note="" if arrays else "no ATE arrays to draw",
+            )
+        )
+    charts = []
+    trajectory_traces: list[str] = []
+    error_traces: list[str] = []
+    if any(c.arrays for c in compared):
+        trajectory = trajectory_figure(compared)
+        errors = error_figure(compared)
+        trajectory_traces = [trace.name for trace in trajectory.data if trace.meta == "bs"]
+        error_traces = [trace.name for trace in errors.data]
+        charts = [
+            (
+                "Trajectories over the poseGT, after RT",
+                figure_html(trajectory, "compare-trajectories", height=560),
+                "each estimate is drawn at the poseGT instants it was scored at",
+            ),
+            ("ATE error over time", figure_html(errors, "compare-errors"), ""),
+        ]
+    chosen_set = set(chosen_ids)
+    return render(
+        request,
+        "scoring/compare.html",
+        {
+            "instance": instance,
+            "candidates": [(row, row.submission_id in chosen_set) for row in candidates],
+            "compared": compared,
+            "missing": missing,
+            "charts": charts,
+            "trajectory_traces": trajectory_traces,
+            "error_traces": error_traces,
+            "side_by_side": side_by_side(compared),
+            "plotly_version": plotly.__version__,
+            "max_compare": MAX_COMPARE,
+            "table_url": reverse("scoring:table")
+            + "?"
+            + TableParams(
+                group_by=("dataset", "bp"), filters={"bp": bp, "dataset": dataset}
+            ).query(),
+        },
+    )
