@@ -9,9 +9,11 @@ urlpatterns = [
     path("accounts/login/", auth_views.LoginView.as_view(), name="login"),
     path("accounts/logout/", auth_views.LogoutView.as_view(), name="logout"),
     path("accounts/signup/", views.signup, name="signup"),
+    path("accounts/profile/", views.profile, name="profile"),
     path("benchmark/", include("catalog.urls")),
     path("ground-truth/", include("groundtruth.urls")),
     path("solutions/", include("submissions.urls")),
     path("table/", include("scoring.urls")),
+    path("api/v1/", include("portal.api.urls")),
     path("admin/", admin.site.urls),
 ]

@@ -1,12 +1,17 @@
-"""Site pages: home and sign-up."""
+"""Site pages: home, sign-up and the profile (API tokens, today's submission quota)."""
 
+from django.contrib import messages
 from django.contrib.auth import login
+from django.contrib.auth.decorators import login_required
 from django.contrib.auth.forms import UserCreationForm
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
+from django.views.decorators.cache import never_cache
 from django.views.decorators.http import require_http_methods
 
 from catalog.selectors import catalog_overview
+from portal.api.throttles import quota_of
+from portal.tokens import NAME_MAX_LENGTH, TokenError, token_create, token_revoke, tokens_of
 
 
 def home(request: HttpRequest) -> HttpResponse:
@@ -29,3 +34,44 @@ def signup(request: HttpRequest) -> HttpResponse:
         login(request, user, backend="django.contrib.auth.backends.ModelBackend")
         return redirect("home")
     return render(request, "registration/signup.html", {"form": form})
+
+
+@never_cache
+@login_required
+@require_http_methods(["GET", "POST"])
+def profile(request: HttpRequest) -> HttpResponse:
+    """The user's API tokens (make one: its key is shown on this answer only; name; revoke)
+    and what is left of today's submission quota."""
+    new_key = None
+    new_token = None
+    error = ""
+    if request.method == "POST":
+        action = request.POST.get("action")
+        if action == "create":
+            try:
+                new_token, new_key = token_create(
+                    user=request.user, name=request.POST.get("name", "")
+                )
+            except TokenError as refused:
+                error = refused.message
+        elif action == "revoke":
+            token = tokens_of(request.user).filter(pk=_int(request.POST.get("token"))).first()
+            if token is None:
+                messages.error(request, "No such token among yours.")
+            else:
+                token_revoke(token=token, user=request.user)
+                messages.success(request, f"Token “{token.name}” revoked: it no longer works.")
+            return redirect("profile")
+    context = {
+        "tokens": tokens_of(request.user),
+        "new_key": new_key,
+        "new_token": new_token,
+        "error": error,
+        "name_max_length": NAME_MAX_LENGTH,
+        "quota": quota_of(request.user),
+    }
+    return render(request, "registration/profile.html", context, status=400 if error else 200)
+
+
+def _int(text: str | None) -> int | None:
+    return int(text) if text and text.isdigit() and len(text) < 19 else None

@@ -29,6 +29,9 @@ INSTALLED_APPS = [
     "django.contrib.messages",
     "whitenoise.runserver_nostatic",
     "django.contrib.staticfiles",
+    "rest_framework",
+    "drf_spectacular",
+    "drf_spectacular_sidecar",  # Swagger UI's files, served here: the docs work offline
     "portal",
     "catalog",
     "groundtruth",
@@ -177,6 +180,60 @@ CELERY_BEAT_SCHEDULE: dict[str, dict[str, object]] = {
         "task": "scoring.tasks.sweep_stuck_submissions",
         "schedule": SCORING_SWEEP_INTERVAL_S,
     },
+}
+
+# --- API (/api/v1/, portal/api/) -------------------------------------------------------------
+# Writes need an account; reads are public, and every view checks who may see what (the
+# selectors' object permissions). Rates are per user (per address when anonymous), and
+# SUBMISSION_QUOTA_PER_DAY caps the BSs a user submits per UTC day (failed ones do not count).
+SUBMISSION_QUOTA_PER_DAY = env.int("SUBMISSION_QUOTA_PER_DAY", default=20)
+REST_FRAMEWORK = {
+    "DEFAULT_AUTHENTICATION_CLASSES": [
+        "portal.api.auth.TokenAuthentication",
+        "rest_framework.authentication.SessionAuthentication",
+    ],
+    "DEFAULT_PERMISSION_CLASSES": ["rest_framework.permissions.IsAuthenticatedOrReadOnly"],
+    "DEFAULT_THROTTLE_CLASSES": [
+        "portal.api.throttles.UserRateThrottle",
+        "portal.api.throttles.AnonRateThrottle",
+    ],
+    "DEFAULT_THROTTLE_RATES": {
+        "user": env("API_THROTTLE_USER", default="120/min"),
+        "anon": env("API_THROTTLE_ANON", default="30/min"),
+        "token_create": env("API_THROTTLE_TOKEN_CREATE", default="10/min"),
+    },
+    "DEFAULT_RENDERER_CLASSES": ["rest_framework.renderers.JSONRenderer"],
+    "DEFAULT_PARSER_CLASSES": [
+        "rest_framework.parsers.JSONParser",
+        "rest_framework.parsers.MultiPartParser",
+        "rest_framework.parsers.FormParser",
+    ],
+    "EXCEPTION_HANDLER": "portal.api.errors.exception_handler",
+    # `format` is a parameter of the score table, not a renderer switch (JSON only here).
+    "URL_FORMAT_OVERRIDE": None,
+    "DEFAULT_SCHEMA_CLASS": "portal.api.errors.AutoSchema",
+}
+SPECTACULAR_SETTINGS = {
+    "TITLE": "RAWSEEDS Benchmark Portal API",
+    "DESCRIPTION": (
+        "Everything the portal's pages do for a submitter: the catalog, the ground truth, the "
+        "score table, Benchmark Solutions (create, upload, submit, publish, hide) and their "
+        "scores. Authenticate with `Authorization: Token <key>` (make a token on your "
+        "profile page, /accounts/profile/) or with the browser's session. Every error is "
+        '`{"error": {"code", "message", "field", "file", "line", "reason"}}`.'
+    ),
+    "VERSION": "1.0.0",
+    "SERVE_INCLUDE_SCHEMA": False,
+    "SCHEMA_PATH_PREFIX": "/api/v1",
+    "COMPONENT_SPLIT_REQUEST": True,
+    "ENUM_NAME_OVERRIDES": {
+        "RTSourceEnum": "submissions.models.RTSource",
+        "PoseSourceEnum": "catalog.models.PoseSource",
+        "StatusEnum": "submissions.models.Status",
+    },
+    "SWAGGER_UI_DIST": "SIDECAR",
+    "SWAGGER_UI_FAVICON_HREF": "SIDECAR",
+    "REDOC_DIST": "SIDECAR",
 }
 
 LOGGING = {

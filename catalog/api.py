@@ -1,0 +1,201 @@
+"""The catalog in the API (public, read-only): BPs, datasets, BP instances."""
+
+from __future__ import annotations
+
+from django.db.models import QuerySet
+from django.shortcuts import get_object_or_404
+from drf_spectacular.types import OpenApiTypes
+from drf_spectacular.utils import OpenApiParameter, extend_schema, extend_schema_field
+from rest_framework import serializers
+from rest_framework.permissions import AllowAny
+from rest_framework.request import Request
+from rest_framework.response import Response
+
+from catalog import selectors
+from catalog.models import BenchmarkProblem, BPInstance, Dataset
+from groundtruth.selectors import series_list
+from portal.api import ApiView
+from portal.api.errors import ApiError
+
+TAG = "catalog"
+
+
+class _Keys(serializers.ListField):
+    """The keys of a many-to-many relation (sensor streams)."""
+
+    child = serializers.CharField()
+
+    def to_representation(self, value: object) -> list[str]:
+        return sorted(item.key for item in value.all())
+
+
+class LocationRefSerializer(serializers.Serializer):
+    key = serializers.CharField()
+    name = serializers.CharField()
+    synthetic = serializers.BooleanField()
+
+
+class BPSerializer(serializers.ModelSerializer):
+    sensor_streams = _Keys(help_text="The BP's sensor streams (keys).")
+    mandatory_measures = serializers.ListField(child=serializers.CharField())
+    recommended_measures = serializers.ListField(child=serializers.CharField())
+    instance_count = serializers.IntegerField()
+
+    class Meta:
+        model = BenchmarkProblem
+        fields = (
+            "key",
+            "name",
+            "description",
+            "sensor_streams",
+            "any_two_streams",
+            "mandatory_measures",
+            "recommended_measures",
+            "instance_count",
+        )
+
+
+class InstanceSerializer(serializers.Serializer):
+    key = serializers.CharField(help_text="`bp/dataset`.")
+    bp = serializers.CharField(source="bp.key")
+    bp_name = serializers.CharField(source="bp.name")
+    dataset = serializers.CharField(source="dataset.key")
+    location = serializers.CharField(source="dataset.location.key")
+    environment = serializers.CharField(source="dataset.environment")
+
+
+class BPDetailSerializer(BPSerializer):
+    instances = serializers.SerializerMethodField()
+
+    class Meta(BPSerializer.Meta):
+        fields = (*BPSerializer.Meta.fields, "instances")
+
+    @extend_schema_field(InstanceSerializer(many=True))
+    def get_instances(self, bp: BenchmarkProblem) -> list[dict[str, object]]:
+        return InstanceSerializer(selectors.bp_instances(bp).select_related("bp"), many=True).data
+
+
+class DatasetSerializer(serializers.ModelSerializer):
+    location = LocationRefSerializer()
+    sensor_streams = _Keys(help_text="The dataset's sensor streams (keys).")
+    pose_sources = serializers.ListField(child=serializers.CharField())
+    headline_source = serializers.CharField(
+        allow_null=True, help_text="The poseGT source the headline scores use."
+    )
+
+    class Meta:
+        model = Dataset
+        fields = (
+            "key",
+            "location",
+            "environment",
+            "duration_s",
+            "description",
+            "sensor_streams",
+            "pose_sources",
+            "headline_source",
+            "synthetic",
+        )
+
+
+class SeriesRefSerializer(serializers.Serializer):
+    id = serializers.IntegerField()
+    kind = serializers.CharField()
+    source = serializers.CharField()
+    current_version = serializers.IntegerField(source="current_number", allow_null=True)
+
+
+class DatasetDetailSerializer(DatasetSerializer):
+    instances = serializers.SerializerMethodField()
+    ground_truth = serializers.SerializerMethodField()
+
+    class Meta(DatasetSerializer.Meta):
+        fields = (*DatasetSerializer.Meta.fields, "instances", "ground_truth")
+
+    @extend_schema_field(InstanceSerializer(many=True))
+    def get_instances(self, dataset: Dataset) -> list[dict[str, object]]:
+        instances = selectors.dataset_instances(dataset).select_related("dataset__location")
+        return InstanceSerializer(instances, many=True).data
+
+    @extend_schema_field(SeriesRefSerializer(many=True))
+    def get_ground_truth(self, dataset: Dataset) -> list[dict[str, object]]:
+        """The dataset's series and its location's corner list."""
+        order = ("kind", "source", "pk")
+        series = [
+            *series_list(dataset=dataset).order_by(*order),
+            *series_list(location=dataset.location).order_by(*order),
+        ]
+        return SeriesRefSerializer(series, many=True).data
+
+
+# --------------------------------------------------------------------------------------------
+# Views
+
+
+class BPListView(ApiView):
+    permission_classes = (AllowAny,)
+
+    @extend_schema(tags=[TAG], summary="The 7 BPs of D4.1", responses=BPSerializer(many=True))
+    def get(self, request: Request) -> Response:
+        bps = selectors.bp_list().order_by("order", "key")  # an annotation drops Meta.ordering
+        return Response(BPSerializer(bps, many=True).data)
+
+
+class BPDetailView(ApiView):
+    permission_classes = (AllowAny,)
+
+    @extend_schema(tags=[TAG], summary="One BP with its instances", responses=BPDetailSerializer)
+    def get(self, request: Request, key: str) -> Response:
+        bp = get_object_or_404(selectors.bp_list(), key=key)
+        return Response(BPDetailSerializer(bp).data)
+
+
+class DatasetListView(ApiView):
+    permission_classes = (AllowAny,)
+
+    @extend_schema(tags=[TAG], summary="The datasets", responses=DatasetSerializer(many=True))
+    def get(self, request: Request) -> Response:
+        return Response(DatasetSerializer(selectors.dataset_list(), many=True).data)
+
+
+class DatasetDetailView(ApiView):
+    permission_classes = (AllowAny,)
+
+    @extend_schema(
+        tags=[TAG],
+        summary="One dataset with its BP instances and ground-truth series",
+        responses=DatasetDetailSerializer,
+    )
+    def get(self, request: Request, key: str) -> Response:
+        dataset = get_object_or_404(selectors.dataset_list(), key=key)
+        return Response(DatasetDetailSerializer(dataset).data)
+
+
+def _catalog_filter(request: Request, name: str, queryset: QuerySet) -> str:
+    value = request.query_params.get(name, "").strip()
+    if value and not queryset.filter(key=value).exists():
+        raise ApiError(f"{name}: no {name} {value!r}", code="invalid_parameter", field=name)
+    return value
+
+
+class InstanceListView(ApiView):
+    permission_classes = (AllowAny,)
+
+    @extend_schema(
+        tags=[TAG],
+        summary="BP instances (a BP on a dataset), optionally of one BP or dataset",
+        parameters=[
+            OpenApiParameter("bp", OpenApiTypes.STR, description="A BP key, e.g. laser."),
+            OpenApiParameter("dataset", OpenApiTypes.STR, description="A dataset key."),
+        ],
+        responses=InstanceSerializer(many=True),
+    )
+    def get(self, request: Request) -> Response:
+        bp = _catalog_filter(request, "bp", BenchmarkProblem.objects.all())
+        dataset = _catalog_filter(request, "dataset", Dataset.objects.all())
+        instances = BPInstance.objects.select_related("bp", "dataset__location")
+        if bp:
+            instances = instances.filter(bp__key=bp)
+        if dataset:
+            instances = instances.filter(dataset__key=dataset)
+        return Response(InstanceSerializer(instances, many=True).data)

@@ -1,0 +1,630 @@
+"""`manifest.toml`: what a submission folder holds, read and checked without a server.
+
+The manifest names the BS's facts (items 1–4 and 9 of D4.1, the RT choice of item 15) and
+the file of every uploaded item. `read_manifest` reports every problem it finds, each as
+`manifest.toml:line: reason`, and still returns what it could read, so that `validate` can go
+on to check the data files the manifest does name.
+
+Decisions:
+- `features_derived` (item 12 applies) and `trajectory_interpolated` (item 14 applies) may be
+  set; left out, each is true exactly when its document (`feature_procedure`,
+  `interpolation`) is given. Set to true, the document is required.
+- `mapping_gt_version` (item 9) goes with the features and associations (items 10, 11): all
+  three or none.
+- Paths are relative to the folder, written with `/`, and must stay inside it: no `..`, no
+  absolute path, no symbolic link that leads out.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+import tomllib
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+
+MANIFEST = "manifest.toml"
+
+BENCHMARK_PROBLEMS = (
+    "laser",
+    "monocular",
+    "stereo",
+    "trinocular",
+    "omnidirectional",
+    "sonar",
+    "multisensor",
+)
+RT_SOURCES = ("value", "fit-trajectory", "fit-corners")
+
+# Every uploadable item: its D4.1 number (for messages) and its kind.
+ITEMS: dict[str, tuple[str, str]] = {
+    "algorithm": ("item 5", "document"),
+    "source_code": ("item 6", "archive"),
+    "full_output": ("item 7", "archive"),
+    "output_format": ("item 8", "document"),
+    "features": ("item 10", "data"),
+    "associations": ("item 11", "data"),
+    "feature_procedure": ("item 12", "document"),
+    "trajectory": ("item 13", "data"),
+    "interpolation": ("item 14", "document"),
+    "rt_explanation": ("item 15", "document"),
+    "rec": ("the REC file", "data"),
+}
+REQUIRED_ITEMS = (
+    "algorithm",
+    "full_output",
+    "output_format",
+    "trajectory",
+    "rt_explanation",
+    "rec",
+)
+SLE_ALGORITHM_ITEM = "sle_algorithm"  # the API's field for [sle].algorithm
+
+_TOP_KEYS = (
+    "title",
+    "authors",
+    "bp",
+    "dataset",
+    "sensors",
+    "scale_known",
+    "features_derived",
+    "trajectory_interpolated",
+    "mapping_gt_version",
+    "contact",
+    "rt",
+    "files",
+    "sle",
+)
+_CONTACT_KEYS = ("corresponding", "faculty")
+_PERSON_KEYS = ("name", "email")
+_RT_KEYS = ("source", "x", "y", "theta")
+_SLE_KEYS = ("algorithm", "runs")
+_RUN_KEYS = ("dataset", "kidnap", "trajectory")
+_EMAIL = re.compile(r"[^@\s]+@[^@\s]+\.[^@\s]+\Z")
+TITLE_MAX = 200
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with a submission folder, shown as `file:line: reason`."""
+
+    file: str
+    line: int | None
+    reason: str
+
+    def __str__(self) -> str:
+        if self.line is not None:
+            return f"{self.file}:{self.line}: {self.reason}"
+        return f"{self.file}: {self.reason}"
+
+
+@dataclass(frozen=True)
+class Person:
+    name: str
+    email: str
+
+
+@dataclass(frozen=True)
+class RTChoice:
+    """Item 15: how RT(1st pose → GT frame) is determined; x, y, theta only for `value`."""
+
+    source: str
+    x: float | None = None
+    y: float | None = None
+    theta: float | None = None
+
+
+@dataclass(frozen=True)
+class SLERun:
+    dataset: str
+    kidnap: float
+    trajectory: str  # relative to the folder
+
+
+@dataclass
+class Manifest:
+    """What the manifest says; `files` holds only the items whose path is usable."""
+
+    folder: Path
+    title: str = ""
+    authors: list[str] = field(default_factory=list)
+    bp: str = ""
+    dataset: str = ""
+    sensors: list[str] = field(default_factory=list)
+    scale_known: bool = True
+    features_derived: bool = False
+    trajectory_interpolated: bool = False
+    mapping_gt_version: int | None = None
+    corresponding: Person | None = None
+    faculty: Person | None = None
+    rt: RTChoice | None = None
+    files: dict[str, str] = field(default_factory=dict)  # item → path relative to the folder
+    sle_algorithm: str | None = None
+    sle_runs: list[SLERun] = field(default_factory=list)
+
+    def path(self, relative: str) -> Path:
+        return self.folder / relative
+
+    def display(self, relative: str) -> str:
+        """A folder's file as the user would type it (FOLDER/relative)."""
+        return str(self.folder / relative)
+
+    def details(self) -> dict[str, object]:
+        """The API's `details` field."""
+        rt = self.rt or RTChoice("fit-trajectory")
+        return {
+            "title": self.title,
+            "authors": list(self.authors),
+            "corresponding": (
+                {"name": self.corresponding.name, "email": self.corresponding.email}
+                if self.corresponding
+                else None
+            ),
+            "faculty": (
+                {"name": self.faculty.name, "email": self.faculty.email} if self.faculty else None
+            ),
+            "bp": self.bp,
+            "dataset": self.dataset,
+            "sensors": list(self.sensors),
+            "scale_known": self.scale_known,
+            "features_derived": self.features_derived,
+            "trajectory_interpolated": self.trajectory_interpolated,
+            "rt": {"source": rt.source, "x": rt.x, "y": rt.y, "theta": rt.theta},
+            "mapping_gt_version": self.mapping_gt_version,
+            "draft": False,
+        }
+
+    def uploads(self) -> list[tuple[str, str]]:
+        """(API field, path relative to the folder) of every file to upload, items first,
+        then the SLE algorithm and the runs as `sle_run_0`, `sle_run_1`, …"""
+        fields = [(item, self.files[item]) for item in ITEMS if item in self.files]
+        if self.sle_algorithm is not None:
+            fields.append((SLE_ALGORITHM_ITEM, self.sle_algorithm))
+        fields += [(f"sle_run_{n}", run.trajectory) for n, run in enumerate(self.sle_runs)]
+        return fields
+
+    def sle_runs_field(self) -> list[dict[str, object]]:
+        """The API's `sle_runs` field, in the order of the `sle_run_N` files."""
+        return [{"dataset": run.dataset, "kidnap": run.kidnap} for run in self.sle_runs]
+
+
+class _Lines:
+    """Best-effort line numbers of keys in the manifest's text (tomllib gives none).
+
+    Knows `[table]` and `[[array]]` headers and `key = ` lines (dotted keys too); a key that
+    is not found gets the line of its nearest enclosing table, or no line at all.
+    """
+
+    _HEADER = re.compile(r"\s*(\[\[?)\s*([A-Za-z0-9_.\-\s\"']+?)\s*\]\]?\s*(#.*)?$")
+    _KEY = re.compile(r"\s*([A-Za-z0-9_\-]+(?:\s*\.\s*[A-Za-z0-9_\-]+)*)\s*=")
+
+    def __init__(self, text: str):
+        self.lines: dict[str, int] = {}
+        counts: dict[str, int] = {}
+        table = ""
+        array, entries, depth = "", 0, 0  # an array value that spans lines: `runs = [`
+        for number, line in enumerate(text.splitlines(), start=1):
+            if depth > 0:  # inside a multi-line array: each `{` starts an entry
+                entries = self._entries(array, entries, line, number)
+                depth += line.count("[") - line.count("]")
+                continue
+            header = self._HEADER.match(line)
+            if header:
+                name = ".".join(p.strip().strip("\"'") for p in header[2].split("."))
+                if header[1] == "[[":
+                    index = counts.get(name, 0)
+                    counts[name] = index + 1
+                    name = f"{name}[{index}]"
+                table = name
+                self.lines.setdefault(table, number)
+                continue
+            key = self._KEY.match(line)
+            if key:
+                dotted = ".".join(p.strip() for p in key[1].split("."))
+                path = f"{table}.{dotted}" if table else dotted
+                self.lines.setdefault(path, number)
+                value = line[key.end() :]
+                if value.lstrip().startswith("["):
+                    array = path
+                    entries = self._entries(array, 0, value, number)
+                    depth = value.count("[") - value.count("]")
+
+    def _entries(self, array: str, first: int, text: str, number: int) -> int:
+        for index in range(first, first + text.count("{")):
+            self.lines.setdefault(f"{array}[{index}]", number)
+        return first + text.count("{")
+
+    def of(self, path: str) -> int | None:
+        while path:
+            if path in self.lines:
+                return self.lines[path]
+            cut = max(path.rfind("."), path.rfind("["))
+            path = path[:cut] if cut > 0 else ""
+        return None
+
+
+class _Reader:
+    def __init__(self, folder: Path, text: str, display: str):
+        self.folder = folder
+        self.display = display
+        self.lines = _Lines(text)
+        self.problems: list[Problem] = []
+
+    def problem(self, where: str, reason: str) -> None:
+        self.problems.append(Problem(self.display, self.lines.of(where) or 1, reason))
+
+    # -- shapes -----------------------------------------------------------------------------
+
+    def unknown_keys(self, table: dict, known: Iterable[str], where: str) -> None:
+        known = tuple(known)
+        for key in table:
+            if key in known:
+                continue
+            close = difflib.get_close_matches(key, known, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(known)})"
+            self.problem(f"{where}.{key}" if where else key, f"unknown key {key!r}{hint}")
+
+    def table(self, parent: dict, key: str, where: str, *, required: bool) -> dict | None:
+        value = parent.get(key)
+        name = f"{where}.{key}" if where else key
+        if value is None:
+            if required:
+                self.problem(where, f"[{name}] is missing")
+            return None
+        if not isinstance(value, dict):
+            self.problem(name, f"{name} must be a table")
+            return None
+        return value
+
+    def string(self, table: dict, key: str, where: str, *, required: bool) -> str | None:
+        name = f"{where}.{key}" if where else key
+        value = table.get(key)
+        if value is None:
+            if required:
+                self.problem(where, f"{name} is missing")
+            return None
+        if not isinstance(value, str) or not value.strip():
+            self.problem(name, f"{name} must be a non-empty string")
+            return None
+        return value.strip()
+
+    def strings(self, table: dict, key: str, what: str) -> list[str]:
+        value = table.get(key)
+        if value is None:
+            self.problem("", f"{key} is missing: {what}")
+            return []
+        if (
+            not isinstance(value, list)
+            or not value
+            or not all(isinstance(v, str) and v.strip() for v in value)
+        ):
+            self.problem(key, f"{key} must be a non-empty list of non-empty strings: {what}")
+            return []
+        values = [v.strip() for v in value]
+        repeated = sorted({v for v in values if values.count(v) > 1})
+        if repeated:
+            self.problem(key, f"{key} names {', '.join(repeated)} more than once")
+        return values
+
+    def boolean(self, table: dict, key: str) -> bool | None:
+        value = table.get(key)
+        if value is not None and not isinstance(value, bool):
+            self.problem(key, f"{key} must be true or false")
+            return None
+        return value
+
+    def number(self, table: dict, key: str, where: str) -> float | None:
+        name = f"{where}.{key}"
+        value = table.get(key)
+        if value is None:
+            return None
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
+        ):
+            self.problem(name, f"{name} must be a finite number")
+            return None
+        return float(value)
+
+    def person(self, contact: dict, key: str, *, required: bool) -> Person | None:
+        where = f"contact.{key}"
+        value = self.table(contact, key, "contact", required=False)
+        if value is None:
+            if required:
+                self.problem(
+                    "contact",
+                    f"{where} is missing: item 3 needs the corresponding author's name and email",
+                )
+            return None
+        self.unknown_keys(value, _PERSON_KEYS, where)
+        name = self.string(value, "name", where, required=True)
+        email = self.string(value, "email", where, required=True)
+        if email is not None and not _EMAIL.match(email):
+            self.problem(f"{where}.email", f"{where}.email: {email!r} is not an email address")
+            email = None
+        if name is None or email is None:
+            return None
+        return Person(name, email)
+
+    def path(self, value: object, where: str) -> str | None:
+        """A path relative to the folder, checked: inside it, an existing regular file."""
+        if not isinstance(value, str) or not value.strip():
+            self.problem(where, f"{where} must be a file name (a non-empty string)")
+            return None
+        if "\\" in value:
+            self.problem(where, f"{where} = {value!r}: write paths with / (not \\)")
+            return None
+        pure = PurePosixPath(value)
+        if pure.is_absolute() or re.match(r"[A-Za-z]:", value):
+            self.problem(
+                where, f"{where} = {value!r}: an absolute path; give it relative to the folder"
+            )
+            return None
+        if ".." in pure.parts:
+            self.problem(where, f"{where} = {value!r}: .. leads out of the folder")
+            return None
+        path = self.folder / pure
+        try:
+            inside = path.resolve().is_relative_to(self.folder.resolve())
+        except (OSError, RuntimeError) as error:  # a symbolic link loop
+            self.problem(where, f"{where} = {value!r}: cannot resolve it ({error})")
+            return None
+        if not inside:
+            self.problem(
+                where, f"{where} = {value!r}: a symbolic link that leads out of the folder"
+            )
+            return None
+        if not path.exists():
+            self.problem(where, f"{where} = {value!r}: no such file in {self.folder}")
+            return None
+        if not path.is_file():
+            self.problem(where, f"{where} = {value!r}: not a regular file")
+            return None
+        return pure.as_posix()
+
+
+def read_manifest(folder: str | Path) -> tuple[Manifest | None, list[Problem]]:
+    """Read and check `folder/manifest.toml`: (what it says, every problem found).
+
+    The manifest is None only when it cannot be read at all (missing, not TOML).
+    """
+    folder = Path(folder)
+    path = folder / MANIFEST
+    display = str(path)
+    if not folder.is_dir():
+        return None, [Problem(str(folder), None, "not a folder")]
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        return None, [Problem(display, None, f"no {MANIFEST}: every submission folder needs one")]
+    except UnicodeDecodeError as error:
+        return None, [Problem(display, None, f"not UTF-8 text ({error.reason})")]
+    except OSError as error:
+        return None, [Problem(display, None, f"cannot read: {error.strerror}")]
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        return None, [_toml_problem(display, error, text)]
+    reader = _Reader(folder, text, display)
+    manifest = _read(reader, data, folder)
+    return manifest, reader.problems
+
+
+def _toml_problem(display: str, error: tomllib.TOMLDecodeError, text: str) -> Problem:
+    # tomllib says "Invalid value (at line 3, column 9)".
+    message = str(error)
+    match = re.search(r"\s*\(at line (\d+), column \d+\)\s*$", message)
+    if match:
+        return Problem(display, int(match[1]), f"not valid TOML: {message[: match.start()]}")
+    match = re.search(r"\s*\(at end of document\)\s*$", message)
+    if match:
+        last = max(1, len(text.splitlines()))
+        return Problem(display, last, f"not valid TOML: {message[: match.start()]} at the end")
+    return Problem(display, 1, f"not valid TOML: {message}")
+
+
+def _read(reader: _Reader, data: dict, folder: Path) -> Manifest:
+    m = Manifest(folder=folder)
+    reader.unknown_keys(data, _TOP_KEYS, "")
+    m.title = reader.string(data, "title", "", required=True) or ""
+    if len(m.title) > TITLE_MAX:
+        reader.problem("title", f"title (item 1) is longer than {TITLE_MAX} characters")
+    m.authors = reader.strings(data, "authors", "item 2, the authors in order")
+    bp = reader.string(data, "bp", "", required=True)
+    if bp is not None and bp not in BENCHMARK_PROBLEMS:
+        reader.problem(
+            "bp", f"bp {bp!r} is not a Benchmark Problem ({', '.join(BENCHMARK_PROBLEMS)})"
+        )
+    m.bp = bp or ""
+    m.dataset = reader.string(data, "dataset", "", required=True) or ""
+    m.sensors = reader.strings(data, "sensors", "the sensor streams the BS used")
+    scale_known = reader.boolean(data, "scale_known")
+    m.scale_known = True if scale_known is None else scale_known
+    version = data.get("mapping_gt_version")
+    if version is not None and (
+        isinstance(version, bool) or not isinstance(version, int) or version < 1
+    ):
+        reader.problem(
+            "mapping_gt_version", "mapping_gt_version (item 9) must be a version number (1, 2, …)"
+        )
+        version = None
+    m.mapping_gt_version = version
+
+    contact = reader.table(data, "contact", "", required=True)
+    if contact is not None:
+        reader.unknown_keys(contact, _CONTACT_KEYS, "contact")
+        m.corresponding = reader.person(contact, "corresponding", required=True)
+        m.faculty = reader.person(contact, "faculty", required=False)
+
+    m.rt = _read_rt(reader, data, scale_known=m.scale_known)
+
+    files = reader.table(data, "files", "", required=True)
+    given: set[str] = set()
+    if files is not None:
+        reader.unknown_keys(files, ITEMS, "files")
+        for item in ITEMS:
+            if item in files:
+                given.add(item)
+                relative = reader.path(files[item], f"files.{item}")
+                if relative is not None:
+                    m.files[item] = relative
+    _check_items(reader, data, m, given, files is not None)
+    _read_sle(reader, data, m)
+    return m
+
+
+def _read_rt(reader: _Reader, data: dict, *, scale_known: bool) -> RTChoice | None:
+    rt = reader.table(data, "rt", "", required=True)
+    if rt is None:
+        return None
+    reader.unknown_keys(rt, _RT_KEYS, "rt")
+    source = reader.string(rt, "source", "rt", required=True)
+    if source is None:
+        return None
+    if source not in RT_SOURCES:
+        reader.problem("rt.source", f"rt.source {source!r} is not one of {', '.join(RT_SOURCES)}")
+        return None
+    values = {key: reader.number(rt, key, "rt") for key in ("x", "y", "theta")}
+    if source == "value":
+        missing = [key for key in values if key not in rt]
+        if missing:
+            reader.problem(
+                "rt",
+                f"an RT given as a value (item 15) needs x, y and theta: "
+                f"{', '.join('rt.' + key for key in missing)} missing",
+            )
+        if not scale_known:
+            reader.problem(
+                "rt.source",
+                "scale_known = false: the scale is fitted, so the RT "
+                'must be too (rt.source = "fit-trajectory" or "fit-corners")',
+            )
+        return RTChoice(source, **values)
+    extra = [key for key in values if key in rt]
+    if extra:
+        reader.problem(
+            f"rt.{extra[0]}",
+            f'rt.{", rt.".join(extra)} only go with rt.source = "value" (this RT is {source})',
+        )
+    return RTChoice(source)
+
+
+def _check_items(
+    reader: _Reader, data: dict, m: Manifest, given: set[str], have_files: bool
+) -> None:
+    if have_files:
+        for item in REQUIRED_ITEMS:
+            if item not in given:
+                number = ITEMS[item][0]
+                reader.problem("files", f"files.{item} ({number}) is required")
+    features, associations = "features" in given, "associations" in given
+    if features and not associations:
+        reader.problem(
+            "files.features", "files.associations (item 11) goes with the features (item 10)"
+        )
+    if associations and not features:
+        reader.problem(
+            "files.associations", "files.features (item 10) goes with the associations (item 11)"
+        )
+    if (
+        (features or associations)
+        and m.mapping_gt_version is None
+        and "mapping_gt_version" not in data
+    ):
+        reader.problem(
+            "files.features",
+            "mapping_gt_version (item 9) is required with the "
+            "features: the mappingGT corner list the associations refer to",
+        )
+    if not (features or associations) and m.mapping_gt_version is not None:
+        reader.problem(
+            "mapping_gt_version",
+            "mapping_gt_version (item 9) goes with features and "
+            "associations: omit it when there are none",
+        )
+    if m.rt is not None and m.rt.source == "fit-corners" and not (features and associations):
+        reader.problem(
+            "rt.source", "an RT fitted to the corners needs files.features and files.associations"
+        )
+
+    derived = reader.boolean(data, "features_derived")
+    procedure = "feature_procedure" in given
+    m.features_derived = procedure if derived is None else derived
+    if derived and not procedure:
+        reader.problem(
+            "features_derived",
+            "features_derived = true: files.feature_procedure (item 12) is required",
+        )
+    if (derived or procedure) and not features:
+        reader.problem(
+            "features_derived" if derived else "files.feature_procedure",
+            "item 12 says how the features were derived: give files.features (item 10)",
+        )
+
+    interpolated = reader.boolean(data, "trajectory_interpolated")
+    document = "interpolation" in given
+    m.trajectory_interpolated = document if interpolated is None else interpolated
+    if interpolated and not document:
+        reader.problem(
+            "trajectory_interpolated",
+            "trajectory_interpolated = true: files.interpolation (item 14) is required",
+        )
+
+
+def _read_sle(reader: _Reader, data: dict, m: Manifest) -> None:
+    sle = reader.table(data, "sle", "", required=False)
+    if sle is None:
+        return
+    reader.unknown_keys(sle, _SLE_KEYS, "sle")
+    if "algorithm" in sle:
+        m.sle_algorithm = reader.path(sle["algorithm"], "sle.algorithm")
+    else:
+        reader.problem(
+            "sle", "sle.algorithm is missing: SLE runs need the localization algorithm's document"
+        )
+    runs = sle.get("runs")
+    if runs is None:
+        reader.problem("sle", "sle.runs is missing: give at least one localization run")
+        return
+    if not isinstance(runs, list) or not runs:
+        reader.problem(
+            "sle.runs", "sle.runs must be a non-empty list of { dataset, kidnap, trajectory }"
+        )
+        return
+    seen: dict[tuple[str, float], int] = {}
+    for index, run in enumerate(runs):
+        where = f"sle.runs[{index}]"
+        if not isinstance(run, dict):
+            reader.problem(where, f"{where} must be a table {{ dataset, kidnap, trajectory }}")
+            continue
+        reader.unknown_keys(run, _RUN_KEYS, where)
+        dataset = reader.string(run, "dataset", where, required=True)
+        if dataset is not None and dataset == m.dataset:
+            reader.problem(
+                f"{where}.dataset",
+                f"{where}: localization runs come from the "
+                f"location's other datasets, not from {dataset}, the dataset the "
+                "map was built on (D4.1)",
+            )
+        kidnap = reader.number(run, "kidnap", where)
+        if kidnap is None and "kidnap" not in run:
+            reader.problem(
+                where, f"{where}.kidnap is missing: the kidnap timestamp the run starts from"
+            )
+        trajectory = None
+        if "trajectory" in run:
+            trajectory = reader.path(run["trajectory"], f"{where}.trajectory")
+        else:
+            reader.problem(where, f"{where}.trajectory is missing")
+        if dataset is not None and kidnap is not None:
+            if (dataset, kidnap) in seen:
+                reader.problem(
+                    where,
+                    f"{where} repeats sle.runs[{seen[dataset, kidnap]}]: {dataset} at {kidnap:.6f}",
+                )
+            seen.setdefault((dataset, kidnap), index)
+        if dataset is not None and kidnap is not None and trajectory is not None:
+            m.sle_runs.append(SLERun(dataset, kidnap, trajectory))

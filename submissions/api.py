@@ -1,0 +1,987 @@
+"""Benchmark Solutions in the API: what the submission form and the BS page do, through the
+same services (`submissions.services`) and selectors (`submissions.selectors`).
+
+Who sees what is the selectors' answer everywhere, lists included: a draft is its owner's
+only, a hidden BS its owner's, the reviewers' and the curators', a published one everyone's;
+anything else is a 404, whether it exists or not. Who may change what is the services' answer
+(403 `permission_denied` for another user's BS, 409 when the state does not allow it).
+
+Creating a BS (`POST /api/v1/solutions/`) takes one multipart request:
+
+- `details`: a JSON object (items 1–4, 9, 15 and the choices; see `SolutionDetailsSerializer`), with
+  `"draft": false` (the default) to submit at once, all or nothing
+  (`submission_create_complete`), or `"draft": true` for a private draft to fill file by file;
+- one file field per item, named by the item (`trajectory`, `rec`, `algorithm`, ...);
+- SLE localization runs as file fields `sle_run_0`, `sle_run_1`, … with a JSON field
+  `sle_runs` = `[{"dataset": "...", "kidnap": 1235676452.20854}, ...]` in the same order:
+  entry i describes file `sle_run_i`.
+
+A refused file is answered 400 `bad_file` with its field, file, line and reason, and the
+message the form shows (`file:line: reason`); nothing of the request is stored.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+
+from django.db import transaction
+from django.http import FileResponse, Http404
+from django.urls import reverse
+from drf_spectacular.types import OpenApiTypes
+from drf_spectacular.utils import (
+    OpenApiParameter,
+    OpenApiResponse,
+    extend_schema,
+    extend_schema_field,
+)
+from rest_framework import exceptions, serializers, status
+from rest_framework.generics import GenericAPIView
+from rest_framework.pagination import PageNumberPagination
+from rest_framework.parsers import FormParser, JSONParser, MultiPartParser
+from rest_framework.permissions import IsAuthenticated
+from rest_framework.request import Request
+from rest_framework.response import Response
+
+from catalog.models import BPInstance
+from portal.api import ApiView, NoNulMixin
+from portal.api.errors import ApiError
+from portal.api.throttles import SubmissionQuota, quota_of
+from scoring.engine.errors import ScoringError
+from scoring.selectors import headline_scores, submission_scores
+from submissions.models import (
+    DATA_ITEMS,
+    Item,
+    LocalizationRun,
+    RTSource,
+    Status,
+    Submission,
+    SubmissionFile,
+)
+from submissions.selectors import submission_get, submissions_of, submissions_visible_to
+from submissions.services import (
+    Details,
+    RunUpload,
+    Upload,
+    missing_items,
+    submission_create,
+    submission_create_complete,
+    submission_delete_draft,
+    submission_file_attach,
+    submission_hide,
+    submission_publish,
+    submission_run_attach,
+    submission_submit,
+    submission_update,
+)
+from submissions.validation import check_size, safe_display_name
+
+TAG = "solutions"
+RUN_FIELD = re.compile(r"sle_run_(0|[1-9][0-9]{0,3})")
+TEXT_FIELDS = ("details", "sle_runs")
+MEASURE_ORDER = ("ate", "rpe", "me", "sle", "rec")
+
+
+# --------------------------------------------------------------------------------------------
+# Input
+
+
+class _Finite(serializers.FloatField):
+    def to_internal_value(self, data: object) -> float:
+        value = super().to_internal_value(data)
+        if not math.isfinite(value):
+            raise serializers.ValidationError("a finite number is required")
+        return value
+
+
+class ContactSerializer(serializers.Serializer):
+    name = serializers.CharField(allow_blank=True, max_length=150)
+    email = serializers.EmailField(allow_blank=True)
+
+
+class RTSerializer(serializers.Serializer):
+    source = serializers.ChoiceField(
+        choices=RTSource.values, help_text="Item 15: how RT(1st pose → GT frame) was found."
+    )
+    x = _Finite(required=False, allow_null=True, default=None, help_text="m (source value)")
+    y = _Finite(required=False, allow_null=True, default=None, help_text="m (source value)")
+    theta = _Finite(required=False, allow_null=True, default=None, help_text="rad")
+
+
+class _Strict(serializers.Serializer):
+    """Unknown keys are refused (a typo is not silently ignored)."""
+
+    def to_internal_value(self, data: object) -> dict[str, object]:
+        if isinstance(data, dict):
+            unknown = sorted(set(data) - set(self.fields))
+            if unknown:
+                raise serializers.ValidationError(
+                    {unknown[0]: f"unknown field; known: {', '.join(self.fields)}"}
+                )
+        return super().to_internal_value(data)
+
+
+class SolutionDetailsSerializer(_Strict):
+    """Items 1–4, 9, 15 and the choices: what the form's Details, Method and Map steps ask.
+    The rules (a title, an author, streams that fit the BP, ...) are the services'."""
+
+    title = serializers.CharField(max_length=200, allow_blank=True, help_text="Item 1.")
+    authors = serializers.ListField(
+        child=serializers.CharField(allow_blank=True, max_length=200), help_text="Item 2."
+    )
+    corresponding = ContactSerializer(help_text="Item 3: the corresponding author.")
+    faculty = ContactSerializer(
+        allow_null=True, required=False, default=None, help_text="Item 3: a faculty person."
+    )
+    bp = serializers.CharField(help_text="Item 4: the BP's key, e.g. laser.")
+    dataset = serializers.CharField(help_text="Item 4: the dataset's key.")
+    sensors = serializers.ListField(
+        child=serializers.CharField(max_length=40), help_text="The sensor streams used (keys)."
+    )
+    scale_known = serializers.BooleanField(default=True)
+    features_derived = serializers.BooleanField(default=False, help_text="Item 12 applies.")
+    trajectory_interpolated = serializers.BooleanField(default=False, help_text="Item 14.")
+    rt = RTSerializer(required=False, default=None, allow_null=True)
+    mapping_gt_version = serializers.IntegerField(
+        required=False,
+        allow_null=True,
+        default=None,
+        min_value=1,
+        max_value=2**31 - 1,
+        help_text="Item 9: the number of the location's mappingGT version.",
+    )
+
+    def validate(self, data: dict[str, object]) -> dict[str, object]:
+        instance = (
+            BPInstance.objects.select_related("bp", "dataset__location")
+            .filter(bp__key=data["bp"], dataset__key=data["dataset"])
+            .first()
+        )
+        if instance is None:
+            raise serializers.ValidationError(
+                {"bp": f"no BP instance {data['bp']} on {data['dataset']}"}
+            )
+        data["instance"] = instance
+        return data
+
+
+class NewSolutionDetailsSerializer(SolutionDetailsSerializer):
+    draft = serializers.BooleanField(
+        default=False, help_text="true: a private draft; false: submit now, all or nothing."
+    )
+
+
+class RunSpecSerializer(_Strict):
+    dataset = serializers.CharField(help_text="Another dataset of the BS's location.")
+    kidnap = _Finite(help_text="The kidnap timestamp the run starts at (Unix seconds).")
+
+
+class RunUploadSerializer(serializers.Serializer):
+    file = serializers.FileField(allow_empty_file=True, help_text="The localization trajectory.")
+    dataset = serializers.CharField()
+    kidnap = _Finite()
+
+
+class FileUploadSerializer(serializers.Serializer):
+    # Empty files go on to the services, which say "file:1: the file is empty" (as the form).
+    file = serializers.FileField(allow_empty_file=True)
+
+
+# For the schema: the multipart fields of a new BS.
+NewSolutionSerializer = type(
+    "NewSolutionSerializer",
+    (serializers.Serializer,),
+    {
+        "__module__": __name__,
+        "__doc__": "A new BS: its details, a file per item, its SLE runs.",
+        "details": serializers.CharField(
+            help_text="A JSON object: the fields of SolutionDetails, and draft (boolean)."
+        ),
+        **{
+            item.value: serializers.FileField(required=False, help_text=f"Item {item.label}.")
+            for item in Item
+        },
+        "sle_runs": serializers.CharField(
+            required=False,
+            help_text='JSON: [{"dataset": "...", "kidnap": 1235676452.20854}, ...]; entry i '
+            "describes the file field sle_run_i.",
+        ),
+        "sle_run_0": serializers.FileField(
+            required=False, help_text="The first SLE run's file (then sle_run_1, ...)."
+        ),
+    },
+)
+
+
+def _json_value(request: Request, name: str) -> object:
+    """A JSON field of the request: parsed already (a JSON body), or text (multipart; a file
+    part is read too, for `-F details=@details.json`)."""
+    if name in request.FILES:
+        value = request.FILES[name].read().decode("utf-8", errors="replace")
+    else:
+        value = request.data.get(name)
+    if isinstance(value, str):
+        try:
+            return json.loads(value)
+        except ValueError as error:
+            raise ApiError(f"{name}: not valid JSON ({error})", field=name) from None
+    return value
+
+
+def _validated(serializer: serializers.Serializer) -> dict[str, object]:
+    serializer.is_valid(raise_exception=True)
+    return serializer.validated_data
+
+
+def _details_of(data: dict[str, object]) -> Details:
+    faculty = data.get("faculty") or {}
+    rt = data.get("rt") or {"source": RTSource.FIT_TRAJECTORY}
+    values = (rt.get("x"), rt.get("y"), rt.get("theta"))
+    given = rt["source"] == RTSource.VALUE and None not in values
+    return Details(
+        bp_instance=data["instance"],
+        title=data["title"],
+        authors=list(data["authors"]),
+        corresponding_name=data["corresponding"]["name"],
+        corresponding_email=data["corresponding"]["email"],
+        faculty_name=faculty.get("name", ""),
+        faculty_email=faculty.get("email", ""),
+        sensor_streams=list(data["sensors"]),
+        scale_known=data["scale_known"],
+        features_derived=data["features_derived"],
+        trajectory_interpolated=data["trajectory_interpolated"],
+        rt_source=rt["source"],
+        rt_value=values if given else None,
+        mapping_gt_version=data.get("mapping_gt_version"),
+    )
+
+
+def details_json(submission: Submission) -> dict[str, object]:
+    """A BS's details in the shape SolutionDetailsSerializer reads (for GET and PATCH)."""
+    version = submission.mapping_gt_version
+    faculty = None
+    if submission.faculty_name or submission.faculty_email:
+        faculty = {"name": submission.faculty_name, "email": submission.faculty_email}
+    return {
+        "title": submission.title,
+        "authors": list(submission.authors),
+        "corresponding": {
+            "name": submission.corresponding_name,
+            "email": submission.corresponding_email,
+        },
+        "faculty": faculty,
+        "bp": submission.bp_instance.bp.key,
+        "dataset": submission.bp_instance.dataset.key,
+        "sensors": sorted(stream.key for stream in submission.sensor_streams.all()),
+        "scale_known": submission.scale_known,
+        "features_derived": submission.features_derived,
+        "trajectory_interpolated": submission.trajectory_interpolated,
+        "rt": {
+            "source": submission.rt_source,
+            "x": submission.rt_x,
+            "y": submission.rt_y,
+            "theta": submission.rt_theta,
+        },
+        "mapping_gt_version": version.number if version is not None else None,
+    }
+
+
+def _read_upload(upload: object, item: str, field: str) -> Upload:
+    """The upload's bytes, refused by its size before it is read (as the form does)."""
+    try:
+        check_size(item, upload.size, safe_display_name(upload.name))
+    except ScoringError as error:
+        raise ApiError.from_scoring_error(error, field=field) from error
+    return Upload(name=upload.name, content=upload.read())
+
+
+def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload], dict[str, str]]:
+    """The item files and SLE runs of a new BS, and which field each file name came from."""
+    for name in request.data:
+        if name not in TEXT_FIELDS and name not in request.FILES:
+            raise ApiError(
+                f"{name}: unknown field; give details, sle_runs, a file per item "
+                f"({', '.join(Item.values)}) and sle_run_0, sle_run_1, …",
+                field=name,
+            )
+    run_files: dict[int, object] = {}
+    files: dict[str, Upload] = {}
+    fields: dict[str, str] = {}
+    for name in request.FILES:
+        if name in TEXT_FIELDS:
+            continue
+        uploads = request.FILES.getlist(name)
+        if len(uploads) != 1:
+            raise ApiError(f"{name}: give one file, not {len(uploads)}", field=name)
+        match = RUN_FIELD.fullmatch(name)
+        if match:
+            run_files[int(match.group(1))] = uploads[0]
+        elif name in Item.values:
+            files[name] = _read_upload(uploads[0], name, name)
+            fields.setdefault(safe_display_name(uploads[0].name), name)
+        else:
+            raise ApiError(
+                f"{name}: unknown item; items are {', '.join(Item.values)}, SLE runs "
+                "sle_run_0, sle_run_1, …",
+                field=name,
+            )
+    specs = _json_value(request, "sle_runs") if "sle_runs" in request.data else []
+    if not isinstance(specs, list):
+        raise ApiError("sle_runs: a JSON list of {dataset, kidnap}", field="sle_runs")
+    given = RunSpecSerializer(data=specs, many=True)
+    if not given.is_valid():
+        raise exceptions.ValidationError({"sle_runs": given.errors})
+    if sorted(run_files) != list(range(len(specs))):
+        raise ApiError(
+            f"sle_runs describes {len(specs)} runs: give the files sle_run_0 … "
+            f"sle_run_{len(specs) - 1} (got {len(run_files)})"
+            if specs
+            else f"{len(run_files)} SLE run files without sle_runs to describe them",
+            field="sle_runs",
+        )
+    runs = []
+    for index, spec in enumerate(given.validated_data):
+        name = f"sle_run_{index}"
+        upload = _read_upload(run_files[index], Item.TRAJECTORY, name)
+        fields.setdefault(safe_display_name(run_files[index].name), name)
+        runs.append(RunUpload(dataset=spec["dataset"], kidnap=spec["kidnap"], upload=upload))
+    return files, runs, fields
+
+
+def _check_quota(request: Request, view: object) -> None:
+    quota = SubmissionQuota()
+    if not quota.allow_request(request, view):
+        raise exceptions.Throttled(wait=quota.wait(), detail=quota.message())
+
+
+# --------------------------------------------------------------------------------------------
+# Output
+
+
+class ItemFileSerializer(serializers.Serializer):
+    name = serializers.CharField(help_text="The file name the submitter gave.")
+    size = serializers.IntegerField()
+    sha256 = serializers.CharField()
+    content_type = serializers.CharField(help_text="As detected from the content.")
+    uploaded_at = serializers.DateTimeField()
+    download_url = serializers.URLField()
+
+
+class RunSerializer(serializers.Serializer):
+    id = serializers.IntegerField()
+    dataset = serializers.CharField()
+    kidnap = serializers.FloatField()
+    name = serializers.CharField()
+    size = serializers.IntegerField()
+    sha256 = serializers.CharField()
+    download_url = serializers.URLField()
+
+
+class MissingSerializer(serializers.Serializer):
+    item = serializers.CharField()
+    reason = serializers.CharField()
+
+
+class GTVersionRefSerializer(serializers.Serializer):
+    series = serializers.IntegerField()
+    number = serializers.IntegerField()
+    id = serializers.IntegerField()
+
+
+SCORE_SCHEMA = {
+    "type": "object",
+    "description": "The engine's summary exactly as `python -m scoring` prints it, with "
+    "what the score was computed against. `error` says why a measure could not be computed "
+    "(its summary keys are then absent).",
+    "properties": {
+        "gt_source": {"type": "string", "nullable": True},
+        "gt_versions": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {
+                    "series": {"type": "integer"},
+                    "number": {"type": "integer"},
+                    "id": {"type": "integer"},
+                },
+                "required": ["series", "number", "id"],
+            },
+        },
+        "engine_version": {"type": "string"},
+        "score_id": {"type": "integer"},
+        "error": {"type": "string", "nullable": True},
+        "arrays_url": {"type": "string", "format": "uri"},
+    },
+    "required": ["gt_versions", "engine_version", "score_id", "error", "arrays_url"],
+    "additionalProperties": True,
+}
+
+
+class ScoreHistorySerializer(serializers.Serializer):
+    score_id = serializers.IntegerField()
+    measure = serializers.CharField()
+    gt_source = serializers.CharField(allow_blank=True)
+    gt_versions = GTVersionRefSerializer(many=True)
+    engine_version = serializers.CharField()
+    headline = serializers.BooleanField()
+    current = serializers.BooleanField(help_text="The score `scores` shows for the measure.")
+    ok = serializers.BooleanField()
+    created_at = serializers.DateTimeField()
+    arrays_url = serializers.URLField()
+
+
+def _absolute(request: Request | None, url: str) -> str:
+    return request.build_absolute_uri(url) if request is not None else url
+
+
+def _versions(score: object) -> list[dict[str, int]]:
+    versions = sorted(score.gt_versions.all(), key=lambda v: (v.series.kind, v.pk))
+    return [{"series": v.series_id, "number": v.number, "id": v.pk} for v in versions]
+
+
+def _arrays_url(request: Request | None, score: object) -> str:
+    url = reverse("api:score-arrays", args=[score.submission_id, score.pk])
+    return _absolute(request, url)
+
+
+class SolutionSummarySerializer(serializers.Serializer):
+    id = serializers.IntegerField()
+    title = serializers.CharField()
+    authors = serializers.ListField(child=serializers.CharField())
+    status = serializers.ChoiceField(choices=Status.values)
+    published = serializers.BooleanField()
+    bp = serializers.CharField(source="bp_instance.bp.key")
+    dataset = serializers.CharField(source="bp_instance.dataset.key")
+    location = serializers.CharField(source="bp_instance.dataset.location.key")
+    created_at = serializers.DateTimeField()
+    updated_at = serializers.DateTimeField()
+    submitted_at = serializers.DateTimeField(allow_null=True)
+    scored_at = serializers.DateTimeField(allow_null=True)
+    is_owner = serializers.SerializerMethodField()
+    url = serializers.SerializerMethodField(help_text="This BS in the API.")
+    page_url = serializers.SerializerMethodField(help_text="Its page in the portal.")
+
+    def get_is_owner(self, submission: Submission) -> bool:
+        request = self.context.get("request")
+        user = getattr(request, "user", None)
+        return bool(user is not None and user.is_authenticated and submission.owner_id == user.pk)
+
+    def get_url(self, submission: Submission) -> str:
+        url = reverse("api:solution", args=[submission.pk])
+        return _absolute(self.context.get("request"), url)
+
+    def get_page_url(self, submission: Submission) -> str:
+        return _absolute(self.context.get("request"), submission.get_absolute_url())
+
+
+class SolutionSerializer(SolutionSummarySerializer):
+    failure = serializers.CharField(allow_blank=True, help_text="Why scoring failed.")
+    current_measure = serializers.CharField(allow_blank=True)
+    attempts = serializers.IntegerField()
+    details = serializers.SerializerMethodField()
+    items = serializers.SerializerMethodField()
+    runs = serializers.SerializerMethodField()
+    missing = serializers.SerializerMethodField()
+    scores = serializers.SerializerMethodField()
+    score_history = serializers.SerializerMethodField()
+
+    @extend_schema_field(SolutionDetailsSerializer)
+    def get_details(self, submission: Submission) -> dict[str, object]:
+        return details_json(submission)
+
+    @extend_schema_field(serializers.DictField(child=ItemFileSerializer()))
+    def get_items(self, submission: Submission) -> dict[str, dict[str, object]]:
+        request = self.context.get("request")
+        items = {}
+        for record in submission.files.all():
+            url = reverse("api:solution-file", args=[submission.pk, record.item])
+            items[record.item] = ItemFileSerializer(
+                {
+                    "name": record.original_name,
+                    "size": record.size,
+                    "sha256": record.sha256,
+                    "content_type": record.content_type,
+                    "uploaded_at": record.uploaded_at,
+                    "download_url": _absolute(request, url),
+                }
+            ).data
+        return {item: items[item] for item in Item.values if item in items}
+
+    @extend_schema_field(RunSerializer(many=True))
+    def get_runs(self, submission: Submission) -> list[dict[str, object]]:
+        return [
+            run_json(run, self.context.get("request"))
+            for run in submission.localization_runs.select_related("dataset")
+        ]
+
+    @extend_schema_field(MissingSerializer(many=True))
+    def get_missing(self, submission: Submission) -> list[dict[str, str]]:
+        """What a draft still lacks to be submitted, and why (empty once submitted)."""
+        if submission.status != Status.DRAFT:
+            return []
+        return [{"item": item, "reason": why} for item, why in missing_items(submission)]
+
+    @extend_schema_field({"type": "object", "additionalProperties": SCORE_SCHEMA})
+    def get_scores(self, submission: Submission) -> dict[str, dict[str, object]]:
+        request = self.context.get("request")
+        scores = {}
+        for measure, score in headline_scores(submission).items():
+            body = dict(score.summary) if isinstance(score.summary, dict) else {}
+            body.update(
+                gt_source=score.gt_source or body.get("gt_source") or None,
+                gt_versions=_versions(score),
+                engine_version=score.engine_version,
+                score_id=score.pk,
+                error=score.error or None,
+                arrays_url=_arrays_url(request, score),
+            )
+            scores[measure] = body
+        return {m: scores[m] for m in sorted(scores, key=_measure_rank)}
+
+    @extend_schema_field(ScoreHistorySerializer(many=True))
+    def get_score_history(self, submission: Submission) -> list[dict[str, object]]:
+        """Every score of the BS (old ones stay as history after a re-scoring)."""
+        request = self.context.get("request")
+        current = {score.pk for score in headline_scores(submission).values()}
+        return ScoreHistorySerializer(
+            [
+                {
+                    "score_id": score.pk,
+                    "measure": score.measure,
+                    "gt_source": score.gt_source,
+                    "gt_versions": _versions(score),
+                    "engine_version": score.engine_version,
+                    "headline": score.headline,
+                    "current": score.pk in current,
+                    "ok": score.ok,
+                    "created_at": score.created_at,
+                    "arrays_url": _arrays_url(request, score),
+                }
+                for score in submission_scores(submission)
+            ],
+            many=True,
+        ).data
+
+
+def _measure_rank(measure: str) -> int:
+    return MEASURE_ORDER.index(measure) if measure in MEASURE_ORDER else len(MEASURE_ORDER)
+
+
+def run_json(run: LocalizationRun, request: Request | None) -> dict[str, object]:
+    url = reverse("api:solution-run", args=[run.submission_id, run.pk])
+    return RunSerializer(
+        {
+            "id": run.pk,
+            "dataset": run.dataset.key,
+            "kidnap": run.kidnap,
+            "name": run.original_name,
+            "size": run.size,
+            "sha256": run.sha256,
+            "download_url": _absolute(request, url),
+        }
+    ).data
+
+
+def file_json(record: SubmissionFile, request: Request | None) -> dict[str, object]:
+    url = reverse("api:solution-file", args=[record.submission_id, record.item])
+    return {
+        "item": record.item,
+        "name": record.original_name,
+        "size": record.size,
+        "sha256": record.sha256,
+        "content_type": record.content_type,
+        "uploaded_at": record.uploaded_at,
+        "download_url": _absolute(request, url),
+    }
+
+
+class StoredFileSerializer(ItemFileSerializer):
+    item = serializers.ChoiceField(choices=Item.values)
+
+
+class StatusSerializer(serializers.Serializer):
+    id = serializers.IntegerField()
+    status = serializers.ChoiceField(choices=Status.values)
+    current_measure = serializers.CharField(allow_blank=True, help_text="While scoring.")
+    attempts = serializers.IntegerField()
+    failure = serializers.CharField(allow_blank=True)
+
+
+class QuotaSerializer(serializers.Serializer):
+    limit = serializers.IntegerField(help_text="BSs a user may submit per UTC day.")
+    used = serializers.IntegerField(help_text="Submitted today, not failed.")
+    remaining = serializers.IntegerField()
+    resets_at = serializers.DateTimeField(help_text="The next UTC midnight.")
+
+
+# --------------------------------------------------------------------------------------------
+# Views
+
+
+def _solution(request: Request, pk: int) -> Submission:
+    """The BS if the user may see it (SubmissionNotFound → 404 otherwise)."""
+    return submission_get(user=request.user, pk=pk)
+
+
+def _solution_response(request: Request, pk: int, code: int = 200) -> Response:
+    submission = submission_get(user=request.user, pk=pk)
+    body = SolutionSerializer(submission, context={"request": request}).data
+    return Response(body, status=code)
+
+
+class SolutionPagination(PageNumberPagination):
+    page_size = 50
+    page_size_query_param = "size"
+    max_page_size = 200
+
+
+class SolutionListView(NoNulMixin, GenericAPIView):
+    serializer_class = SolutionSummarySerializer
+    pagination_class = SolutionPagination
+    parser_classes = (MultiPartParser, FormParser, JSONParser)
+
+    def get_queryset(self) -> object:
+        """The BSs the user may see (the selectors' object permissions), filtered."""
+        request = self.request
+        if request.query_params.get("mine") in ("1", "true"):
+            if not request.user.is_authenticated:
+                raise exceptions.NotAuthenticated("?mine=1 lists your BSs: authenticate")
+            queryset = submissions_of(request.user)
+        else:
+            queryset = submissions_visible_to(request.user)
+        wanted = request.query_params.get("status", "")
+        if wanted:
+            if wanted not in Status.values:
+                raise ApiError(
+                    f"status: {wanted!r}; known: {', '.join(Status.values)}",
+                    code="invalid_parameter",
+                    field="status",
+                )
+            queryset = queryset.filter(status=wanted)
+        lookups = (("bp", "bp_instance__bp__key"), ("dataset", "bp_instance__dataset__key"))
+        for name, lookup in lookups:
+            value = request.query_params.get(name, "")
+            if value:
+                queryset = queryset.filter(**{lookup: value})
+        return queryset.select_related("bp_instance__dataset__location").order_by(
+            "-created_at", "-pk"
+        )
+
+    @extend_schema(
+        tags=[TAG],
+        operation_id="solutions_list",
+        summary="The BSs you may see (published ones; yours; hidden ones for reviewers)",
+        responses=SolutionSummarySerializer(many=True),
+        parameters=[
+            OpenApiParameter(
+                "mine", OpenApiTypes.STR, enum=["0", "1"], description="1: only yours, drafts too."
+            ),
+            OpenApiParameter("status", OpenApiTypes.STR, enum=Status.values),
+            OpenApiParameter("bp", OpenApiTypes.STR, description="Only this BP (key)."),
+            OpenApiParameter("dataset", OpenApiTypes.STR, description="Only this dataset."),
+        ],
+    )
+    def get(self, request: Request) -> Response:
+        page = self.paginate_queryset(self.get_queryset())
+        serializer = SolutionSummarySerializer(page, many=True, context={"request": request})
+        return self.get_paginated_response(serializer.data)
+
+    @extend_schema(
+        tags=[TAG],
+        summary="Create a BS from one multipart request: submitted at once, or a draft",
+        description=(
+            "Multipart fields: `details` (JSON, see SolutionDetails, plus `draft`), one file "
+            "field per item named by the item (`algorithm`, `source_code`, `full_output`, "
+            "`output_format`, `features`, `associations`, `feature_procedure`, `trajectory`, "
+            "`interpolation`, `rt_explanation`, `rec`, `sle_algorithm`), and SLE runs as file "
+            "fields `sle_run_0`, `sle_run_1`, … described by the JSON field `sle_runs` = "
+            '`[{"dataset", "kidnap"}, ...]` in the same order.\n\n'
+            "With `draft` false the BS is stored and queued for scoring in one transaction, "
+            "or nothing is stored (a missing item: 400 `incomplete`); this counts against the "
+            "daily submission quota (429 once it is used up). With `draft` true a private "
+            "draft is stored with the files given; add files with PUT .../files/{item}/, runs "
+            "with POST .../runs/, then POST .../submit/."
+        ),
+        request={"multipart/form-data": NewSolutionSerializer},
+        responses={201: SolutionSerializer},
+    )
+    def post(self, request: Request) -> Response:
+        if not request.user.is_authenticated:
+            raise exceptions.NotAuthenticated()
+        if "details" not in request.data and "details" not in request.FILES:
+            raise ApiError("details: the BS's details (JSON) are required", field="details")
+        data = _validated(NewSolutionDetailsSerializer(data=_json_value(request, "details")))
+        if not data["draft"]:
+            _check_quota(request, self)  # before any file is read
+        files, runs, fields = _create_uploads(request)
+        details = _details_of(data)
+        if data["draft"]:
+            submission = _create_draft(request, details, files, runs)
+        else:
+            try:
+                submission = submission_create_complete(
+                    owner=request.user, details=details, files=files, runs=runs
+                )
+            except ScoringError as error:
+                raise ApiError.from_scoring_error(error, field=fields.get(error.file)) from error
+        response = _solution_response(request, submission.pk, status.HTTP_201_CREATED)
+        response["Location"] = reverse("api:solution", args=[submission.pk])
+        return response
+
+
+def _create_draft(
+    request: Request, details: Details, files: dict[str, Upload], runs: list[RunUpload]
+) -> Submission:
+    """A draft with the files given, all or nothing (the files of a refused request go)."""
+    stored: list[SubmissionFile | LocalizationRun] = []
+    try:
+        with transaction.atomic():
+            submission = submission_create(owner=request.user, details=details)
+            for item, upload in files.items():
+                try:
+                    stored.append(
+                        submission_file_attach(
+                            submission=submission, user=request.user, item=item, upload=upload
+                        )
+                    )
+                except ScoringError as error:
+                    raise ApiError.from_scoring_error(error, field=item) from error
+            for index, run in enumerate(runs):
+                try:
+                    stored.append(
+                        submission_run_attach(submission=submission, user=request.user, run=run)
+                    )
+                except ScoringError as error:
+                    raise ApiError.from_scoring_error(error, field=f"sle_run_{index}") from error
+    except BaseException:
+        for record in stored:  # rows rolled back; their files are not transactional
+            record.file.storage.delete(record.file.name)
+        raise
+    return submission
+
+
+class SolutionDetailView(ApiView):
+    parser_classes = (JSONParser,)
+
+    @extend_schema(
+        tags=[TAG], summary="One BS: details, items, runs and scores", responses=SolutionSerializer
+    )
+    def get(self, request: Request, pk: int) -> Response:
+        return _solution_response(request, pk)
+
+    @extend_schema(
+        tags=[TAG],
+        summary="Change a draft's details (the keys given replace the stored ones)",
+        request=SolutionDetailsSerializer(partial=True),
+        responses=SolutionSerializer,
+    )
+    def patch(self, request: Request, pk: int) -> Response:
+        submission = _solution(request, pk)
+        if not isinstance(request.data, dict):
+            raise ApiError("a JSON object of details is expected")
+        merged = {**details_json(submission), **request.data}
+        data = _validated(SolutionDetailsSerializer(data=merged))
+        submission_update(submission=submission, user=request.user, details=_details_of(data))
+        return _solution_response(request, pk)
+
+    @extend_schema(tags=[TAG], summary="Delete a draft", responses={204: None})
+    def delete(self, request: Request, pk: int) -> Response:
+        submission_delete_draft(submission=_solution(request, pk), user=request.user)
+        return Response(status=status.HTTP_204_NO_CONTENT)
+
+
+class SolutionStatusView(ApiView):
+    @extend_schema(
+        tags=[TAG],
+        summary="A BS's state (poll it while queued or scoring)",
+        responses=StatusSerializer,
+    )
+    def get(self, request: Request, pk: int) -> Response:
+        submission = _solution(request, pk)
+        return Response(
+            {
+                "id": submission.pk,
+                "status": submission.status,
+                "current_measure": submission.current_measure,
+                "attempts": submission.attempts,
+                "failure": submission.failure,
+            }
+        )
+
+
+FILE_RESPONSE = OpenApiResponse(
+    {"type": "string", "format": "binary"}, description="The file, as an attachment."
+)
+
+
+def _item_or_404(item: str) -> str:
+    if item not in Item.values:
+        raise Http404(f"no item {item!r}; items: {', '.join(Item.values)}")
+    return item
+
+
+ITEM_PARAMETER = OpenApiParameter(
+    "item", OpenApiTypes.STR, OpenApiParameter.PATH, enum=Item.values, description="The item."
+)
+
+
+class _Download:
+    """A file answer whatever the Accept header (errors are JSON all the same)."""
+
+    def perform_content_negotiation(self, request: Request, force: bool = False) -> object:
+        return super().perform_content_negotiation(request, force=True)
+
+
+class SolutionFileView(_Download, ApiView):
+    parser_classes = (MultiPartParser, FormParser)
+
+    @extend_schema(
+        tags=[TAG],
+        summary="Download one item's file",
+        parameters=[ITEM_PARAMETER],
+        responses={(200, "application/octet-stream"): FILE_RESPONSE},
+    )
+    def get(self, request: Request, pk: int, item: str) -> FileResponse:
+        submission = _solution(request, pk)
+        record = submission.files.filter(item=_item_or_404(item)).first()
+        if record is None:
+            raise Http404("this BS has no such item")
+        content_type = "text/plain; charset=utf-8" if item in DATA_ITEMS else record.content_type
+        return _attachment(record, content_type)
+
+    @extend_schema(
+        tags=[TAG],
+        summary="Store (or replace) one item's file in a draft",
+        description="The file is checked by the scoring engine's readers before it is stored: "
+        "a refused one is answered bad_file with its line and reason, and not stored.",
+        parameters=[ITEM_PARAMETER],
+        request={"multipart/form-data": FileUploadSerializer},
+        responses=StoredFileSerializer,
+    )
+    def put(self, request: Request, pk: int, item: str) -> Response:
+        submission = _solution(request, pk)
+        _item_or_404(item)
+        upload = _validated(FileUploadSerializer(data=request.data))["file"]
+        try:
+            record = submission_file_attach(
+                submission=submission,
+                user=request.user,
+                item=item,
+                upload=_read_upload(upload, item, item),
+            )
+        except ScoringError as error:
+            raise ApiError.from_scoring_error(error, field=item) from error
+        return Response(StoredFileSerializer(file_json(record, request)).data)
+
+
+class SolutionRunsView(ApiView):
+    parser_classes = (MultiPartParser, FormParser)
+
+    @extend_schema(tags=[TAG], summary="A BS's SLE runs", responses=RunSerializer(many=True))
+    def get(self, request: Request, pk: int) -> Response:
+        submission = _solution(request, pk)
+        runs = submission.localization_runs.select_related("dataset")
+        return Response([run_json(run, request) for run in runs])
+
+    @extend_schema(
+        tags=[TAG],
+        summary="Store one SLE localization run in a draft (replacing the same kidnap's)",
+        request={"multipart/form-data": RunUploadSerializer},
+        responses={201: RunSerializer},
+    )
+    def post(self, request: Request, pk: int) -> Response:
+        submission = _solution(request, pk)
+        data = _validated(RunUploadSerializer(data=request.data))
+        upload = _read_upload(data["file"], Item.TRAJECTORY, "file")
+        try:
+            run = submission_run_attach(
+                submission=submission,
+                user=request.user,
+                run=RunUpload(dataset=data["dataset"], kidnap=data["kidnap"], upload=upload),
+            )
+        except ScoringError as error:
+            raise ApiError.from_scoring_error(error, field="file") from error
+        run = LocalizationRun.objects.select_related("dataset").get(pk=run.pk)
+        return Response(run_json(run, request), status=status.HTTP_201_CREATED)
+
+
+class SolutionRunFileView(_Download, ApiView):
+    @extend_schema(
+        tags=[TAG],
+        summary="Download one SLE run's file",
+        responses={(200, "application/octet-stream"): FILE_RESPONSE},
+    )
+    def get(self, request: Request, pk: int, run: int) -> FileResponse:
+        submission = _solution(request, pk)
+        record = submission.localization_runs.filter(pk=run).first()
+        if record is None:
+            raise Http404("this BS has no such localization run")
+        return _attachment(record, "text/plain; charset=utf-8")
+
+
+def _attachment(record: SubmissionFile | LocalizationRun, content_type: str) -> FileResponse:
+    response = FileResponse(
+        record.file.storage.open(record.file.name, "rb"),
+        as_attachment=True,
+        filename=record.original_name,
+        content_type=content_type,
+    )
+    response["X-Content-Type-Options"] = "nosniff"
+    return response
+
+
+class SolutionSubmitView(ApiView):
+    @extend_schema(
+        tags=[TAG],
+        summary="Submit a draft: it is queued for scoring (counts against the daily quota)",
+        request=None,
+        responses=SolutionSerializer,
+    )
+    def post(self, request: Request, pk: int) -> Response:
+        submission = _solution(request, pk)
+        _check_quota(request, self)
+        submission_submit(submission=submission, user=request.user)
+        return _solution_response(request, pk)
+
+
+class SolutionPublishView(ApiView):
+    @extend_schema(
+        tags=[TAG],
+        summary="Publish a scored BS in the score table (it needs its ATE and REC)",
+        request=None,
+        responses=SolutionSerializer,
+    )
+    def post(self, request: Request, pk: int) -> Response:
+        submission_publish(submission=_solution(request, pk), user=request.user)
+        return _solution_response(request, pk)
+
+
+class SolutionHideView(ApiView):
+    @extend_schema(
+        tags=[TAG],
+        summary="Hide a BS: out of the score table (reviewers still see it)",
+        request=None,
+        responses=SolutionSerializer,
+    )
+    def post(self, request: Request, pk: int) -> Response:
+        submission_hide(submission=_solution(request, pk), user=request.user)
+        return _solution_response(request, pk)
+
+
+class QuotaView(ApiView):
+    permission_classes = (IsAuthenticated,)
+
+    @extend_schema(tags=[TAG], summary="Your submission quota of today", responses=QuotaSerializer)
+    def get(self, request: Request) -> Response:
+        quota = quota_of(request.user)
+        return Response(
+            QuotaSerializer(
+                {
+                    "limit": quota.limit,
+                    "used": quota.used,
+                    "remaining": quota.remaining,
+                    "resets_at": quota.resets_at,
+                }
+            ).data
+        )
