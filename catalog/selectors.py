@@ -17,8 +17,11 @@ def catalog_overview() -> dict[str, object]:
 
 
 def bp_list() -> QuerySet[BenchmarkProblem]:
-    return BenchmarkProblem.objects.prefetch_related("sensor_streams").annotate(
-        instance_count=Count("instances")
+    # An annotated query drops the model's ordering: give it back explicitly.
+    return (
+        BenchmarkProblem.objects.prefetch_related("sensor_streams")
+        .annotate(instance_count=Count("instances"))
+        .order_by("order", "key")
     )
 
 

@@ -26,8 +26,10 @@ def series_current_version(series: GroundTruthSeries) -> GroundTruthVersion | No
 def series_list(
     *, location: Location | None = None, dataset: Dataset | None = None
 ) -> QuerySet[GroundTruthSeries]:
-    queryset = GroundTruthSeries.objects.select_related("location", "dataset").annotate(
-        version_count=Count("versions"), current_number=Max("versions__number")
+    queryset = (
+        GroundTruthSeries.objects.select_related("location", "dataset")
+        .annotate(version_count=Count("versions"), current_number=Max("versions__number"))
+        .order_by("kind", "location__key", "dataset__key", "source")
     )
     if location is not None:
         queryset = queryset.filter(location=location)

@@ -380,6 +380,10 @@ def table_params_from_query(
         raise TableParamError(
             unknown[0], f"unknown parameter; known: {', '.join(sorted(QUERY_PARAMS))}"
         )
+    for name in sorted(query.keys()):
+        # PostgreSQL refuses NUL in text: say so instead of failing in the query.
+        if any("\x00" in str(value) for value in _values(query, name)):
+            raise TableParamError(name, "must not contain NUL characters")
     choices = choices or table_choices()
     group_by = groups_validate(
         part.strip()

@@ -80,6 +80,9 @@ if DATABASES["default"]["ENGINE"] == "django.db.backends.sqlite3":
     }
     DATABASES["default"]["TEST"] = {"NAME": str(VAR_DIR / "test-portal.sqlite3")}
 DATABASES["default"]["ATOMIC_REQUESTS"] = False
+# The API's rate limits count in the cache: per process in memory by default; production
+# sets CACHE_URL (redis://...) so that every gunicorn worker counts in one place.
+CACHES = {"default": env.cache("CACHE_URL", default="locmemcache://")}
 DEFAULT_AUTO_FIELD = "django.db.models.BigAutoField"
 
 PASSWORD_HASHERS = [

@@ -824,3 +824,9 @@ def test_the_home_page_and_the_nav_link_to_the_table(client):
     assert f'href="{reverse("scoring:table")}"' in page
     assert "coming with the submissions" not in page
     assert client.get(TABLE).status_code == 200  # the table needs no data to render
+
+
+def test_a_nul_character_in_a_parameter_is_a_400_not_a_database_error(client):
+    response = client.get("/table/", {"text": "laser\x00"})
+    assert response.status_code == 400
+    assert "NUL" in response.content.decode()
