@@ -12,6 +12,7 @@ from groundtruth.forms import AmendForm
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
 from groundtruth.selectors import series_list, series_versions
 from groundtruth.services import GroundTruthError, ground_truth_series_get_or_create
+from portal.downloads import attachment
 from portal.roles import is_curator, is_reviewer
 from scoring.engine.errors import FormatError
 from scoring.models import Rescoring
@@ -46,14 +47,7 @@ def version_detail(request: HttpRequest, pk: int, number: int) -> HttpResponse:
 def version_download(request: HttpRequest, pk: int, number: int) -> FileResponse:
     version = get_object_or_404(GroundTruthVersion, series_id=pk, number=number)
     stem = str(version.series).replace(" ", "_").replace("(", "").replace(")", "")
-    response = FileResponse(
-        version.file.storage.open(version.file.name, "rb"),
-        as_attachment=True,
-        filename=f"{stem}_v{version.number}.txt",
-        content_type="text/plain; charset=utf-8",
-    )
-    response["X-Content-Type-Options"] = "nosniff"
-    return response
+    return attachment(version.file, filename=f"{stem}_v{version.number}.txt")
 
 
 @login_required

@@ -48,6 +48,7 @@ from catalog.models import BPInstance
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
 from portal.api.throttles import SubmissionQuota, quota_of
+from portal.downloads import attachment
 from scoring.engine.errors import ScoringError
 from scoring.selectors import headline_scores, submission_scores
 from submissions.models import (
@@ -921,14 +922,7 @@ class SolutionRunFileView(_Download, ApiView):
 
 
 def _attachment(record: SubmissionFile | LocalizationRun, content_type: str) -> FileResponse:
-    response = FileResponse(
-        record.file.storage.open(record.file.name, "rb"),
-        as_attachment=True,
-        filename=record.original_name,
-        content_type=content_type,
-    )
-    response["X-Content-Type-Options"] = "nosniff"
-    return response
+    return attachment(record.file, filename=record.original_name, content_type=content_type)
 
 
 class SolutionSubmitView(ApiView):

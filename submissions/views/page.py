@@ -34,6 +34,7 @@ from django.views.decorators.http import require_POST, require_safe
 from catalog.models import Measure
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
+from portal.downloads import attachment
 from scoring.engine import readers
 from scoring.engine.align import RT, ScaleMode, associated_points, fit_corners
 from scoring.engine.data import Associations, Landmarks, Trajectory
@@ -171,14 +172,7 @@ def run_download(request: HttpRequest, pk: int, run: int) -> FileResponse:
 
 
 def _attachment(record: SubmissionFile | LocalizationRun, content_type: str) -> FileResponse:
-    response = FileResponse(
-        record.file.storage.open(record.file.name, "rb"),
-        as_attachment=True,
-        filename=record.original_name,
-        content_type=content_type,
-    )
-    response["X-Content-Type-Options"] = "nosniff"
-    return response
+    return attachment(record.file, filename=record.original_name, content_type=content_type)
 
 
 @require_safe
