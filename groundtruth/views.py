@@ -50,6 +50,19 @@ def version_download(request: HttpRequest, pk: int, number: int) -> FileResponse
     return attachment(version.file, filename=f"{stem}_v{version.number}.txt")
 
 
+def _store_upload(series: GroundTruthSeries, form: AmendForm, request: HttpRequest) -> object:
+    """The curator's upload as the series' next version; re-scoring starts with it."""
+    upload = form.cleaned_data["file"]
+    amendment, _ = ground_truth_amend_and_rescore(
+        series=series,
+        content=upload.read(),
+        file_name=upload.name,
+        author=request.user,
+        justification=form.cleaned_data["justification"],
+    )
+    return amendment
+
+
 @login_required
 @require_http_methods(["POST"])
 def series_amend(request: HttpRequest, pk: int) -> HttpResponse:
@@ -58,15 +71,8 @@ def series_amend(request: HttpRequest, pk: int) -> HttpResponse:
     series = get_object_or_404(GroundTruthSeries, pk=pk)
     form = AmendForm(request.POST, request.FILES)
     if form.is_valid():
-        upload = form.cleaned_data["file"]
         try:
-            amendment, _ = ground_truth_amend_and_rescore(
-                series=series,
-                content=upload.read(),
-                file_name=upload.name,
-                author=request.user,
-                justification=form.cleaned_data["justification"],
-            )
+            amendment = _store_upload(series, form, request)
         except (FormatError, GroundTruthError) as error:
             form.add_error(
                 "file" if isinstance(error, FormatError) else "justification", str(error)
@@ -94,7 +100,6 @@ def series_create(request: HttpRequest) -> HttpResponse:
     if not form.is_valid():
         messages.error(request, "; ".join(e for errors in form.errors.values() for e in errors))
         return redirect(back)
-    upload = form.cleaned_data["file"]
     try:
         series = ground_truth_series_get_or_create(
             kind=request.POST.get("kind", ""),
@@ -102,13 +107,7 @@ def series_create(request: HttpRequest) -> HttpResponse:
             dataset=dataset,
             source=request.POST.get("source", ""),
         )
-        amendment, _ = ground_truth_amend_and_rescore(
-            series=series,
-            content=upload.read(),
-            file_name=upload.name,
-            author=request.user,
-            justification=form.cleaned_data["justification"],
-        )
+        amendment = _store_upload(series, form, request)
     except (FormatError, GroundTruthError) as error:
         messages.error(request, str(error))
         return redirect(back)

@@ -801,6 +801,17 @@ def break_gaps(t: np.ndarray, *columns: np.ndarray, factor: float = 10.0) -> tup
     return tuple(np.insert(np.asarray(c, dtype=np.float64), cut, np.nan) for c in (t, *columns))
 
 
+def right_axis(title: str) -> dict[str, object]:
+    """A second y axis on the right, from zero, for a second unit on the same time line."""
+    return {
+        "title": title,
+        "overlaying": "y",
+        "side": "right",
+        "showgrid": False,
+        "rangemode": "tozero",
+    }
+
+
 def style_figure(fig: go.Figure, **extra: object) -> None:
     axis = {"gridcolor": "#e6e9ed", "zerolinecolor": "#c9ced4", "linecolor": "#d9dee4"}
     fig.update_layout(
@@ -940,13 +951,7 @@ def ate_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
         xaxis_title=f"time (s after {t[0]:.6f})",
         yaxis_title="translation error (m)",
         yaxis_rangemode="tozero",
-        yaxis2={
-            "title": "orientation error (rad)",
-            "overlaying": "y",
-            "side": "right",
-            "showgrid": False,
-            "rangemode": "tozero",
-        },
+        yaxis2=right_axis("orientation error (rad)"),
     )
     return Chart("ATE error over time", figure_html(fig, div_id))
 
@@ -981,13 +986,7 @@ def rpe_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
         xaxis_title=f"t1 of the relation (s after {start:.6f})",
         yaxis_title="translational error (m)",
         yaxis_rangemode="tozero",
-        yaxis2={
-            "title": "rotational error (rad)",
-            "overlaying": "y",
-            "side": "right",
-            "showgrid": False,
-            "rangemode": "tozero",
-        },
+        yaxis2=right_axis("rotational error (rad)"),
     )
     return Chart("RPE errors per relation", figure_html(fig, div_id))
 
