@@ -4,3 +4,15 @@ from django.apps import AppConfig
 class PortalConfig(AppConfig):
     name = "portal"
     verbose_name = "Portal"
+
+    def ready(self) -> None:
+        from django.contrib import admin
+        from django.contrib.auth.signals import user_logged_in, user_login_failed
+
+        from portal import security
+
+        # Login throttling (portal/security.py): counted for every authenticate(), and the
+        # admin's log-in form says when an attempt is locked.
+        user_login_failed.connect(security.on_login_failed, dispatch_uid="login-throttle-fail")
+        user_logged_in.connect(security.on_logged_in, dispatch_uid="login-throttle-reset")
+        admin.site.login_form = security.ThrottledAdminAuthenticationForm

@@ -2,11 +2,11 @@ from django.contrib import admin
 from django.contrib.auth import views as auth_views
 from django.urls import include, path
 
-from portal import views
+from portal import security, views
 
 urlpatterns = [
     path("", views.home, name="home"),
-    path("accounts/login/", auth_views.LoginView.as_view(), name="login"),
+    path("accounts/login/", security.LoginView.as_view(), name="login"),
     path("accounts/logout/", auth_views.LogoutView.as_view(), name="logout"),
     path("accounts/signup/", views.signup, name="signup"),
     path("accounts/profile/", views.profile, name="profile"),
@@ -15,5 +15,7 @@ urlpatterns = [
     path("solutions/", include("submissions.urls")),
     path("table/", include("scoring.urls")),
     path("api/v1/", include("portal.api.urls")),
+    # The admin's log-in view, answering 429 while locked (portal/security.py).
+    path("admin/login/", security.admin_login),
     path("admin/", admin.site.urls),
 ]

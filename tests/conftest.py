@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+from django.core.cache import cache
 
 from tests.workers import shared_media, start_worker  # noqa: F401 - fixtures for every test
 
@@ -15,3 +16,10 @@ def rawseeds() -> Path:
     if not RAWSEEDS.is_dir():
         pytest.fail(f"the RAWSEEDS sample data is missing: {RAWSEEDS}")
     return RAWSEEDS
+
+
+@pytest.fixture(autouse=True)
+def _fresh_cache() -> None:
+    """Login-failure counts and API request rates live in the cache (per process): every test
+    starts with none, so one test's failed log-ins never lock another's."""
+    cache.clear()

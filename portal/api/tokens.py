@@ -7,7 +7,7 @@ from __future__ import annotations
 from django.contrib.auth import authenticate
 from django.shortcuts import get_object_or_404
 from drf_spectacular.utils import extend_schema
-from rest_framework import serializers, status
+from rest_framework import exceptions, serializers, status
 from rest_framework.parsers import FormParser, JSONParser
 from rest_framework.permissions import AllowAny, IsAuthenticated
 from rest_framework.request import Request
@@ -17,6 +17,7 @@ from portal.api import ApiView
 from portal.api.errors import ApiError
 from portal.api.throttles import TokenCreateThrottle
 from portal.models import ApiToken
+from portal.security import locked_message, login_locked_for
 from portal.tokens import NAME_MAX_LENGTH, token_create, token_revoke, tokens_of
 
 TAG = "tokens"
@@ -64,6 +65,11 @@ class TokenCreateView(ApiView):
     def post(self, request: Request) -> Response:
         given = TokenRequestSerializer(data=request.data)
         given.is_valid(raise_exception=True)
+        # Failed passwords are counted per username and per address (portal/security.py).
+        username = given.validated_data["username"]
+        wait = login_locked_for(request=request._request, username=username)
+        if wait:
+            raise exceptions.Throttled(wait=wait, detail=locked_message(wait))
         user = authenticate(
             request._request,
             username=given.validated_data["username"],

@@ -1,7 +1,7 @@
 """/api/v1/: every endpoint of the API (included from portal/urls.py)."""
 
 from django.urls import path, re_path
-from drf_spectacular.views import SpectacularAPIView, SpectacularSwaggerView
+from drf_spectacular.views import SpectacularAPIView, SpectacularSwaggerSplitView
 
 from catalog import api as catalog
 from groundtruth import api as groundtruth
@@ -13,7 +13,9 @@ from submissions import api as submissions
 app_name = "api"
 urlpatterns = [
     path("schema/", SpectacularAPIView.as_view(), name="schema"),
-    path("docs/", SpectacularSwaggerView.as_view(url_name="api:schema"), name="docs"),
+    # The split view serves Swagger UI's start-up script itself (?script): no inline script,
+    # which the Content-Security-Policy would refuse (portal/security.py).
+    path("docs/", SpectacularSwaggerSplitView.as_view(url_name="api:schema"), name="docs"),
     # Tokens
     path("auth/token/", tokens.TokenCreateView.as_view(), name="token-create"),
     path("auth/tokens/", tokens.TokenListView.as_view(), name="tokens"),

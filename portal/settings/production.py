@@ -20,6 +20,17 @@ CELERY_BROKER_TRANSPORT_OPTIONS = {
     "unacked_restore_throttle": 1,
 }
 
+# Login throttling and the API's rates count in the cache: every gunicorn worker must see the
+# same counts, so a per-process cache is refused (CACHE_URL=redis://redis:6379/1; not the
+# broker's database, which a cache clear would empty).
+CACHES = {"default": env.cache("CACHE_URL")}
+if CACHES["default"]["BACKEND"].rsplit(".", 1)[-1] in ("LocMemCache", "DummyCache"):
+    raise environ.ImproperlyConfigured("production needs a shared cache: CACHE_URL=redis://...")
+# The TLS-terminating reverse proxy in front (docker-compose.yml): client addresses, for the
+# login throttle and the API's rates, are what it puts in X-Forwarded-For.
+NUM_PROXIES = env.int("NUM_PROXIES", default=1)
+REST_FRAMEWORK["NUM_PROXIES"] = NUM_PROXIES  # noqa: F405
+
 STORAGES["staticfiles"]["BACKEND"] = "whitenoise.storage.CompressedManifestStaticFilesStorage"  # noqa: F405
 
 SECURE_PROXY_SSL_HEADER = ("HTTP_X_FORWARDED_PROTO", "https")

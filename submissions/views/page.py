@@ -27,6 +27,8 @@ from django.core.exceptions import PermissionDenied
 from django.db.models import prefetch_related_objects
 from django.http import FileResponse, Http404, HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
+from django.utils.html import format_html
+from django.utils.safestring import mark_safe
 from django.views.decorators.cache import never_cache
 from django.views.decorators.gzip import gzip_page
 from django.views.decorators.http import require_POST, require_safe
@@ -828,14 +830,22 @@ def style_figure(fig: go.Figure, **extra: object) -> None:
     fig.update_yaxes(**axis)
 
 
+# Characters that could end a <script> data block early or open a comment in it, escaped in
+# the JSON as django.utils.html.json_script does.
+_JSON_SCRIPT_ESCAPES = {ord("<"): "\\u003C", ord(">"): "\\u003E", ord("&"): "\\u0026"}
+
+
 def figure_html(fig: go.Figure, div_id: str, height: int = CHART_HEIGHT_PX) -> str:
+    """The figure's div and its JSON as a data block, which static/js/charts.js draws: no
+    inline script, which the Content-Security-Policy refuses (portal/security.py)."""
     fig.update_layout(height=height)
-    return fig.to_html(
-        full_html=False,
-        include_plotlyjs=False,
-        div_id=div_id,
-        default_height=f"{height}px",
-        config={"displaylogo": False, "responsive": True},
+    spec = fig.to_json().translate(_JSON_SCRIPT_ESCAPES)
+    return format_html(
+        '<div id="{}" class="plotly-graph-div"></div>'
+        '<script type="application/json" data-plotly-for="{}">{}</script>',
+        div_id,
+        div_id,
+        mark_safe(spec),  # JSON with <, > and & escaped above: inert inside the block
     )
 
 

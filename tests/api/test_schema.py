@@ -95,8 +95,10 @@ def test_the_docs_page_works_offline(client):
     response = client.get("/api/v1/docs/")
     assert response.status_code == 200
     content = response.content.decode()
-    assert "/api/v1/schema/" in content
-    assert "cdn" not in content.lower() and "https://" not in content
+    # Swagger UI's start-up script is served by the same view (no inline script: the CSP).
+    script = client.get("/api/v1/docs/", {"script": ""}).content.decode()
+    assert "/api/v1/schema/" in script
+    assert "cdn" not in (content + script).lower() and "https://" not in content + script
     for asset in ("swagger-ui-bundle.js", "swagger-ui.css"):
         assert f"/static/drf_spectacular_sidecar/swagger-ui-dist/{asset}" in content
         assert finders.find(f"drf_spectacular_sidecar/swagger-ui-dist/{asset}")

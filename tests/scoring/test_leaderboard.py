@@ -781,7 +781,7 @@ def test_the_demo_data_in_the_table_and_the_comparison(client, settings, tmp_pat
     for name, trace in zip(names, response.context["trajectory_traces"], strict=True):
         assert trace.startswith(name)
     html = response.content.decode()
-    assert html.count("Plotly.newPlot") == 2 and "poseGT v1" in html
+    assert html.count("data-plotly-for=") == 2 and "poseGT v1" in html
     assert reverse("submissions:plotly_js") in html
     side = response.context["side_by_side"]
     ate = next(line for line in side if line.label == "ATE mean")
