@@ -10,6 +10,25 @@ from django.db.models.fields.files import FieldFile
 from django.http import FileResponse
 
 TEXT = "text/plain; charset=utf-8"
+# What a stored file may be served as; anything else (text/html, image/svg+xml, whatever a
+# record says) goes out as bytes to save.
+SAFE_TYPES = frozenset(
+    {
+        "text/plain",
+        "text/markdown",
+        "text/csv",
+        "application/pdf",
+        "application/zip",
+        "application/x-tar",
+        "application/gzip",
+        "application/json",
+    }
+)
+BYTES = "application/octet-stream"
+
+
+def safe_content_type(content_type: str) -> str:
+    return content_type if content_type.split(";")[0].strip().lower() in SAFE_TYPES else BYTES
 
 
 def attachment(file: FieldFile, *, filename: str, content_type: str = TEXT) -> FileResponse:
@@ -17,7 +36,7 @@ def attachment(file: FieldFile, *, filename: str, content_type: str = TEXT) -> F
         file.storage.open(file.name, "rb"),
         as_attachment=True,
         filename=filename,
-        content_type=content_type,
+        content_type=safe_content_type(content_type),
     )
     response["X-Content-Type-Options"] = "nosniff"
     return response

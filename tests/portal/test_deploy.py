@@ -22,6 +22,7 @@ def production_env(var_dir: Path, **overrides: str | None) -> dict[str, str]:
         ALLOWED_HOSTS="portal.example.org",
         DATABASE_URL="postgres://postgres@127.0.0.1:5432/rawseeds",
         CELERY_BROKER_URL="redis://127.0.0.1:6379/0",
+        CACHE_URL="redis://127.0.0.1:6379/1",
         VAR_DIR=str(var_dir),
     )
     for key, value in overrides.items():
@@ -53,3 +54,58 @@ def test_production_refuses_to_start_without_secret_key(tmp_path: Path) -> None:
     result = manage(production_env(tmp_path, SECRET_KEY=None), "check")
     assert result.returncode != 0, result.stdout
     assert "SECRET_KEY" in result.stderr
+
+
+def test_production_refuses_a_per_process_cache(tmp_path: Path) -> None:
+    """Login-failure counts and API rates must be shared by every gunicorn worker."""
+    for value in ("locmemcache://", None):
+        result = manage(production_env(tmp_path, CACHE_URL=value), "check")
+        assert result.returncode != 0, (value, result.stdout)
+        assert "CACHE_URL" in result.stderr or "shared cache" in result.stderr
+
+
+def test_production_hashes_passwords_with_argon2(tmp_path: Path) -> None:
+    code = (
+        "import django; django.setup();"
+        "from django.contrib.auth.hashers import make_password, check_password;"
+        "h = make_password('a-long-passphrase-42');"
+        "print(h.split('$')[0], h.split('$')[1], check_password('a-long-passphrase-42', h))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=ROOT,
+        env=production_env(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["argon2", "argon2id", "True"]
+
+
+def test_production_sends_the_security_headers(tmp_path: Path) -> None:
+    """HSTS, secure cookies, the CSP and nosniff on an https answer of the production stack."""
+    code = (
+        "import django; django.setup();"
+        "from django.conf import settings; from django.test import Client;"
+        "r = Client().get('/api/v1/none/', secure=True, HTTP_HOST='portal.example.org');"
+        "print(r.status_code);"
+        "print(r['Strict-Transport-Security']);"
+        "print(r['X-Content-Type-Options'], r['X-Frame-Options']);"
+        "print(settings.SESSION_COOKIE_SECURE, settings.CSRF_COOKIE_SECURE);"
+        "print(r['Content-Security-Policy'])"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=ROOT,
+        env=production_env(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    status, hsts, sniff_frame, cookies, csp = result.stdout.splitlines()[-5:]
+    assert status == "404"  # a page that needs neither the database nor collected files
+    assert hsts == "max-age=31536000; includeSubDomains; preload"
+    assert sniff_frame == "nosniff DENY" and cookies == "True True"
+    assert "script-src 'self' 'nonce-" in csp and "frame-ancestors 'none'" in csp
