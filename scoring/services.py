@@ -49,8 +49,10 @@ MANDATORY = (Measure.ATE, Measure.REC)
 def scoring_enqueue(*, submission: Submission) -> None:
     """Give the BS a queue lease and send its scoring task once the transaction commits.
 
-    If the broker is down at that moment the BS stays `queued` in the database and the sweep
-    sends it again when its queue lease runs out: nothing is lost.
+    If the broker is unreachable at that moment the BS stays `queued` in the database, the
+    caller's commit stands (the submitter is told it is queued, as it is), and the queue lease
+    is ended at once so that the next sweep sends the task again: nothing is lost, and it
+    waits a sweep interval, not a whole queue lease.
     """
     lease = timezone.now() + timedelta(seconds=settings.SCORING_QUEUE_LEASE_S)
     Submission.objects.filter(pk=submission.pk).update(lease_until=lease)
@@ -60,7 +62,17 @@ def scoring_enqueue(*, submission: Submission) -> None:
     def send() -> None:
         from scoring.tasks import score_submission
 
-        score_submission.delay(submission_id)
+        try:
+            score_submission.delay(submission_id)
+        except Exception:
+            logger.warning(
+                "BS %s: scoring task not sent (broker unreachable?); the sweep sends it",
+                submission_id,
+                exc_info=True,
+            )
+            Submission.objects.filter(pk=submission_id, status=Status.QUEUED).update(
+                lease_until=timezone.now()
+            )
 
     transaction.on_commit(send, robust=True)
 

@@ -49,6 +49,7 @@ MIDDLEWARE = [
     "django.contrib.auth.middleware.AuthenticationMiddleware",
     "django.contrib.messages.middleware.MessageMiddleware",
     "django.middleware.clickjacking.XFrameOptionsMiddleware",
+    "portal.unavailable.DatabaseUnavailableMiddleware",  # a lost database: 503, retry
 ]
 
 ROOT_URLCONF = "portal.urls"
