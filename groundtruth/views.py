@@ -3,6 +3,7 @@
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
 from django.core.exceptions import PermissionDenied
+from django.db import transaction
 from django.http import FileResponse, HttpRequest, HttpResponse
 from django.shortcuts import get_object_or_404, redirect, render
 from django.views.decorators.http import require_http_methods
@@ -101,13 +102,15 @@ def series_create(request: HttpRequest) -> HttpResponse:
         messages.error(request, "; ".join(e for errors in form.errors.values() for e in errors))
         return redirect(back)
     try:
-        series = ground_truth_series_get_or_create(
-            kind=request.POST.get("kind", ""),
-            location=location,
-            dataset=dataset,
-            source=request.POST.get("source", ""),
-        )
-        amendment = _store_upload(series, form, request)
+        # One transaction: a refused file leaves no empty series behind.
+        with transaction.atomic():
+            series = ground_truth_series_get_or_create(
+                kind=request.POST.get("kind", ""),
+                location=location,
+                dataset=dataset,
+                source=request.POST.get("source", ""),
+            )
+            amendment = _store_upload(series, form, request)
     except (FormatError, GroundTruthError) as error:
         messages.error(request, str(error))
         return redirect(back)

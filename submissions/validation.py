@@ -34,6 +34,19 @@ _ACTIVE_CONTENT = re.compile(
 _PDF_NAME_ESCAPE = re.compile(rb"#([0-9A-Fa-f]{2})")
 _MARKUP_START = re.compile(rb"\A\s*<(!doctype|html|svg|\?xml|script|body|head)\b", re.IGNORECASE)
 _PDF_ACTIVE = re.compile(rb"/(JavaScript|JS|Launch|EmbeddedFile|OpenAction)\b")
+# A PDF's streams hold compressed bytes; outside them a PDF is text, where HTML has no place
+# (an HTML/PDF polyglot is HTML to a browser that sniffs it).
+_PDF_STREAM = re.compile(rb"stream\r?\n.*?endstream", re.DOTALL)
+_PDF_MARKUP = re.compile(
+    rb"<\s*(script|html|svg|iframe|object|embed|body)\b|javascript:", re.IGNORECASE
+)
+# What an archive starts with, whatever its name (a member that is one is a nested archive).
+_ARCHIVE_MAGIC = re.compile(
+    rb"\APK\x03\x04|\APK\x05\x06|\A\x1f\x8b|\ABZh[1-9]1AY&SY|\A\xfd7zXZ\x00"
+    rb"|\A7z\xbc\xaf\x27\x1c|\ARar!\x1a\x07",
+)
+_SNIFF_BYTES = 264  # enough for a tar header's "ustar" at offset 257
+_UNREADABLE = (zipfile.BadZipFile, zlib.error, EOFError, OSError, RuntimeError, ValueError)
 
 
 @dataclass(frozen=True)
@@ -79,6 +92,9 @@ def check_document(data: bytes, name: str) -> Checked:
         )
         if active:
             raise _refuse(name, f"the PDF carries active content ({active.group(0).decode()})")
+        markup = _PDF_MARKUP.search(_PDF_STREAM.sub(b"", data))
+        if markup:
+            raise _refuse(name, "the PDF carries HTML markup that a browser would run")
         return Checked("application/pdf", {})
     if b"\x00" in data or data.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise _refuse(name, "not a PDF and not plain text (binary or UTF-16 content)")
@@ -106,6 +122,17 @@ def _check_member_path(archive: str, member: str) -> None:
         raise _refuse(archive, f"member {member!r} climbs out of the archive (..)")
     if member.lower().endswith(NESTED_ARCHIVE_SUFFIXES):
         raise _refuse(archive, f"member {member!r} is an archive: nested archives are not accepted")
+
+
+def _is_archive(head: bytes) -> bool:
+    return bool(_ARCHIVE_MAGIC.match(head)) or head[257:262] == b"ustar"
+
+
+def _check_member_content(archive: str, member: str, head: bytes) -> None:
+    if _is_archive(head):
+        raise _refuse(
+            archive, f"member {member!r} is an archive: nested archives are not accepted"
+        )
 
 
 def _check_totals(archive: str, count: int, unpacked: int) -> None:
@@ -139,6 +166,15 @@ def _check_zip(data: bytes, name: str) -> Checked:
             raise _refuse(name, f"member {info.filename!r} is compressed {ratio:.0f}:1 (a bomb?)")
         unpacked += info.file_size
         _check_totals(name, len(members), unpacked)
+    for info in members:  # only once every header passed: a bomb is never opened
+        if not info.is_dir():
+            try:
+                with archive.open(info) as member:
+                    head = member.read(_SNIFF_BYTES)
+            except _UNREADABLE as error:
+                reason = f"member {info.filename!r} cannot be read ({error})"
+                raise _refuse(name, reason) from None
+            _check_member_content(name, info.filename, head)
     return Checked("application/zip", {"members": len(members), "unpacked_bytes": unpacked})
 
 
@@ -188,6 +224,9 @@ def _check_tar(data: bytes, name: str) -> Checked:
                     raise _refuse(name, f"member {member.name!r} is a device or special file")
                 unpacked += member.size
                 _check_totals(name, count, unpacked)
+                if member.isfile():
+                    content = archive.extractfile(member)
+                    _check_member_content(name, member.name, content.read(_SNIFF_BYTES))
     except UploadRefused:
         raise
     except (tarfile.TarError, EOFError, OSError, zlib.error, lzma.LZMAError) as error:

@@ -51,6 +51,9 @@ GPS_MAX_STD_M = 0.2
 # REC timestamps count from the dataset's start (D4.1); a first timestamp beyond this many
 # seconds is Unix time by mistake.
 REC_MAX_FIRST_TIMESTAMP_S = 1.0e6
+# No record of any format comes near this many bytes: a longer line is refused before numpy
+# parses it (a 100 MB line would otherwise become a 10-million-column row).
+MAX_LINE_BYTES = 65536
 # A TUM quaternion must be unit within this tolerance.
 QUATERNION_NORM_TOLERANCE = 1e-3
 
@@ -97,6 +100,20 @@ def _line_at_offset(data: bytes, offset: int) -> int:
     return data.count(b"\n", 0, offset) + 1
 
 
+def _check_line_lengths(data: bytes, name: str) -> None:
+    if len(data) <= MAX_LINE_BYTES:
+        return
+    ends = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 0x0A)
+    lengths = np.diff(np.concatenate(([-1], ends, [len(data)]))) - 1
+    too_long = np.flatnonzero(lengths > MAX_LINE_BYTES)
+    if too_long.size:
+        raise FormatError(
+            f"the line is longer than {MAX_LINE_BYTES} bytes (one record a line)",
+            file=name,
+            line=int(too_long[0]) + 1,
+        )
+
+
 def _decode(data: bytes, name: str) -> str:
     if not data.strip():
         raise FormatError("the file is empty", file=name, line=1)
@@ -107,6 +124,7 @@ def _decode(data: bytes, name: str) -> str:
             file=name,
             line=_line_at_offset(data, offset),
         )
+    _check_line_lengths(data, name)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as error:
@@ -151,6 +169,10 @@ def _data_line_numbers(lines: list[str], skip_header: bool) -> list[int]:
 
 def _is_number(token: str) -> bool:
     return bool(_NUMBER.match(token) or _NON_FINITE.match(token))
+
+
+def _is_name(token: str) -> bool:
+    return not _is_number(token) and token[0] not in "0123456789+-." and not token.isdigit()
 
 
 def _tokens(line: str) -> list[str]:
@@ -244,10 +266,9 @@ def read_table(
         raise FormatError("the file has no data lines (only comments)", file=name, line=1)
     first_index, first_line = first
     first_tokens = _tokens(first_line)
-    skip_header = not all(_is_number(token) for token in first_tokens)
-    if skip_header and any(_is_number(token) for token in first_tokens):
-        # A line mixing names and numbers is a data line with a bad field, not a header.
-        skip_header = False
+    # A header holds names only: a line mixing names and numbers, or with a token that starts
+    # like a number (a date, `1_000`), is a data line with a bad field.
+    skip_header = all(_is_name(token) for token in first_tokens)
 
     def lines_of_text() -> list[str]:
         nonlocal lines
@@ -321,7 +342,7 @@ def _integer_column(table: Table, column: int, what: str) -> np.ndarray:
     bad = np.flatnonzero((values != np.round(values)) | (np.abs(values) > 2**53))
     if bad.size:
         row = int(bad[0])
-        raise table.error(row, f"{what} must be an integer, found {values[row]!r}")
+        raise table.error(row, f"{what} must be an integer, found {float(values[row])!r}")
     return values.astype(np.int64)
 
 
@@ -622,9 +643,13 @@ def detect_format(source: Source, *, name: str | None = None) -> Format:
     if truncated:
         lines = lines[:-1]  # the last line may be cut in the middle
     rows = [_tokens(line) for line in lines if line.strip()][:_DETECT_ROWS]
-    rows = [row for row in rows if all(_is_number(token) for token in row)]
-    if not rows:
+    numeric = [row for row in rows if all(_is_number(token) for token in row)]
+    if not numeric:
+        if len(rows) == 1 and not truncated and all(_HEADER_NAME.match(t) for t in rows[0]):
+            line = next(i for i, text in enumerate(lines) if text.strip()) + 1
+            raise FormatError("only a header line, no data", file=name, line=line)
         raise FormatError("cannot tell the format: no numeric data line", file=name, line=1)
+    rows = numeric
     ncols = len(rows[0])
     sample = np.array([[float(token) for token in row] for row in rows if len(row) == ncols])
     if ncols == 13:
@@ -648,12 +673,15 @@ def detect_format(source: Source, *, name: str | None = None) -> Format:
     raise FormatError(f"cannot tell the format from {ncols} columns", file=name, line=1)
 
 
-_DETECT_BYTES = 65536
+_DETECT_BYTES = MAX_LINE_BYTES
+_HEADER_NAME = re.compile(r"[A-Za-z_][\w.()\[\]/-]*\Z")
 _DETECT_ROWS = 50
 
 
 def _decode_head(data: bytes, name: str) -> str:
     head = data[:_DETECT_BYTES]
+    if b"\n" not in head:
+        _check_line_lengths(data, name)
     # A multi-byte character may be cut at the end: decoding stops before it.
     return _decode(head[: head.rfind(b"\n") + 1] or head, name)
 
@@ -688,9 +716,14 @@ def _read_one_of(
     if fmt not in allowed:
         names = ", ".join(str(f) for f in allowed)
         article = "an" if str(fmt)[0] in "aeiou" else "a"
-        raise FormatError(
-            f"{article} {fmt} file is not a {what} (expected {names})", file=name, line=1
-        )
+        reason = f"{article} {fmt} file is not a {what} (expected {names})"
+        if fmt is Format.RELATIONS and Format.TUM in allowed:
+            # 8 columns are TUM too, when the quaternions are unit: say where one is not.
+            try:
+                read_tum(data, name=name)
+            except FormatError as error:
+                reason += f"; read as TUM, line {error.line}: {error.reason}"
+        raise FormatError(reason, file=name, line=1)
     result = _READERS[fmt](data, name=name)
     assert isinstance(result, Trajectory)
     return result

@@ -580,7 +580,7 @@ def test_empty_files_are_refused(kind, data, line, reason, gps_reason):
         (b"", "the file is empty"),
         (b" \n\n", "the file is empty"),
         (b"# only\n# comments\n", "no numeric data line"),
-        (b"t x y theta\n", "no numeric data line"),
+        (b"t x y theta\n", "only a header line, no data"),
     ],
     ids=["empty", "whitespace", "comments", "header"],
 )

@@ -758,7 +758,7 @@ BAD_FILES = [
         "trajectory",
         "traj.csv",
         b"timestamp x y theta\n",
-        "traj.csv:1: cannot tell the format: no numeric data line",
+        "traj.csv:1: only a header line, no data",
         id="trajectory-header-only",
     ),
     pytest.param(
