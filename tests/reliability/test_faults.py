@@ -224,4 +224,8 @@ def test_broker_link_cut_and_restored(system, record_property):
         f"{slowest:.1f} s): restore to all scored",
         recovery,
     )
-    assert recovery < 600 - LEASE_S  # not the web's queue lease: the sweep re-sent them
+    # The web could not send their tasks, and the sweep sent them without waiting for the
+    # web's queue lease (600 s) to run out.
+    log = web.log.read_text(errors="replace")
+    assert all(f"BS {bs}: scoring task not sent" in log for bs in committed), log[-3000:]
+    assert recovery < 600 - LEASE_S
