@@ -12,6 +12,7 @@ first, and every mismatch is reported at once.
 from __future__ import annotations
 
 import pytest
+from django.db import transaction
 from django.test import Client
 from django.urls import URLPattern, URLResolver, get_resolver
 from rest_framework.test import APIClient
@@ -169,14 +170,6 @@ MATRIX += [
 ]
 
 
-# Holes the matrix found and that are not mended yet, as (method, URL name, role): the API's
-# publish tells "other" that a hidden BS exists (403; the page says 404), and its hide says
-# 404 of a published BS "other" can see (the page says 403). Each must still be a hole: when
-# one is mended, its entry goes.
-KNOWN_HOLES = {
-    ("POST", "api:solution-publish", "other"),
-    ("POST", "api:solution-hide", "other"),
-}
 
 
 class World:
@@ -253,20 +246,17 @@ def test_the_permission_matrix(django_capture_on_commit_callbacks):
         apis[role] = APIClient()
         apis[role].credentials(HTTP_AUTHORIZATION=f"Token {world.keys[role]}")
     mismatches = []
-    holes = set()
     for name, path_of, method, expected in MATRIX:
         path = path_of(world)
         for role in ROLES:
             who = apis[role] if path.startswith("/api/") else clients[role]
-            with django_capture_on_commit_callbacks(execute=False):
+            # Each request sees the same world: a write (the owner publishing, say) is undone,
+            # or it would change what the next role or entry is allowed to do.
+            with django_capture_on_commit_callbacks(execute=False), transaction.atomic():
                 response = getattr(who, method.lower())(path)
+                transaction.set_rollback(True)
             got = _status(response)
-            if (method, name, role) in KNOWN_HOLES:
-                if got != expected[role]:
-                    holes.add((method, name, role))
-                continue
             if got != expected[role]:
                 want = expected[role]
                 mismatches.append(f"{method} {path} ({name}) as {role}: {got}, not {want}")
     assert mismatches == [], "\n".join(mismatches)
-    assert holes == KNOWN_HOLES, f"mended, to remove from KNOWN_HOLES: {KNOWN_HOLES - holes}"
