@@ -46,7 +46,15 @@ _ARCHIVE_MAGIC = re.compile(
     rb"|\A7z\xbc\xaf\x27\x1c|\ARar!\x1a\x07",
 )
 _SNIFF_BYTES = 264  # enough for a tar header's "ustar" at offset 257
-_UNREADABLE = (zipfile.BadZipFile, zlib.error, EOFError, OSError, RuntimeError, ValueError)
+_UNREADABLE = (
+    zipfile.BadZipFile,
+    zlib.error,
+    EOFError,
+    OSError,
+    RuntimeError,
+    ValueError,
+    NotImplementedError,
+)
 
 
 @dataclass(frozen=True)
@@ -130,9 +138,7 @@ def _is_archive(head: bytes) -> bool:
 
 def _check_member_content(archive: str, member: str, head: bytes) -> None:
     if _is_archive(head):
-        raise _refuse(
-            archive, f"member {member!r} is an archive: nested archives are not accepted"
-        )
+        raise _refuse(archive, f"member {member!r} is an archive: nested archives are not accepted")
 
 
 def _check_totals(archive: str, count: int, unpacked: int) -> None:
@@ -149,7 +155,7 @@ def _check_zip(data: bytes, name: str) -> Checked:
     try:
         archive = zipfile.ZipFile(io.BytesIO(data))
         members = archive.infolist()
-    except (zipfile.BadZipFile, ValueError, OSError) as error:
+    except _UNREADABLE as error:
         raise _refuse(name, f"not a readable zip archive ({error})") from None
     if not members:
         raise _refuse(name, "the archive is empty")  # as for a tar
