@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -48,6 +49,16 @@ def test_the_example_folder_is_valid(capsys):
     assert out.startswith(f"{EXAMPLE}: ready to submit: 10 items and 10 SLE runs")
 
 
+def _close(a: object, b: object) -> bool:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_close(a[key], b[key]) for key in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(map(_close, a, b))
+    if isinstance(a, float) and isinstance(b, float):
+        return a == pytest.approx(b, rel=1e-9, abs=1e-12)
+    return a == b
+
+
 def test_the_committed_example_is_what_the_script_writes():
     spec = importlib.util.spec_from_file_location(
         "make_demo_submission", ROOT / "examples" / "make_demo_submission.py"
@@ -61,7 +72,19 @@ def test_the_committed_example_is_what_the_script_writes():
         if path.is_file()
     }
     assert sorted(committed) == sorted(expected), "run examples/make_demo_submission.py"
-    stale = [name for name in expected if committed[name] != expected[name]]
+    # The manifest's RT is computed in floating point: the last digits differ between CPUs
+    # (BLAS kernels), so its numbers are compared to 1e-9, and every other byte exactly.
+    stale = [
+        name
+        for name in expected
+        if committed[name] != expected[name]
+        and not (
+            name == "manifest.toml"
+            and _close(
+                tomllib.loads(committed[name].decode()), tomllib.loads(expected[name].decode())
+            )
+        )
+    ]
     assert stale == [], f"stale (run examples/make_demo_submission.py): {stale}"
     assert sum(len(content) for content in committed.values()) < 2_000_000
 
