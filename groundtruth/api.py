@@ -15,6 +15,7 @@ from rest_framework.response import Response
 
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
 from groundtruth.selectors import series_list, series_versions
+from groundtruth.services import ground_truth_check_size
 from portal.api import ApiView
 from portal.api.errors import ApiError
 from portal.roles import is_curator, is_reviewer
@@ -264,6 +265,7 @@ class SeriesVersionCreateView(ApiView):
         given = AmendSerializer(data=request.data)
         given.is_valid(raise_exception=True)
         upload = given.validated_data["file"]
+        ground_truth_check_size(size=upload.size, file_name=upload.name)
         try:
             amendment, rescoring = ground_truth_amend_and_rescore(
                 series=series,

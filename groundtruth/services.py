@@ -15,6 +15,7 @@ from groundtruth import diff as gt_diff
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import parse, summarize
 from groundtruth.selectors import version_parse
+from portal.uploads import safe_display_name
 
 
 class GroundTruthError(Exception):
@@ -49,6 +50,15 @@ def ground_truth_series_get_or_create(
     return series
 
 
+def ground_truth_check_size(*, size: int, file_name: str) -> None:
+    """Refuse a file above GROUND_TRUTH_MAX_BYTES, before anyone reads it into memory."""
+    if size > settings.GROUND_TRUTH_MAX_BYTES:
+        raise GroundTruthError(
+            f"{safe_display_name(file_name)}: {size} bytes is above the limit of "
+            f"{settings.GROUND_TRUTH_MAX_BYTES} bytes"
+        )
+
+
 def ground_truth_amend(
     *,
     series: GroundTruthSeries,
@@ -66,11 +76,8 @@ def ground_truth_amend(
     on the series, so two curators amending at once get N+1 and N+2, never two N+1.
     """
     justification = justification.strip()
-    if len(content) > settings.GROUND_TRUTH_MAX_BYTES:
-        raise GroundTruthError(
-            f"{file_name}: {len(content)} bytes is above the limit of "
-            f"{settings.GROUND_TRUTH_MAX_BYTES} bytes"
-        )
+    file_name = safe_display_name(file_name)  # as every message and page will show it
+    ground_truth_check_size(size=len(content), file_name=file_name)
     parsed = parse(series.kind, content, name=file_name)
     sha256 = hashlib.sha256(content).hexdigest()
     stored_name: str | None = None

@@ -49,6 +49,7 @@ from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
 from portal.api.throttles import SubmissionQuota, quota_of
 from portal.downloads import attachment
+from portal.uploads import safe_display_name
 from scoring.engine.errors import ScoringError
 from scoring.selectors import headline_scores, submission_scores
 from submissions.models import (
@@ -76,7 +77,7 @@ from submissions.services import (
     submission_submit,
     submission_update,
 )
-from submissions.validation import check_size, safe_display_name
+from submissions.validation import check_size
 
 TAG = "solutions"
 RUN_FIELD = re.compile(r"sle_run_(0|[1-9][0-9]{0,3})")

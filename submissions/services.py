@@ -21,6 +21,7 @@ from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import series_current_version, version_parse
 from portal.roles import is_curator
+from portal.uploads import safe_display_name
 from scoring.engine import readers
 from scoring.engine.errors import ScoringError
 from submissions.models import (
@@ -32,7 +33,7 @@ from submissions.models import (
     Submission,
     SubmissionFile,
 )
-from submissions.validation import check_item, check_localization_run, safe_display_name
+from submissions.validation import check_item, check_localization_run
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
 KIDNAP_TOLERANCE_S = 1e-6

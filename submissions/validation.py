@@ -275,16 +275,3 @@ def check_localization_run(data: bytes, name: str) -> Checked:
     check_size(Item.TRAJECTORY, len(data), name)
     trajectory = readers.read_estimate(data, name=name)
     return Checked("text/plain; charset=utf-8", {"records": len(trajectory)})
-
-
-def safe_display_name(name: str) -> str:
-    """The submitter's file name, for display only: no path, no control or bidi characters."""
-    base = name.replace("\\", "/").rsplit("/", 1)[-1]
-    cleaned = "".join(
-        ch
-        for ch in base
-        if ch.isprintable()
-        and ch not in "\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f"
-    )
-    cleaned = cleaned.strip() or "upload"
-    return cleaned[:120]

@@ -33,6 +33,7 @@ from django.shortcuts import redirect, render
 from django.urls import reverse
 from django.views.decorators.http import require_http_methods, require_POST
 
+from portal.uploads import safe_display_name
 from scoring.engine.errors import FormatError, ScoringError
 from submissions.forms import (
     SLE_ARCHIVE_LAYOUT,
@@ -64,7 +65,7 @@ from submissions.services import (
     submission_submit,
     submission_update,
 )
-from submissions.validation import check_size, safe_display_name
+from submissions.validation import check_size
 
 
 @dataclass(frozen=True)

@@ -158,6 +158,21 @@ def test_a_bad_file_is_refused_with_its_line_and_nothing_is_stored(clients, seed
     assert sorted(p.name for p in settings.MEDIA_ROOT.rglob("*") if p.is_file()) == before
 
 
+def test_a_file_above_the_limit_is_refused_naming_the_limit(clients, seeded, settings):
+    settings.GROUND_TRUTH_MAX_BYTES = 20
+    series = _kidnaps()
+    content = b"1767605410.178020\n1767605420.5\n"
+    upload = SimpleUploadedFile("kidnaps.txt", content)
+    response = clients["staff"].post(
+        _versions_url(series), {"file": upload, "justification": "more"}, format="multipart"
+    )
+    assert response.status_code == 400
+    assert error_of(response)["message"] == (
+        f"kidnaps.txt: {len(content)} bytes is above the limit of 20 bytes"
+    )
+    assert series.versions.count() == 1
+
+
 def test_an_amendment_needs_a_justification_and_a_change(clients, seeded):
     series = _kidnaps()
     unjustified = clients["staff"].post(

@@ -12,6 +12,7 @@ from django.core.files.uploadedfile import SimpleUploadedFile
 from django.urls import reverse
 
 from groundtruth.models import GroundTruthKind, GroundTruthSeries
+from portal.uploads import safe_display_name
 from tests.api.conftest import client_for, error_of
 from tests.corpus import GROUND_TRUTH_ENTRIES, Entry, content_of
 from tests.factories import CuratorFactory
@@ -46,17 +47,8 @@ def _series(kind: str) -> GroundTruthSeries:
     return GroundTruthSeries.objects.filter(kind=kind, dataset__key=OFFICE).first()
 
 
-def _as_received(name: str) -> str:
-    """The name as Django hands it on: cut to 255 characters (the extension kept) by the
-    uploaded file, then control and bidi characters dropped by the upload parser."""
-    if len(name) > 255:
-        stem, dot, extension = name.rpartition(".")
-        name = stem[: 255 - len(extension) - 1] + dot + extension
-    return "".join(ch for ch in name if ch.isprintable())
-
-
 def _expected_message(entry: Entry) -> str:
-    return f"{_as_received(entry.upload_name)}:{entry.line}: "
+    return f"{safe_display_name(entry.upload_name)}:{entry.line}: "
 
 
 def _upload(entry: Entry, cache) -> SimpleUploadedFile:
@@ -128,7 +120,7 @@ def test_the_api_refuses_every_corpus_entry_and_stores_nothing(
     assert response.status_code == 400, response.content[:2000]
     error = error_of(response)
     assert (error["code"], error["field"]) == ("bad_file", "file")
-    assert (error["file"], error["line"]) == (_as_received(entry.upload_name), entry.line)
+    assert (error["file"], error["line"]) == (safe_display_name(entry.upload_name), entry.line)
     assert entry.expect in error["reason"]
     assert error["message"] == f"{error['file']}:{error['line']}: {error['reason']}"
     assert snapshot(media_root) == before

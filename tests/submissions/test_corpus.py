@@ -18,10 +18,10 @@ from rest_framework.throttling import SimpleRateThrottle
 
 from catalog.models import Dataset
 from portal import demo
+from portal.uploads import safe_display_name
 from submissions.forms import MapForm, MethodForm
 from submissions.models import Item
 from submissions.services import submission_create
-from submissions.validation import safe_display_name
 from submissions.views.form import FIELD_STEP
 from tests.api.conftest import client_for, details_json, error_of, multipart, service_details
 from tests.corpus import SUBMISSION_ENTRIES, Entry, content_of

@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 from groundtruth.models import GroundTruthKind
 from groundtruth.parsing import parse
+from portal.uploads import safe_display_name
 from scoring.engine.errors import FormatError
 from submissions import validation
 from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item
@@ -206,7 +207,7 @@ BIDI_AND_CONTROLS = set("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\
 @FUZZ
 @given(name=st.text(max_size=400))
 def test_safe_display_name_shows_no_path_no_controls_no_bidi(name):
-    shown = validation.safe_display_name(name)
+    shown = safe_display_name(name)
     assert 1 <= len(shown) <= 120
     assert "/" not in shown and "\\" not in shown
     assert all(ch.isprintable() for ch in shown)
