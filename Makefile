@@ -8,7 +8,7 @@ RUN_STAMP := $(VENV)/.installed-run
 RUN_HOST ?= 127.0.0.1
 RUN_PORT ?= 8000
 
-.PHONY: run test lint bench clean services browser
+.PHONY: run test lint bench bench-load clean services browser
 
 # The suite's services: PostgreSQL and Redis at their URLs (the local servers by default).
 # On the project's machines they run before the session and for CI; elsewhere, on Debian with
@@ -57,6 +57,11 @@ test: $(STAMP) lint services browser
 
 bench: $(STAMP)
 	$(PY) benchmarks/scoring.py
+
+# The load scenario (benchmarks/load.py): gunicorn + PostgreSQL + Redis + 2 workers, on loopback,
+# at 20 then 50 users for 60 s each. The test extras include locust.
+bench-load: $(STAMP) services
+	$(PY) benchmarks/load.py
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis

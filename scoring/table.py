@@ -8,6 +8,8 @@ value: a map can err by shrinking or growing), SLE mean, REC real-time factor an
 from __future__ import annotations
 
 from django.db import transaction
+from django.db.models import Count, Max
+from django.utils import timezone
 
 from catalog.models import Measure
 from scoring.models import Score, TableEntry
@@ -111,8 +113,22 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
 
 
 def table_entry_publish(*, submission: Submission) -> None:
-    TableEntry.objects.filter(submission=submission).update(published=submission.published)
+    TableEntry.objects.filter(submission=submission).update(
+        published=submission.published, updated_at=timezone.now()
+    )
 
 
 def table_entry_mark_rescoring(*, submission_ids: list[int], running: bool) -> None:
-    TableEntry.objects.filter(submission_id__in=submission_ids).update(rescoring=running)
+    TableEntry.objects.filter(submission_id__in=submission_ids).update(
+        rescoring=running, updated_at=timezone.now()
+    )
+
+
+def table_version() -> str:
+    """A value that changes whenever any row of the score table does (written, deleted, made
+    public or hidden, marked re-scoring): the part of the table pages' cache keys that makes
+    a cached page stale by itself, with no invalidation to forget. Every write above stamps
+    `updated_at`; a row deleted alone changes the count."""
+    found = TableEntry.objects.aggregate(rows=Count("pk"), changed=Max("updated_at"))
+    changed = found["changed"].isoformat() if found["changed"] is not None else "-"
+    return f"{found['rows']}:{changed}"

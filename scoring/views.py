@@ -10,6 +10,7 @@ with plotly's Python API (plotly.js comes from `submissions:plotly_js`).
 
 from __future__ import annotations
 
+import hashlib
 import html
 import math
 from dataclasses import dataclass, field, replace
@@ -17,9 +18,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import plotly
 import plotly.graph_objects as go
+from django.core.cache import cache
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import get_object_or_404, render
+from django.template.loader import render_to_string
 from django.urls import reverse
+from django.utils.safestring import mark_safe
 from django.views.decorators.http import require_safe
 
 from catalog.models import BPInstance
@@ -51,8 +55,13 @@ from scoring.leaderboard import (
     table_sensor_options,
 )
 from scoring.selectors import score_arrays
+from scoring.table import table_version
 from submissions.views.page import break_gaps, figure_html, style_figure
 
+# The table of a view is kept this long in the cache at most; a change of any row makes a
+# new key at once (scoring.table.table_version): the limit only bounds what a catalog edit
+# (a dataset's name) leaves stale.
+TABLE_CACHE_S = 300
 MAX_LINE_POINTS = 3_000  # per plotted line on the comparison page (numpy slicing)
 # One colour per compared BS (MAX_COMPARE of them), the poseGT in grey beneath.
 PALETTE = (
@@ -273,6 +282,37 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
     }
     if params.format:
         return _export(score_table(**common, page=1, page_size=EXPORT_MAX_ROWS), params.format)
+    # Rendering the rows is most of the page's time, and every anonymous visitor of a view
+    # gets the same table: theirs is kept in the (shared) cache under the view and the
+    # table's version. A signed-in user's table (their hidden BSs, a reviewer's every one)
+    # is rendered afresh: no role change or hidden row can leak through a cached copy.
+    if request.user.is_authenticated:
+        table_html = _table_html(params, common)
+    else:
+        key = _public_table_cache_key(params)
+        table_html = cache.get(key)
+        if table_html is None:
+            table_html = _table_html(params, common)
+            cache.set(key, table_html, TABLE_CACHE_S)
+    context = {
+        "table_html": mark_safe(table_html),  # our own template's output, escaped there
+        "params": params,
+        "choices": choices,
+        "group_fields": [(key, level.label) for key, level in GROUP_FIELDS.items()],
+        "group_first": params.group_by[0] if params.group_by else "",
+        "group_second": params.group_by[1] if len(params.group_by) > 1 else "",
+        "sensor_options": table_sensor_options(user=request.user),
+        "page_sizes": (25, 50, 100, 200, 500),
+    }
+    return render(request, "scoring/table.html", context)
+
+
+def _public_table_cache_key(params: TableParams) -> str:
+    view = hashlib.sha256(f"{table_version()}|{params.query()}".encode()).hexdigest()
+    return f"score-table:public:{view}"
+
+
+def _table_html(params: TableParams, common: dict) -> str:
     table = score_table(**common, page=params.page, page_size=params.page_size)
     if table.page != params.page:  # past the last page: the links say which page it is
         params = replace(params, page=table.page)
@@ -290,21 +330,15 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
         "flat_rows": flat_rows,
         "groups": _group_views(table, params),
         "overall_bests": best_cells(table.overall),
-        "choices": choices,
-        "group_fields": [(key, level.label) for key, level in GROUP_FIELDS.items()],
-        "group_first": params.group_by[0] if params.group_by else "",
-        "group_second": params.group_by[1] if len(params.group_by) > 1 else "",
-        "sensor_options": table_sensor_options(user=request.user),
         "export_links": [
             (label, "?" + params.query(format=export, page=1))
             for export, label in (("csv", "CSV"), ("json", "JSON"), ("latex", "LaTeX"))
         ],
         "previous_url": "?" + params.query(page=table.page - 1) if table.has_previous else "",
         "next_url": "?" + params.query(page=table.page + 1) if table.has_next else "",
-        "page_sizes": (25, 50, 100, 200, 500),
         "export_max": EXPORT_MAX_ROWS,
     }
-    return render(request, "scoring/table.html", context)
+    return render_to_string("scoring/_table.html", context)  # no request: the same for all
 
 
 # --------------------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ plotly's Python API into HTML divs (plotly.js is served from the installed packa
 from __future__ import annotations
 
 import functools
+import hashlib
 import io
 import logging
 import math
@@ -23,6 +24,7 @@ import plotly.graph_objects as go
 from django.conf import settings
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
+from django.core.cache import cache
 from django.core.exceptions import PermissionDenied
 from django.db.models import prefetch_related_objects
 from django.http import FileResponse, Http404, HttpRequest, HttpResponse
@@ -66,6 +68,12 @@ logger = logging.getLogger(__name__)
 MAX_POINTS = 5_000
 CHART_HEIGHT_PX = 380
 PLOTLY_JS = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+# Drawing a score's plots is most of the BS page's time, and they never change: a score is
+# immutable, and so are the BS's files and the GT versions it names. They are kept in the
+# (shared) cache; the version in the key changes with the way they are drawn, and the time
+# limit bounds what an older portal's drawing leaves behind.
+CHARTS_CACHE_KEY = "bs-charts:v1"
+CHARTS_CACHE_S = 3600
 
 MEASURE_NAMES = {
     Measure.ATE: "Absolute Trajectory Error",
@@ -547,7 +555,7 @@ def _score_groups(
                 try:
                     if measure == Measure.ATE and submission.rt_source == RTSource.FIT_CORNERS:
                         _corner_fit_facts(block, submission, files)
-                    block.charts = _charts(submission, score, files, ate_rt=ate_rt)
+                    block.charts = _charts_cached(submission, score, files, ate_rt=ate_rt)
                 except (ScoringError, KeyError, ValueError) as error:
                     # Stored arrays or files that no longer read: show the numbers anyway.
                     logger.exception("plots of score %s could not be drawn", score.pk)
@@ -865,6 +873,20 @@ def _pose_line(pk: int, sha256: str) -> tuple[np.ndarray, np.ndarray]:
 
 def _version_of(score: Score, kind: str) -> GroundTruthVersion | None:
     return next((v for v in score.gt_versions.all() if v.series.kind == kind), None)
+
+
+def _charts_cached(
+    submission: Submission, score: Score, files: dict[str, SubmissionFile], *, ate_rt: RT | None
+) -> list[Chart]:
+    # The map of ME is drawn through the current ATE's RT: that one is part of its key.
+    key = f"{CHARTS_CACHE_KEY}:{score.pk}"
+    if score.measure == Measure.ME:
+        key += ":" + hashlib.sha256(repr(ate_rt).encode()).hexdigest()
+    charts = cache.get(key)
+    if charts is None:
+        charts = _charts(submission, score, files, ate_rt=ate_rt)
+        cache.set(key, charts, CHARTS_CACHE_S)
+    return charts
 
 
 def _charts(

@@ -1,0 +1,470 @@
+"""Load: the portal under concurrent users, served as in production, on loopback only.
+
+What it builds (and tears down at the end, also after a failure or Ctrl-C):
+- a PostgreSQL database (`rawseeds_load` on BENCH_DATABASE_URL's server, dropped and
+  recreated), migrated (the RAWSEEDS catalog), with the demo benchmark (`seed_demo`: nine
+  scored demo BSs with their files and plots) and `--bs` generated scored BSs spread over the
+  77 BP instances (benchmarks/portal.py's `populate`), so that the table is realistic;
+- gunicorn on 127.0.0.1 and a free port (`--gunicorn-workers` processes × `--threads`),
+  2 Celery workers on a Redis database (BENCH_LOAD_REDIS, db 14), all with production's
+  settings (benchmarks/load_settings.py says what differs and why);
+- submitter accounts, each with a password (the log-in page) and an API token.
+
+Then it runs the locust scenario of benchmarks/locustfile.py headless for `--duration`
+seconds at each user count of `--users`, and prints, per count, every request type's count,
+p50/p95/p99 latency (ms, exact, from every request's time) and error rate, the time from an
+API submission to its scores, and whether the score table's p95 stays under 500 ms at 50
+users. Printed, never asserted: the exit status is 0 when the run completed, errors or not.
+
+The API's rate limits and the daily submission quota are raised for the run (a few accounts
+submit continuously from one address): API_THROTTLE_USER, API_THROTTLE_ANON,
+SUBMISSION_QUOTA_PER_DAY in the environment of the server.
+
+`.venv/bin/python benchmarks/load.py [--users 20,50] [--duration 60] [--bs 3000]`
+(`make bench-load`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import resource
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.error
+import urllib.request
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+from urllib.parse import urlsplit
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+HERE = Path(__file__).resolve().parent
+SERVER = os.environ.get("BENCH_DATABASE_URL", "postgres://postgres@127.0.0.1:5432").rstrip("/")
+REDIS = os.environ.get("BENCH_LOAD_REDIS", "redis://127.0.0.1:6379/14")
+HOST = "127.0.0.1"  # loopback only: nothing here listens anywhere else
+TABLE_TARGET_MS = 500.0
+TARGET_USERS = 50
+SUBMITTER_PASSWORD = "load-" + secrets.token_hex(8)
+# The rows of the report, in this order; the locustfile names its requests with them.
+TABLE_TYPES = (
+    "table page", "table grouped", "table sorted", "table filtered", "table page 2",
+    "table, signed in",
+)
+REQUEST_TYPES = (*TABLE_TYPES, "BS page", "status poll", "API submit", "API solution poll")
+OTHER_TYPES = ("log in", "own BS page")
+SCORED = "submit → scored"  # not a request: from the API submission to the scores
+
+
+def _run_args() -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--users", default="20,50", help="concurrent users, one run each")
+    parser.add_argument("--duration", type=float, default=60.0, help="seconds per run")
+    parser.add_argument("--bs", type=int, default=3000, help="generated scored BSs")
+    parser.add_argument("--database", default="rawseeds_load", help="database to (re)create")
+    parser.add_argument("--gunicorn-workers", type=int, default=3)
+    parser.add_argument("--threads", type=int, default=4, help="gunicorn threads per worker")
+    parser.add_argument(
+        "--think", default="1,4", help="seconds a browsing user waits between pages (min,max)"
+    )
+    parser.add_argument(
+        "--poll", type=float, default=2.0, help="status poll interval, s (the page's htmx: 2)"
+    )
+    parser.add_argument(
+        "--resubmit", default="20,40", help="seconds a submitter takes to the next BS (min,max)"
+    )
+    args = parser.parse_args()
+    args.user_counts = [int(n) for n in args.users.split(",") if n.strip()]
+    low, high = (float(x) for x in args.think.split(","))
+    args.think_range = (low, high)
+    low, high = (float(x) for x in args.resubmit.split(","))
+    args.resubmit_range = (low, high)
+    if not args.user_counts or min(args.user_counts) < 2:
+        parser.error("--users: counts of at least 2 (a submitter and a browsing user)")
+    return args
+
+
+def submitters_for(users: int) -> int:
+    """A few of the users submit: one in ten, at least one."""
+    return max(1, users // 10)
+
+
+# --------------------------------------------------------------------------------------------
+# The database
+
+
+def _admin(sql: str) -> None:
+    import psycopg
+
+    parts = urlsplit(SERVER)
+    with psycopg.connect(
+        host=parts.hostname or HOST,
+        port=parts.port or 5432,
+        user=parts.username or "postgres",
+        password=parts.password,
+        dbname="postgres",
+        autocommit=True,
+    ) as connection:
+        connection.execute(sql)
+
+
+def database_recreate(name: str) -> None:
+    _admin(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+    _admin(f'CREATE DATABASE "{name}"')
+
+
+def database_drop(name: str) -> None:
+    _admin(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+def environment(database: str, folder: Path) -> dict[str, str]:
+    """The environment of every process of the portal: production's variables."""
+    return {
+        **os.environ,
+        "DJANGO_SETTINGS_MODULE": "load_settings",
+        # ROOT first: benchmarks/portal.py must not hide the portal package.
+        "PYTHONPATH": os.pathsep.join([str(ROOT), str(HERE)]),
+        "SECRET_KEY": secrets.token_urlsafe(50),
+        "ALLOWED_HOSTS": HOST,
+        "DATABASE_URL": f"{SERVER}/{database}",
+        "CELERY_BROKER_URL": REDIS,
+        "CACHE_URL": REDIS,
+        "SECURE_SSL_REDIRECT": "false",
+        "SECURE_HSTS_SECONDS": "0",
+        "NUM_PROXIES": "0",  # no proxy in front: the client address is the socket's
+        "VAR_DIR": str(folder / "var"),
+        "MEDIA_ROOT": str(folder / "media"),
+        "STATIC_ROOT": str(folder / "static"),
+        "LOG_LEVEL": "WARNING",
+        "API_THROTTLE_USER": "100000/min",
+        "API_THROTTLE_ANON": "100000/min",
+        "SUBMISSION_QUOTA_PER_DAY": "100000",
+        "DEBUG": "0",
+    }
+
+
+def seed(env: dict[str, str], *, bs: int, submitters: int) -> dict[str, object]:
+    """Migrate, the demo benchmark, `bs` generated BSs and the submitters; in this process."""
+    os.environ.update(env)
+    sys.path[:0] = [str(ROOT), str(HERE)]
+    import django
+
+    django.setup()
+    from django.contrib.auth import get_user_model
+    from django.core.management import call_command
+
+    from portal.tokens import token_create
+    from scoring.models import TableEntry
+
+    call_command("migrate", verbosity=0)
+    with open(os.devnull, "w") as quiet:
+        call_command("seed_demo", stdout=quiet)
+    demo = list(TableEntry.objects.filter(published=True).values_list("submission_id", flat=True))
+    spec = importlib.util.spec_from_file_location("bench_portal", HERE / "portal.py")
+    bench_portal = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench_portal)
+    bench_portal.populate(bs)
+    generated = list(
+        TableEntry.objects.filter(published=True)
+        .exclude(submission_id__in=demo)
+        .order_by("?")
+        .values_list("submission_id", flat=True)[:500]
+    )
+    accounts = []
+    users = get_user_model()
+    for number in range(submitters):
+        user = users.objects.create_user(
+            username=f"load-submitter-{number:02d}",
+            email=f"load-submitter-{number:02d}@example.org",
+            password=SUBMITTER_PASSWORD,
+        )
+        _, key = token_create(user=user, name="load benchmark")
+        accounts.append({"username": user.username, "password": SUBMITTER_PASSWORD, "token": key})
+    from django.db import connections
+
+    connections.close_all()
+    return {"demo_bs": demo, "generated_bs": generated, "submitters": accounts}
+
+
+# --------------------------------------------------------------------------------------------
+# Processes: every one started in its own session, stopped through the pid it was given
+
+
+@dataclass
+class Processes:
+    started: list[tuple[str, subprocess.Popen]] = field(default_factory=list)
+
+    def start(self, name: str, command: list[str], env: dict[str, str], log: Path):
+        with log.open("wb") as out:
+            process = subprocess.Popen(
+                command, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT,
+                start_new_session=True,
+            )
+        self.started.append((name, process))
+        return process
+
+    def stop_all(self) -> None:
+        for _, process in self.started:
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGTERM)
+        for _, process in self.started:
+            try:
+                process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+        self.started.clear()
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind((HOST, 0))
+        return probe.getsockname()[1]
+
+
+def wait_for_http(url: str, process: subprocess.Popen, log: Path, timeout: float = 60) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            raise RuntimeError(f"gunicorn exited with {process.returncode}:\n{log.read_text()}")
+        try:
+            with urllib.request.urlopen(url, timeout=5) as answer:
+                if answer.status == 200:
+                    return
+        except (urllib.error.URLError, ConnectionError, TimeoutError):
+            pass
+        time.sleep(0.3)
+    raise RuntimeError(f"no answer from {url} within {timeout:.0f} s:\n{log.read_text()}")
+
+
+def warm_up(url: str, plan: dict, threads: int) -> None:
+    """Each page a few times per server thread, unrecorded: the figures are of a portal that
+    has been running (imports done, templates compiled, connections open), not of its start."""
+    paths = ["/table/", "/table/?group=dataset&group=bp", "/table/?sort=-me_mean&page=2",
+             "/table/?location=bicocca", *(f"/solutions/{pk}/" for pk in plan["demo_bs"][:3]),
+             *(f"/solutions/{pk}/" for pk in plan["generated_bs"][:3])]
+    for _ in range(threads):
+        for path in paths:
+            with urllib.request.urlopen(url + path, timeout=60) as answer:
+                answer.read()
+
+
+def cpu_seconds(sessions: list[int]) -> dict[int, float]:
+    """CPU time (user + system, s) of every live process of each session (by session id)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    found = dict.fromkeys(sessions, 0.0)
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue  # gone meanwhile
+        session = int(fields[3])
+        if session in found:
+            found[session] += (int(fields[11]) + int(fields[12])) / tick
+    return found
+
+
+def machine_busy() -> tuple[float, float]:
+    """(busy, total) CPU seconds of the whole machine since boot, from /proc/stat."""
+    values = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    idle = values[3] + values[4]  # idle + iowait
+    tick = os.sysconf("SC_CLK_TCK")
+    return (sum(values) - idle) / tick, sum(values) / tick
+
+
+# --------------------------------------------------------------------------------------------
+# One run of the scenario
+
+
+def run_locust(
+    *, env: dict[str, str], url: str, users: int, duration: float, plan: dict, folder: Path
+) -> dict:
+    plan_file = folder / f"plan-{users}.json"
+    records = folder / f"records-{users}.json"
+    plan_file.write_text(json.dumps({**plan, "submitters_count": submitters_for(users)}))
+    log = folder / f"locust-{users}.log"
+    spawn_rate = max(1.0, users / 5.0)  # every user in within 5 s
+    command = [
+        sys.executable, "-m", "locust", "-f", str(HERE / "locustfile.py"), "--headless",
+        "-u", str(users), "-r", f"{spawn_rate:g}", "-t", f"{duration:g}s", "-H", url,
+        "--stop-timeout", "15", "--only-summary", "--loglevel", "WARNING",
+    ]
+    locust_env = {**env, "LOAD_PLAN": str(plan_file), "LOAD_RECORDS": str(records)}
+    with log.open("wb") as out:
+        finished = subprocess.run(
+            command, cwd=ROOT, env=locust_env, stdout=out, stderr=subprocess.STDOUT,
+            timeout=duration + 120, check=False,
+        )
+    if not records.exists():
+        raise RuntimeError(f"locust wrote no records (exit {finished.returncode}):\n"
+                           + log.read_text()[-4000:])
+    return json.loads(records.read_text())
+
+
+def report(users: int, duration: float, result: dict) -> int:
+    """Print the table of one run; returns the number of errors."""
+    times: dict[str, list[float]] = defaultdict(list)
+    failures: dict[str, int] = defaultdict(int)
+    examples: dict[str, str] = {}
+    for name, milliseconds, error in result["requests"]:
+        times[name].append(milliseconds)
+        if error:
+            failures[name] += 1
+            examples.setdefault(name, error)
+    for name in TABLE_TYPES:
+        times["score table, all views"] += times.get(name, [])
+        failures["score table, all views"] += failures.get(name, 0)
+    scored = result["scored"]
+    for _, milliseconds in scored:
+        times[SCORED].append(milliseconds)
+    failed = result["failed"]
+    failures[SCORED] += len(failed)
+    names = [*REQUEST_TYPES, "score table, all views", *OTHER_TYPES, SCORED]
+    names += sorted(set(times) - set(names))
+    print(f"\n{users} users ({submitters_for(users)} submitting), {duration:g} s")
+    print(f"{'request type':<24} {'count':>7} {'p50 ms':>8} {'p95 ms':>8} {'p99 ms':>8} "
+          f"{'errors':>7} {'error %':>8}")
+    errors = 0
+    for name in names:
+        sample = np.asarray(times.get(name, []), dtype=float)
+        count = len(sample) + (len(failed) if name == SCORED else 0)
+        if count == 0:
+            print(f"{name:<24} {0:>7}")
+            continue
+        p50, p95, p99 = (np.percentile(sample, q) for q in (50, 95, 99)) if len(sample) else (
+            float("nan"),) * 3
+        bad = failures.get(name, 0)
+        if name != "score table, all views":
+            errors += bad
+        print(f"{name:<24} {count:>7} {p50:>8.0f} {p95:>8.0f} {p99:>8.0f} {bad:>7} "
+              f"{100.0 * bad / count:>7.2f}%")
+    total = len(result["requests"])
+    print(f"requests: {total} in {duration:g} s = {total / duration:.1f}/s; "
+          f"BSs submitted {result['submitted']}, scored {len(scored)}, failed {len(failed)}, "
+          f"still queued or scoring at the end {result['submitted'] - len(scored) - len(failed)}")
+    for name, text in examples.items():
+        print(f"  first error of {name}: {text}")
+    print(f"errors: {errors} of {total + result['submitted']}")
+    table = np.asarray(times["score table, all views"], dtype=float)
+    if users == TARGET_USERS and len(table):
+        p95 = float(np.percentile(table, 95))
+        verdict = "met" if p95 < TABLE_TARGET_MS and errors == 0 else "NOT met"
+        print(f"target (0 errors, score table p95 < {TABLE_TARGET_MS:.0f} ms at "
+              f"{TARGET_USERS} users): {verdict} (p95 {p95:.0f} ms, {errors} errors)")
+    return errors
+
+
+def main() -> int:
+    args = _run_args()
+    sys.stdout.reconfigure(line_buffering=True)  # the figures as they come, also into a file
+    folder = Path(tempfile.mkdtemp(prefix="rawseeds-load-"))
+    processes = Processes()
+
+    def interrupted(signum, frame):  # SIGTERM tears down as Ctrl-C does
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, interrupted)
+    database_recreate(args.database)
+    try:
+        env = environment(args.database, folder)
+        import redis
+
+        redis.Redis.from_url(REDIS).flushdb()  # only the benchmark's own database
+        started = time.perf_counter()
+        plan = seed(env, bs=args.bs, submitters=submitters_for(max(args.user_counts)))
+        print(f"database {args.database}: migrated and seeded in "
+              f"{time.perf_counter() - started:.1f} s: {len(plan['demo_bs'])} demo BSs, "
+              f"{args.bs:,} generated BSs, {len(plan['submitters'])} submitter accounts")
+        plan.update(think=args.think_range, poll=args.poll, resubmit=args.resubmit_range,
+                    submission=str(ROOT / "examples" / "demo-submission"))
+        port = free_port()
+        url = f"http://{HOST}:{port}"
+        log = folder / "gunicorn.log"
+        gunicorn = processes.start("gunicorn", [
+            sys.executable, "-m", "gunicorn", "portal.wsgi:application", "--bind", f"{HOST}:{port}",
+            "--workers", str(args.gunicorn_workers), "--threads", str(args.threads),
+            "--worker-class", "gthread", "--timeout", "120", "--log-level", "warning",
+            # Idle connections stay open longer than a user thinks: closed at 2 s (the
+            # default), a request sent as the server closes is reset, which no browser or
+            # proxy in front would let a user see (they retry) but a load client counts.
+            "--keep-alive", "15",
+        ], env, log)
+        for number in range(2):
+            processes.start(f"worker {number}", [
+                sys.executable, "-m", "celery", "-A", "portal", "worker", "--concurrency", "1",
+                "--loglevel", "WARNING", "--without-gossip", "--without-mingle",
+                "-n", f"load{number}@%h",
+            ], env, folder / f"worker-{number}.log")
+        wait_for_http(f"{url}/table/", gunicorn, log)
+        print(f"gunicorn at {url}: {args.gunicorn_workers} workers × {args.threads} threads "
+              f"(gthread); 2 Celery workers (concurrency 1) on {REDIS}; {os.cpu_count()} CPUs")
+        print(f"think time {args.think_range[0]:g}–{args.think_range[1]:g} s, "
+              f"status polls every {args.poll:g} s, a submitter's next BS after "
+              f"{args.resubmit_range[0]:g}–{args.resubmit_range[1]:g} s")
+        warm_up(url, plan, args.gunicorn_workers * args.threads)
+        all_errors = 0
+        sessions = {name: process.pid for name, process in processes.started}
+        for users in args.user_counts:
+            before = cpu_seconds(list(sessions.values()))
+            busy_before, total_before = machine_busy()
+            client_before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            result = run_locust(env=env, url=url, users=users, duration=args.duration,
+                                plan=plan, folder=folder)
+            client_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            busy_after, total_after = machine_busy()
+            after = cpu_seconds(list(sessions.values()))
+            all_errors += report(users, args.duration, result)
+            used = {name: after[pid] - before[pid] for name, pid in sessions.items()}
+            used["locust (the client)"] = (
+                client_after.ru_utime + client_after.ru_stime
+                - client_before.ru_utime - client_before.ru_stime
+            )
+            cpus = os.cpu_count() or 1
+            busy = busy_after - busy_before
+            ours = sum(used.values())
+            print("CPU seconds during the run: " + ", ".join(
+                f"{name} {seconds:.0f}" for name, seconds in used.items()
+            ) + f"; the machine {busy:.0f} of {(total_after - total_before):.0f} "
+                f"({cpus} CPUs): PostgreSQL, Redis and other processes "
+                f"{max(0.0, busy - ours):.0f}")
+        for name, process in processes.started:
+            if process.poll() is not None:
+                print(f"{name} exited during the run ({process.returncode})")
+        for log in sorted(folder.glob("*.log")):
+            lines = log.read_text(errors="replace").splitlines()
+            worrying = [line for line in lines if "Traceback" in line or "ERROR" in line
+                        or "CRITICAL" in line or "WORKER TIMEOUT" in line]
+            if worrying:  # the server's side of an error, before the folder goes
+                print(f"{log.name}: {len(worrying)} worrying lines; the last 30 lines:")
+                print("\n".join(lines[-30:]))
+        print(f"\nall runs: {all_errors} errors")
+        return 0
+    except KeyboardInterrupt:
+        print("interrupted: tearing down", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the teardown itself runs to its end
+        processes.stop_all()
+        if "django.db" in sys.modules:
+            from django.db import connections
+
+            connections.close_all()
+        database_drop(args.database)
+        shutil.rmtree(folder, ignore_errors=True)
+        print(f"database {args.database} dropped; servers stopped")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""The anonymous score table comes from the cache, and any change of its rows shows at once:
+every write of scoring/table.py changes the table's version, so a cached table never
+outlives the rows it shows; signed-in users' tables are never cached."""
+
+from __future__ import annotations
+
+import pytest
+
+from scoring.models import TableEntry
+from scoring.table import table_entry_mark_rescoring, table_entry_publish, table_entry_refresh
+from submissions.models import Status
+from tests.factories import ReviewerFactory
+from tests.scoring.factories_table import scored_bs
+
+pytestmark = pytest.mark.django_db
+
+TABLE = "/table/"
+
+
+def _page(client, path: str = TABLE) -> str:
+    response = client.get(path)
+    assert response.status_code == 200
+    return response.content.decode()
+
+
+def _rename_behind_the_tables_back(entry: TableEntry, title: str) -> None:
+    # A write that does not go through scoring/table.py (and so leaves the version alone):
+    # what the page shows afterwards tells a cached table from a fresh one.
+    TableEntry.objects.filter(pk=entry.pk).update(title=title)
+
+
+def test_an_anonymous_table_is_served_from_the_cache(client):
+    entry = scored_bs(title="first title")
+    assert "first title" in _page(client)
+    _rename_behind_the_tables_back(entry, "second title")
+    page = _page(client)
+    assert "first title" in page and "second title" not in page
+    # Another view is another table.
+    assert "second title" in _page(client, TABLE + "?sort=-ate_mean")
+
+
+def test_marking_a_rescoring_shows_at_once(client):
+    entry = scored_bs(title="settled")
+    assert "re-scoring…</span>" not in _page(client)
+    _rename_behind_the_tables_back(entry, "renamed")
+    table_entry_mark_rescoring(submission_ids=[entry.submission_id], running=True)
+    page = _page(client)
+    assert "re-scoring…</span>" in page and "renamed" in page
+
+
+def test_hiding_and_publishing_show_at_once(client):
+    entry = scored_bs(title="soon hidden")
+    assert "soon hidden" in _page(client)
+    submission = entry.submission
+    submission.published = False
+    submission.save(update_fields=["published"])
+    table_entry_publish(submission=submission)
+    assert "soon hidden" not in _page(client)
+    submission.published = True
+    submission.save(update_fields=["published"])
+    table_entry_publish(submission=submission)
+    assert "soon hidden" in _page(client)
+
+
+def test_a_new_row_and_a_removed_row_show_at_once(client):
+    kept = scored_bs(title="kept row")
+    assert "kept row" in _page(client)
+    gone = scored_bs(title="new row")
+    assert "new row" in _page(client)
+    gone.submission.status, gone.submission.published = Status.FAILED, False
+    gone.submission.save(update_fields=["status", "published"])
+    table_entry_refresh(submission=gone.submission)  # no longer scored: its row goes
+    page = _page(client)
+    assert "new row" not in page and "kept row" in page
+    assert TableEntry.objects.filter(pk=kept.pk).exists()
+
+
+def test_signed_in_users_never_get_a_cached_table(client):
+    hidden = scored_bs(title="hidden one", published=False)
+    scored_bs(title="public one")
+    anonymous = _page(client)
+    assert "public one" in anonymous and "hidden one" not in anonymous
+    client.force_login(hidden.submission.owner)
+    assert "hidden one" in _page(client)  # the owner's own hidden BS, after the public copy
+    _rename_behind_the_tables_back(hidden, "hidden, renamed")
+    assert "hidden, renamed" in _page(client)
+    client.force_login(ReviewerFactory())
+    assert "hidden, renamed" in _page(client)
+    client.logout()
+    page = _page(client)
+    assert "public one" in page and "hidden, renamed" not in page and "hidden one" not in page

@@ -1,0 +1,44 @@
+"""The BS page draws a score's plots once and keeps them: a score, the BS's files and the GT
+versions it names never change, so the kept plots are the ones it would draw again."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+from django.core.cache import cache
+
+from scoring.models import Score
+from tests.submissions.test_page import laser, owner, queued, scored, seeded  # noqa: F401
+
+pytestmark = pytest.mark.django_db
+
+CHART = re.compile(
+    r'<div id="chart-[^"]+" class="plotly-graph-div"></div>'
+    r'<script type="application/json" data-plotly-for="[^"]+">.*?</script>',
+    re.S,
+)
+
+
+def _charts(client, submission) -> tuple[list[str], str]:
+    response = client.get(submission.get_absolute_url())
+    assert response.status_code == 200
+    html = response.content.decode()
+    return CHART.findall(html), html
+
+
+def test_the_plots_are_drawn_once_and_kept(client, scored):  # noqa: F811
+    client.force_login(scored.owner)
+    first, _ = _charts(client, scored)
+    assert len(first) == 7  # every measure's plots (tests/submissions/test_page.py)
+    # The stored arrays behind the plots made unreadable: a second look still shows the same
+    # plots, so they were not drawn again...
+    for score in Score.objects.filter(submission=scored).exclude(arrays=""):
+        with score.arrays.storage.open(score.arrays.name, "wb") as stored:
+            stored.write(b"not an npz archive")
+    second, html = _charts(client, scored)
+    assert second == first and "could not be drawn" not in html
+    # ...and drawing them again now would fail: the test did reach what the page draws from.
+    cache.clear()
+    third, html = _charts(client, scored)
+    assert third == [] and "the plots could not be drawn" in html
