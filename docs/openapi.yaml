@@ -82,6 +82,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/auth/tokens/:
     get:
       operationId: auth_tokens_list
@@ -129,6 +142,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -206,6 +232,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/bps/:
     get:
       operationId: bps_list
@@ -254,6 +293,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -324,6 +376,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/datasets/:
     get:
       operationId: datasets_list
@@ -372,6 +437,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -442,6 +520,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/ground-truth/series/:
     get:
       operationId: ground_truth_series_list
@@ -490,6 +581,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -551,6 +655,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -643,6 +760,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/instances/:
     get:
       operationId: instances_list
@@ -711,6 +841,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/quota/:
     get:
       operationId: quota_retrieve
@@ -756,6 +899,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -817,6 +973,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -922,6 +1091,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
     post:
       operationId: solutions_create
       description: |-
@@ -997,6 +1179,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/solutions/{id}/:
     get:
       operationId: solutions_retrieve
@@ -1049,6 +1244,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -1134,6 +1342,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
     delete:
       operationId: solutions_destroy
       summary: Delete a draft
@@ -1192,6 +1413,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -1273,6 +1507,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -1381,6 +1628,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/solutions/{id}/hide/:
     post:
       operationId: solutions_hide_create
@@ -1444,6 +1704,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -1525,6 +1798,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/solutions/{id}/runs/:
     get:
       operationId: solutions_runs_list
@@ -1579,6 +1865,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -1665,6 +1964,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/solutions/{id}/runs/{run}/:
     get:
       operationId: solutions_runs_retrieve
@@ -1723,6 +2035,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -1804,6 +2129,19 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/solutions/{id}/status/:
     get:
       operationId: solutions_status_retrieve
@@ -1856,6 +2194,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -1929,6 +2280,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:
@@ -2051,6 +2415,19 @@ paths:
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
           content:
             application/json:
               schema:

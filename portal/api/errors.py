@@ -24,6 +24,7 @@ file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain'
 | NotAuthenticated / AuthenticationFailed | 401 | `not_authenticated` / `authentication_failed` |
 | PermissionDenied | 403 | `permission_denied` |
 | Throttled | 429 | `throttled`, with `Retry-After` (seconds) |
+| database unreachable (portal/unavailable.py) | 503 | `unavailable`, with `Retry-After` |
 | DRF ValidationError | 400 | `invalid`, with the first field |
 
 `AutoSchema` (DRF's DEFAULT_SCHEMA_CLASS) adds these error answers to every operation of the
@@ -242,8 +243,10 @@ ERROR_DESCRIPTIONS = {
     "415": "The body's content type is not one the endpoint reads.",
     "429": "Throttled: too many requests, or the daily submission quota is used up. "
     "Retry-After says in how many seconds to try again.",
+    "503": "The portal's database is unreachable for a moment (unavailable); nothing of the "
+    "request was stored. Retry-After says in how many seconds to try again.",
 }
-SAFE_ERRORS = ("400", "401", "403", "404", "429")
+SAFE_ERRORS = ("400", "401", "403", "404", "429", "503")
 WRITE_ERRORS = (*SAFE_ERRORS, "409", "415")
 
 
@@ -269,7 +272,7 @@ class AutoSchema(SpectacularAutoSchema):
                 "description": ERROR_DESCRIPTIONS[code],
                 "content": {"application/json": {"schema": component.ref}},
             }
-            if code == "429":
+            if code in ("429", "503"):
                 answer["headers"] = {
                     "Retry-After": {
                         "schema": {"type": "integer"},
