@@ -209,17 +209,22 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
 
 
 def measure(client, url: str, runs: int) -> dict[str, float]:
+    from django.core.cache import cache
     from django.db import connection
     from django.test.utils import CaptureQueriesContext
 
     response = client.get(url)  # warm-up: templates compiled, caches filled
     assert response.status_code == 200, (url, response.status_code)
+    cache.clear()
     with CaptureQueriesContext(connection) as captured:
         response = client.get(url)
     queries = list(captured.captured_queries)  # a view of the log, which the next request resets
     sql_ms = sum(float(q["time"]) for q in queries) * 1000.0
     times = []
     for _ in range(runs):
+        # The whole render each time: the view keeps an anonymous table in the cache
+        # (scoring.views), which would otherwise time a cache lookup (load.py sees those).
+        cache.clear()
         started = time.perf_counter()
         response = client.get(url)
         times.append((time.perf_counter() - started) * 1000.0)
