@@ -5,20 +5,24 @@ What it builds (and tears down at the end, also after a failure or Ctrl-C):
   recreated), migrated (the RAWSEEDS catalog), with the demo benchmark (`seed_demo`: nine
   scored demo BSs with their files and plots) and `--bs` generated scored BSs spread over the
   77 BP instances (benchmarks/portal.py's `populate`), so that the table is realistic;
-- gunicorn on 127.0.0.1 and a free port (`--gunicorn-workers` processes × `--threads`),
-  2 Celery workers on a Redis database (BENCH_LOAD_REDIS, db 14), all with production's
-  settings (benchmarks/load_settings.py says what differs and why);
+- gunicorn on 127.0.0.1 and a free port (`--gunicorn-workers` processes × `--threads`,
+  gthread; 3 × 4 by default for 2 cores, with a keep-alive longer than a user's think time),
+  2 Celery workers on a Redis database (BENCH_LOAD_REDIS, db 14, emptied before and after;
+  also the cache, under its own prefix), all with production's settings
+  (benchmarks/load_settings.py says what differs and why);
 - submitter accounts, each with a password (the log-in page) and an API token.
 
 Then it runs the locust scenario of benchmarks/locustfile.py headless for `--duration`
 seconds at each user count of `--users`, and prints, per count, every request type's count,
 p50/p95/p99 latency (ms, exact, from every request's time) and error rate, the time from an
-API submission to its scores, and whether the score table's p95 stays under 500 ms at 50
-users. Printed, never asserted: the exit status is 0 when the run completed, errors or not.
+API submission to its scores, whether the score table's p95 stays under 500 ms at 50 users,
+and the CPU time of each part (gunicorn, the workers, locust) beside the machine's: on a
+shared machine, what other processes took makes the figures pessimistic. Printed, never
+asserted: the exit status is 0 when the run completed, errors or not.
 
 The API's rate limits and the daily submission quota are raised for the run (a few accounts
-submit continuously from one address): API_THROTTLE_USER, API_THROTTLE_ANON,
-SUBMISSION_QUOTA_PER_DAY in the environment of the server.
+submit one BS after another, every request from one address): API_THROTTLE_USER,
+API_THROTTLE_ANON, SUBMISSION_QUOTA_PER_DAY in the environment of the server.
 
 `.venv/bin/python benchmarks/load.py [--users 20,50] [--duration 60] [--bs 3000]`
 (`make bench-load`).
@@ -125,6 +129,12 @@ def database_recreate(name: str) -> None:
 
 def database_drop(name: str) -> None:
     _admin(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+def _redis_empty() -> None:
+    import redis
+
+    redis.Redis.from_url(REDIS).flushdb()  # the benchmark's own database, never another
 
 
 def environment(database: str, folder: Path) -> dict[str, str]:
@@ -372,16 +382,17 @@ def main() -> int:
     folder = Path(tempfile.mkdtemp(prefix="rawseeds-load-"))
     processes = Processes()
 
-    def interrupted(signum, frame):  # SIGTERM tears down as Ctrl-C does
+    def interrupted(signum, frame):
         raise KeyboardInterrupt
 
+    # Both tear down; SIGINT is set too, as a shell starting this in the background has it
+    # ignored.
     signal.signal(signal.SIGTERM, interrupted)
+    signal.signal(signal.SIGINT, interrupted)
     database_recreate(args.database)
     try:
         env = environment(args.database, folder)
-        import redis
-
-        redis.Redis.from_url(REDIS).flushdb()  # only the benchmark's own database
+        _redis_empty()
         started = time.perf_counter()
         plan = seed(env, bs=args.bs, submitters=submitters_for(max(args.user_counts)))
         print(f"database {args.database}: migrated and seeded in "
@@ -455,13 +466,15 @@ def main() -> int:
         print("interrupted: tearing down", file=sys.stderr)
         return 130
     finally:
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the teardown itself runs to its end
+        for number in (signal.SIGTERM, signal.SIGINT):  # the teardown itself runs to its end
+            signal.signal(number, signal.SIG_IGN)
         processes.stop_all()
         if "django.db" in sys.modules:
             from django.db import connections
 
             connections.close_all()
         database_drop(args.database)
+        _redis_empty()
         shutil.rmtree(folder, ignore_errors=True)
         print(f"database {args.database} dropped; servers stopped")
 
