@@ -69,8 +69,13 @@ services:
 
   web:
     <<: *portal
+    # Threaded workers with a keep-alive longer than a user's pause between pages: what
+    # benchmarks/load.py measured (0 errors, score-table p95 < 500 ms at 50 users on 2
+    # cores); with sync workers and the 2 s default, requests on a closing idle connection
+    # were reset. WEB_CONCURRENCY (processes) is read by gunicorn itself.
     command: ["gunicorn", "portal.wsgi:application", "--bind", "0.0.0.0:8000",
-              "--access-logfile", "-"]
+              "--worker-class", "gthread", "--threads", "${WEB_THREADS:-4}",
+              "--keep-alive", "15", "--access-logfile", "-"]
     ports:
       - "${WEB_BIND:-127.0.0.1}:${WEB_PORT:-8000}:8000"
     healthcheck:
