@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import io
 import re
-import tarfile
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+
+from tests.uploads import tar_gz
 
 ROOT = Path(__file__).resolve().parents[2]
 SECTION = "## Submitting from scripts: the API client"
@@ -19,15 +19,6 @@ def readme_manifest() -> str:
     text = (ROOT / "README.md").read_text()
     section = text[text.index(SECTION) :]
     return re.search(r"```toml\n(.*?)```", section, re.DOTALL)[1]
-
-
-def tar_gz(name: str = "output/log.txt", data: bytes = b"the full output\n") -> bytes:
-    buffer = io.BytesIO()
-    with tarfile.open(fileobj=buffer, mode="w:gz") as archive:
-        info = tarfile.TarInfo(name)
-        info.size = len(data)
-        archive.addfile(info, io.BytesIO(data))
-    return buffer.getvalue()
 
 
 DOC = b"# A document\n\nEnough to replicate the BS.\n"
@@ -48,7 +39,7 @@ def example_files() -> dict[str, bytes]:
     return {
         "algorithm.md": DOC,
         "code.tar.gz": tar_gz("src/slam.c", b"int main(void) { return 0; }\n"),
-        "output.tar.gz": tar_gz(),
+        "output.tar.gz": tar_gz(data=b"the full output\n"),
         "output-format.md": DOC,
         "features.txt": FEATURES,
         "associations.txt": ASSOCIATIONS,

@@ -44,6 +44,18 @@ def manage(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
+def python_in_production(tmp_path: Path, code: str) -> subprocess.CompletedProcess[str]:
+    """`python -c code` in a fresh interpreter with the production settings."""
+    return subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=ROOT,
+        env=production_env(tmp_path),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
 def test_check_deploy_is_clean(tmp_path: Path) -> None:
     result = manage(production_env(tmp_path), "check", "--deploy", "--fail-level", "WARNING")
     assert result.returncode == 0, result.stdout + result.stderr
@@ -71,14 +83,7 @@ def test_production_hashes_passwords_with_argon2(tmp_path: Path) -> None:
         "h = make_password('a-long-passphrase-42');"
         "print(h.split('$')[0], h.split('$')[1], check_password('a-long-passphrase-42', h))"
     )
-    result = subprocess.run(
-        [sys.executable, "-c", code],
-        cwd=ROOT,
-        env=production_env(tmp_path),
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    result = python_in_production(tmp_path, code)
     assert result.returncode == 0, result.stderr
     assert result.stdout.split() == ["argon2", "argon2id", "True"]
 
@@ -95,14 +100,7 @@ def test_production_sends_the_security_headers(tmp_path: Path) -> None:
         "print(settings.SESSION_COOKIE_SECURE, settings.CSRF_COOKIE_SECURE);"
         "print(r['Content-Security-Policy'])"
     )
-    result = subprocess.run(
-        [sys.executable, "-c", code],
-        cwd=ROOT,
-        env=production_env(tmp_path),
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    result = python_in_production(tmp_path, code)
     assert result.returncode == 0, result.stderr
     status, hsts, sniff_frame, cookies, csp = result.stdout.splitlines()[-5:]
     assert status == "404"  # a page that needs neither the database nor collected files

@@ -29,6 +29,7 @@ import pytest
 import requests
 
 from tests.reliability.servers import CuttableProxy, PrivatePostgres, PrivateRedis, free_port
+from tests.uploads import tar_gz
 from tests.workers import LEASE_S, ROOT, SWEEP_S, Worker
 
 TEMPLATE = "portal_template"
@@ -45,19 +46,6 @@ def pytest_terminal_summary(terminalreporter) -> None:
         terminalreporter.section("fault injection: time to recovery")
         for line in FIGURES:
             terminalreporter.write_line(line)
-
-
-def _tar_gz() -> bytes:
-    import io
-    import tarfile
-
-    buffer = io.BytesIO()
-    with tarfile.open(fileobj=buffer, mode="w:gz") as archive:
-        data = b"full output of the algorithm\n"
-        info = tarfile.TarInfo("output/log.txt")
-        info.size = len(data)
-        archive.addfile(info, io.BytesIO(data))
-    return buffer.getvalue()
 
 
 @dataclass
@@ -224,7 +212,7 @@ class System:
         trajectory = (self.seed.folder / ("heavy.csv" if heavy else "light.csv")).read_bytes()
         files = {
             "algorithm": ("algorithm.md", DOC),
-            "full_output": ("output.tar.gz", _tar_gz()),
+            "full_output": ("output.tar.gz", tar_gz()),
             "output_format": ("format.md", DOC),
             "trajectory": ("trajectory.csv", trajectory),
             "rt_explanation": ("rt.md", DOC),

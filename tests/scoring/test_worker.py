@@ -7,7 +7,6 @@ import io
 import json
 import subprocess
 import sys
-import tarfile
 
 import numpy as np
 import pytest
@@ -22,22 +21,13 @@ from scoring.tasks import score_submission
 from submissions.models import Status, Submission
 from submissions.services import Details, Upload, submission_create_complete
 from tests.factories import UserFactory
+from tests.uploads import tar_gz
 from tests.workers import LEASE_S, ROOT, wait_for
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
 BICOCCA = "Bicocca_2009-02-25b"
 DOC = Upload("doc.md", b"# Synthetic test document\n\nEnough to replicate.\n")
-
-
-def _tar_gz() -> bytes:
-    buffer = io.BytesIO()
-    with tarfile.open(fileobj=buffer, mode="w:gz") as archive:
-        data = b"full output of the algorithm\n"
-        info = tarfile.TarInfo("output/log.txt")
-        info.size = len(data)
-        archive.addfile(info, io.BytesIO(data))
-    return buffer.getvalue()
 
 
 def _rec(seconds: int) -> Upload:
@@ -59,7 +49,7 @@ def _submit(owner, dataset: str, trajectory: Upload, *, rec_seconds: int) -> Sub
     )
     files = {
         "algorithm": DOC,
-        "full_output": Upload("output.tar.gz", _tar_gz()),
+        "full_output": Upload("output.tar.gz", tar_gz()),
         "output_format": DOC,
         "trajectory": trajectory,
         "rt_explanation": DOC,

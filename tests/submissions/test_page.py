@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import csv
-import gzip
 import io
-import tarfile
 
 import numpy as np
 import pytest
@@ -30,21 +28,11 @@ from submissions.services import (
 )
 from submissions.views.page import MAX_POINTS, break_gaps, every, value_of
 from tests.factories import ReviewerFactory, UserFactory
+from tests.uploads import tar_gz
 
 pytestmark = pytest.mark.django_db
 
 DATASET = "DemoOffice_2026-01-05a"
-
-
-def _tar_gz() -> bytes:
-    """A small valid tar.gz, the same bytes on every call (gzip's mtime fixed)."""
-    buffer = io.BytesIO()
-    with tarfile.open(fileobj=buffer, mode="w") as archive:
-        data = b"full output of the algorithm\n"
-        info = tarfile.TarInfo("output/log.txt")
-        info.size = len(data)
-        archive.addfile(info, io.BytesIO(data))
-    return gzip.compress(buffer.getvalue(), mtime=0)
 
 
 @pytest.fixture
@@ -91,7 +79,7 @@ def _uploads(solution) -> dict[str, Upload]:
     documents = solution.documents
     return {
         Item.ALGORITHM: Upload("algorithm.md", documents[5]),
-        Item.FULL_OUTPUT: Upload("output.tar.gz", _tar_gz()),
+        Item.FULL_OUTPUT: Upload("output.tar.gz", tar_gz()),
         Item.OUTPUT_FORMAT: Upload("format.md", documents[8]),
         Item.FEATURES: Upload("features.txt", solution.features),
         Item.ASSOCIATIONS: Upload("associations.txt", solution.associations),
