@@ -64,6 +64,13 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
         '415':
           description: The body's content type is not one the endpoint reads.
           content:
@@ -210,6 +217,13 @@ paths:
                 $ref: '#/components/schemas/Error'
         '409':
           description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
           content:
             application/json:
               schema:
@@ -742,6 +756,13 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
         '415':
           description: The body's content type is not one the endpoint reads.
           content:
@@ -1161,6 +1182,13 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
         '415':
           description: The body's content type is not one the endpoint reads.
           content:
@@ -1324,6 +1352,13 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
         '415':
           description: The body's content type is not one the endpoint reads.
           content:
@@ -1400,6 +1435,13 @@ paths:
                 $ref: '#/components/schemas/Error'
         '409':
           description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
           content:
             application/json:
               schema:
@@ -1610,6 +1652,13 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
         '415':
           description: The body's content type is not one the endpoint reads.
           content:
@@ -1695,6 +1744,13 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
         '415':
           description: The body's content type is not one the endpoint reads.
           content:
@@ -1776,6 +1832,13 @@ paths:
                 $ref: '#/components/schemas/Error'
         '409':
           description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
           content:
             application/json:
               schema:
@@ -1942,6 +2005,13 @@ paths:
                 $ref: '#/components/schemas/Error'
         '409':
           description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
           content:
             application/json:
               schema:
@@ -2267,6 +2337,13 @@ paths:
                 $ref: '#/components/schemas/Error'
         '409':
           description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
           content:
             application/json:
               schema:

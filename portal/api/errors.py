@@ -24,6 +24,7 @@ file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain'
 | NotAuthenticated / AuthenticationFailed | 401 | `not_authenticated` / `authentication_failed` |
 | PermissionDenied | 403 | `permission_denied` |
 | Throttled | 429 | `throttled`, with `Retry-After` (seconds) |
+| a request above REQUEST_MAX_BYTES (portal/uploads.py) | 413 | `too_large` |
 | database unreachable (portal/unavailable.py) | 503 | `unavailable`, with `Retry-After` |
 | DRF ValidationError | 400 | `invalid`, with the first field |
 
@@ -240,6 +241,7 @@ ERROR_DESCRIPTIONS = {
     "endpoint.",
     "404": "No such object that you may see (not_found).",
     "409": "The BS is in the wrong state (not_draft, not_scored, not_admissible).",
+    "413": "The request is above REQUEST_MAX_BYTES (too_large): refused before it was read.",
     "415": "The body's content type is not one the endpoint reads.",
     "429": "Throttled: too many requests, or the daily submission quota is used up. "
     "Retry-After says in how many seconds to try again.",
@@ -247,7 +249,7 @@ ERROR_DESCRIPTIONS = {
     "request was stored. Retry-After says in how many seconds to try again.",
 }
 SAFE_ERRORS = ("400", "401", "403", "404", "429", "503")
-WRITE_ERRORS = (*SAFE_ERRORS, "409", "415")
+WRITE_ERRORS = (*SAFE_ERRORS, "409", "413", "415")
 
 
 class AutoSchema(SpectacularAutoSchema):

@@ -42,6 +42,7 @@ INSTALLED_APPS = [
 MIDDLEWARE = [
     "django.middleware.security.SecurityMiddleware",
     "portal.security.ContentSecurityPolicyMiddleware",
+    "portal.uploads.RequestTooLargeMiddleware",  # before anything reads the body
     "whitenoise.middleware.WhiteNoiseMiddleware",
     "django.contrib.sessions.middleware.SessionMiddleware",
     "django.middleware.common.CommonMiddleware",
@@ -159,6 +160,9 @@ STORAGES = {
 # Upload bounds: Django spills to disk above the memory limit; views refuse above the caps.
 FILE_UPLOAD_MAX_MEMORY_SIZE = 2 * 1024 * 1024
 DATA_UPLOAD_MAX_MEMORY_SIZE = 5 * 1024 * 1024
+# A whole request (an API submission carries every file at once): refused with 413 before
+# its body is read, so that no upload fills the disk before the per-item caps below apply.
+REQUEST_MAX_BYTES = env.int("REQUEST_MAX_BYTES", default=2 * 1024 * 1024 * 1024)
 GROUND_TRUTH_MAX_BYTES = env.int("GROUND_TRUTH_MAX_BYTES", default=200 * 1024 * 1024)
 SUBMISSION_DATA_MAX_BYTES = env.int("SUBMISSION_DATA_MAX_BYTES", default=256 * 1024 * 1024)
 SUBMISSION_DOCUMENT_MAX_BYTES = env.int("SUBMISSION_DOCUMENT_MAX_BYTES", default=20 * 1024 * 1024)
