@@ -2,6 +2,7 @@
 
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import get_object_or_404, render
+from django.views.decorators.http import require_safe
 
 from catalog import selectors
 from catalog.models import BenchmarkProblem, BPInstance, Dataset, Location, PoseSource
@@ -11,10 +12,12 @@ from groundtruth.selectors import series_list
 DATASET_KINDS = [(k.value, k.label) for k in GroundTruthKind if k != GroundTruthKind.CORNERS]
 
 
+@require_safe
 def bp_index(request: HttpRequest) -> HttpResponse:
     return render(request, "catalog/bp_index.html", {"bps": selectors.bp_list()})
 
 
+@require_safe
 def bp_detail(request: HttpRequest, key: str) -> HttpResponse:
     bp = get_object_or_404(BenchmarkProblem.objects.prefetch_related("sensor_streams"), key=key)
     return render(
@@ -22,10 +25,12 @@ def bp_detail(request: HttpRequest, key: str) -> HttpResponse:
     )
 
 
+@require_safe
 def dataset_index(request: HttpRequest) -> HttpResponse:
     return render(request, "catalog/dataset_index.html", {"datasets": selectors.dataset_list()})
 
 
+@require_safe
 def dataset_detail(request: HttpRequest, key: str) -> HttpResponse:
     dataset = get_object_or_404(
         Dataset.objects.select_related("location").prefetch_related("sensor_streams"), key=key
@@ -43,6 +48,7 @@ def dataset_detail(request: HttpRequest, key: str) -> HttpResponse:
     )
 
 
+@require_safe
 def location_detail(request: HttpRequest, key: str) -> HttpResponse:
     location = get_object_or_404(Location, key=key)
     return render(
@@ -57,6 +63,7 @@ def location_detail(request: HttpRequest, key: str) -> HttpResponse:
     )
 
 
+@require_safe
 def instance_detail(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
     instance = get_object_or_404(
         BPInstance.objects.select_related("bp", "dataset__location"),

@@ -6,7 +6,7 @@ from django.core.exceptions import PermissionDenied
 from django.db import transaction
 from django.http import FileResponse, HttpRequest, HttpResponse
 from django.shortcuts import get_object_or_404, redirect, render
-from django.views.decorators.http import require_http_methods
+from django.views.decorators.http import require_http_methods, require_safe
 
 from catalog.models import Dataset, Location
 from groundtruth.forms import AmendForm
@@ -20,10 +20,12 @@ from scoring.models import Rescoring
 from scoring.rescoring import ground_truth_amend_and_rescore, rescoring_progress, rescoring_rows
 
 
+@require_safe
 def series_index(request: HttpRequest) -> HttpResponse:
     return render(request, "groundtruth/series_index.html", {"series_list": series_list()})
 
 
+@require_safe
 def series_detail(request: HttpRequest, pk: int) -> HttpResponse:
     series = get_object_or_404(
         GroundTruthSeries.objects.select_related("location", "dataset"), pk=pk
@@ -36,6 +38,7 @@ def series_detail(request: HttpRequest, pk: int) -> HttpResponse:
     return render(request, "groundtruth/series_detail.html", context)
 
 
+@require_safe
 def version_detail(request: HttpRequest, pk: int, number: int) -> HttpResponse:
     version = get_object_or_404(
         GroundTruthVersion.objects.select_related("series__location", "series__dataset", "author"),
@@ -45,6 +48,7 @@ def version_detail(request: HttpRequest, pk: int, number: int) -> HttpResponse:
     return render(request, "groundtruth/version_detail.html", {"version": version})
 
 
+@require_safe
 def version_download(request: HttpRequest, pk: int, number: int) -> FileResponse:
     version = get_object_or_404(GroundTruthVersion, series_id=pk, number=number)
     stem = str(version.series).replace(" ", "_").replace("(", "").replace(")", "")
@@ -118,6 +122,7 @@ def series_create(request: HttpRequest) -> HttpResponse:
     return redirect(amendment.version)
 
 
+@require_safe
 def rescoring_detail(request: HttpRequest, pk: int, number: int) -> HttpResponse:
     """Progress and summary of the re-scoring a version started (curators and reviewers)."""
     if not is_reviewer(request.user):

@@ -7,13 +7,14 @@ from django.contrib.auth.forms import UserCreationForm
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
 from django.views.decorators.cache import never_cache
-from django.views.decorators.http import require_http_methods
+from django.views.decorators.http import require_http_methods, require_safe
 
 from catalog.selectors import catalog_overview
 from portal.api.throttles import quota_of
 from portal.tokens import NAME_MAX_LENGTH, TokenError, token_create, token_revoke, tokens_of
 
 
+@require_safe
 def home(request: HttpRequest) -> HttpResponse:
     return render(request, "home.html", catalog_overview())
 

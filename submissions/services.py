@@ -20,7 +20,6 @@ from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import series_current_version, version_parse
-from portal.roles import is_curator
 from portal.uploads import safe_display_name
 from scoring.engine import readers
 from scoring.engine.errors import ScoringError
@@ -507,8 +506,7 @@ def submission_hide(*, submission: Submission, user: AbstractBaseUser) -> Submis
 def submission_delete_draft(*, submission: Submission, user: AbstractBaseUser) -> None:
     with transaction.atomic():
         locked = Submission.objects.select_for_update().get(pk=submission.pk)
-        if locked.owner_id != user.pk and not is_curator(user):
-            raise SubmissionPermissionError()
+        _check_owner(locked, user)  # a draft is its owner's alone, curators' no more
         _check_draft(locked)
         names = [(f.file.storage, f.file.name) for f in locked.files.all()]
         names += [(r.file.storage, r.file.name) for r in locked.localization_runs.all()]

@@ -31,7 +31,7 @@ from django.db import transaction
 from django.http import Http404, HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
 from django.urls import reverse
-from django.views.decorators.http import require_http_methods, require_POST
+from django.views.decorators.http import require_http_methods, require_POST, require_safe
 
 from portal.uploads import safe_display_name
 from scoring.engine.errors import FormatError, ScoringError
@@ -131,6 +131,16 @@ PARTIAL_SAVE_NOTE = (
 
 # --------------------------------------------------------------------------------------------
 # Helpers
+
+
+def _posted(request: HttpRequest) -> object:
+    """The form's data on a POST, even an empty one (`request.POST or None` would leave that
+    form unbound: no errors, no cleaned_data, and saving it was a server error)."""
+    return request.POST if request.method == "POST" else None
+
+
+def _uploaded(request: HttpRequest) -> object:
+    return request.FILES if request.method == "POST" else None
 
 
 def _own_submission_or_404(request: HttpRequest, pk: int) -> Submission:
@@ -417,7 +427,7 @@ def _details_changes(form: DetailsForm, submission: Submission | None) -> dict[s
 
 
 def _step_details(request: HttpRequest, submission: Submission) -> HttpResponse:
-    form = DetailsForm(request.POST or None, initial=DetailsForm.initial_for(submission))
+    form = DetailsForm(_posted(request), initial=DetailsForm.initial_for(submission))
     saved: list[str] = []
     if request.method == "POST":
         location_before = submission.bp_instance.dataset.location_id
@@ -440,7 +450,7 @@ def _step_details(request: HttpRequest, submission: Submission) -> HttpResponse:
 
 def _step_method(request: HttpRequest, submission: Submission) -> HttpResponse:
     form = MethodForm(
-        request.POST or None, request.FILES or None, initial=MethodForm.initial_for(submission)
+        _posted(request), _uploaded(request), initial=MethodForm.initial_for(submission)
     )
     saved: list[str] = []
     if request.method == "POST":
@@ -465,8 +475,8 @@ def _step_method(request: HttpRequest, submission: Submission) -> HttpResponse:
 
 def _step_map(request: HttpRequest, submission: Submission) -> HttpResponse:
     form = MapForm(
-        request.POST or None,
-        request.FILES or None,
+        _posted(request),
+        _uploaded(request),
         submission=submission,
         initial=MapForm.initial_for(submission),
     )
@@ -497,7 +507,7 @@ def _step_map(request: HttpRequest, submission: Submission) -> HttpResponse:
 
 
 def _step_trajectory(request: HttpRequest, submission: Submission) -> HttpResponse:
-    form = TrajectoryForm(request.POST or None, request.FILES or None, submission=submission)
+    form = TrajectoryForm(_posted(request), _uploaded(request), submission=submission)
     saved: list[str] = []
     if request.method == "POST":
         saved = _save_step(request, submission, form)
@@ -523,7 +533,7 @@ class SlotRow:
 
 def _step_sle(request: HttpRequest, submission: Submission) -> HttpResponse:
     datasets = localization_datasets(submission)
-    form = SLEForm(request.POST or None, request.FILES or None, datasets=datasets)
+    form = SLEForm(_posted(request), _uploaded(request), datasets=datasets)
     saved: list[str] = []
     if request.method == "POST":
         saved = _save_step(request, submission, form)
@@ -710,6 +720,7 @@ _STEP_VIEWS = {
 
 
 @login_required
+@require_safe
 def submission_list(request: HttpRequest) -> HttpResponse:
     """The user's BSs, drafts and submitted, newest change first."""
     rows = []
@@ -731,7 +742,7 @@ def submission_new(request: HttpRequest) -> HttpResponse:
         "corresponding_name": request.user.get_full_name(),
         "corresponding_email": request.user.email,
     }
-    form = DetailsForm(request.POST or None, initial=initial)
+    form = DetailsForm(_posted(request), initial=initial)
     if request.method == "POST" and form.is_valid():
         try:
             submission = submission_create(
