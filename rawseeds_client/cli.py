@@ -2,7 +2,7 @@
 
     rawseeds-portal login --url URL --username NAME --password-stdin   (or --token-stdin)
     rawseeds-portal validate FOLDER
-    rawseeds-portal submit FOLDER [--wait] [--json]
+    rawseeds-portal submit FOLDER [--wait] [--json] [--no-validate]
     rawseeds-portal list [--json]
     rawseeds-portal publish ID
     rawseeds-portal table [--group-by FIELD] [--format csv|json]
@@ -282,7 +282,8 @@ def _ready_text(validation: Validation, folder: str) -> str:
 
 
 def cmd_submit(args: argparse.Namespace) -> int:
-    validation = validate_folder(args.folder)
+    # --no-validate still reads the manifest: without it there is nothing to send.
+    validation = validate_folder(args.folder, contents=not args.no_validate)
     if not validation.ok:
         _report(validation)
         _err("not submitted: fix the problems above (rawseeds-portal validate FOLDER)")
@@ -474,6 +475,12 @@ def _parser() -> argparse.ArgumentParser:
         help=f"stop waiting after S seconds (default {WAIT_TIMEOUT_S:.0f})",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--no-validate",
+        action="store_true",
+        help="check only the manifest here and leave the files' contents to the server, which "
+        "refuses a bad file with the same file:line: reason (exit 2)",
+    )
     p.set_defaults(handler=cmd_submit)
 
     p = commands.add_parser("list", help="your BSs and their states")

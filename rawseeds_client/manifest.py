@@ -13,6 +13,10 @@ Decisions:
   three or none.
 - Paths are relative to the folder, written with `/`, and must stay inside it: no `..`, no
   absolute path, no symbolic link that leads out.
+- A file is shown as FOLDER/path, each part of it as the portal shows a file name
+  (`scoring.engine.uploads.safe_display_name`: no control or bidi characters, at most 120
+  characters), so that a name cannot garble the terminal or pass for another; a value the
+  manifest gives is quoted with its control characters escaped, cut at 120 characters.
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ import tomllib
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
+
+from scoring.engine.uploads import MAX_SHOWN, safe_display_name
 
 MANIFEST = "manifest.toml"
 
@@ -84,6 +90,16 @@ _SLE_KEYS = ("algorithm", "runs")
 _RUN_KEYS = ("dataset", "kidnap", "trajectory")
 _EMAIL = re.compile(r"[^@\s]+@[^@\s]+\.[^@\s]+\Z")
 TITLE_MAX = 200
+
+
+def shown_path(path: str | Path) -> str:
+    """A local path for messages: every part as the portal shows a file name."""
+    return "/".join(safe_display_name(part) if part else part for part in str(path).split("/"))
+
+
+def quoted(value: str) -> str:
+    """A string of the manifest in a message: repr (controls and bidi escaped), cut short."""
+    return repr(value) if len(value) <= MAX_SHOWN else repr(value[:MAX_SHOWN]) + "…"
 
 
 @dataclass(frozen=True)
@@ -148,8 +164,8 @@ class Manifest:
         return self.folder / relative
 
     def display(self, relative: str) -> str:
-        """A folder's file as the user would type it (FOLDER/relative)."""
-        return str(self.folder / relative)
+        """A folder's file as the user would type it (FOLDER/relative), shown safely."""
+        return shown_path(self.folder / relative)
 
     def details(self) -> dict[str, object]:
         """The API's `details` field."""
@@ -354,34 +370,42 @@ class _Reader:
         if not isinstance(value, str) or not value.strip():
             self.problem(where, f"{where} must be a file name (a non-empty string)")
             return None
+        if "\x00" in value:
+            self.problem(where, f"{where} = {quoted(value)}: a file name cannot hold a NUL")
+            return None
         if "\\" in value:
-            self.problem(where, f"{where} = {value!r}: write paths with / (not \\)")
+            self.problem(where, f"{where} = {quoted(value)}: write paths with / (not \\)")
             return None
         pure = PurePosixPath(value)
         if pure.is_absolute() or re.match(r"[A-Za-z]:", value):
             self.problem(
-                where, f"{where} = {value!r}: an absolute path; give it relative to the folder"
+                where,
+                f"{where} = {quoted(value)}: an absolute path; give it relative to the folder",
             )
             return None
         if ".." in pure.parts:
-            self.problem(where, f"{where} = {value!r}: .. leads out of the folder")
+            self.problem(where, f"{where} = {quoted(value)}: .. leads out of the folder")
             return None
         path = self.folder / pure
         try:
             inside = path.resolve().is_relative_to(self.folder.resolve())
-        except (OSError, RuntimeError) as error:  # a symbolic link loop
-            self.problem(where, f"{where} = {value!r}: cannot resolve it ({error})")
+            exists, regular = path.exists(), path.is_file()
+        except (OSError, RuntimeError) as error:  # a symbolic link loop, a name too long
+            reason = getattr(error, "strerror", None) or str(error)
+            self.problem(where, f"{where} = {quoted(value)}: cannot use it ({reason})")
             return None
         if not inside:
             self.problem(
-                where, f"{where} = {value!r}: a symbolic link that leads out of the folder"
+                where, f"{where} = {quoted(value)}: a symbolic link that leads out of the folder"
             )
             return None
-        if not path.exists():
-            self.problem(where, f"{where} = {value!r}: no such file in {self.folder}")
+        if not exists:
+            self.problem(
+                where, f"{where} = {quoted(value)}: no such file in {shown_path(self.folder)}"
+            )
             return None
-        if not path.is_file():
-            self.problem(where, f"{where} = {value!r}: not a regular file")
+        if not regular:
+            self.problem(where, f"{where} = {quoted(value)}: not a regular file")
             return None
         return pure.as_posix()
 
@@ -393,9 +417,9 @@ def read_manifest(folder: str | Path) -> tuple[Manifest | None, list[Problem]]:
     """
     folder = Path(folder)
     path = folder / MANIFEST
-    display = str(path)
+    display = shown_path(path)
     if not folder.is_dir():
-        return None, [Problem(str(folder), None, "not a folder")]
+        return None, [Problem(shown_path(folder), None, "not a folder")]
     try:
         text = path.read_bytes().decode("utf-8")
     except FileNotFoundError:
@@ -606,7 +630,7 @@ def _read_sle(reader: _Reader, data: dict, m: Manifest) -> None:
             reader.problem(
                 f"{where}.dataset",
                 f"{where}: localization runs come from the "
-                f"location's other datasets, not from {dataset}, the dataset the "
+                f"location's other datasets, not from {shown_path(dataset)}, the dataset the "
                 "map was built on (D4.1)",
             )
         kidnap = reader.number(run, "kidnap", where)
@@ -623,7 +647,8 @@ def _read_sle(reader: _Reader, data: dict, m: Manifest) -> None:
             if (dataset, kidnap) in seen:
                 reader.problem(
                     where,
-                    f"{where} repeats sle.runs[{seen[dataset, kidnap]}]: {dataset} at {kidnap:.6f}",
+                    f"{where} repeats sle.runs[{seen[dataset, kidnap]}]: "
+                    f"{shown_path(dataset)} at {kidnap:.6f}",
                 )
             seen.setdefault((dataset, kidnap), index)
         if dataset is not None and kidnap is not None and trajectory is not None:

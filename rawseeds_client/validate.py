@@ -1,21 +1,19 @@
 """Check a submission folder on the researcher's machine, in seconds, before any upload.
 
-The manifest's rules (manifest.py), then every file it names: the data files are read by the
-scoring engine's own readers (the server reads them with the same code), documents must be
-non-empty PDF or UTF-8 text, archives must be readable zip or tar files. Every problem is
-reported, not only the first: one per file for the data files (the reader stops at a file's
-first bad line), all of the manifest's.
+The manifest's rules (manifest.py), then every file it names, with the server's own code: the
+data files are read by the scoring engine's readers, documents and archives are judged by
+`scoring.engine.uploads` (the checks the portal runs on an upload: PDF or UTF-8 text without
+active content; zip or tar without escaping paths, links, devices, nested archives or bombs).
+Every problem is reported, not only the first: one per file (a check stops at a file's first
+problem), all of the manifest's.
 
 What needs the server is left to it: the catalog (dataset, BP, sensor streams), the kidnap
-timestamps, the mappingGT the associations name, size limits.
+timestamps, the mappingGT the associations name, and its limits (the size of each item; the
+unpacked size of an archive is checked against the portal's default).
 """
 
 from __future__ import annotations
 
-import io
-import tarfile
-import zipfile
-import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,7 +27,7 @@ from rawseeds_client.manifest import (
     Problem,
     read_manifest,
 )
-from scoring.engine import readers
+from scoring.engine import readers, uploads
 from scoring.engine.data import Associations, Landmarks
 from scoring.engine.errors import ScoringError
 
@@ -57,11 +55,12 @@ class Validation:
         return not self.problems
 
 
-def validate_folder(folder: str | Path) -> Validation:
+def validate_folder(folder: str | Path, *, contents: bool = True) -> Validation:
+    """The manifest's problems, and (unless `contents` is false) every named file's."""
     manifest, problems = read_manifest(folder)
     records: dict[str, int] = {}
-    if manifest is None:
-        return Validation(None, problems, records)
+    if manifest is None or not contents:
+        return Validation(manifest, problems, records)
     parsed: dict[str, object] = {}
     named = [(item, ITEMS[item][1], relative) for item, relative in manifest.files.items()]
     if manifest.sle_algorithm is not None:
@@ -87,71 +86,22 @@ def validate_folder(folder: str | Path) -> Validation:
     return Validation(manifest, problems, records)
 
 
-class _Refused(Exception):
-    def __init__(self, name: str, reason: str, line: int | None = 1):
-        super().__init__(reason)
-        self.problem = Problem(name, line, reason)
-
-
 def _check(kind: str, item: str, data: bytes, name: str) -> tuple[Problem | None, object]:
     """(the problem, None) or (None, what the engine read: None for documents and archives)."""
     try:
-        if not data:
-            raise _Refused(name, "the file is empty")
+        if not data:  # as the portal's size check says it, before any reader
+            return Problem(name, 1, "the file is empty"), None
         if kind == "document":
-            _document(data, name)
+            uploads.check_document(data, name)
         elif kind == "archive":
-            _archive(data, name)
+            uploads.check_archive(data, name)
         elif kind == "run":
             return None, readers.read_estimate(data, name=name)
         else:
             return None, _READERS[item](data, name=name)
-    except _Refused as refused:
-        return refused.problem, None
     except ScoringError as error:
         return Problem(error.file or name, error.line, error.reason), None
     return None, None
-
-
-def _document(data: bytes, name: str) -> None:
-    """A PDF or plain UTF-8 text (Markdown), as the portal accepts for documents."""
-    if not data.strip():
-        raise _Refused(name, "the document is empty")
-    if data.startswith(b"%PDF-"):
-        if b"%%EOF" not in data[-2048:]:
-            raise _Refused(name, "a PDF must end with %%EOF: the file is truncated or not a PDF")
-        return
-    if b"\x00" in data or data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise _Refused(name, "not a PDF and not plain text (binary or UTF-16 content)")
-    try:
-        data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        line = data.count(b"\n", 0, error.start) + 1
-        raise _Refused(name, "not a PDF and not UTF-8 text", line) from None
-
-
-def _archive(data: bytes, name: str) -> None:
-    """A zip or a (compressed) tar that lists without error; the server checks the rest."""
-    if data.startswith((b"PK\x03\x04", b"PK\x05\x06")):
-        try:
-            members = zipfile.ZipFile(io.BytesIO(data)).infolist()
-        except (zipfile.BadZipFile, ValueError, OSError) as error:
-            raise _Refused(name, f"not a readable zip archive ({error})") from None
-        if not members:
-            raise _Refused(name, "the archive is empty")
-        return
-    compressed = data.startswith((b"\x1f\x8b", b"BZh", b"\xfd7zXZ\x00"))
-    if not compressed and data[257:262] != b"ustar":
-        raise _Refused(name, "not a zip or tar archive (.zip, .tar, .tar.gz, .tar.bz2, .tar.xz)")
-    count = 0
-    try:
-        with tarfile.open(fileobj=io.BytesIO(data), mode="r:*") as archive:
-            for _member in archive:
-                count += 1
-    except (tarfile.TarError, EOFError, OSError, zlib.error) as error:
-        raise _Refused(name, f"not a readable tar archive ({error})") from None
-    if count == 0:
-        raise _Refused(name, "the archive is empty")
 
 
 def _unknown_features(features: Landmarks, associations: Associations) -> list[Problem]:

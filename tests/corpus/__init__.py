@@ -412,6 +412,13 @@ ENTRIES: tuple[Entry, ...] = (
     _e("d-latin1", D, "not a PDF and not UTF-8 text", path="documents/latin1-text.md", line=3),
     _e("d-empty", D, "the file is empty", path="documents/empty.md"),
     _e(
+        "d-blank",
+        D,
+        "the document is empty",
+        path="documents/blank-with-bom.md",
+        item="rt_explanation",
+    ),
+    _e(
         "d-over-size-cap",
         D,
         "above the limit of",

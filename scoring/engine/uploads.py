@@ -1,0 +1,252 @@
+"""Content checks of a BS's documents and archives, judged by their bytes: pure, no Django.
+
+The portal (`submissions/validation.py`) and the command-line client (`rawseeds_client`) run
+these same functions, so `rawseeds-portal validate` refuses exactly what an upload would be
+refused for, with the same reason. Documents must be PDF or plain UTF-8 text/Markdown, never by
+their name or a content type. Archives (items 6 and 7) are inspected without extracting
+anything: member count, unpacked size, compression ratio, and every member's path and type.
+What only the server knows (its size limits, set by its settings) is passed in or left to it.
+
+`safe_display_name` is how every channel shows a submitter's file name.
+"""
+
+from __future__ import annotations
+
+import bz2
+import io
+import lzma
+import re
+import tarfile
+import zipfile
+import zlib
+from dataclasses import dataclass
+from pathlib import PurePosixPath
+
+from scoring.engine.errors import FormatError
+
+# Bidirectional embeddings, overrides, isolates and marks: they make `gpj.exe` look like
+# `exe.jpg` in a page or an error message.
+BIDI_CONTROLS = frozenset("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u200e\u200f")
+MAX_SHOWN = 120
+
+
+def safe_display_name(name: str) -> str:
+    """The submitter's file name, for display only: no path, no control or bidi characters."""
+    base = name.replace("\\", "/").rsplit("/", 1)[-1]
+    cleaned = "".join(ch for ch in base if ch.isprintable() and ch not in BIDI_CONTROLS)
+    cleaned = cleaned.strip() or "upload"
+    return cleaned[:MAX_SHOWN]
+
+
+# A member compressed more than this many times is a decompression bomb, not an output file.
+MAX_COMPRESSION_RATIO = 200
+MAX_ARCHIVE_MEMBERS = 20_000
+# The portal's default SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES (a server may set another).
+MAX_UNPACKED_BYTES = 4 * 1024 * 1024 * 1024
+NESTED_ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".tbz2")
+_ACTIVE_CONTENT = re.compile(
+    rb"<\s*(script|iframe|object|embed)\b|javascript:|<[^>]*\son[a-z]+\s*=", re.IGNORECASE
+)
+_PDF_NAME_ESCAPE = re.compile(rb"#([0-9A-Fa-f]{2})")
+_MARKUP_START = re.compile(rb"\A\s*<(!doctype|html|svg|\?xml|script|body|head)\b", re.IGNORECASE)
+_PDF_ACTIVE = re.compile(rb"/(JavaScript|JS|Launch|EmbeddedFile|OpenAction)\b")
+# A PDF's streams hold compressed bytes; outside them a PDF is text, where HTML has no place
+# (an HTML/PDF polyglot is HTML to a browser that sniffs it).
+_PDF_STREAM = re.compile(rb"stream\r?\n.*?endstream", re.DOTALL)
+_PDF_MARKUP = re.compile(
+    rb"<\s*(script|html|svg|iframe|object|embed|body)\b|javascript:", re.IGNORECASE
+)
+# What an archive starts with, whatever its name (a member that is one is a nested archive).
+_ARCHIVE_MAGIC = re.compile(
+    rb"\APK\x03\x04|\APK\x05\x06|\A\x1f\x8b|\ABZh[1-9]1AY&SY|\A\xfd7zXZ\x00"
+    rb"|\A7z\xbc\xaf\x27\x1c|\ARar!\x1a\x07",
+)
+_SNIFF_BYTES = 264  # enough for a tar header's "ustar" at offset 257
+_UNREADABLE = (
+    zipfile.BadZipFile,
+    zlib.error,
+    EOFError,
+    OSError,
+    RuntimeError,
+    ValueError,
+    NotImplementedError,
+)
+
+
+@dataclass(frozen=True)
+class Checked:
+    """What a check found out about a file: the content type it really has."""
+
+    content_type: str
+    detail: dict[str, object]
+
+
+class UploadRefused(FormatError):
+    """A document or archive that is refused (same shape as the readers' FormatError)."""
+
+
+def _refuse(name: str, reason: str, line: int = 1) -> UploadRefused:
+    return UploadRefused(reason, file=name, line=line)
+
+
+def check_document(data: bytes, name: str) -> Checked:
+    """PDF, or plain UTF-8 text / Markdown without markup that would run in a browser."""
+    if data.startswith(b"%PDF-"):
+        if b"%%EOF" not in data[-2048:]:
+            raise _refuse(name, "a PDF must end with %%EOF: the file is truncated or not a PDF")
+        # PDF names may spell letters as #xx escapes (/J#61vaScript is /JavaScript).
+        active = _PDF_ACTIVE.search(
+            _PDF_NAME_ESCAPE.sub(lambda m: bytes.fromhex(m[1].decode()), data)
+        )
+        if active:
+            raise _refuse(name, f"the PDF carries active content ({active.group(0).decode()})")
+        markup = _PDF_MARKUP.search(_PDF_STREAM.sub(b"", data))
+        if markup:
+            raise _refuse(name, "the PDF carries HTML markup that a browser would run")
+        return Checked("application/pdf", {})
+    if b"\x00" in data or data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise _refuse(name, "not a PDF and not plain text (binary or UTF-16 content)")
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        line = data.count(b"\n", 0, error.start) + 1
+        raise _refuse(name, "not a PDF and not UTF-8 text", line=line) from None
+    text = data.removeprefix(b"\xef\xbb\xbf")  # a BOM hides no markup, and is no content
+    if not text.strip():
+        raise _refuse(name, "the document is empty")
+    if _MARKUP_START.match(text):
+        raise _refuse(name, "HTML, SVG or XML is not accepted: give a PDF or plain text/Markdown")
+    active = _ACTIVE_CONTENT.search(data)
+    if active:
+        line = data.count(b"\n", 0, active.start()) + 1
+        raise _refuse(name, "scripts and embedded objects are not accepted in documents", line)
+    return Checked("text/markdown; charset=utf-8", {})
+
+
+def _check_member_path(archive: str, member: str) -> None:
+    if not member or "\x00" in member:
+        raise _refuse(archive, "a member has an empty or invalid name")
+    if member.startswith(("/", "\\")) or re.match(r"^[A-Za-z]:", member):
+        raise _refuse(archive, f"member {member!r} has an absolute path")
+    parts = PurePosixPath(member.replace("\\", "/")).parts
+    if ".." in parts:
+        raise _refuse(archive, f"member {member!r} climbs out of the archive (..)")
+    if member.lower().endswith(NESTED_ARCHIVE_SUFFIXES):
+        raise _refuse(archive, f"member {member!r} is an archive: nested archives are not accepted")
+
+
+def _is_archive(head: bytes) -> bool:
+    return bool(_ARCHIVE_MAGIC.match(head)) or head[257:262] == b"ustar"
+
+
+def _check_member_content(archive: str, member: str, head: bytes) -> None:
+    if _is_archive(head):
+        raise _refuse(archive, f"member {member!r} is an archive: nested archives are not accepted")
+
+
+def _check_totals(archive: str, count: int, unpacked: int, limit: int) -> None:
+    if count > MAX_ARCHIVE_MEMBERS:
+        raise _refuse(archive, f"more than {MAX_ARCHIVE_MEMBERS} members")
+    if unpacked > limit:
+        raise _refuse(archive, f"unpacks to more than {limit} bytes")
+
+
+def _check_zip(data: bytes, name: str, limit: int) -> Checked:
+    try:
+        archive = zipfile.ZipFile(io.BytesIO(data))
+        members = archive.infolist()
+    except _UNREADABLE as error:
+        raise _refuse(name, f"not a readable zip archive ({error})") from None
+    if not members:
+        raise _refuse(name, "the archive is empty")  # as for a tar
+    unpacked = 0
+    for info in members:
+        _check_member_path(name, info.filename)
+        mode = info.external_attr >> 16
+        if (mode & 0o170000) == 0o120000:
+            raise _refuse(name, f"member {info.filename!r} is a symbolic link")
+        if info.flag_bits & 0x1:
+            raise _refuse(name, f"member {info.filename!r} is encrypted")
+        ratio = info.file_size / max(info.compress_size, 1)
+        if ratio > MAX_COMPRESSION_RATIO:
+            raise _refuse(name, f"member {info.filename!r} is compressed {ratio:.0f}:1 (a bomb?)")
+        unpacked += info.file_size
+        _check_totals(name, len(members), unpacked, limit)
+    for info in members:  # only once every header passed: a bomb is never opened
+        if not info.is_dir():
+            try:
+                with archive.open(info) as member:
+                    head = member.read(_SNIFF_BYTES)
+            except _UNREADABLE as error:
+                reason = f"member {info.filename!r} cannot be read ({error})"
+                raise _refuse(name, reason) from None
+            _check_member_content(name, info.filename, head)
+    return Checked("application/zip", {"members": len(members), "unpacked_bytes": unpacked})
+
+
+class _CountingReader(io.RawIOBase):
+    """Decompressed stream that stops past the unpacked-size limit (tar bombs)."""
+
+    def __init__(self, stream: io.BufferedIOBase, limit: int, name: str):
+        self._stream, self._limit, self._name, self.count = stream, limit, name, 0
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer: memoryview) -> int:
+        chunk = self._stream.read(len(buffer))
+        self.count += len(chunk)
+        if self.count > self._limit:
+            raise _refuse(self._name, f"unpacks to more than {self._limit} bytes")
+        buffer[: len(chunk)] = chunk
+        return len(chunk)
+
+
+def _decompressor(data: bytes) -> io.BufferedIOBase | None:
+    if data.startswith(b"\x1f\x8b"):
+        import gzip
+
+        return gzip.GzipFile(fileobj=io.BytesIO(data))
+    if data.startswith(b"BZh"):
+        return bz2.BZ2File(io.BytesIO(data))
+    if data.startswith(b"\xfd7zXZ\x00"):
+        return lzma.LZMAFile(io.BytesIO(data))
+    return None
+
+
+def _check_tar(data: bytes, name: str, limit: int) -> Checked:
+    stream = _decompressor(data)
+    raw = _CountingReader(stream if stream is not None else io.BytesIO(data), limit, name)
+    count = unpacked = 0
+    try:
+        with tarfile.open(fileobj=io.BufferedReader(raw), mode="r|") as archive:
+            for member in archive:
+                count += 1
+                _check_member_path(name, member.name)
+                if member.issym() or member.islnk():
+                    raise _refuse(name, f"member {member.name!r} is a link")
+                if not (member.isfile() or member.isdir()):
+                    raise _refuse(name, f"member {member.name!r} is a device or special file")
+                unpacked += member.size
+                _check_totals(name, count, unpacked, limit)
+                if member.isfile():
+                    content = archive.extractfile(member)
+                    _check_member_content(name, member.name, content.read(_SNIFF_BYTES))
+    except UploadRefused:
+        raise
+    except (tarfile.TarError, EOFError, OSError, zlib.error, lzma.LZMAError) as error:
+        raise _refuse(name, f"not a readable tar archive ({error})") from None
+    if count == 0:
+        raise _refuse(name, "the archive is empty")
+    return Checked("application/x-tar", {"members": count, "unpacked_bytes": unpacked})
+
+
+def check_archive(data: bytes, name: str, *, max_unpacked: int = MAX_UNPACKED_BYTES) -> Checked:
+    """A zip or a (compressed) tar, judged by its magic bytes, never extracted; refused when
+    its members would unpack to more than `max_unpacked` bytes."""
+    if data.startswith(b"PK\x03\x04") or data.startswith(b"PK\x05\x06"):
+        return _check_zip(data, name, max_unpacked)
+    compressed = _decompressor(data) is not None
+    if compressed or data[257:262] == b"ustar":
+        return _check_tar(data, name, max_unpacked)
+    raise _refuse(name, "not a zip or tar archive (.zip, .tar, .tar.gz, .tar.bz2, .tar.xz)")
