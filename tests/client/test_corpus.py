@@ -25,6 +25,7 @@ from portal.demo import demo_benchmark_seed
 from portal.uploads import safe_display_name
 from rawseeds_client.cli import main
 from scoring.engine.errors import FormatError
+from scoring.engine.uploads import safe_display_name as client_display_name
 from submissions.validation import check_item, check_localization_run
 from tests.client.conftest import ROOT
 from tests.client.test_client_end_to_end import ISOLATION
@@ -254,3 +255,30 @@ def test_submit_reaches_the_portal_whose_refusal_names_file_line_and_reason(
             assert refusal == local, entry.id  # what validate said, word for word
         assert snapshot(settings.MEDIA_ROOT) == before, entry.id
         shutil.rmtree(root)
+
+
+def test_submit_no_validate_still_stops_at_a_bad_manifest(bs_folder, tmp_path, monkeypatch, capsys):
+    """Without the manifest there is nothing to send: its problems end the command before
+    the login is even read (none is stored here)."""
+    monkeypatch.setenv("RAWSEEDS_PORTAL_CONFIG", str(tmp_path / "no-config.toml"))
+    manifest = bs_folder / "manifest.toml"
+    manifest.write_text(_set(manifest.read_text(), "files", "rec", "missing.txt"))
+    (bs_folder / "trajectory.csv").write_bytes(b"not, a, trajectory\n")
+
+    code = main(["submit", str(bs_folder), "--no-validate", "--no-progress"])
+
+    out, err = capsys.readouterr()
+    assert (code, out) == (2, "")
+    problem, count, advice = err.splitlines()
+    assert problem.startswith(f"{bs_folder}/manifest.toml:") and "'missing.txt'" in problem
+    assert (count, advice.startswith("not submitted")) == ("1 problem", True)
+
+
+@pytest.mark.parametrize(
+    "name",
+    sorted({e.upload_name for e in ENTRIES})
+    + ["", "   ", "dir/sub\\x.csv", "\u2066a\u2069\u200e.csv", "tab\tnew\nline.csv", "é" * 200],
+)
+def test_the_client_shows_a_name_as_the_portal_does(name):
+    """The client's copy of the portal's display rule (it cannot import the portal) agrees."""
+    assert client_display_name(name) == safe_display_name(name)
