@@ -122,6 +122,7 @@ def series_create(request: HttpRequest) -> HttpResponse:
     return redirect(amendment.version)
 
 
+@login_required
 @require_safe
 def rescoring_detail(request: HttpRequest, pk: int, number: int) -> HttpResponse:
     """Progress and summary of the re-scoring a version started (curators and reviewers)."""

@@ -142,10 +142,10 @@ MATRIX: list[Entry] = [
     Entry("groundtruth:version", lambda w: w.gt("/"), "GET", every(200)),
     Entry("groundtruth:download", lambda w: w.gt("/download/"), "GET", every(200)),
     Entry("groundtruth:rescoring", lambda w: w.gt("/rescoring/"), "GET",
-          {**every(403), "reviewer": 404, "staff": 404}),  # 404: this version started none
+          {**signed_in(403), "reviewer": 404, "staff": 404}),  # 404: this version started none
     # The re-scoring the world's amendment started, with its hidden and published BSs.
     Entry("groundtruth:rescoring", lambda w: w.rescoring_page, "GET",
-          {**every(403), "reviewer": 200, "staff": 200}),
+          {**signed_in(403), "reviewer": 200, "staff": 200}),
     Entry("submissions:list", lambda w: "/solutions/", "GET", signed_in(200)),
     Entry("submissions:new", lambda w: "/solutions/new/", "GET", signed_in(200)),
     # An empty details step: the form again, with its errors, for anyone signed in.
