@@ -15,7 +15,7 @@ from groundtruth import diff as gt_diff
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import parse, summarize
 from groundtruth.selectors import version_parse
-from portal.uploads import safe_display_name
+from scoring.engine.uploads import safe_display_name
 
 
 class GroundTruthError(Exception):

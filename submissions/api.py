@@ -49,8 +49,8 @@ from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
 from portal.api.throttles import SubmissionQuota, quota_of
 from portal.downloads import attachment
-from portal.uploads import safe_display_name
 from scoring.engine.errors import ScoringError
+from scoring.engine.uploads import safe_display_name
 from scoring.selectors import headline_scores, submission_scores
 from submissions.models import (
     DATA_ITEMS,

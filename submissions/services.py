@@ -20,9 +20,9 @@ from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import series_current_version, version_parse
-from portal.uploads import safe_display_name
 from scoring.engine import readers
 from scoring.engine.errors import ScoringError
+from scoring.engine.uploads import safe_display_name
 from submissions.models import (
     DATA_ITEMS,
     Item,

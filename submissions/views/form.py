@@ -33,8 +33,8 @@ from django.shortcuts import redirect, render
 from django.urls import reverse
 from django.views.decorators.http import require_http_methods, require_POST, require_safe
 
-from portal.uploads import safe_display_name
 from scoring.engine.errors import FormatError, ScoringError
+from scoring.engine.uploads import safe_display_name
 from submissions.forms import (
     SLE_ARCHIVE_LAYOUT,
     DetailsForm,

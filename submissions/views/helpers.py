@@ -29,12 +29,12 @@ from django.views.decorators.http import require_http_methods
 from catalog.models import Location
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
-from portal.uploads import safe_display_name
 from scoring.engine import readers
 from scoring.engine.align import Fit, ScaleMode, fit_corners
 from scoring.engine.data import Associations, Landmarks
 from scoring.engine.errors import ScoringError
 from scoring.engine.maps import CornersResult, corners_from_segments, corners_text
+from scoring.engine.uploads import safe_display_name
 from submissions.views.page import figure_html, map_figure, style_figure, value_of
 
 

@@ -22,10 +22,9 @@ from pathlib import Path
 import pytest
 
 from portal.demo import demo_benchmark_seed
-from portal.uploads import safe_display_name
 from rawseeds_client.cli import main
 from scoring.engine.errors import FormatError
-from scoring.engine.uploads import safe_display_name as client_display_name
+from scoring.engine.uploads import safe_display_name
 from submissions.validation import check_item, check_localization_run
 from tests.client.conftest import ROOT
 from tests.client.test_client_end_to_end import ISOLATION
@@ -272,13 +271,3 @@ def test_submit_no_validate_still_stops_at_a_bad_manifest(bs_folder, tmp_path, m
     problem, count, advice = err.splitlines()
     assert problem.startswith(f"{bs_folder}/manifest.toml:") and "'missing.txt'" in problem
     assert (count, advice.startswith("not submitted")) == ("1 problem", True)
-
-
-@pytest.mark.parametrize(
-    "name",
-    sorted({e.upload_name for e in ENTRIES})
-    + ["", "   ", "dir/sub\\x.csv", "\u2066a\u2069\u200e.csv", "tab\tnew\nline.csv", "é" * 200],
-)
-def test_the_client_shows_a_name_as_the_portal_does(name):
-    """The client's copy of the portal's display rule (it cannot import the portal) agrees."""
-    assert client_display_name(name) == safe_display_name(name)

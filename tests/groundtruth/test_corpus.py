@@ -12,7 +12,7 @@ from django.core.files.uploadedfile import SimpleUploadedFile
 from django.urls import reverse
 
 from groundtruth.models import GroundTruthKind, GroundTruthSeries
-from portal.uploads import safe_display_name
+from scoring.engine.uploads import safe_display_name
 from tests.api.conftest import client_for, error_of
 from tests.corpus import GROUND_TRUTH_ENTRIES, Entry, content_of
 from tests.factories import CuratorFactory

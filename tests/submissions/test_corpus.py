@@ -18,7 +18,7 @@ from rest_framework.throttling import SimpleRateThrottle
 
 from catalog.models import Dataset
 from portal import demo
-from portal.uploads import safe_display_name
+from scoring.engine.uploads import safe_display_name
 from submissions.forms import MapForm, MethodForm
 from submissions.models import Item
 from submissions.services import submission_create

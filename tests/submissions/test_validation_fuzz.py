@@ -22,8 +22,8 @@ from hypothesis import strategies as st
 
 from groundtruth.models import GroundTruthKind
 from groundtruth.parsing import parse
-from portal.uploads import safe_display_name
 from scoring.engine.errors import FormatError
+from scoring.engine.uploads import safe_display_name
 from submissions import validation
 from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item
 
