@@ -12,14 +12,7 @@ from __future__ import annotations
 from django.conf import settings
 
 from scoring.engine import readers, uploads
-from scoring.engine.uploads import (  # noqa: F401  (the portal's names for them)
-    MAX_ARCHIVE_MEMBERS,
-    MAX_COMPRESSION_RATIO,
-    NESTED_ARCHIVE_SUFFIXES,
-    Checked,
-    UploadRefused,
-    check_document,
-)
+from scoring.engine.uploads import Checked, UploadRefused
 from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item
 
 
@@ -62,7 +55,7 @@ def check_item(item: str, data: bytes, name: str) -> Checked:
     """Check one uploaded item by its content; raises FormatError (file, line, reason)."""
     check_size(item, len(data), name)
     if item in DOCUMENT_ITEMS:
-        return check_document(data, name)
+        return uploads.check_document(data, name)
     if item in ARCHIVE_ITEMS:
         return check_archive(data, name)
     parsed = _DATA_READERS[Item(item)](data, name=name)

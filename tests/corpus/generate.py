@@ -157,7 +157,7 @@ def zip_truncated() -> bytes:
 
 
 def zip_too_many_members() -> bytes:
-    from submissions.validation import MAX_ARCHIVE_MEMBERS
+    from scoring.engine.uploads import MAX_ARCHIVE_MEMBERS
 
     return _zip(
         {f"output/{i:05d}.txt": b"" for i in range(MAX_ARCHIVE_MEMBERS + 1)},

@@ -15,8 +15,8 @@ from rest_framework.test import APIClient
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
 from portal.demo import demo_benchmark_seed, demo_solutions
 from portal.tokens import token_create
+from scoring.engine.uploads import UploadRefused
 from submissions.services import Upload, submission_create, submission_create_complete
-from submissions.validation import UploadRefused
 from tests.api.conftest import OFFICE, service_details, submitted
 from tests.factories import CuratorFactory, UserFactory
 

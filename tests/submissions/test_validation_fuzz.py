@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 from groundtruth.models import GroundTruthKind
 from groundtruth.parsing import parse
+from scoring.engine import uploads
 from scoring.engine.errors import FormatError
 from scoring.engine.uploads import safe_display_name
 from submissions import validation
@@ -120,14 +121,14 @@ def refuses_only_with_format_error(check, data: bytes) -> None:
         assert isinstance(error.line, int) and error.line >= 1
         assert error.reason
         return
-    assert isinstance(result, validation.Checked)
+    assert isinstance(result, uploads.Checked)
     assert result.content_type
 
 
 @FUZZ
 @given(data=documents)
 def test_check_document_raises_only_format_error(data):
-    refuses_only_with_format_error(validation.check_document, data)
+    refuses_only_with_format_error(uploads.check_document, data)
 
 
 @FUZZ
