@@ -48,12 +48,11 @@ from catalog.models import BPInstance
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
 from portal.api.throttles import SubmissionQuota, quota_of
-from portal.downloads import attachment
 from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
 from scoring.selectors import headline_scores, submission_scores
+from submissions.downloads import item_attachment, run_attachment
 from submissions.models import (
-    DATA_ITEMS,
     Item,
     LocalizationRun,
     RTSource,
@@ -845,12 +844,7 @@ class SolutionFileView(_Download, ApiView):
         responses={(200, "application/octet-stream"): FILE_RESPONSE},
     )
     def get(self, request: Request, pk: int, item: str) -> FileResponse:
-        submission = _solution(request, pk)
-        record = submission.files.filter(item=_item_or_404(item)).first()
-        if record is None:
-            raise Http404("this BS has no such item")
-        content_type = "text/plain; charset=utf-8" if item in DATA_ITEMS else record.content_type
-        return _attachment(record, content_type)
+        return item_attachment(_solution(request, pk), _item_or_404(item))
 
     @extend_schema(
         tags=[TAG],
@@ -915,15 +909,7 @@ class SolutionRunFileView(_Download, ApiView):
         responses={(200, "application/octet-stream"): FILE_RESPONSE},
     )
     def get(self, request: Request, pk: int, run: int) -> FileResponse:
-        submission = _solution(request, pk)
-        record = submission.localization_runs.filter(pk=run).first()
-        if record is None:
-            raise Http404("this BS has no such localization run")
-        return _attachment(record, "text/plain; charset=utf-8")
-
-
-def _attachment(record: SubmissionFile | LocalizationRun, content_type: str) -> FileResponse:
-    return attachment(record.file, filename=record.original_name, content_type=content_type)
+        return run_attachment(_solution(request, pk), run)
 
 
 class SolutionSubmitView(ApiView):

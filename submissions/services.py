@@ -100,6 +100,16 @@ def _check_draft(submission: Submission) -> None:
         )
 
 
+def _locked_own(submission: Submission, user: AbstractBaseUser, *, draft: bool) -> Submission:
+    """The BS's row under a lock (inside the caller's transaction), if `user` owns it and,
+    with `draft`, it is still a draft."""
+    locked = Submission.objects.select_for_update().get(pk=submission.pk)
+    _check_owner(locked, user)
+    if draft:
+        _check_draft(locked)
+    return locked
+
+
 def _apply_details(submission: Submission, details: Details) -> list[SensorStream]:
     title = details.title.strip()
     if not title:
@@ -207,9 +217,7 @@ def submission_create(*, owner: AbstractBaseUser, details: Details) -> Submissio
 def submission_update(
     *, submission: Submission, user: AbstractBaseUser, details: Details
 ) -> Submission:
-    submission = Submission.objects.select_for_update().get(pk=submission.pk)
-    _check_owner(submission, user)
-    _check_draft(submission)
+    submission = _locked_own(submission, user, draft=True)
     old_location = submission.bp_instance.dataset.location_id
     streams = _apply_details(submission, details)
     submission.save()
@@ -258,9 +266,7 @@ def submission_file_attach(
     stored: list[tuple[object, str]] = []
     try:
         with transaction.atomic():
-            locked = Submission.objects.select_for_update().get(pk=submission.pk)
-            _check_owner(locked, user)
-            _check_draft(locked)
+            locked = _locked_own(submission, user, draft=True)
             old = locked.files.filter(item=item).first()
             record = _store_file(locked, item, upload, stored)
             if old is not None:
@@ -328,9 +334,7 @@ def submission_run_attach(
     stored: list[tuple[object, str]] = []
     try:
         with transaction.atomic():
-            locked = Submission.objects.select_for_update().get(pk=submission.pk)
-            _check_owner(locked, user)
-            _check_draft(locked)
+            locked = _locked_own(submission, user, draft=True)
             record = _store_run(locked, run, stored)
             old = locked.localization_runs.filter(dataset=record.dataset, kidnap=record.kidnap)
             for previous in old:
@@ -410,9 +414,7 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
     from scoring.services import scoring_enqueue  # scoring depends on submissions, not back
 
     with transaction.atomic():
-        locked = Submission.objects.select_for_update().get(pk=submission.pk)
-        _check_owner(locked, user)
-        _check_draft(locked)
+        locked = _locked_own(submission, user, draft=True)
         missing = missing_items(locked)
         if missing:
             item, why = missing[0]
@@ -470,8 +472,7 @@ def _admissibility_problem(submission: Submission) -> str | None:
 @transaction.atomic
 def submission_publish(*, submission: Submission, user: AbstractBaseUser) -> Submission:
     """Show a scored BS in the score table; refused without its mandatory measures."""
-    locked = Submission.objects.select_for_update().get(pk=submission.pk)
-    _check_owner(locked, user)
+    locked = _locked_own(submission, user, draft=False)
     if locked.status != Status.SCORED:
         raise SubmissionError(
             f"only a scored BS can be published; this one is {locked.status}", code="not_scored"
@@ -495,8 +496,7 @@ def _table_publish(submission: Submission) -> None:
 @transaction.atomic
 def submission_hide(*, submission: Submission, user: AbstractBaseUser) -> Submission:
     """Unpublish: D4.1 lets an author keep a BS out of the score table."""
-    locked = Submission.objects.select_for_update().get(pk=submission.pk)
-    _check_owner(locked, user)
+    locked = _locked_own(submission, user, draft=False)
     locked.published = False
     locked.save(update_fields=["published", "updated_at"])
     _table_publish(locked)
@@ -505,9 +505,8 @@ def submission_hide(*, submission: Submission, user: AbstractBaseUser) -> Submis
 
 def submission_delete_draft(*, submission: Submission, user: AbstractBaseUser) -> None:
     with transaction.atomic():
-        locked = Submission.objects.select_for_update().get(pk=submission.pk)
-        _check_owner(locked, user)  # a draft is its owner's alone, curators' no more
-        _check_draft(locked)
+        # A draft is its owner's alone, curators' no more.
+        locked = _locked_own(submission, user, draft=True)
         names = [(f.file.storage, f.file.name) for f in locked.files.all()]
         names += [(r.file.storage, r.file.name) for r in locked.localization_runs.all()]
         locked.delete()

@@ -38,17 +38,15 @@ from django.views.decorators.http import require_POST, require_safe
 from catalog.models import Measure
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
-from portal.downloads import attachment
 from scoring.engine import readers
 from scoring.engine.align import RT, ScaleMode, associated_points, fit_corners
 from scoring.engine.data import Associations, Landmarks, Trajectory
 from scoring.engine.errors import ScoringError
 from scoring.models import Score
 from scoring.selectors import score_arrays, submission_scores
+from submissions.downloads import item_attachment, run_attachment
 from submissions.models import (
-    DATA_ITEMS,
     Item,
-    LocalizationRun,
     RTSource,
     Status,
     Submission,
@@ -164,25 +162,12 @@ def submission_status(request: HttpRequest, pk: int) -> HttpResponse:
 
 @require_safe
 def file_download(request: HttpRequest, pk: int, item: str) -> FileResponse:
-    submission = _visible_submission(request, pk)
-    record = submission.files.filter(item=item).first()
-    if record is None:
-        raise Http404("this BS has no such item")
-    content_type = "text/plain; charset=utf-8" if item in DATA_ITEMS else record.content_type
-    return _attachment(record, content_type)
+    return item_attachment(_visible_submission(request, pk), item)
 
 
 @require_safe
 def run_download(request: HttpRequest, pk: int, run: int) -> FileResponse:
-    submission = _visible_submission(request, pk)
-    record = submission.localization_runs.filter(pk=run).first()
-    if record is None:
-        raise Http404("this BS has no such localization run")
-    return _attachment(record, "text/plain; charset=utf-8")
-
-
-def _attachment(record: SubmissionFile | LocalizationRun, content_type: str) -> FileResponse:
-    return attachment(record.file, filename=record.original_name, content_type=content_type)
+    return run_attachment(_visible_submission(request, pk), run)
 
 
 @require_safe

@@ -11,18 +11,11 @@ from itertools import count
 
 from catalog.models import BPInstance, SensorStream
 from scoring.models import TableEntry
+from scoring.rescoring import FIGURES  # the table row's figure fields
 from submissions.models import Status, Submission
 from tests.factories import UserFactory
 
 _numbers = count(1)
-_FIGURES = (
-    "ate_mean",
-    "rpe_translation",
-    "rpe_rotation",
-    "me_mean",
-    "sle_mean",
-    "rec_realtime_factor",
-)
 _VECTOR_KEYS = {
     "ate_mean": "ate",
     "rpe_translation": "rpe_translation",
@@ -81,7 +74,7 @@ def entry_values(
         "title": title,
         "authors": authors,
         "submitted_at": submitted_at,
-        **{key: figures.get(key) for key in _FIGURES},
+        **{key: figures.get(key) for key in FIGURES},
         "me_abs_mean": abs(me) if me is not None else None,
         "rec_shape": rec_shape if figures.get("rec_realtime_factor") is not None else "",
         "admissible": admissible,
@@ -111,7 +104,7 @@ def scored_bs(
 ) -> TableEntry:
     """A scored BS and its table row. Figures not given default to ATE 1.0 and REC 0.5
     (the mandatory ones); pass `sle_mean=None` etc. for a missing one."""
-    unknown = set(figures) - set(_FIGURES)
+    unknown = set(figures) - set(FIGURES)
     if unknown:
         raise TypeError(f"unknown figures {sorted(unknown)}")
     figures = {"ate_mean": 1.0, "rec_realtime_factor": 0.5, **figures}
