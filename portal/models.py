@@ -33,3 +33,53 @@ class ApiToken(models.Model):
     @property
     def revoked(self) -> bool:
         return self.revoked_at is not None
+
+
+class Role(models.TextChoices):
+    """The portal's roles (portal.roles): what each may do is written there."""
+
+    SUBMITTER = "submitter", "submitter"
+    REVIEWER = "reviewer", "reviewer"
+    CURATOR = "curator", "curator"
+
+
+class RoleChange(models.Model):
+    """One appointment or removal: who changed whose role, when, and from where.
+
+    Written by `portal.roles` only, in the same transaction as the change itself, so the record
+    and the role never disagree. A change that changes nothing (appointing a reviewer twice)
+    leaves no record.
+    """
+
+    class Action(models.TextChoices):
+        GRANTED = "granted", "appointed"
+        REVOKED = "revoked", "removed"
+
+    class Via(models.TextChoices):
+        PAGE = "page", "the roles page"
+        COMMAND = "command", "manage.py roles"
+
+    user = models.ForeignKey(
+        settings.AUTH_USER_MODEL, on_delete=models.CASCADE, related_name="role_changes"
+    )
+    role = models.CharField(max_length=10, choices=Role.choices)
+    action = models.CharField(max_length=10, choices=Action.choices)
+    # Null for the command line, where nobody is signed in; the name stays if the actor's
+    # account is deleted later.
+    actor = models.ForeignKey(
+        settings.AUTH_USER_MODEL,
+        null=True,
+        blank=True,
+        on_delete=models.SET_NULL,
+        related_name="+",
+    )
+    actor_name = models.CharField(max_length=150)
+    via = models.CharField(max_length=10, choices=Via.choices)
+    at = models.DateTimeField(auto_now_add=True)
+
+    class Meta:
+        ordering = ["-at", "-pk"]
+        indexes = [models.Index(fields=["user", "-at"], name="rolechange_user_at")]
+
+    def __str__(self) -> str:
+        return f"{self.actor_name} {self.get_action_display()} {self.role} {self.user_id}"

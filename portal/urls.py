@@ -10,6 +10,7 @@ urlpatterns = [
     path("accounts/logout/", auth_views.LogoutView.as_view(), name="logout"),
     path("accounts/signup/", views.signup, name="signup"),
     path("accounts/profile/", views.profile, name="profile"),
+    path("accounts/roles/", views.roles, name="roles"),
     path("benchmark/", include("catalog.urls")),
     path("ground-truth/", include("groundtruth.urls")),
     path("solutions/", include("submissions.urls")),

@@ -1,9 +1,12 @@
-"""Site pages: home, sign-up and the profile (API tokens, today's submission quota)."""
+"""Site pages: home, sign-up, the profile (API tokens, today's submission quota) and the
+curators' roles page."""
 
 from django.contrib import messages
-from django.contrib.auth import login
+from django.contrib.auth import get_user_model, login
 from django.contrib.auth.decorators import login_required
 from django.contrib.auth.forms import UserCreationForm
+from django.core.exceptions import PermissionDenied
+from django.core.paginator import Paginator
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
 from django.views.decorators.cache import never_cache
@@ -11,6 +14,16 @@ from django.views.decorators.http import require_http_methods, require_safe
 
 from catalog.selectors import catalog_overview
 from portal.api.throttles import quota_of
+from portal.models import Role, RoleChange
+from portal.roles import (
+    RoleError,
+    is_curator,
+    role_changes_recent,
+    role_grant,
+    role_revoke,
+    role_shown,
+    users_with_roles,
+)
 from portal.tokens import NAME_MAX_LENGTH, TokenError, token_create, token_revoke, tokens_of
 
 
@@ -72,6 +85,58 @@ def profile(request: HttpRequest) -> HttpResponse:
         "quota": quota_of(request.user),
     }
     return render(request, "registration/profile.html", context, status=400 if error else 200)
+
+
+ROLES_PAGE_SIZE = 50
+
+
+@never_cache
+@login_required
+@require_http_methods(["GET", "POST"])
+def roles(request: HttpRequest) -> HttpResponse:
+    """Curators find accounts, see each one's role, and appoint or remove reviewers (the rules
+    are portal.roles'); the latest changes are listed with who made them."""
+    if not is_curator(request.user):
+        raise PermissionDenied("only curators manage roles")
+    if request.method == "POST":
+        return _roles_change(request)
+    search = request.GET.get("q", "")
+    page = Paginator(users_with_roles(search=search), ROLES_PAGE_SIZE).get_page(
+        request.GET.get("page")
+    )
+    context = {
+        "page": page,
+        "rows": [(account, role_shown(account)) for account in page],
+        "search": search,
+        "changes": role_changes_recent(),
+    }
+    return render(request, "registration/roles.html", context)
+
+
+def _roles_change(request: HttpRequest) -> HttpResponse:
+    action = request.POST.get("action")
+    account = get_user_model().objects.filter(pk=_int(request.POST.get("user"))).first()
+    back = redirect(f"{request.path}?{request.GET.urlencode()}" if request.GET else request.path)
+    if account is None or action not in ("grant", "revoke"):
+        messages.error(request, "Nothing changed: no such account, or no such change.")
+        return back
+    change = role_grant if action == "grant" else role_revoke
+    name = account.get_username()
+    try:
+        record = change(
+            user=account, role=Role.REVIEWER, actor=request.user, via=RoleChange.Via.PAGE
+        )
+    except RoleError as refused:
+        messages.error(request, f"Nothing changed: {refused.message}.")
+        return back
+    if record is None:
+        already = "already a reviewer" if action == "grant" else "not a reviewer"
+        messages.info(request, f"{name} is {already}: nothing changed.")
+    elif action == "grant":
+        messages.success(request, f"{name} is now a reviewer: they read every submitted BS.")
+    else:
+        messages.success(request, f"{name} is no longer a reviewer.")
+    return back
 
 
 def _int(text: str | None) -> int | None:

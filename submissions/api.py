@@ -48,6 +48,7 @@ from catalog.models import BPInstance
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
 from portal.api.throttles import SubmissionQuota, quota_of
+from portal.roles import is_reviewer
 from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
 from scoring.selectors import headline_scores, submission_scores
@@ -60,7 +61,16 @@ from submissions.models import (
     Submission,
     SubmissionFile,
 )
-from submissions.selectors import submission_get, submissions_of, submissions_visible_to
+from submissions.selectors import (
+    ListedStatus,
+    SubmissionFilters,
+    SubmittedOrder,
+    submission_get,
+    submissions_filter,
+    submissions_of,
+    submissions_order,
+    submissions_visible_to,
+)
 from submissions.services import (
     Details,
     RunUpload,
@@ -643,7 +653,8 @@ class SolutionListView(NoNulMixin, GenericAPIView):
     parser_classes = (MultiPartParser, FormParser, JSONParser)
 
     def get_queryset(self) -> object:
-        """The BSs the user may see (the selectors' object permissions), filtered."""
+        """The BSs the user may see (the selectors' object permissions), filtered as the
+        reviewer's list filters (`submissions_filter`)."""
         request = self.request
         if request.query_params.get("mine") in ("1", "true"):
             if not request.user.is_authenticated:
@@ -651,36 +662,73 @@ class SolutionListView(NoNulMixin, GenericAPIView):
             queryset = submissions_of(request.user)
         else:
             queryset = submissions_visible_to(request.user)
-        wanted = request.query_params.get("status", "")
-        if wanted:
-            if wanted not in Status.values:
+        params = request.query_params
+        for name, known in (("status", ListedStatus.values), ("order", SubmittedOrder.values)):
+            wanted = params.get(name, "")
+            if wanted and wanted not in known:
                 raise ApiError(
-                    f"status: {wanted!r}; known: {', '.join(Status.values)}",
+                    f"{name}: {wanted!r}; known: {', '.join(known)}",
                     code="invalid_parameter",
-                    field="status",
+                    field=name,
                 )
-            queryset = queryset.filter(status=wanted)
-        lookups = (("bp", "bp_instance__bp__key"), ("dataset", "bp_instance__dataset__key"))
-        for name, lookup in lookups:
-            value = request.query_params.get(name, "")
-            if value:
-                queryset = queryset.filter(**{lookup: value})
-        return queryset.select_related("bp_instance__dataset__location").order_by(
-            "-created_at", "-pk"
+        if params.get("submitter") and not is_reviewer(request.user):
+            # Who submitted a BS is not public: nobody else may ask by username.
+            raise ApiError(
+                "submitter: only reviewers and curators list BSs by submitter",
+                code="invalid_parameter",
+                field="submitter",
+            )
+        filters = SubmissionFilters(
+            status=params.get("status", ""),
+            bp=params.get("bp", ""),
+            dataset=params.get("dataset", ""),
+            submitter=params.get("submitter", "").strip(),
+            text=params.get("q", ""),
         )
+        queryset = submissions_filter(queryset, filters=filters).select_related(
+            "bp_instance__dataset__location"
+        )
+        if params.get("order"):
+            return submissions_order(queryset, order=SubmittedOrder(params["order"]))
+        return queryset.order_by("-created_at", "-pk")
 
     @extend_schema(
         tags=[TAG],
         operation_id="solutions_list",
-        summary="The BSs you may see (published ones; yours; hidden ones for reviewers)",
+        summary="The BSs you may see (published ones; yours; every submitted one for reviewers)",
+        description=(
+            "Reviewers and curators get every submitted BS of every submitter (queued, "
+            "scoring, failed, hidden, published) and their own drafts; the filters are the "
+            "reviewer's list's (`/solutions/review/`)."
+        ),
         responses=SolutionSummarySerializer(many=True),
         parameters=[
             OpenApiParameter(
                 "mine", OpenApiTypes.STR, enum=["0", "1"], description="1: only yours, drafts too."
             ),
-            OpenApiParameter("status", OpenApiTypes.STR, enum=Status.values),
+            OpenApiParameter(
+                "status",
+                OpenApiTypes.STR,
+                enum=ListedStatus.values,
+                description=(
+                    "A state: hidden is scored and not published; scored is both hidden and "
+                    "published."
+                ),
+            ),
             OpenApiParameter("bp", OpenApiTypes.STR, description="Only this BP (key)."),
             OpenApiParameter("dataset", OpenApiTypes.STR, description="Only this dataset."),
+            OpenApiParameter(
+                "submitter", OpenApiTypes.STR, description="Only this submitter's (username)."
+            ),
+            OpenApiParameter(
+                "q", OpenApiTypes.STR, description="A text in the title or among the authors."
+            ),
+            OpenApiParameter(
+                "order",
+                OpenApiTypes.STR,
+                enum=SubmittedOrder.values,
+                description="By the date submitted (default: newest created first).",
+            ),
         ],
     )
     def get(self, request: Request) -> Response:

@@ -3,12 +3,18 @@
 - a draft: its owner only (D4.1 drafts are private);
 - a submitted BS that is not published (hidden): its owner, reviewers and curators;
 - a published BS: everyone.
+
+Lists (the reviewer's list, the API's) narrow what the user may see with one set of
+`SubmissionFilters`; a listed BS's state is its `ListedStatus`.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
-from django.db.models import Q, QuerySet
+from django.db import models
+from django.db.models import F, Q, QuerySet
 
 from portal.roles import is_reviewer
 from submissions.models import Status, Submission
@@ -16,6 +22,97 @@ from submissions.models import Status, Submission
 
 class SubmissionNotFound(Exception):
     """No BS with that id that this user may see (the same answer whether it exists or not)."""
+
+
+class NotAReviewer(Exception):
+    """The reviewer's list is for reviewers and curators only."""
+
+
+class ListedStatus(models.TextChoices):
+    """A BS's state as lists show it: its Status, with a scored BS told apart by whether its
+    owner published it (hidden BSs are the ones only reviewers, curators and the owner see)."""
+
+    DRAFT = Status.DRAFT.value, "draft"
+    QUEUED = Status.QUEUED.value, "queued"
+    SCORING = Status.SCORING.value, "scoring"
+    SCORED = Status.SCORED.value, "scored (hidden or published)"
+    FAILED = Status.FAILED.value, "failed"
+    HIDDEN = "hidden", "hidden (scored, not published)"
+    PUBLISHED = "published", "published"
+
+
+_LISTED_CONDITIONS = {
+    ListedStatus.HIDDEN: Q(status=Status.SCORED, published=False),
+    ListedStatus.PUBLISHED: Q(published=True),
+}
+
+
+class SubmittedOrder(models.TextChoices):
+    NEWEST = "-submitted", "newest submitted first"
+    OLDEST = "submitted", "oldest submitted first"
+
+
+@dataclass(frozen=True, kw_only=True)
+class SubmissionFilters:
+    """What a list is narrowed to; an empty field narrows nothing.
+
+    status: a ListedStatus value; bp, dataset: keys; submitter: a username (any case);
+    text: found (any case) in the title or among the authors."""
+
+    status: str = ""
+    bp: str = ""
+    dataset: str = ""
+    submitter: str = ""
+    text: str = ""
+
+
+def submissions_filter(
+    queryset: QuerySet[Submission], *, filters: SubmissionFilters
+) -> QuerySet[Submission]:
+    if filters.status:
+        status = ListedStatus(filters.status)
+        queryset = queryset.filter(_LISTED_CONDITIONS.get(status, Q(status=status.value)))
+    if filters.bp:
+        queryset = queryset.filter(bp_instance__bp__key=filters.bp)
+    if filters.dataset:
+        queryset = queryset.filter(bp_instance__dataset__key=filters.dataset)
+    if filters.submitter:
+        queryset = queryset.filter(owner__username__iexact=filters.submitter)
+    text = filters.text.strip()
+    if text:
+        # authors is a JSON list: its icontains looks into the list's text, every name at once.
+        queryset = queryset.filter(Q(title__icontains=text) | Q(authors__icontains=text))
+    return queryset
+
+
+def submissions_order(
+    queryset: QuerySet[Submission], *, order: SubmittedOrder
+) -> QuerySet[Submission]:
+    submitted = F("submitted_at")
+    if order == SubmittedOrder.OLDEST:
+        return queryset.order_by(submitted.asc(nulls_last=True), "pk")
+    return queryset.order_by(submitted.desc(nulls_last=True), "-pk")
+
+
+def submissions_for_review(
+    *,
+    user: AbstractBaseUser | AnonymousUser,
+    filters: SubmissionFilters,
+    order: SubmittedOrder = SubmittedOrder.NEWEST,
+) -> QuerySet[Submission]:
+    """Every submitted BS (queued, scoring, scored hidden or published, failed) of every
+    submitter, filtered: the reviewer's list. Drafts are their owners' alone, a reviewer's
+    own included (those are on their own list)."""
+    if not is_reviewer(user):
+        raise NotAReviewer()
+    queryset = submissions_visible_to(user).exclude(status=Status.DRAFT)
+    return submissions_order(submissions_filter(queryset, filters=filters), order=order)
+
+
+def listed_status_of(submission: Submission) -> ListedStatus:
+    if submission.status == Status.SCORED:
+        return ListedStatus.PUBLISHED if submission.published else ListedStatus.HIDDEN
+    return ListedStatus(submission.status)
 
 
 def submissions_visible_to(user: AbstractBaseUser | AnonymousUser) -> QuerySet[Submission]:

@@ -1,6 +1,6 @@
 from django.urls import path
 
-from submissions.views import form, helpers, page
+from submissions.views import form, helpers, page, review
 
 app_name = "submissions"
 urlpatterns = [
@@ -10,6 +10,8 @@ urlpatterns = [
     path("<int:pk>/edit/<slug:step>/", form.submission_edit, name="edit"),
     path("<int:pk>/submit/", form.submission_submit_view, name="submit"),
     path("<int:pk>/delete/", form.submission_delete, name="delete"),
+    # The reviewer's list: every submitted BS, for reviewers and curators.
+    path("review/", review.review_list, name="review"),
     # The BS page, its downloads, progress and publication (submissions/views/page.py).
     path("<int:pk>/", page.submission_detail, name="detail"),
     path("<int:pk>/status/", page.submission_status, name="status"),
