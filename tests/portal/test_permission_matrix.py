@@ -114,6 +114,15 @@ MATRIX: list[Entry] = [
     # Making a token is every signed-in user's; the new key is on the answer (200).
     Entry("profile", lambda w: "/accounts/profile/", "POST", signed_in(200),
           lambda w: {"action": "create", "name": "matrix"}),
+    # Roles: curators appoint and remove reviewers; nobody else may even look.
+    Entry("roles", lambda w: "/accounts/roles/", "GET", {**signed_in(403), "staff": 200}),
+    # An empty change: nothing changed, said on the page it redirects to.
+    Entry("roles", lambda w: "/accounts/roles/", "POST", {**signed_in(403), "staff": 302}),
+    Entry("roles", lambda w: "/accounts/roles/", "POST", {**signed_in(403), "staff": 302},
+          lambda w: {"user": w.users["other"].pk, "action": "grant"}),
+    Entry("roles", lambda w: "/accounts/roles/", "POST", {**signed_in(403), "staff": 302},
+          lambda w: {"user": w.users["reviewer"].pk, "action": "revoke"}),
+    Entry("roles", lambda w: "/accounts/roles/", "PUT", signed_in(405)),
     Entry("catalog:bps", lambda w: "/benchmark/problems/", "GET", every(200)),
     Entry("catalog:bp", lambda w: "/benchmark/problems/laser/", "GET", every(200)),
     Entry("catalog:datasets", lambda w: "/benchmark/datasets/", "GET", every(200)),
@@ -147,6 +156,15 @@ MATRIX: list[Entry] = [
     Entry("groundtruth:rescoring", lambda w: w.rescoring_page, "GET",
           {**signed_in(403), "reviewer": 200, "staff": 200}),
     Entry("submissions:list", lambda w: "/solutions/", "GET", signed_in(200)),
+    # The reviewer's list: every submitted BS, hidden ones included, for reviewers and staff.
+    Entry("submissions:review", lambda w: "/solutions/review/", "GET",
+          {**signed_in(403), "reviewer": 200, "staff": 200}),
+    Entry("submissions:review", lambda w: "/solutions/review/?status=hidden", "HEAD",
+          {**signed_in(403), "reviewer": 200, "staff": 200}),
+    # A bad filter is the form's 400 for those who may use the list, and tells nobody else.
+    Entry("submissions:review", lambda w: "/solutions/review/?status=nonsense", "GET",
+          {**signed_in(403), "reviewer": 400, "staff": 400}),
+    Entry("submissions:review", lambda w: "/solutions/review/", "POST", signed_in(405)),
     Entry("submissions:new", lambda w: "/solutions/new/", "GET", signed_in(200)),
     # An empty details step: the form again, with its errors, for anyone signed in.
     Entry("submissions:new", lambda w: "/solutions/new/", "POST", signed_in(200)),
@@ -288,6 +306,10 @@ MATRIX += [
           {**every(403), "anonymous": 401, "reviewer": 200, "staff": 200}),
     Entry("api:table", lambda w: "/api/v1/table/", "GET", every(200)),
     Entry("api:solutions", lambda w: "/api/v1/solutions/", "GET", every(200)),
+    Entry("api:solutions", lambda w: "/api/v1/solutions/?status=hidden", "GET", every(200)),
+    # Who submitted a BS is not public: only reviewers and staff ask by submitter.
+    Entry("api:solutions", lambda w: "/api/v1/solutions/?submitter=nobody", "GET",
+          {**every(400), "reviewer": 200, "staff": 200}),
     Entry("api:quota", lambda w: "/api/v1/quota/", "GET", {**every(200), "anonymous": 401}),
     # The admin: its log-in, its index, one changelist and one change page.
     Entry("admin:login", lambda w: "/admin/login/", "GET",
@@ -295,11 +317,14 @@ MATRIX += [
     Entry("admin:login", lambda w: "/admin/login/", "POST", every(200)),
     Entry("admin:login", lambda w: "/admin/login/", "PUT", every(200)),
     Entry("admin:index", lambda w: "/admin/", "GET", {**every(LOGIN), "staff": 200}),
-    # Curators are staff without the auth models' permissions.
+    # Curators (the curators group) view accounts, never change them.
     Entry("admin:changelist", lambda w: "/admin/auth/group/", "GET",
-          {**every(LOGIN), "staff": 403}),
+          {**every(LOGIN), "staff": 200}),
     Entry("admin:change", lambda w: f"/admin/auth/user/{w.users['owner'].pk}/change/", "GET",
-          {**every(LOGIN), "staff": 403}),
+          {**every(LOGIN), "staff": 200}),
+    Entry("admin:change", lambda w: f"/admin/auth/user/{w.users['owner'].pk}/change/", "POST",
+          {**every(LOGIN), "staff": 403},
+          lambda w: {"username": w.users["owner"].username, "is_superuser": "on"}),
 ]
 # Anything else under /api/v1/ is the API's 404, whatever the method.
 MATRIX += [

@@ -227,6 +227,8 @@ def test_every_post_form_carries_the_csrf_token(laser, client):
         reverse("groundtruth:index"),
         reverse("groundtruth:series", args=[series.pk]),
         reverse("scoring:table"),
+        reverse("roles"),
+        reverse("submissions:review"),
         "/admin/",
         "/admin/password_change/",
     ]

@@ -1,0 +1,90 @@
+"""GET /api/v1/solutions/ for a reviewer: every submitted BS of every submitter, with the
+reviewer's list's filters (status hidden / published, submitter, text, order)."""
+
+from datetime import timedelta
+
+import pytest
+from django.urls import reverse
+from django.utils import timezone
+
+from submissions.models import Status
+from tests.api.conftest import client_for, error_of
+from tests.factories import CuratorFactory, ReviewerFactory, SubmissionFactory, UserFactory
+
+pytestmark = pytest.mark.django_db
+
+URL = reverse("api:solutions")
+
+
+@pytest.fixture
+def bss():
+    ada, bob = UserFactory(username="ada"), UserFactory(username="bob")
+    start = timezone.now() - timedelta(days=10)
+    specs = {
+        "queued": (ada, Status.QUEUED, False, ["Ada Lovelace"]),
+        "failed": (bob, Status.FAILED, False, ["Grace Hopper"]),
+        "hidden": (bob, Status.SCORED, False, ["Bob Babbage"]),
+        "published": (ada, Status.SCORED, True, ["Ada Lovelace", "Grace Hopper"]),
+    }
+    out = {
+        name: SubmissionFactory(
+            owner=owner, status=status, published=published, authors=authors,
+            title=f"{name} SLAM", submitted_at=start + timedelta(days=day),
+        )
+        for day, (name, (owner, status, published, authors)) in enumerate(specs.items())
+    }
+    out["draft"] = SubmissionFactory(owner=bob, status=Status.DRAFT, submitted_at=None)
+    return out
+
+
+def _ids(response) -> list[int]:
+    assert response.status_code == 200, response.content
+    return [row["id"] for row in response.json()["results"]]
+
+
+def _pks(bss, *names):
+    return [bss[name].pk for name in names]
+
+
+def test_a_reviewer_gets_every_submitted_bs_of_others_and_no_draft(bss):
+    api = client_for(ReviewerFactory())
+    got = _ids(api.get(URL, {"order": "-submitted"}))
+    assert got == _pks(bss, "published", "hidden", "failed", "queued")
+
+
+@pytest.mark.parametrize(
+    ("params", "expected"),
+    [
+        ({"status": "hidden"}, ["hidden"]),
+        ({"status": "published"}, ["published"]),
+        ({"status": "scored"}, ["published", "hidden"]),
+        ({"status": "failed"}, ["failed"]),
+        ({"submitter": "Bob"}, ["hidden", "failed"]),
+        ({"q": "grace"}, ["published", "failed"]),
+        ({"q": "queued sl"}, ["queued"]),
+        ({"order": "submitted"}, ["queued", "failed", "hidden", "published"]),
+    ],
+)
+def test_the_reviewers_filters(bss, params, expected):
+    api = client_for(CuratorFactory())
+    assert _ids(api.get(URL, {"order": "-submitted", **params})) == _pks(bss, *expected)
+
+
+def test_a_submitter_sees_published_bss_and_may_not_ask_by_submitter(bss):
+    ada = bss["queued"].owner
+    api = client_for(ada)
+    assert sorted(_ids(api.get(URL))) == sorted(_pks(bss, "queued", "published"))
+    assert _ids(api.get(URL, {"status": "hidden"})) == []
+    refused = api.get(URL, {"submitter": "bob"})
+    assert refused.status_code == 400
+    assert error_of(refused)["field"] == "submitter"
+
+
+def test_an_unknown_status_or_order_is_named(bss):
+    api = client_for(ReviewerFactory())
+    for name, value in (("status", "secret"), ("order", "title")):
+        response = api.get(URL, {name: value})
+        assert response.status_code == 400
+        error = error_of(response)
+        assert error["field"] == name and repr(value) in error["message"]
+        assert "hidden" in error["message"] or "submitted" in error["message"]
