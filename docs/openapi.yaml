@@ -1019,7 +1019,11 @@ paths:
   /api/v1/solutions/:
     get:
       operationId: solutions_list
-      summary: The BSs you may see (published ones; yours; hidden ones for reviewers)
+      description: Reviewers and curators get every submitted BS of every submitter
+        (queued, scoring, failed, hidden, published) and their own drafts; the filters
+        are the reviewer's list's (`/solutions/review/`).
+      summary: The BSs you may see (published ones; yours; every submitted one for
+        reviewers)
       parameters:
       - in: query
         name: bp
@@ -1039,12 +1043,25 @@ paths:
           - '0'
           - '1'
         description: '1: only yours, drafts too.'
+      - in: query
+        name: order
+        schema:
+          type: string
+          enum:
+          - -submitted
+          - submitted
+        description: 'By the date submitted (default: newest created first).'
       - name: page
         required: false
         in: query
         description: A page number within the paginated result set.
         schema:
           type: integer
+      - in: query
+        name: q
+        schema:
+          type: string
+        description: A text in the title or among the authors.
       - name: size
         required: false
         in: query
@@ -1058,9 +1075,18 @@ paths:
           enum:
           - draft
           - failed
+          - hidden
+          - published
           - queued
           - scored
           - scoring
+        description: 'A state: hidden is scored and not published; scored is both
+          hidden and published.'
+      - in: query
+        name: submitter
+        schema:
+          type: string
+        description: Only this submitter's (username).
       tags:
       - solutions
       security:
