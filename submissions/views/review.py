@@ -33,7 +33,12 @@ class ReviewFilterForm(forms.Form):
     dataset = forms.ChoiceField(required=False)
     submitter = forms.CharField(required=False, max_length=150)
     q = forms.CharField(required=False, max_length=200, label="Title or author")
-    order = forms.ChoiceField(required=False, choices=SubmittedOrder.choices, label="Sort")
+    # Newest first is the empty choice, so that the default view's URL carries no order.
+    order = forms.ChoiceField(
+        required=False,
+        choices=[("", SubmittedOrder.NEWEST.label), SubmittedOrder.choices[1]],
+        label="Sort",
+    )
 
     def __init__(self, *args: object, **kwargs: object) -> None:
         super().__init__(*args, **kwargs)

@@ -4,7 +4,8 @@ The demo curator's way: signs in, opens Roles from the navigation, finds an acco
 it reviewer and reads the confirmation. Then that reviewer signs in, opens Review from the
 navigation, filters the list to hidden BSs and opens another user's hidden BS. Both pages are
 kept at 1,366×768 and 390×844 (`test-artifacts/roles-*.png`, `review-list-*.png`); neither
-overflows the window sideways, and the console stays clean.
+overflows the window sideways, and the console stays clean. The admin the roles page links
+shows the curator something to view (`admin-curator-1366.png`).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
 PASSWORD = "Corner-Review-2026!"
 STEP_TIMEOUT_MS = 15_000
+BS_PAGE_MS = 90_000
 WIDTHS = {"1366": {"width": 1366, "height": 768}, "390": {"width": 390, "height": 844}}
 
 
@@ -32,6 +34,13 @@ def _account(factory, username: str):
     user.set_password(PASSWORD)
     user.save()
     return user
+
+
+def _counts(message) -> bool:
+    """A console error, but for the favicon's 404 (the site-wide sweep test owns that one)."""
+    return message.type == "error" and not message.location.get("url", "").endswith(
+        "/favicon.ico"
+    )
 
 
 def _log_in(page: Page, base_url: str, username: str) -> None:
@@ -60,7 +69,7 @@ def test_a_curator_appoints_a_reviewer_who_then_opens_a_hidden_bs_from_the_list(
     page.set_default_timeout(STEP_TIMEOUT_MS)
     page.set_viewport_size(WIDTHS["1366"])
     errors: list[str] = []
-    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("console", lambda m: errors.append(m.text) if _counts(m) else None)
     page.on("pageerror", lambda e: errors.append(str(e)))
 
     demo_benchmark_seed()
@@ -97,6 +106,14 @@ def test_a_curator_appoints_a_reviewer_who_then_opens_a_hidden_bs_from_the_list(
     assert is_reviewer(rita)
     page.get_by_role("link", name="show all").click()
     _keep(page, artifacts, "roles")
+    # The admin the page links: something to view, and the way back to the roles page.
+    page.get_by_role("link", name="admin", exact=True).click()
+    expect(page.locator("#portal-roles-note")).to_be_visible()
+    expect(page.locator("#content")).not_to_contain_text("permission to view or edit anything")
+    expect(page.get_by_role("link", name="Users")).to_be_visible()
+    page.screenshot(path=str(artifacts / "admin-curator-1366.png"), full_page=True)
+    page.get_by_role("link", name="roles page").click()
+    expect(page).to_have_url(re.compile(r"/accounts/roles/$"))
     page.get_by_role("button", name="Log out").click()
 
     # The new reviewer finds bob's hidden BS on the list and opens it.
@@ -116,5 +133,8 @@ def test_a_curator_appoints_a_reviewer_who_then_opens_a_hidden_bs_from_the_list(
     expect(page.locator(f"#bs-{hidden.pk}")).to_have_attribute("data-state", "hidden")
     page.get_by_role("link", name="Bob's hidden laser SLAM").click()
     expect(page).to_have_url(re.compile(rf"/solutions/{hidden.pk}/$"))
-    expect(page.locator("h1")).to_contain_text("Bob's hidden laser SLAM")
+    # The BS page loads plotly.js (4.8 MB, gzipped as it is sent) before its body: a slow
+    # step on a busy machine, so it gets a wait of its own.
+    expect(page.locator("h1")).to_contain_text("Bob's hidden laser SLAM", timeout=BS_PAGE_MS)
+    expect(page.locator(".bs-status")).to_contain_text("scored")
     assert errors == []

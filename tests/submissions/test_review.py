@@ -152,6 +152,6 @@ def test_pages_and_a_bounded_number_of_queries(client, django_assert_max_num_que
     assert _listed(first) == [s.pk for s in reversed(made)][:PAGE_SIZE]
     assert "page 1 of 2" in first.content.decode()
     with django_assert_max_num_queries(10):
-        second = client.get(URL, {"page": 2, "order": "-submitted"})
+        second = client.get(URL, {"page": 2, "q": "solution"})
     assert _listed(second) == [s.pk for s in reversed(made)][PAGE_SIZE:]
-    assert 'href="?order=-submitted&amp;page=1"' in second.content.decode()
+    assert 'href="?q=solution&amp;page=1"' in second.content.decode()
