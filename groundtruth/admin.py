@@ -4,17 +4,7 @@
 from django.contrib import admin
 
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
-
-
-class ReadOnlyAdmin(admin.ModelAdmin):
-    def has_add_permission(self, request, obj=None):
-        return False
-
-    def has_change_permission(self, request, obj=None):
-        return False
-
-    def has_delete_permission(self, request, obj=None):
-        return False
+from portal.admin import ReadOnlyAdmin
 
 
 @admin.register(GroundTruthSeries)

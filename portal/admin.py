@@ -1,16 +1,12 @@
-"""Admin: the record of role changes, read-only (it is written by portal.roles alone)."""
+"""Admin: the record of role changes, read-only (it is written by portal.roles alone), and the
+read-only admin other apps use for records that only their services write."""
 
 from django.contrib import admin
 
 from portal.models import RoleChange
 
 
-@admin.register(RoleChange)
-class RoleChangeAdmin(admin.ModelAdmin):
-    list_display = ("at", "actor_name", "action", "role", "user", "via")
-    list_filter = ("role", "action", "via")
-    search_fields = ("user__username", "actor_name")
-
+class ReadOnlyAdmin(admin.ModelAdmin):
     def has_add_permission(self, request, obj=None):
         return False
 
@@ -19,3 +15,10 @@ class RoleChangeAdmin(admin.ModelAdmin):
 
     def has_delete_permission(self, request, obj=None):
         return False
+
+
+@admin.register(RoleChange)
+class RoleChangeAdmin(ReadOnlyAdmin):
+    list_display = ("at", "actor_name", "action", "role", "user", "via")
+    list_filter = ("role", "action", "via")
+    search_fields = ("user__username", "actor_name")

@@ -9,6 +9,7 @@ from django.core.exceptions import PermissionDenied
 from django.core.paginator import Paginator
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
+from django.utils.http import urlencode
 from django.views.decorators.cache import never_cache
 from django.views.decorators.http import require_http_methods, require_safe
 
@@ -108,6 +109,7 @@ def roles(request: HttpRequest) -> HttpResponse:
         "page": page,
         "rows": [(account, role_shown(account)) for account in page],
         "search": search,
+        "query": urlencode({"q": search}) if search else "",
         "changes": role_changes_recent(),
     }
     return render(request, "registration/roles.html", context)
