@@ -20,18 +20,19 @@ URL = reverse("api:solutions")
 def bss():
     ada, bob = UserFactory(username="ada"), UserFactory(username="bob")
     start = timezone.now() - timedelta(days=10)
+    # Made in one order, submitted in another: the order by submission is not the default's.
     specs = {
-        "queued": (ada, Status.QUEUED, False, ["Ada Lovelace"]),
-        "failed": (bob, Status.FAILED, False, ["Grace Hopper"]),
-        "hidden": (bob, Status.SCORED, False, ["Bob Babbage"]),
-        "published": (ada, Status.SCORED, True, ["Ada Lovelace", "Grace Hopper"]),
+        "queued": (ada, Status.QUEUED, False, ["Ada Lovelace"], 2),
+        "failed": (bob, Status.FAILED, False, ["Grace Hopper"], 0),
+        "hidden": (bob, Status.SCORED, False, ["Bob Babbage"], 3),
+        "published": (ada, Status.SCORED, True, ["Ada Lovelace", "Grace Hopper"], 1),
     }
     out = {
         name: SubmissionFactory(
             owner=owner, status=status, published=published, authors=authors,
             title=f"{name} SLAM", submitted_at=start + timedelta(days=day),
         )
-        for day, (name, (owner, status, published, authors)) in enumerate(specs.items())
+        for name, (owner, status, published, authors, day) in specs.items()
     }
     out["draft"] = SubmissionFactory(owner=bob, status=Status.DRAFT, submitted_at=None)
     return out
@@ -49,7 +50,7 @@ def _pks(bss, *names):
 def test_a_reviewer_gets_every_submitted_bs_of_others_and_no_draft(bss):
     api = client_for(ReviewerFactory())
     got = _ids(api.get(URL, {"order": "-submitted"}))
-    assert got == _pks(bss, "published", "hidden", "failed", "queued")
+    assert got == _pks(bss, "hidden", "queued", "published", "failed")
 
 
 @pytest.mark.parametrize(
@@ -57,12 +58,12 @@ def test_a_reviewer_gets_every_submitted_bs_of_others_and_no_draft(bss):
     [
         ({"status": "hidden"}, ["hidden"]),
         ({"status": "published"}, ["published"]),
-        ({"status": "scored"}, ["published", "hidden"]),
+        ({"status": "scored"}, ["hidden", "published"]),
         ({"status": "failed"}, ["failed"]),
         ({"submitter": "Bob"}, ["hidden", "failed"]),
         ({"q": "grace"}, ["published", "failed"]),
         ({"q": "queued sl"}, ["queued"]),
-        ({"order": "submitted"}, ["queued", "failed", "hidden", "published"]),
+        ({"order": "submitted"}, ["failed", "published", "queued", "hidden"]),
     ],
 )
 def test_the_reviewers_filters(bss, params, expected):
