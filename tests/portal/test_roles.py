@@ -182,3 +182,16 @@ def test_a_curator_finds_something_to_view_in_the_admin_and_the_way_to_the_roles
     )
     assert change.status_code == 403
     assert not get_user_model().objects.get(pk=curator.pk).is_superuser
+
+
+def test_the_roles_page_takes_a_bounded_number_of_queries(client, django_assert_max_num_queries):
+    curator = CuratorFactory()
+    for user in UserFactory.create_batch(30):
+        role_grant(user=user, role=Role.REVIEWER, actor=curator, via=PAGE)
+    UserFactory.create_batch(30)
+    client.force_login(curator)
+    with django_assert_max_num_queries(8):
+        html = client.get(reverse("roles")).content.decode()
+    assert html.count('data-role="reviewer"') == 30
+    assert "page 1 of 2" in html
+    assert html.count("appointed reviewer") == 20  # the latest changes, newest first
