@@ -292,8 +292,16 @@ class Portal:
 
     def solutions_mine(self) -> list[dict]:
         """Every BS of the user, following the pages if the API pages them."""
+        return self.solutions(mine=True)
+
+    def solutions(self, *, mine: bool = False, **filters: str) -> list[dict]:
+        """The BSs the user may see (a reviewer: every submitted BS), following the pages;
+        `filters` are the API's (status, bp, dataset, submitter, q, order), empty ones left out."""
+        params: dict[str, object] = {key: value for key, value in filters.items() if value}
+        if mine:
+            params["mine"] = 1
         found: list[dict] = []
-        page: object = self.json("GET", f"{API}/solutions/", params={"mine": 1})
+        page: object = self.json("GET", f"{API}/solutions/", params=params)
         while True:
             if isinstance(page, list):
                 return found + page

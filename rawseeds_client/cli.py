@@ -369,12 +369,13 @@ def _field(solution: dict, *keys: str) -> str:
 
 def cmd_list(args: argparse.Namespace) -> int:
     portal, _ = _portal()
-    solutions = portal.solutions_mine()
+    filters = {"status": args.status, "submitter": args.submitter, "q": args.q}
+    solutions = portal.solutions(mine=not args.all, **filters)
     if args.json:
         _json_out(solutions)
         return EXIT_OK
     if not solutions:
-        print("no BSs yet")
+        print("no BS matches" if args.all or any(filters.values()) else "no BSs yet")
         return EXIT_OK
     rows = [("id", "status", "published", "bp", "dataset", "title")]
     for s in solutions:
@@ -485,6 +486,18 @@ def _parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("list", help="your BSs and their states")
     p.add_argument("--json", action="store_true", help="the API's JSON")
+    p.add_argument(
+        "--all",
+        action="store_true",
+        help="every BS you may see, not only yours (reviewers: every submitted BS)",
+    )
+    p.add_argument(
+        "--status",
+        default="",
+        help="only BSs in this state: draft, queued, scoring, scored, failed, hidden, published",
+    )
+    p.add_argument("--submitter", default="", help="with --all: only this user's (reviewers)")
+    p.add_argument("--q", default="", metavar="TEXT", help="a text in the title or authors")
     p.set_defaults(handler=cmd_list)
 
     p = commands.add_parser("publish", help="show a scored BS in the score table")

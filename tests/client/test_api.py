@@ -512,3 +512,21 @@ def test_a_failed_upload_ends_its_progress_line():
     bar.close()
     bar.close()
     assert terminal.getvalue().endswith(" 10%  100 B / 1.0 kB\n")
+
+
+def test_list_all_asks_for_every_bs_the_user_may_see_with_the_filters(portal, logged_in, capsys):
+    row = {"id": 7, "status": "scored", "published": False, "bp": "laser",
+           "dataset": "Bicocca_2009-02-25b", "title": "Their SLAM"}
+    portal.answer(200, {"count": 1, "next": None, "results": [row]})
+    argv = ["list", "--all", "--status", "hidden", "--submitter", "bob", "--q", "slam"]
+    assert cli.main(argv) == 0
+    assert [s.path for s in portal.seen] == [
+        "/api/v1/solutions/?status=hidden&submitter=bob&q=slam"
+    ]
+    assert capsys.readouterr().out.splitlines()[1].split() == [
+        "7", "scored", "no", "laser", "Bicocca_2009-02-25b", "Their", "SLAM"
+    ]
+    portal.answer(200, {"count": 0, "next": None, "results": []})
+    assert cli.main(["list", "--status", "failed"]) == 0
+    assert portal.seen[-1].path == "/api/v1/solutions/?status=failed&mine=1"
+    assert capsys.readouterr().out == "no BS matches\n"
