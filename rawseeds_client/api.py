@@ -304,6 +304,10 @@ class Portal:
                 return found
             page = self.json("GET", str(page["next"]))
 
+    def solution_copy(self, solution_id: int) -> dict:
+        """A new draft with everything of the BS (the API's 201 with the draft)."""
+        return self.json("POST", f"{API}/solutions/{solution_id}/copy/", expect=(201,))
+
     def solution_publish(self, solution_id: int) -> dict:
         return self.json("POST", f"{API}/solutions/{solution_id}/publish/", expect=(200, 201))
 

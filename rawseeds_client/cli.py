@@ -4,6 +4,8 @@
     rawseeds-portal validate FOLDER
     rawseeds-portal submit FOLDER [--wait] [--json] [--no-validate]
     rawseeds-portal list [--json]
+    rawseeds-portal status ID [--json]
+    rawseeds-portal copy ID [--json]
     rawseeds-portal publish ID
     rawseeds-portal table [--group-by FIELD] [--format csv|json]
 
@@ -39,6 +41,11 @@ MEASURES = ("ate", "rpe", "me", "sle", "rec")
 _PROVENANCE = ("gt_source", "gt_versions", "engine_version", "score_id", "error", "arrays_url")
 _STATS = ("mean", "std", "ci3_low", "ci3_high")
 _FIRST = ("translation", "rotation", "normalized", "realtime_factor", "growth_exponent", "shape")
+# What the portal says of a failed BS (its status `message`); said here too for a portal that
+# does not send it.
+FAILED_NEXT_STEP = (
+    "It will not be retried; copy it into a new draft, fix the files and submit again."
+)
 
 
 class _Stop(Exception):
@@ -321,14 +328,51 @@ def cmd_submit(args: argparse.Namespace) -> int:
         return EXIT_OK
     status = _wait(portal, solution_id, timeout=args.timeout, say=say)
     if status.get("status") != "scored":
-        failure = status.get("failure") or "no reason given"
-        raise _Stop(f"BS {solution_id} failed to score: {failure}", EXIT_FAILED)
+        raise _Stop(failed_text(solution_id, status), EXIT_FAILED)
     solution = portal.solution(solution_id)
     scores = solution.get("scores") or {}
     if args.json:
         _json_out(scores)
     else:
         print(scores_text(scores))
+    return EXIT_OK
+
+
+def failed_text(solution_id: int, status: dict) -> str:
+    """A failed BS in plain words: why, that no retry is coming, and the way forward."""
+    message = status.get("message")
+    if not isinstance(message, str) or not message:
+        reason = str(status.get("failure") or "no reason was recorded").strip().rstrip(".")
+        message = f"Scoring failed: {reason}. {FAILED_NEXT_STEP}"
+    return f"BS {solution_id}: {message} (rawseeds-portal copy {solution_id})"
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    portal, _ = _portal()
+    status = portal.solution_status(args.id)
+    if args.json:
+        _json_out(status)
+    elif status.get("status") == "failed":
+        print(failed_text(args.id, status))
+    else:
+        state = status.get("status") or "?"
+        if state == "scoring" and status.get("current_measure"):
+            state += f" {status['current_measure']}"
+        print(f"BS {args.id}: {state}")
+    return EXIT_FAILED if status.get("status") == "failed" else EXIT_OK
+
+
+def cmd_copy(args: argparse.Namespace) -> int:
+    portal, config = _portal()
+    draft = portal.solution_copy(args.id)
+    draft_id = draft.get("id")
+    if not isinstance(draft_id, int):
+        raise _Stop("the portal answered without the new draft's id", EXIT_FAILED)
+    if args.json:
+        _json_out(draft)
+        return EXIT_OK
+    page = draft.get("page_url") or f"{config.url}/solutions/{draft_id}/"
+    print(f"copied BS {args.id} into the new draft {draft_id}: {page}")
     return EXIT_OK
 
 
@@ -486,6 +530,18 @@ def _parser() -> argparse.ArgumentParser:
     p = commands.add_parser("list", help="your BSs and their states")
     p.add_argument("--json", action="store_true", help="the API's JSON")
     p.set_defaults(handler=cmd_list)
+
+    p = commands.add_parser("status", help="a BS's state; for a failed one, why (exit 1)")
+    p.add_argument("id", type=_positive_id, metavar="ID", help="the BS's id (see list)")
+    p.add_argument("--json", action="store_true", help="the API's JSON")
+    p.set_defaults(handler=cmd_status)
+
+    p = commands.add_parser(
+        "copy", help="copy your failed or scored BS into a new draft (it stays as it is)"
+    )
+    p.add_argument("id", type=_positive_id, metavar="ID", help="the BS's id (see list)")
+    p.add_argument("--json", action="store_true", help="the API's JSON of the new draft")
+    p.set_defaults(handler=cmd_copy)
 
     p = commands.add_parser("publish", help="show a scored BS in the score table")
     p.add_argument("id", type=_positive_id, metavar="ID", help="the BS's id (see list)")

@@ -66,6 +66,7 @@ from submissions.services import (
     RunUpload,
     Upload,
     missing_items,
+    submission_copy,
     submission_create,
     submission_create_complete,
     submission_delete_draft,
@@ -478,6 +479,13 @@ class SolutionSummarySerializer(serializers.Serializer):
 
 class SolutionSerializer(SolutionSummarySerializer):
     failure = serializers.CharField(allow_blank=True, help_text="Why scoring failed.")
+    failure_notice = serializers.CharField(
+        allow_blank=True,
+        help_text="A failed BS: the reason, and that it will not be retried (copy it).",
+    )
+    copied_from = serializers.IntegerField(
+        source="copied_from_id", allow_null=True, help_text="The BS this one was copied from."
+    )
     current_measure = serializers.CharField(allow_blank=True)
     attempts = serializers.IntegerField()
     details = serializers.SerializerMethodField()
@@ -607,6 +615,11 @@ class StatusSerializer(serializers.Serializer):
     current_measure = serializers.CharField(allow_blank=True, help_text="While scoring.")
     attempts = serializers.IntegerField()
     failure = serializers.CharField(allow_blank=True)
+    message = serializers.CharField(
+        allow_blank=True,
+        help_text="The state in words; for a failed BS the reason, and that no retry is "
+        "coming: copy it into a new draft (POST .../copy/), fix it and submit again.",
+    )
 
 
 class QuotaSerializer(serializers.Serializer):
@@ -807,6 +820,7 @@ class SolutionStatusView(ApiView):
                 "current_measure": submission.current_measure,
                 "attempts": submission.attempts,
                 "failure": submission.failure,
+                "message": submission.failure_notice,
             }
         )
 
@@ -924,6 +938,23 @@ class SolutionSubmitView(ApiView):
         _check_quota(request, self)
         submission_submit(submission=submission, user=request.user)
         return _solution_response(request, pk)
+
+
+class SolutionCopyView(ApiView):
+    @extend_schema(
+        tags=[TAG],
+        summary="Copy your failed or scored BS into a new draft (the BS stays as it is)",
+        description="The draft has every detail, item file (copied, not shared) and SLE run "
+        "of the BS, and `copied_from` names it. Only the BS's owner may copy it (403 for "
+        "others who see it); a draft, queued or scoring BS is a conflict (409 not_copyable).",
+        request=None,
+        responses={201: SolutionSerializer},
+    )
+    def post(self, request: Request, pk: int) -> Response:
+        draft = submission_copy(user=request.user, submission=_solution(request, pk))
+        response = _solution_response(request, draft.pk, status.HTTP_201_CREATED)
+        response["Location"] = reverse("api:solution", args=[draft.pk])
+        return response
 
 
 class SolutionPublishView(ApiView):

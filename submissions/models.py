@@ -25,6 +25,11 @@ class Status(models.TextChoices):
     FAILED = "failed", "failed"
 
 
+FAILED_NEXT_STEP = (
+    "It will not be retried; copy it into a new draft, fix the files and submit again."
+)
+
+
 class RTSource(models.TextChoices):
     """Item 15: how RT(1st pose → GT frame) was determined (values of scoring.engine.RTSource)."""
 
@@ -106,6 +111,16 @@ class Submission(models.Model):
     lease_until = models.DateTimeField(null=True, blank=True)
     current_measure = models.CharField(max_length=10, blank=True)
     failure = models.TextField(blank=True, help_text="Why scoring failed, in words.")
+    # A failed BS is never retried: its author copies it into a new draft, fixes it and
+    # submits again. SET_NULL: removing the original (an admin's act) leaves the copy whole.
+    copied_from = models.ForeignKey(
+        "self",
+        null=True,
+        blank=True,
+        on_delete=models.SET_NULL,
+        related_name="copies",
+        help_text="The BS this draft was copied from.",
+    )
 
     created_at = models.DateTimeField(auto_now_add=True)
     updated_at = models.DateTimeField(auto_now=True)
@@ -144,6 +159,16 @@ class Submission(models.Model):
     @property
     def in_progress(self) -> bool:
         return self.status in (Status.QUEUED, Status.SCORING)
+
+    @property
+    def failure_notice(self) -> str:
+        """What a failed BS says on its page, in the API and in the client: the reason, and
+        that no retry is coming (the attempts count suggested one); empty unless failed."""
+        if self.status != Status.FAILED:
+            return ""
+        reasons = [line.strip().rstrip(".") for line in self.failure.splitlines() if line.strip()]
+        reason = "; ".join(reasons) or "no reason was recorded"
+        return f"Scoring failed: {reason}. {FAILED_NEXT_STEP}"
 
 
 def _item_file_name(instance: SubmissionFile, filename: str) -> str:

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
 from django.contrib.auth.models import AbstractBaseUser
-from django.core.files.base import ContentFile
+from django.core.files.base import ContentFile, File
 from django.db import transaction
 from django.utils import timezone
 
@@ -72,7 +72,7 @@ class RunUpload:
 class Details:
     """Items 1–4, 9 and the submitter's choices (what the first steps of the form collect)."""
 
-    bp_instance: BPInstance
+    bp_instance: BPInstance | None  # None only for `details_problems` (not chosen yet)
     title: str
     authors: list[str]
     corresponding_name: str
@@ -110,62 +110,105 @@ def _locked_own(submission: Submission, user: AbstractBaseUser, *, draft: bool) 
     return locked
 
 
-def _apply_details(submission: Submission, details: Details) -> list[SensorStream]:
-    title = details.title.strip()
-    if not title:
-        raise SubmissionError("item 1: the BS needs a title", field="title")
-    authors = [a.strip() for a in details.authors if a.strip()]
-    if not authors:
-        raise SubmissionError("item 2: name at least one author", field="authors")
+class SubmissionInvalid(SubmissionError):
+    """Every problem of a BS's details at once (each a SubmissionError with its field), so
+    that the form and the API list them all instead of one per save."""
+
+    def __init__(self, problems: list[SubmissionError]):
+        super().__init__(
+            "; ".join(problem.message for problem in problems),
+            field=problems[0].field,
+            code=problems[0].code,
+        )
+        self.problems = problems
+
+
+def details_problems(details: Details) -> list[SubmissionError]:
+    """Every rule of items 1–4, 9, 15 and the choices that `details` breaks, in form order.
+
+    Stores nothing. `details.bp_instance` may be None (not chosen yet): the rules that need
+    it are then left for later.
+    """
+    problems: list[SubmissionError] = []
+
+    def problem(message: str, field: str) -> None:
+        problems.append(SubmissionError(message, field=field))
+
+    if not details.title.strip():
+        problem("item 1: the BS needs a title", "title")
+    if not [a for a in details.authors if a.strip()]:
+        problem("item 2: name at least one author", "authors")
     if not details.corresponding_name.strip() or not details.corresponding_email.strip():
-        raise SubmissionError(
+        problem(
             "item 3: the corresponding author's name and email are required",
-            field="corresponding_email",
+            "corresponding_email",
         )
     if bool(details.faculty_name.strip()) != bool(details.faculty_email.strip()):
-        raise SubmissionError(
-            "item 3: give both the faculty person's name and email, or neither",
-            field="faculty_email",
+        problem(
+            "item 3: give both the faculty person's name and email, or neither", "faculty_email"
         )
     if details.rt_source not in RTSource.values:
-        raise SubmissionError(f"unknown RT source {details.rt_source!r}", field="rt_source")
-    if details.rt_source == RTSource.VALUE:
+        problem(f"unknown RT source {details.rt_source!r}", "rt_source")
+    elif details.rt_source == RTSource.VALUE:
         if details.rt_value is None:
-            raise SubmissionError(
-                "item 15: an RT given as a value needs x, y and theta", field="rt_value"
-            )
+            problem("item 15: an RT given as a value needs x, y and theta", "rt_value")
         if not details.scale_known:
-            raise SubmissionError(
+            problem(
                 "a BS without known scale has its scale fitted: choose a fit as RT source",
-                field="rt_source",
+                "rt_source",
             )
-    dataset = details.bp_instance.dataset
-    available = {s.key: s for s in dataset.sensor_streams.all()}
-    unknown = sorted(set(details.sensor_streams) - set(available))
+    if details.bp_instance is None:
+        return problems
+    streams = _streams_problem(details.bp_instance, details.sensor_streams)
+    if streams is not None:
+        problems.append(streams)
+    if details.mapping_gt_version is not None and _mapping_version(details) is None:
+        dataset = details.bp_instance.dataset
+        problem(
+            f"item 9: {dataset.location} has no mappingGT version {details.mapping_gt_version}",
+            "mapping_gt_version",
+        )
+    return problems
+
+
+def _mapping_version(details: Details) -> GroundTruthVersion | None:
+    return GroundTruthVersion.objects.filter(
+        series__kind=GroundTruthKind.CORNERS,
+        series__location=details.bp_instance.dataset.location_id,
+        number=details.mapping_gt_version,
+    ).first()
+
+
+def _streams_problem(instance: BPInstance, streams: list[str]) -> SubmissionError | None:
+    dataset = instance.dataset
+    available = sorted(dataset.sensor_streams.values_list("key", flat=True))
+    unknown = sorted(set(streams) - set(available))
     if unknown:
-        raise SubmissionError(
+        return SubmissionError(
             f"{', '.join(unknown)}: not a sensor stream of {dataset.key} "
-            f"(it has {', '.join(sorted(available))})",
+            f"(it has {', '.join(available)})",
             field="sensor_streams",
         )
-    if not details.sensor_streams:
-        raise SubmissionError("name the sensor streams the BS used", field="sensor_streams")
-    _check_streams_fit_bp(details.bp_instance, set(details.sensor_streams))
-    version = None
-    if details.mapping_gt_version is not None:
-        version = GroundTruthVersion.objects.filter(
-            series__kind=GroundTruthKind.CORNERS,
-            series__location=dataset.location_id,
-            number=details.mapping_gt_version,
-        ).first()
-        if version is None:
-            raise SubmissionError(
-                f"item 9: {dataset.location} has no mappingGT version {details.mapping_gt_version}",
-                field="mapping_gt_version",
-            )
+    if not streams:
+        return SubmissionError("name the sensor streams the BS used", field="sensor_streams")
+    try:
+        _check_streams_fit_bp(instance, set(streams))
+    except SubmissionError as error:
+        return error
+    return None
+
+
+def _apply_details(submission: Submission, details: Details) -> list[SensorStream]:
+    problems = details_problems(details)
+    if problems:
+        raise SubmissionInvalid(problems)
+    title = details.title.strip()
+    dataset = details.bp_instance.dataset
+    available = {s.key: s for s in dataset.sensor_streams.all()}
+    version = _mapping_version(details) if details.mapping_gt_version is not None else None
     submission.bp_instance = details.bp_instance
     submission.title = title[:200]
-    submission.authors = authors
+    submission.authors = [a.strip() for a in details.authors if a.strip()]
     submission.corresponding_name = details.corresponding_name.strip()
     submission.corresponding_email = details.corresponding_email.strip()
     submission.faculty_name = details.faculty_name.strip()
@@ -511,3 +554,83 @@ def submission_delete_draft(*, submission: Submission, user: AbstractBaseUser) -
         names += [(r.file.storage, r.file.name) for r in locked.localization_runs.all()]
         locked.delete()
         transaction.on_commit(lambda: [storage.delete(name) for storage, name in names])
+
+
+# The states a BS can be copied from: final ones. A draft is edited, not copied; a BS in
+# scoring may still end scored.
+COPYABLE = frozenset({Status.FAILED, Status.SCORED})
+
+
+def _copy_stored(
+    source: SubmissionFile | LocalizationRun,
+    target: SubmissionFile | LocalizationRun,
+    stored: list[tuple[object, str]],
+) -> None:
+    """Store a new copy of `source`'s file as `target`'s: separate files, so that deleting
+    either BS never breaks the other. Streamed through the storage API (files may live on
+    another machine)."""
+    storage = source.file.storage
+    with storage.open(source.file.name, "rb") as handle:
+        target.file.save(source.original_name, File(handle), save=False)
+    stored.append((target.file.storage, target.file.name))
+
+
+def submission_copy(*, user: AbstractBaseUser, submission: Submission) -> Submission:
+    """A new draft of `user`'s with every detail, item file and SLE run of their failed or
+    scored `submission`, which stays as it is. Only the owner copies a BS: a copy is submitted
+    under the owner's name and contacts, which nobody else may reuse (curators neither)."""
+    stored: list[tuple[object, str]] = []
+    try:
+        with transaction.atomic():
+            original = _locked_own(submission, user, draft=False)
+            if original.status not in COPYABLE:
+                what = (
+                    "a draft is changed, not copied"
+                    if original.status == Status.DRAFT
+                    else "wait until its scoring has ended"
+                )
+                raise SubmissionError(
+                    f"the BS is {original.status}: {what}", code="not_copyable"
+                )
+            copy = Submission.objects.get(pk=original.pk)
+            copy.pk = None
+            copy._state.adding = True
+            copy.owner = user
+            copy.copied_from = original
+            copy.status = Status.DRAFT
+            copy.published = False
+            copy.published_at = None
+            copy.attempts = 0
+            copy.lease_until = None
+            copy.current_measure = ""
+            copy.failure = ""
+            copy.submitted_at = None
+            copy.scored_at = None
+            copy.save()
+            copy.sensor_streams.set(original.sensor_streams.all())
+            for record in original.files.all():
+                new = SubmissionFile(
+                    submission=copy,
+                    item=record.item,
+                    original_name=record.original_name,
+                    content_type=record.content_type,
+                    sha256=record.sha256,
+                    size=record.size,
+                )
+                _copy_stored(record, new, stored)
+                new.save()
+            for run in original.localization_runs.all():
+                new_run = LocalizationRun(
+                    submission=copy,
+                    dataset_id=run.dataset_id,
+                    kidnap=run.kidnap,
+                    original_name=run.original_name,
+                    sha256=run.sha256,
+                    size=run.size,
+                )
+                _copy_stored(run, new_run, stored)
+                new_run.save()
+    except BaseException:
+        _discard(stored)
+        raise
+    return copy

@@ -18,6 +18,7 @@ urlpatterns = [
     path("<int:pk>/scores/<int:score>.csv", page.score_csv, name="score_csv"),
     path("<int:pk>/publish/", page.submission_publish_view, name="publish"),
     path("<int:pk>/hide/", page.submission_hide_view, name="hide"),
+    path("<int:pk>/copy/", page.submission_copy_view, name="copy"),
     # plotly.js for the BS page's plots, served from the installed plotly package.
     path("plotly.min.js", page.plotly_js, name="plotly_js"),
     # Helpers D4.1 asks for: corners from segments, RT from associations.

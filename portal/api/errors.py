@@ -5,6 +5,9 @@ Every error answer of /api/v1/ is::
     {"error": {"code": "...", "message": "...", "field": ..., "file": ..., "line": ...,
                "reason": ...}}
 
+and, when a BS's details break several rules, `"errors": [{"field", "message"}, ...]` with
+every one of them (the form shows the same list, each beside its field).
+
 `code` is machine-readable, `message` is the text the portal's pages show for the same error
 (a refused file: `file:line: reason`, exactly as the form prints it), `field` names the input
 concerned (a details key such as `title` or `rt.x`, an item such as `trajectory`, `sle_runs`,
@@ -15,7 +18,7 @@ file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain'
 |---|---|---|
 | scoring.engine FormatError (a refused file) | 400 | `bad_file` |
 | any other engine error (files that cannot be scored together) | 400 | `invalid` |
-| SubmissionError | 400 (403: permission_denied; 409: not_draft, not_scored, ...) | `.code` |
+| SubmissionError | 400 (403: permission_denied; 409: not_draft, not_copyable, ...) | `.code` |
 | SubmissionNotFound, Http404 | 404 | `not_found` |
 | GroundTruthError | 400 | `ground_truth_refused` |
 | TableParamError | 400 | `invalid_parameter` (field: the parameter) |
@@ -52,9 +55,9 @@ from portal.tokens import TokenError
 from scoring.engine.errors import FormatError, ScoringError
 from scoring.leaderboard import TableParamError
 from submissions.selectors import SubmissionNotFound
-from submissions.services import SubmissionError
+from submissions.services import SubmissionError, SubmissionInvalid
 
-CONFLICT_CODES = frozenset({"not_draft", "not_scored", "not_admissible"})
+CONFLICT_CODES = frozenset({"not_draft", "not_scored", "not_admissible", "not_copyable"})
 # SubmissionError.field (the services' and the form's names) → the API's input names.
 SUBMISSION_FIELDS = {
     "bp_instance": "bp",
@@ -142,6 +145,10 @@ def _field_name(path: tuple[str, ...]) -> str | None:
     return ".".join(parts) or None
 
 
+def _submission_field(error: SubmissionError) -> str | None:
+    return SUBMISSION_FIELDS.get(error.field, error.field) if error.field else None
+
+
 def _response_for(exc: Exception) -> tuple[int, dict[str, Any], dict[str, str]] | None:
     headers: dict[str, str] = {}
     if isinstance(exc, ApiError):
@@ -155,8 +162,14 @@ def _response_for(exc: Exception) -> tuple[int, dict[str, Any], dict[str, str]] 
             code = 409
         else:
             code = 400
-        field = SUBMISSION_FIELDS.get(exc.field, exc.field) if exc.field else None
-        return code, error_body(exc.code, exc.message, field=field), headers
+        body = error_body(exc.code, exc.message, field=_submission_field(exc))
+        if isinstance(exc, SubmissionInvalid) and len(exc.problems) > 1:
+            # Every problem at once, as the form shows them; `message` joins them all.
+            body["error"]["errors"] = [
+                {"field": _submission_field(problem), "message": problem.message}
+                for problem in exc.problems
+            ]
+        return code, body, headers
     if isinstance(exc, SubmissionNotFound):
         return 404, error_body("not_found", "no such Benchmark Solution"), headers
     if isinstance(exc, Http404):
@@ -220,6 +233,11 @@ def not_found(request: HttpRequest, *args: object, **kwargs: object) -> JsonResp
 # The schema
 
 
+class ProblemSerializer(serializers.Serializer):
+    field = serializers.CharField(allow_null=True, help_text="The input concerned.")
+    message = serializers.CharField(help_text="The text the form shows beside that input.")
+
+
 class ErrorDetailSerializer(serializers.Serializer):
     code = serializers.CharField(help_text="Machine-readable, e.g. bad_file, not_draft.")
     message = serializers.CharField(help_text="The text the portal's pages show.")
@@ -227,6 +245,12 @@ class ErrorDetailSerializer(serializers.Serializer):
     file = serializers.CharField(allow_null=True, help_text="A refused file's name.")
     line = serializers.IntegerField(allow_null=True, help_text="Its line, from 1.")
     reason = serializers.CharField(allow_null=True, help_text="Why it was refused.")
+    errors = ProblemSerializer(
+        many=True,
+        required=False,
+        help_text="Details that break several rules: every problem (field and message); "
+        "`message` joins them, `field` is the first one's.",
+    )
 
 
 class ErrorSerializer(serializers.Serializer):
@@ -240,7 +264,8 @@ ERROR_DESCRIPTIONS = {
     "403": "Not allowed (permission_denied): another user's BS, a curator's or reviewer's "
     "endpoint.",
     "404": "No such object that you may see (not_found).",
-    "409": "The BS is in the wrong state (not_draft, not_scored, not_admissible).",
+    "409": "The BS is in the wrong state (not_draft, not_scored, not_admissible, "
+    "not_copyable).",
     "413": "The request is above REQUEST_MAX_BYTES (too_large): refused before it was read.",
     "415": "The body's content type is not one the endpoint reads.",
     "429": "Throttled: too many requests, or the daily submission quota is used up. "

@@ -71,6 +71,7 @@ urlpatterns = [
         name="solution-publish",
     ),
     path("solutions/<int:pk>/hide/", submissions.SolutionHideView.as_view(), name="solution-hide"),
+    path("solutions/<int:pk>/copy/", submissions.SolutionCopyView.as_view(), name="solution-copy"),
     path(
         "solutions/<int:pk>/scores/<int:score>/arrays/",
         scoring.ScoreArraysView.as_view(),

@@ -25,6 +25,7 @@ import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from django import forms
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
 from django.db import transaction
@@ -56,7 +57,9 @@ from submissions.services import (
     Details,
     RunUpload,
     SubmissionError,
+    SubmissionInvalid,
     Upload,
+    details_problems,
     missing_items,
     submission_create,
     submission_delete_draft,
@@ -197,13 +200,61 @@ def _error_text(error: Exception) -> str:
 
 
 def _add_error(form: StepForm, error: Exception, field_name: str | None = None) -> None:
-    """Show the error next to its field: the given one, or SubmissionError.field."""
+    """Show the error next to its field: the given one, or SubmissionError.field (each of
+    them, for every problem of a SubmissionInvalid)."""
+    if isinstance(error, SubmissionInvalid) and field_name is None:
+        for problem in error.problems:
+            _add_error(form, problem)
+        return
     target = field_name
     if target is None and isinstance(error, SubmissionError) and error.field:
         target = FIELD_ALIASES.get(error.field, error.field)
     if target not in form.fields:
         target = None
     form.add_error(target, _error_text(error))
+
+
+# --- Every problem of a step at once -------------------------------------------------------
+# A step whose own fields are invalid (a blank title, a bad email) is not saved, but the
+# services' rules are still run on the rest of what it gives, so that one save shows every
+# problem: the fields' own errors and the rules across fields together.
+
+
+def _fallback(form: StepForm, name: str) -> object:
+    """What stands for an invalid field while the others are checked: its raw text for a
+    text field (a bad email is still "given"), else nothing. Problems the services find on
+    that field itself are dropped (`_add_problems`): the field's own error says it already."""
+    if name == "bp_instance" and isinstance(form, DetailsForm):
+        return form.instances.get(form.initial.get("bp_instance"))
+    value = form[name].value()
+    if isinstance(form.fields[name], forms.MultipleChoiceField):
+        return [str(v) for v in value or ()]
+    if isinstance(form.fields[name], forms.CharField):
+        text = value if isinstance(value, str) else ""
+        return text.splitlines() if name == "authors" else text
+    return None
+
+
+def _add_problems(
+    form: StepForm,
+    base: Details,
+    changes: Callable[[StepForm], dict[str, object]],
+) -> None:
+    """Run the services' rules on what an invalid step gives, and show what they find."""
+    filled = dict(form.cleaned_data)
+    for name in form.plain_names():
+        if name not in filled:
+            filled[name] = _fallback(form, name)
+    valid = form.cleaned_data
+    form.cleaned_data = filled
+    try:
+        details = dataclasses.replace(base, **changes(form))
+    finally:
+        form.cleaned_data = valid
+    for problem in details_problems(details):
+        target = FIELD_ALIASES.get(problem.field, problem.field)
+        if target not in form.errors:
+            _add_error(form, problem)
 
 
 def _missing(submission: Submission) -> list[tuple[str, str]]:
@@ -357,6 +408,8 @@ def _save_step(
             saved.append("your choices on this step")
         except SubmissionError as error:
             _add_error(form, error)
+    elif changes is not None:
+        _add_problems(form, _details_of(submission), changes)
     for name, upload in form.uploads().items():
         form_field = form.fields[name]
         try:
@@ -418,7 +471,7 @@ def _details_changes(form: DetailsForm, submission: Submission | None) -> dict[s
         "faculty_email": data["faculty_email"],
         "sensor_streams": list(data["sensor_streams"]),
     }
-    if submission is not None:
+    if submission is not None and data["bp_instance"] is not None:
         old_location = submission.bp_instance.dataset.location_id
         if data["bp_instance"].dataset.location_id != old_location:
             # Item 9 names a corner list of the old location: it no longer applies.
@@ -754,6 +807,11 @@ def submission_new(request: HttpRequest) -> HttpResponse:
             messages.success(request, "Draft created: only you can see it until you submit it.")
             go_on = request.POST.get("action") == "continue"
             return redirect(_step_url(submission, "method" if go_on else "details"))
+    elif request.method == "POST":
+        blank = Details(
+            bp_instance=None, title="", authors=[], corresponding_name="", corresponding_email=""
+        )
+        _add_problems(form, blank, lambda f: _details_changes(f, None))
     return _render_step(request, None, "details", form, dataset_streams=dataset_streams())
 
 

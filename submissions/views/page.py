@@ -29,6 +29,7 @@ from django.core.exceptions import PermissionDenied
 from django.db.models import prefetch_related_objects
 from django.http import FileResponse, Http404, HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
+from django.urls import reverse
 from django.utils.html import format_html
 from django.utils.safestring import mark_safe
 from django.views.decorators.cache import never_cache
@@ -54,8 +55,10 @@ from submissions.models import (
 )
 from submissions.selectors import SubmissionNotFound, can_change, submission_get
 from submissions.services import (
+    COPYABLE,
     SubmissionError,
     SubmissionPermissionError,
+    submission_copy,
     submission_hide,
     submission_publish,
 )
@@ -215,6 +218,27 @@ def submission_hide_view(request: HttpRequest, pk: int) -> HttpResponse:
     else:
         messages.success(request, "Hidden: the BS is out of the score table.")
     return redirect(submission)
+
+
+@login_required
+@require_POST
+def submission_copy_view(request: HttpRequest, pk: int) -> HttpResponse:
+    """A new draft from the owner's failed or scored BS: to the draft's review step, where
+    every item carried over is listed and each can be replaced."""
+    submission = _visible_submission(request, pk)
+    try:
+        draft = submission_copy(user=request.user, submission=submission)
+    except SubmissionPermissionError as error:
+        raise PermissionDenied(error.message) from None
+    except SubmissionError as error:
+        messages.error(request, f"Copying was refused: {error.message}")
+        return redirect(submission)
+    messages.success(
+        request,
+        f"Copied BS #{submission.pk} into this new draft, with every item, file and SLE run: "
+        "replace what needs fixing, then submit.",
+    )
+    return redirect(reverse("submissions:edit", args=[draft.pk, "review"]))
 
 
 @gzip_page
@@ -507,6 +531,7 @@ def _page_context(request: HttpRequest, submission: Submission) -> dict[str, obj
         "failure_lines": [line for line in submission.failure.splitlines() if line.strip()],
         "can_publish": owner and submission.status == Status.SCORED and not submission.published,
         "can_hide": owner and submission.published,
+        "can_copy": owner and submission.status in COPYABLE,
         "is_owner": owner,
     }
 
