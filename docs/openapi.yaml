@@ -59,7 +59,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -216,7 +217,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -751,7 +753,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -1177,7 +1180,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -1347,7 +1351,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -1434,7 +1439,106 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '413':
+          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
+            before it was read.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '415':
+          description: The body's content type is not one the endpoint reads.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '429':
+          description: 'Throttled: too many requests, or the daily submission quota
+            is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+  /api/v1/solutions/{id}/copy/:
+    post:
+      operationId: solutions_copy_create
+      description: The draft has every detail, item file (copied, not shared) and
+        SLE run of the BS, and `copied_from` names it. Only the BS's owner may copy
+        it (403 for others who see it); a draft, queued or scoring BS is a conflict
+        (409 not_copyable).
+      summary: Copy your failed or scored BS into a new draft (the BS stays as it
+        is)
+      parameters:
+      - in: path
+        name: id
+        schema:
+          type: integer
+        required: true
+      tags:
+      - solutions
+      security:
+      - tokenAuth: []
+      - cookieAuth: []
+      responses:
+        '201':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Solution'
+          description: ''
+        '400':
+          description: 'Invalid input: a refused file (bad_file, with file, line and
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '401':
+          description: No credentials where they are needed, or a bad or revoked token.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '403':
+          description: 'Not allowed (permission_denied): another user''s BS, a curator''s
+            or reviewer''s endpoint.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '404':
+          description: No such object that you may see (not_found).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '409':
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -1647,7 +1751,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -1739,7 +1844,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -1831,7 +1937,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -2004,7 +2111,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -2336,7 +2444,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '409':
-          description: The BS is in the wrong state (not_draft, not_scored, not_admissible).
+          description: The BS is in the wrong state (not_draft, not_scored, not_admissible,
+            not_copyable).
           content:
             application/json:
               schema:
@@ -2806,6 +2915,12 @@ components:
           type: string
           nullable: true
           description: Why it was refused.
+        errors:
+          type: array
+          items:
+            $ref: '#/components/schemas/Problem'
+          description: 'Details that break several rules: every problem (field and
+            message); `message` joins them, `field` is the first one''s.'
       required:
       - code
       - field
@@ -3196,6 +3311,19 @@ components:
         * `groundtruth` - external laser and camera systems (GROUNDTRUTH)
         * `gps` - RTK-GPS
         * `extended` - extended GT from onboard laser scan matching (not independent)
+    Problem:
+      type: object
+      properties:
+        field:
+          type: string
+          nullable: true
+          description: The input concerned.
+        message:
+          type: string
+          description: The text the form shows beside that input.
+      required:
+      - field
+      - message
     Progress:
       type: object
       properties:
@@ -3615,6 +3743,14 @@ components:
         failure:
           type: string
           description: Why scoring failed.
+        failure_notice:
+          type: string
+          description: 'A failed BS: the reason, and that it will not be retried (copy
+            it).'
+        copied_from:
+          type: integer
+          nullable: true
+          description: The BS this one was copied from.
         current_measure:
           type: string
         attempts:
@@ -3691,11 +3827,13 @@ components:
       - attempts
       - authors
       - bp
+      - copied_from
       - created_at
       - current_measure
       - dataset
       - details
       - failure
+      - failure_notice
       - id
       - is_owner
       - items
@@ -3853,11 +3991,17 @@ components:
           type: integer
         failure:
           type: string
+        message:
+          type: string
+          description: 'The state in words; for a failed BS the reason, and that no
+            retry is coming: copy it into a new draft (POST .../copy/), fix it and
+            submit again.'
       required:
       - attempts
       - current_measure
       - failure
       - id
+      - message
       - status
     StatusEnum:
       enum:

@@ -39,7 +39,10 @@ def test_every_operation_documents_the_error_shape_and_retry_after():
     schema = yaml.safe_load(COMMITTED.read_text())
     assert schema["info"]["version"] == "1.0.0"
     error = schema["components"]["schemas"]["ErrorDetail"]
-    assert set(error["properties"]) == {"code", "message", "field", "file", "line", "reason"}
+    assert set(error["properties"]) == {
+        "code", "message", "field", "file", "line", "reason", "errors"
+    }  # fmt: skip
+    assert "errors" not in error["required"]  # only when details break several rules
     assert set(schema["components"]["securitySchemes"]) == {"tokenAuth", "cookieAuth"}
     operations = [
         (path, method, operation)
@@ -79,6 +82,7 @@ def test_every_operation_documents_the_error_shape_and_retry_after():
         "/api/v1/solutions/{id}/submit/",
         "/api/v1/solutions/{id}/publish/",
         "/api/v1/solutions/{id}/hide/",
+        "/api/v1/solutions/{id}/copy/",
         "/api/v1/solutions/{id}/scores/{score}/arrays/",
         "/api/v1/quota/",
     } <= paths

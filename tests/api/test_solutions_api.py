@@ -637,6 +637,8 @@ def test_a_scored_bs_has_its_headline_scores_as_the_engine_prints_them(users, wo
         "submitted_at",
         "scored_at",
         "failure",
+        "failure_notice",
+        "copied_from",
         "current_measure",
         "attempts",
         "items",
@@ -691,7 +693,102 @@ def test_status_is_the_polling_shape(users, world):
         "current_measure": "",
         "attempts": 1,
         "failure": "",
+        "message": "",
     }
+
+
+def test_a_failed_bs_s_status_says_no_retry_is_coming(users, world):
+    Submission.objects.filter(pk=world.hidden.pk).update(
+        status=Status.FAILED, failure="ATE: no ground-truth timestamp falls inside\nREC: empty."
+    )
+    owner = client_for(users["owner"])
+    status = owner.get(_url(world.hidden, "status/")).json()
+    assert status["status"] == "failed" and status["attempts"] == 1
+    assert status["message"] == (
+        "Scoring failed: ATE: no ground-truth timestamp falls inside; REC: empty. It will "
+        "not be retried; copy it into a new draft, fix the files and submit again."
+    )
+    assert owner.get(_url(world.hidden)).json()["failure_notice"] == status["message"]
+
+
+# --------------------------------------------------------------------------------------------
+# Copy into a new draft
+
+
+def test_copying_a_bs_answers_201_with_the_new_draft(clients, users, world):
+    Submission.objects.filter(pk=world.hidden.pk).update(status=Status.FAILED, failure="ATE: x")
+    before = clients["owner"].get(_url(world.hidden)).json()
+    response = clients["owner"].post(_url(world.hidden, "copy/"))
+    assert response.status_code == 201, response.json()
+    draft = response.json()
+    assert response["Location"] == reverse("api:solution", args=[draft["id"]])
+    assert draft["id"] != world.hidden.pk
+    assert (draft["status"], draft["copied_from"], draft["is_owner"]) == (
+        "draft",
+        world.hidden.pk,
+        True,
+    )
+    assert draft["details"] == before["details"]
+    assert {item: f["sha256"] for item, f in draft["items"].items()} == {
+        item: f["sha256"] for item, f in before["items"].items()
+    }
+    assert [(r["dataset"], r["kidnap"], r["sha256"]) for r in draft["runs"]] == [
+        (r["dataset"], r["kidnap"], r["sha256"]) for r in before["runs"]
+    ]
+    assert draft["scores"] == {} and draft["missing"] == []
+    assert clients["owner"].get(_url(world.hidden)).json() == before  # unchanged
+    copied = clients["owner"].get(draft["items"]["trajectory"]["download_url"])
+    original = clients["owner"].get(before["items"]["trajectory"]["download_url"])
+    assert b"".join(copied.streaming_content) == b"".join(original.streaming_content)
+
+
+def test_only_the_owner_copies_others_get_403_or_404(clients, world):
+    expected = {
+        "hidden": {"anonymous": 401, "other": 404, "reviewer": 403, "staff": 403},
+        "published": {"anonymous": 401, "other": 403, "reviewer": 403, "staff": 403},
+    }
+    count = Submission.objects.count()
+    for kind, answers in expected.items():
+        for role, code in answers.items():
+            response = clients[role].post(_url(getattr(world, kind), "copy/"))
+            assert response.status_code == code, (kind, role)
+    assert Submission.objects.count() == count
+
+
+def test_a_draft_or_a_queued_bs_is_a_conflict(clients, world):
+    response = clients["owner"].post(_url(world.draft, "copy/"))
+    assert response.status_code == 409
+    assert error_of(response)["code"] == "not_copyable"
+    Submission.objects.filter(pk=world.hidden.pk).update(status=Status.QUEUED)
+    response = clients["owner"].post(_url(world.hidden, "copy/"))
+    assert response.status_code == 409
+    assert error_of(response)["message"] == (
+        "the BS is queued: wait until its scoring has ended"
+    )
+
+
+def test_details_with_two_problems_list_both(users, laser, capture, settings):
+    changes = {"faculty": {"name": "Babbage", "email": ""}, "sensors": ["monocular"]}
+    with capture():
+        response = client_for(users["owner"]).post(
+            SOLUTIONS, multipart(laser, details_json(laser, **changes)), format="multipart"
+        )
+    assert response.status_code == 400
+    error = response.json()["error"]
+    assert error["errors"] == [
+        {
+            "field": "faculty.email",
+            "message": "item 3: give both the faculty person's name and email, or neither",
+        },
+        {
+            "field": "sensors",
+            "message": "Laser SLAM uses imu, laser, odometry only: monocular belongs to "
+            "another BP (Multisensor SLAM combines streams)",
+        },
+    ]
+    assert error["field"] == "faculty.email"
+    assert error["message"] == "; ".join(e["message"] for e in error["errors"])
+    _assert_nothing_stored(settings.MEDIA_ROOT)
 
 
 # --------------------------------------------------------------------------------------------

@@ -192,6 +192,10 @@ for kind in KINDS:
               {**owner_only(kind, 302)}),
         Entry("submissions:hide", lambda w, k=kind: w.bs(k, "/hide/"), "POST",
               {**owner_only(kind, 302)}),
+        # Copying into a new draft: the owner's, of a scored (or failed) BS; a draft is
+        # refused with a message on its page (302 all the same).
+        Entry("submissions:copy", lambda w, k=kind: w.bs(k, "/copy/"), "POST",
+              {**owner_only(kind, 302)}),
         # The API: details (PATCH), deleting, files and runs are the owner's, of a draft;
         # others who see the BS are refused (403), the owner of a submitted one gets 409.
         Entry("api:solution", lambda w, k=kind: "/api/v1" + w.bs(k, "/"), "PATCH",
@@ -214,6 +218,8 @@ for kind in KINDS:
               owner_only(kind, 400 if kind == "draft" else 409, anonymous=401)),
         Entry("api:solution-publish", lambda w, k=kind: "/api/v1" + w.bs(k, "/publish/"),
               "POST", owner_only(kind, 409 if kind == "draft" else 200, anonymous=401)),
+        Entry("api:solution-copy", lambda w, k=kind: "/api/v1" + w.bs(k, "/copy/"), "POST",
+              owner_only(kind, 409 if kind == "draft" else 201, anonymous=401)),
         # Hiding a draft leaves it as it is, unpublished (200); publishing it is a conflict.
         Entry("api:solution-hide", lambda w, k=kind: "/api/v1" + w.bs(k, "/hide/"), "POST",
               owner_only(kind, 200, anonymous=401)),
