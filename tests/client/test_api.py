@@ -447,13 +447,45 @@ def test_submit_wait_follows_the_scoring(portal, logged_in, capsys, no_sleep, mo
     assert cli.main(["submit", str(EXAMPLE), "--wait", "--json", "--no-progress"]) == 1
     out, err = capsys.readouterr()
     assert out == ""
-    assert err.splitlines()[-1] == "BS 6 failed to score: the worker ran out of attempts"
+    assert err.splitlines()[-1] == (
+        "BS 6: Scoring failed: the worker ran out of attempts. It will not be retried; copy it "
+        "into a new draft, fix the files and submit again. (rawseeds-portal copy 6)"
+    )
 
     portal.answer(201, {"id": 7, "status": "queued"})
     portal.answer(200, {"id": 7, "status": "queued"})
     argv = ["submit", str(EXAMPLE), "--wait", "--timeout", "0", "--no-progress"]
     assert cli.main(argv) == 1
     assert "BS 7 is still queued after 0 s" in capsys.readouterr().err
+
+
+def test_status_of_a_failed_bs_says_the_portal_s_message_and_the_way_forward(
+    portal, logged_in, capsys
+):
+    message = "Scoring failed: ATE: no overlap. It will not be retried; copy it (the portal's)."
+    portal.answer(
+        200, {"id": 8, "status": "failed", "failure": "ATE: no overlap", "message": message}
+    )
+    assert cli.main(["status", "8"]) == 1
+    assert capsys.readouterr().out == f"BS 8: {message} (rawseeds-portal copy 8)\n"
+    portal.answer(200, {"id": 9, "status": "scoring", "current_measure": "rpe", "message": ""})
+    assert cli.main(["status", "9"]) == 0
+    assert capsys.readouterr().out == "BS 9: scoring rpe\n"
+    assert [s.path for s in portal.seen] == [
+        "/api/v1/solutions/8/status/",
+        "/api/v1/solutions/9/status/",
+    ]
+
+
+def test_copy_prints_the_new_draft_s_id_and_page(portal, logged_in, capsys):
+    page = f"{portal.url}/solutions/12/"
+    portal.answer(201, {"id": 12, "status": "draft", "copied_from": 8, "page_url": page})
+    assert cli.main(["copy", "8"]) == 0
+    assert capsys.readouterr().out == f"copied BS 8 into the new draft 12: {page}\n"
+    assert (portal.seen[0].method, portal.seen[0].path) == ("POST", "/api/v1/solutions/8/copy/")
+    portal.error(409, "not_copyable", "the BS is queued: wait until its scoring has ended")
+    assert cli.main(["copy", "8"]) == 2
+    assert capsys.readouterr().err == "the BS is queued: wait until its scoring has ended\n"
 
 
 def test_publish_a_bs_that_is_not_scored_is_refused(portal, logged_in, capsys):

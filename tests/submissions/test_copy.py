@@ -6,23 +6,16 @@ from __future__ import annotations
 import pytest
 from django.urls import reverse
 
-from catalog.models import BPInstance
-from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from portal.demo import demo_benchmark_seed, demo_solutions
 from submissions.models import FAILED_NEXT_STEP, Status, Submission
 from submissions.services import (
-    Details,
-    RunUpload,
     SubmissionError,
     SubmissionPermissionError,
-    Upload,
     submission_copy,
-    submission_create,
-    submission_create_complete,
     submission_delete_draft,
     submission_submit,
 )
-from tests.factories import CuratorFactory, ReviewerFactory, UserFactory
+from tests.factories import CuratorFactory, ReviewerFactory, UserFactory, failed_submission
 
 pytestmark = pytest.mark.django_db
 
@@ -41,49 +34,8 @@ def owner():
     return UserFactory()
 
 
-def _details(solution, **changes) -> Details:
-    instance = BPInstance.objects.get(bp__key=solution.bp_key, dataset__key=DATASET)
-    corners = GroundTruthVersion.objects.get(
-        series__kind=GroundTruthKind.CORNERS, series__location=instance.dataset.location
-    )
-    uploads = solution.uploads()
-    values = {
-        "bp_instance": instance,
-        "title": "Laser SLAM that failed",
-        "authors": ["Ada Lovelace", "Alan Turing"],
-        "corresponding_name": "Ada Lovelace",
-        "corresponding_email": "ada@example.org",
-        "faculty_name": "Charles Babbage",
-        "faculty_email": "babbage@example.org",
-        "sensor_streams": list(solution.sensor_streams),
-        "scale_known": solution.scale_known,
-        "features_derived": "feature_procedure" in uploads,
-        "trajectory_interpolated": "interpolation" in uploads,
-        "rt_source": "value",
-        "rt_value": (solution.rt.x, solution.rt.y, solution.rt.theta),
-        "mapping_gt_version": corners.number,
-    }
-    values.update(changes)
-    return Details(**values)
-
-
 def _failed(owner, solution) -> Submission:
-    """A submitted BS whose scoring failed (as a worker leaves it)."""
-    runs = [
-        RunUpload(r.dataset_key, r.kidnap_timestamp, Upload(f"run{i:02d}.csv", r.trajectory))
-        for i, r in enumerate(solution.localization_runs)
-    ]
-    submission = submission_create_complete(
-        owner=owner,
-        details=_details(solution),
-        files={item: Upload(name, data) for item, (name, data) in solution.uploads().items()},
-        runs=runs,
-    )
-    Submission.objects.filter(pk=submission.pk).update(
-        status=Status.FAILED, attempts=1, failure=FAILURE
-    )
-    submission.refresh_from_db()
-    return submission
+    return failed_submission(owner, solution, failure=FAILURE)
 
 
 def _content(record) -> bytes:
@@ -95,8 +47,7 @@ def _snapshot(submission: Submission) -> dict[str, object]:
     submission = Submission.objects.get(pk=submission.pk)
     return {
         "row": {
-            f.attname: getattr(submission, f.attname)
-            for f in Submission._meta.concrete_fields
+            f.attname: getattr(submission, f.attname) for f in Submission._meta.concrete_fields
         },
         "streams": sorted(submission.sensor_streams.values_list("key", flat=True)),
         "files": sorted(
@@ -113,11 +64,8 @@ def _snapshot(submission: Submission) -> dict[str, object]:
 # The service
 
 
-def test_a_copy_is_a_draft_with_every_item_file_run_and_choice_of_the_failed_bs(
-    owner, laser, django_capture_on_commit_callbacks
-):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+def test_a_copy_is_a_draft_with_every_item_file_run_and_choice_of_the_failed_bs(owner, laser):
+    failed = _failed(owner, laser)
     before = _snapshot(failed)
 
     draft = submission_copy(user=owner, submission=failed)
@@ -163,8 +111,7 @@ def test_a_copy_is_a_draft_with_every_item_file_run_and_choice_of_the_failed_bs(
 def test_deleting_the_copy_leaves_the_original_s_files_and_the_copy_can_be_submitted(
     owner, laser, django_capture_on_commit_callbacks
 ):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+    failed = _failed(owner, laser)
     before = _snapshot(failed)
     with django_capture_on_commit_callbacks(execute=True):
         draft = submission_copy(user=owner, submission=failed)
@@ -177,11 +124,8 @@ def test_deleting_the_copy_leaves_the_original_s_files_and_the_copy_can_be_submi
     assert submitted.status == Status.QUEUED and submitted.copied_from_id == failed.pk
 
 
-def test_a_scored_bs_published_or_hidden_can_be_copied_too(
-    owner, laser, django_capture_on_commit_callbacks
-):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+def test_a_scored_bs_published_or_hidden_can_be_copied_too(owner, laser):
+    failed = _failed(owner, laser)
     Submission.objects.filter(pk=failed.pk).update(status=Status.SCORED, failure="")
     failed.refresh_from_db()
     draft = submission_copy(user=owner, submission=failed)
@@ -193,11 +137,8 @@ def test_a_scored_bs_published_or_hidden_can_be_copied_too(
     assert list(failed.copies.order_by("pk")) == [draft, second]
 
 
-def test_only_the_owner_may_copy_a_bs_curators_and_reviewers_neither(
-    owner, laser, django_capture_on_commit_callbacks
-):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+def test_only_the_owner_may_copy_a_bs_curators_and_reviewers_neither(owner, laser):
+    failed = _failed(owner, laser)
     drafts = Submission.objects.filter(status=Status.DRAFT).count()
     for user in (UserFactory(), ReviewerFactory(), CuratorFactory()):
         with pytest.raises(SubmissionPermissionError):
@@ -207,7 +148,7 @@ def test_only_the_owner_may_copy_a_bs_curators_and_reviewers_neither(
 
 @pytest.mark.parametrize("state", [Status.DRAFT, Status.QUEUED, Status.SCORING])
 def test_a_draft_or_a_bs_still_scoring_is_not_copied(owner, laser, state):
-    draft = submission_create(owner=owner, details=_details(laser))
+    draft = _failed(owner, laser)
     Submission.objects.filter(pk=draft.pk).update(status=state)
     with pytest.raises(SubmissionError) as refused:
         submission_copy(user=owner, submission=draft)
@@ -216,11 +157,8 @@ def test_a_draft_or_a_bs_still_scoring_is_not_copied(owner, laser, state):
     assert Submission.objects.count() == 1
 
 
-def test_a_copy_that_cannot_read_a_file_stores_nothing(
-    owner, laser, media_root, django_capture_on_commit_callbacks
-):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+def test_a_copy_that_cannot_read_a_file_stores_nothing(owner, laser, media_root):
+    failed = _failed(owner, laser)
     lost = failed.localization_runs.order_by("pk").last()  # copied last: every item first
     lost.file.storage.delete(lost.file.name)
     stored = sorted(p for p in (media_root / "submissions").rglob("*") if p.is_file())
@@ -236,11 +174,8 @@ def test_a_copy_that_cannot_read_a_file_stores_nothing(
 # The BS page
 
 
-def test_a_failed_bs_says_no_retry_is_coming_and_offers_the_copy(
-    client, owner, laser, django_capture_on_commit_callbacks
-):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+def test_a_failed_bs_says_no_retry_is_coming_and_offers_the_copy(client, owner, laser):
+    failed = _failed(owner, laser)
     client.force_login(owner)
     html = client.get(failed.get_absolute_url()).content.decode()
     assert "attempt 1 of" not in html
@@ -251,11 +186,8 @@ def test_a_failed_bs_says_no_retry_is_coming_and_offers_the_copy(
     assert failed.failure_notice == notice
 
 
-def test_the_copy_button_makes_the_draft_and_opens_its_review(
-    client, owner, laser, django_capture_on_commit_callbacks
-):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+def test_the_copy_button_makes_the_draft_and_opens_its_review(client, owner, laser):
+    failed = _failed(owner, laser)
     client.force_login(owner)
     response = client.post(reverse("submissions:copy", args=[failed.pk]))
     draft = Submission.objects.get(copied_from=failed)
@@ -271,11 +203,8 @@ def test_the_copy_button_makes_the_draft_and_opens_its_review(
         assert link in step_page.content.decode()
 
 
-def test_others_get_no_copy_button_and_cannot_copy(
-    client, owner, laser, django_capture_on_commit_callbacks
-):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+def test_others_get_no_copy_button_and_cannot_copy(client, owner, laser):
+    failed = _failed(owner, laser)
     url = reverse("submissions:copy", args=[failed.pk])
     reviewer = ReviewerFactory()
     client.force_login(reviewer)
@@ -286,11 +215,8 @@ def test_others_get_no_copy_button_and_cannot_copy(
     assert Submission.objects.count() == 1
 
 
-def test_a_scored_bs_has_the_button_a_draft_and_a_queued_bs_do_not(
-    client, owner, laser, django_capture_on_commit_callbacks
-):
-    with django_capture_on_commit_callbacks(execute=False):
-        failed = _failed(owner, laser)
+def test_a_scored_bs_has_the_button_a_draft_and_a_queued_bs_do_not(client, owner, laser):
+    failed = _failed(owner, laser)
     client.force_login(owner)
     Submission.objects.filter(pk=failed.pk).update(status=Status.SCORED, failure="")
     assert "Copy into a new draft" in client.get(failed.get_absolute_url()).content.decode()

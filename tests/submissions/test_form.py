@@ -579,6 +579,89 @@ def test_a_faculty_name_without_email_is_refused_next_to_the_email(author, draft
 
 
 # --------------------------------------------------------------------------------------------
+# Every problem of a step at once
+
+
+FACULTY_BOTH = "item 3: give both the faculty person's name and email, or neither"
+NOT_LASER = (
+    "Laser SLAM uses imu, laser, odometry only: monocular belongs to another BP "
+    "(Multisensor SLAM combines streams)"
+)
+
+
+def test_two_independent_problems_of_the_details_step_are_shown_together(author, draft):
+    response = author.post(
+        _edit(draft, "details"),
+        {
+            **CONTACTS,
+            "faculty_email": "",
+            "bp_instance": draft.bp_instance_id,
+            "sensor_streams": ["laser", "monocular"],
+        },
+    )
+    assert response.status_code == 200
+    assert _errors(response, "faculty_email") == [FACULTY_BOTH]
+    assert _errors(response, "sensor_streams") == [NOT_LASER]
+    draft.refresh_from_db()
+    assert draft.faculty_name == ""
+    assert sorted(s.key for s in draft.sensor_streams.all()) == ["laser", "odometry"]
+
+
+def test_a_new_bs_shows_field_errors_and_the_rules_across_fields_together(author, user):
+    instance = BPInstance.objects.get(bp__key="laser", dataset__key=BICOCCA)
+    response = author.post(
+        reverse("submissions:new"),
+        {
+            **CONTACTS,
+            "title": "",
+            "corresponding_email": "not an email",
+            "faculty_email": "",
+            "bp_instance": instance.pk,
+            "sensor_streams": ["laser", "monocular"],
+        },
+    )
+    assert response.status_code == 200
+    assert _errors(response, "title") == ["This field is required."]
+    assert _errors(response, "corresponding_email") == ["Enter a valid email address."]
+    assert _errors(response, "faculty_email") == [FACULTY_BOTH]
+    assert _errors(response, "sensor_streams") == [NOT_LASER]
+    assert not Submission.objects.exists()
+
+
+def test_a_rule_on_an_invalid_field_is_not_said_twice(author, draft):
+    response = author.post(
+        _edit(draft, "details"),
+        {**CONTACTS, "authors": "", "bp_instance": draft.bp_instance_id, "sensor_streams": []},
+    )
+    assert _errors(response, "authors") == ["This field is required."]
+    assert _errors(response, "sensor_streams") == ["This field is required."]
+
+
+def test_the_method_step_shows_a_bad_number_a_rule_and_every_bad_file_at_once(
+    author, draft, media_root
+):
+    response = author.post(
+        _edit(draft, "method"),
+        {
+            "rt_source": "value",
+            "rt_x": "east",
+            "rt_y": "2",
+            "rt_theta": "0.5",
+            "algorithm": SimpleUploadedFile("algorithm.html", b"<html><script></script>"),
+            "output_format": SimpleUploadedFile("format.md", b""),
+        },
+    )
+    assert response.status_code == 200
+    assert _errors(response, "rt_x") == ["Enter a number."]
+    assert _errors(response, "rt_source") == [  # scale unknown: the value cannot be used
+        "a BS without known scale has its scale fitted: choose a fit as RT source"
+    ]
+    assert len(_errors(response, "algorithm")) == 1
+    assert _errors(response, "output_format") == ["format.md:1: the file is empty"]
+    _assert_nothing_stored(media_root)
+
+
+# --------------------------------------------------------------------------------------------
 # SLE: runs one by one, or one zip with the documented layout
 
 
