@@ -1,6 +1,7 @@
 """`rawseeds-portal` as a researcher runs it: a subprocess against a live server with a real
 Celery worker. It submits the example folder, waits for the scoring, and prints the scores
-that `python -m scoring` computes on the same files and the stored ground-truth versions."""
+that `python -m scoring` computes on the same files and the stored ground-truth versions; a
+failed BS is said plainly and copied into a new draft."""
 
 from __future__ import annotations
 
@@ -17,9 +18,10 @@ import pytest
 from catalog.models import Dataset
 from groundtruth.models import GroundTruthKind, GroundTruthSeries
 from groundtruth.selectors import series_current_version, version_content
-from portal.demo import demo_benchmark_seed
+from portal.demo import demo_benchmark_seed, demo_solutions
+from submissions.models import Status, Submission
 from tests.client.conftest import ROOT
-from tests.factories import UserFactory
+from tests.factories import UserFactory, failed_submission
 
 pytestmark = [pytest.mark.django_db(transaction=True, serialized_rollback=True), pytest.mark.slow]
 
@@ -221,3 +223,49 @@ def test_submit_the_example_and_get_the_scores_of_python_m_scoring(
     done = _run([*client, "publish", "999999"], env)
     assert done.returncode == 1
     assert done.stderr.strip()
+
+
+def test_a_failed_bs_is_said_plainly_and_copied_into_a_new_draft(live_server, tmp_path):
+    demo_benchmark_seed()
+    user = UserFactory(username="grace")
+    user.set_password(PASSWORD)
+    user.save()
+    office = demo_solutions(dataset_key="DemoOffice_2026-01-05a")
+    solution = next(s for s in office if s.key == "demo-laser-slam")
+    failed = failed_submission(user, solution, failure="ATE: no ground-truth timestamp inside")
+    config = tmp_path / "client" / "config.toml"
+    isolated = tmp_path / "isolated"
+    isolated.mkdir()
+    (isolated / "sitecustomize.py").write_text(ISOLATION)
+    env = {**os.environ, "RAWSEEDS_PORTAL_CONFIG": str(config), "PYTHONPATH": str(isolated)}
+    env.pop("DJANGO_SETTINGS_MODULE", None)
+    client = [sys.executable, "-m", "rawseeds_client"]
+    login = [*client, "login", "--url", live_server.url, "--username", "grace", "--password-stdin"]
+    assert _run(login, env, stdin=PASSWORD + "\n").returncode == 0
+
+    done = _run([*client, "status", str(failed.pk)], env)
+    assert done.returncode == 1, done.stderr
+    assert done.stdout == (
+        f"BS {failed.pk}: Scoring failed: ATE: no ground-truth timestamp inside. It will not "
+        "be retried; copy it into a new draft, fix the files and submit again. "
+        f"(rawseeds-portal copy {failed.pk})\n"
+    )
+
+    done = _run([*client, "copy", str(failed.pk)], env)
+    assert done.returncode == 0, done.stderr
+    draft = Submission.objects.get(copied_from=failed)
+    assert done.stdout == (
+        f"copied BS {failed.pk} into the new draft {draft.pk}: "
+        f"{live_server.url}/solutions/{draft.pk}/\n"
+    )
+    assert draft.status == Status.DRAFT and draft.owner == user
+    assert draft.files.count() == failed.files.count() == len(solution.uploads())
+    assert draft.localization_runs.count() == len(solution.localization_runs)
+    failed.refresh_from_db()
+    assert failed.status == Status.FAILED
+
+    done = _run([*client, "copy", str(draft.pk)], env)  # a draft is changed, not copied
+    assert (done.returncode, done.stderr) == (
+        2,
+        "the BS is draft: a draft is changed, not copied\n",
+    )
