@@ -39,7 +39,7 @@ from scoring.engine.sle import sle
 from scoring.material import GroundTruth, Material, current_ground_truth, submission_material
 from scoring.models import Score, gt_key_of
 from scoring.table import table_entry_refresh
-from submissions.models import Item, RTSource, Status, Submission
+from submissions.models import FAILED_NEXT_STEP, Item, RTSource, Status, Submission
 
 logger = logging.getLogger(__name__)
 
@@ -129,7 +129,8 @@ def _fail(submission: Submission, message: str) -> None:
         transaction.on_commit(
             lambda: send_mail(
                 subject=f"[RAWSEEDS] Scoring of “{title}” failed",
-                message=f"Your Benchmark Solution “{title}” could not be scored:\n\n{message}\n",
+                message=f"Your Benchmark Solution “{title}” could not be scored:\n\n{message}"
+                f"\n\n{FAILED_NEXT_STEP}\n",
                 from_email=settings.DEFAULT_FROM_EMAIL,
                 recipient_list=[owner_email],
                 fail_silently=True,

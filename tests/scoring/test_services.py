@@ -99,6 +99,9 @@ def test_a_failure_says_which_measure_which_file_and_why_and_emails_the_author(
     assert len(mail.outbox) == 1
     assert mail.outbox[0].to == ["author@example.org"]
     assert "late.csv: no ground-truth timestamp" in mail.outbox[0].body
+    assert mail.outbox[0].body.endswith(
+        "It will not be retried; copy it into a new draft, fix the files and submit again.\n"
+    )
     with pytest.raises(SubmissionError, match="only a scored BS can be published"):
         submission_publish(submission=submission, user=owner)
 
