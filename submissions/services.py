@@ -561,18 +561,40 @@ def submission_delete_draft(*, submission: Submission, user: AbstractBaseUser) -
 COPYABLE = frozenset({Status.FAILED, Status.SCORED})
 
 
-def _copy_stored(
-    source: SubmissionFile | LocalizationRun,
-    target: SubmissionFile | LocalizationRun,
+# What a new draft holds in place of the original's scoring bookkeeping and publication.
+_FRESH_DRAFT = {
+    "status": Status.DRAFT,
+    "published": False,
+    "published_at": None,
+    "attempts": 0,
+    "lease_until": None,
+    "current_measure": "",
+    "failure": "",
+    "submitted_at": None,
+    "scored_at": None,
+}
+
+
+def _copy_record(
+    record: SubmissionFile | LocalizationRun,
+    submission: Submission,
     stored: list[tuple[object, str]],
 ) -> None:
-    """Store a new copy of `source`'s file as `target`'s: separate files, so that deleting
-    either BS never breaks the other. Streamed through the storage API (files may live on
-    another machine)."""
-    storage = source.file.storage
-    with storage.open(source.file.name, "rb") as handle:
-        target.file.save(source.original_name, File(handle), save=False)
-    stored.append((target.file.storage, target.file.name))
+    """A row like `record` in `submission`, with its own copy of the file: separate files, so
+    that deleting either BS never breaks the other. Streamed through the storage API (files
+    may live on another machine)."""
+    model = type(record)
+    own = {"id", "submission", "file", "uploaded_at"}
+    values = {
+        f.attname: getattr(record, f.attname)
+        for f in model._meta.concrete_fields
+        if f.name not in own
+    }
+    new = model(submission=submission, **values)
+    with record.file.storage.open(record.file.name, "rb") as handle:
+        new.file.save(record.original_name, File(handle), save=False)
+    stored.append((new.file.storage, new.file.name))
+    new.save()
 
 
 def submission_copy(*, user: AbstractBaseUser, submission: Submission) -> Submission:
@@ -589,47 +611,18 @@ def submission_copy(*, user: AbstractBaseUser, submission: Submission) -> Submis
                     if original.status == Status.DRAFT
                     else "wait until its scoring has ended"
                 )
-                raise SubmissionError(
-                    f"the BS is {original.status}: {what}", code="not_copyable"
-                )
+                raise SubmissionError(f"the BS is {original.status}: {what}", code="not_copyable")
             copy = Submission.objects.get(pk=original.pk)
             copy.pk = None
             copy._state.adding = True
+            for name, value in _FRESH_DRAFT.items():
+                setattr(copy, name, value)
             copy.owner = user
             copy.copied_from = original
-            copy.status = Status.DRAFT
-            copy.published = False
-            copy.published_at = None
-            copy.attempts = 0
-            copy.lease_until = None
-            copy.current_measure = ""
-            copy.failure = ""
-            copy.submitted_at = None
-            copy.scored_at = None
             copy.save()
             copy.sensor_streams.set(original.sensor_streams.all())
-            for record in original.files.all():
-                new = SubmissionFile(
-                    submission=copy,
-                    item=record.item,
-                    original_name=record.original_name,
-                    content_type=record.content_type,
-                    sha256=record.sha256,
-                    size=record.size,
-                )
-                _copy_stored(record, new, stored)
-                new.save()
-            for run in original.localization_runs.all():
-                new_run = LocalizationRun(
-                    submission=copy,
-                    dataset_id=run.dataset_id,
-                    kidnap=run.kidnap,
-                    original_name=run.original_name,
-                    sha256=run.sha256,
-                    size=run.size,
-                )
-                _copy_stored(run, new_run, stored)
-                new_run.save()
+            for record in [*original.files.all(), *original.localization_runs.all()]:
+                _copy_record(record, copy, stored)
     except BaseException:
         _discard(stored)
         raise
