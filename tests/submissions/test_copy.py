@@ -198,6 +198,8 @@ def test_the_copy_button_makes_the_draft_and_opens_its_review(client, owner, las
     link = f'<a href="{failed.get_absolute_url()}">BS #{failed.pk}</a>'
     assert 'id="copied-from"' in page and link in page
     assert 'id="complete"' in page  # every item carried over: ready to submit
+    listed = client.get(reverse("submissions:list")).content.decode()
+    assert f"copied from #{failed.pk}" in listed
     for step in ("details", "trajectory"):
         step_page = client.get(reverse("submissions:edit", args=[draft.pk, step]))
         assert link in step_page.content.decode()
