@@ -10,6 +10,7 @@ from groundtruth.models import GroundTruthKind
 from scoring.engine import readers
 from scoring.engine.data import Landmarks, Relations, Trajectory
 from scoring.engine.errors import FormatError
+from scoring.engine.timespan import covered_segments
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,7 +52,12 @@ def parse(kind: str, data: bytes, *, name: str) -> Parsed:
 
 
 def summarize(parsed: Parsed) -> dict[str, object]:
-    """What a version holds, for its page: counts and spans."""
+    """What a version holds, for its page: counts and spans.
+
+    A poseGT's span (start, end: Unix s) and covered segments ([first, last, poses] runs,
+    scoring.engine.timespan) are what the checks before submit read: stored here once, so
+    that no check parses the file.
+    """
     if isinstance(parsed, Landmarks):
         xy = np.asarray(parsed.xy)
         return {
@@ -66,6 +72,7 @@ def summarize(parsed: Parsed) -> dict[str, object]:
             "start": float(parsed.t[0]),
             "end": float(parsed.t[-1]),
             "orientation": parsed.has_orientation,
+            "segments": [list(segment) for segment in covered_segments(parsed.t)],
         }
     if isinstance(parsed, Relations):
         return {"relations": len(parsed)}

@@ -4,9 +4,13 @@ from __future__ import annotations
 
 from django.db.models import Count, Max, QuerySet
 
-from catalog.models import Dataset, Location
-from groundtruth.models import GroundTruthSeries, GroundTruthVersion
+from catalog.models import POSE_SOURCE_PRIORITY, Dataset, Location
+from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import Parsed, parse
+from scoring.engine.timespan import PoseCover, Span
+
+# How messages name a poseGT source (PoseSource's labels are sentences).
+POSE_SOURCE_NAMES = {"groundtruth": "GROUNDTRUTH", "gps": "RTK-GPS", "extended": "GT-extended"}
 
 
 def version_content(version: GroundTruthVersion) -> bytes:
@@ -40,3 +44,51 @@ def series_list(
 
 def series_versions(series: GroundTruthSeries) -> QuerySet[GroundTruthVersion]:
     return series.versions.select_related("author").order_by("-number")
+
+
+def _pose_cover(source: str, version: GroundTruthVersion) -> PoseCover | None:
+    summary = version.summary or {}
+    if "start" not in summary or "end" not in summary:
+        return None
+    span = Span(float(summary["start"]), float(summary["end"]))
+    # Versions whose file was gone at the back-fill have no segments: their whole span
+    # stands in, which only ever lets more through.
+    segments = summary.get("segments") or [[span.start, span.end, summary.get("poses", 2)]]
+    return PoseCover(
+        source=source,
+        label=POSE_SOURCE_NAMES.get(source, source),
+        span=span,
+        segments=tuple((float(a), float(b), int(n)) for a, b, n in segments),
+    )
+
+
+def dataset_pose_covers(dataset: Dataset) -> list[PoseCover]:
+    """The current poseGT version of each of the dataset's sources, headline first.
+
+    Read from the versions' stored summaries (groundtruth.parsing.summarize): no file is
+    parsed. The order is POSE_SOURCE_PRIORITY's, so the first is the source the mandatory
+    ATE is scored against, as scoring.material.GroundTruth chooses it.
+    """
+    versions: dict[str, GroundTruthVersion] = {}
+    series = GroundTruthSeries.objects.filter(dataset=dataset, kind=GroundTruthKind.POSE)
+    for one in series:
+        version = series_current_version(one)
+        if version is not None and one.source in dataset.pose_sources:
+            versions[one.source] = version
+    covers = []
+    for source in POSE_SOURCE_PRIORITY:
+        if source.value in versions:
+            cover = _pose_cover(source.value, versions[source.value])
+            if cover is not None:
+                covers.append(cover)
+    return covers
+
+
+def dataset_time_span(dataset: Dataset) -> Span | None:
+    """The dataset's time span (Unix s): from the first to the last pose of its poseGTs."""
+    return Span.union([cover.span for cover in dataset_pose_covers(dataset)])
+
+
+def location_has_corners(location: Location) -> bool:
+    series = GroundTruthSeries.objects.filter(location=location, kind=GroundTruthKind.CORNERS)
+    return GroundTruthVersion.objects.filter(series__in=series).exists()

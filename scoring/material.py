@@ -8,10 +8,11 @@ from functools import cached_property
 from catalog.models import POSE_SOURCE_PRIORITY, Dataset
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
-from groundtruth.selectors import series_current_version, version_parse
+from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
 from scoring.engine import readers
 from scoring.engine.data import Associations, Landmarks, RecLog, Relations, Trajectory
 from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
+from submissions.validation import read_rec
 
 
 def read_stored(record: SubmissionFile | LocalizationRun) -> bytes:
@@ -93,7 +94,9 @@ class Material:
 
     @cached_property
     def rec(self) -> RecLog:
-        return self._read(Item.REC, readers.read_rec)
+        # A log in the dataset's Unix time is converted as on upload (submissions.validation).
+        span = dataset_time_span(self._submission.bp_instance.dataset)
+        return self._read(Item.REC, lambda data, name: read_rec(data, name=name, dataset_span=span))
 
     @cached_property
     def features(self) -> Landmarks:

@@ -46,6 +46,7 @@ from submissions.models import (
     RTSource,
     Submission,
 )
+from submissions.scoreability import instance_ground_truth_notes
 from submissions.services import KIDNAP_TOLERANCE_S, RunUpload, Upload
 from submissions.validation import check_archive, check_localization_run, check_size
 
@@ -178,10 +179,14 @@ class DetailsForm(StepForm):
         )
         groups: dict[str, list[tuple[int, str]]] = {}
         self.instances: dict[int, BPInstance] = {}
+        # Still selectable (a draft can wait for the ground truth); the review page blocks submit.
+        lacking = instance_ground_truth_notes(instances)
         for instance in instances:
             self.instances[instance.pk] = instance
             dataset = instance.dataset
             label = f"{dataset.key} · {dataset.environment}, {dataset.location.name}"
+            if instance.pk in lacking:
+                label += f" ({lacking[instance.pk]})"
             groups.setdefault(instance.bp.name, []).append((instance.pk, label))
         self.fields["bp_instance"].choices = [("", "— choose a BP instance —"), *groups.items()]
         self.fields["sensor_streams"].choices = [

@@ -19,7 +19,7 @@ from django.utils import timezone
 from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
-from groundtruth.selectors import series_current_version, version_parse
+from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
 from scoring.engine import readers
 from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
@@ -32,6 +32,7 @@ from submissions.models import (
     Submission,
     SubmissionFile,
 )
+from submissions.scoreability import submission_scoring_problems
 from submissions.validation import check_item, check_localization_run
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
@@ -237,7 +238,8 @@ def _store_file(
     """Check and store one item's file; its storage name joins `stored`, so that the caller
     can delete it if the transaction does not commit (files are not transactional)."""
     name = safe_display_name(upload.name)
-    checked = check_item(item, upload.content, name)
+    span = dataset_time_span(submission.bp_instance.dataset) if item == Item.REC else None
+    checked = check_item(item, upload.content, name, dataset_span=span)
     sha256 = hashlib.sha256(upload.content).hexdigest()
     record = SubmissionFile(
         submission=submission,
@@ -423,6 +425,11 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
             _check_map_material(locked)
         except ScoringError as error:  # a bad file, or an association naming an unknown id
             raise SubmissionError(str(error), field=Item.ASSOCIATIONS) from error
+        # What would only fail on the worker, frozen: refused here, as the review page shows.
+        unscoreable = submission_scoring_problems(locked)
+        if unscoreable:
+            first = unscoreable[0]
+            raise SubmissionError(first.message, field=first.field, code="not_scoreable")
         now = timezone.now()
         locked.status = Status.QUEUED
         locked.submitted_at = now

@@ -12,6 +12,8 @@ from __future__ import annotations
 from django.conf import settings
 
 from scoring.engine import readers, uploads
+from scoring.engine.data import RecLog
+from scoring.engine.timespan import Span
 from scoring.engine.uploads import Checked, UploadRefused
 from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item
 
@@ -47,17 +49,33 @@ _DATA_READERS = {
     Item.FEATURES: readers.read_landmarks,
     Item.ASSOCIATIONS: readers.read_associations,
     Item.TRAJECTORY: readers.read_estimate,
-    Item.REC: readers.read_rec,
 }
 
 
-def check_item(item: str, data: bytes, name: str) -> Checked:
-    """Check one uploaded item by its content; raises FormatError (file, line, reason)."""
+def read_rec(data: bytes, *, name: str, dataset_span: Span | None) -> RecLog:
+    """The engine's REC reader; a log in the dataset's Unix time is converted (D4.1's origin
+    is the dataset's start), with the span the BP instance's dataset has (None: unknown)."""
+    return readers.read_rec(
+        data,
+        name=name,
+        dataset_start=dataset_span.start if dataset_span else None,
+        dataset_end=dataset_span.end if dataset_span else None,
+    )
+
+
+def check_item(item: str, data: bytes, name: str, *, dataset_span: Span | None = None) -> Checked:
+    """Check one uploaded item by its content; raises FormatError (file, line, reason).
+
+    dataset_span: the BP instance's dataset's time span (Unix s), which a REC log may use.
+    """
     check_size(item, len(data), name)
     if item in DOCUMENT_ITEMS:
         return uploads.check_document(data, name)
     if item in ARCHIVE_ITEMS:
         return check_archive(data, name)
+    if item == Item.REC:
+        parsed = read_rec(data, name=name, dataset_span=dataset_span)
+        return Checked("text/plain; charset=utf-8", {"records": len(parsed)})
     parsed = _DATA_READERS[Item(item)](data, name=name)
     return Checked("text/plain; charset=utf-8", {"records": len(parsed)})
 

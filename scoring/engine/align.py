@@ -25,6 +25,8 @@ from scoring.engine.se2 import rotate, wrap
 # A BS is flagged when its mirrored fit leaves residuals below this share of the proper fit's:
 # such a trajectory or map was most likely written with one axis flipped.
 MIRROR_FLAG_RATIO = 0.5
+# An RT fit (a rotation and a translation) needs at least this many point pairs.
+MIN_FIT_PAIRS = 2
 
 
 class RTSource(enum.Enum):
@@ -131,8 +133,10 @@ def fit_points(
     """Fit RT so that target ≈ RT(source). source, target: (N, 2) metres, N ≥ 2."""
     source = np.asarray(source, dtype=np.float64)
     target = np.asarray(target, dtype=np.float64)
-    if len(source) < 2:
-        raise MeasureError(f"an RT fit needs at least 2 pairs of points, got {len(source)}")
+    if len(source) < MIN_FIT_PAIRS:
+        raise MeasureError(
+            f"an RT fit needs at least {MIN_FIT_PAIRS} pairs of points, got {len(source)}"
+        )
     with_scale = scale is ScaleMode.UNKNOWN
     theta, s, translation = _similarity(source, target, with_scale)
     rt = RT(x=float(translation[0]), y=float(translation[1]), theta=theta, scale=s)
@@ -169,10 +173,10 @@ def fit_trajectory(
             raise MeasureError(f"the fit interval {t0}..{t1} is empty")
         times = times[(times >= t0) & (times <= t1)]
     sampled = interpolate(estimate, times, max_gap=max_gap)
-    if len(sampled) < 2:
+    if len(sampled) < MIN_FIT_PAIRS:
         raise MeasureError(
-            "fewer than 2 ground-truth timestamps fall inside the estimate's time span"
-            + (" and the fit interval" if interval is not None else ""),
+            f"fewer than {MIN_FIT_PAIRS} ground-truth timestamps fall inside the estimate's "
+            "time span" + (" and the fit interval" if interval is not None else ""),
             file=estimate.name,
         )
     gt_index = np.searchsorted(ground_truth.t, sampled.t)

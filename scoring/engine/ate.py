@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scoring.engine.align import RT, Fit, ScaleMode, fit_trajectory
+from scoring.engine.align import MIN_FIT_PAIRS, RT, Fit, RTSource, ScaleMode, fit_trajectory
 from scoring.engine.data import Trajectory
 from scoring.engine.errors import MeasureError
 from scoring.engine.interpolate import interpolate
@@ -67,6 +67,15 @@ class ATEResult:
     def per_instant(self) -> np.ndarray:
         """(M, 2): `timestamp d_j`, the file D4.1 asks to be provided with the BS."""
         return np.column_stack([self.t, self.errors])
+
+
+def ate_min_ground_truth_poses(rt_source: RTSource) -> int:
+    """The poseGT timestamps the estimate's span must hold for `ate` to give a result.
+
+    Fitting RT to the poseGT needs MIN_FIT_PAIRS of them; a given RT (a value, or a fit to
+    the corners) needs one to score.
+    """
+    return MIN_FIT_PAIRS if rt_source is RTSource.FIT_TRAJECTORY else 1
 
 
 def ate(

@@ -158,7 +158,8 @@ def _cmd_sle(args: argparse.Namespace) -> dict[str, object]:
 
 
 def _cmd_rec(args: argparse.Namespace) -> dict[str, object]:
-    return rec(r.read_rec(args.rec)).summary()
+    log = r.read_rec(args.rec, dataset_start=args.dataset_start, dataset_end=args.dataset_end)
+    return rec(log).summary()
 
 
 def _cmd_corners(args: argparse.Namespace) -> dict[str, object]:
@@ -284,6 +285,19 @@ def _parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("rec", help="Rough Estimate of Complexity (mandatory)")
     p.add_argument("--rec", required=True, help="`timestamp running_time`, once per second")
+    p.add_argument(
+        "--dataset-start",
+        type=float,
+        metavar="T0",
+        help="the dataset's start (Unix s): a log in the dataset's Unix time is converted to "
+        "seconds from T0, as the portal does",
+    )
+    p.add_argument(
+        "--dataset-end",
+        type=float,
+        metavar="T1",
+        help="the dataset's end (Unix s): a Unix-time log must end by then",
+    )
     p.set_defaults(handler=_cmd_rec)
 
     p = commands.add_parser("align", help="fit RT of features to corners (helper)")

@@ -166,11 +166,14 @@ class RecLog:
 
     t: (N,) float64, seconds of dataset time from the dataset's start, strictly increasing.
     running_time: (N,) float64, seconds of computation up to t, non-decreasing.
+    dataset_start: the dataset's start (Unix s) subtracted from the file's timestamps, which
+    were in the dataset's Unix time; None when the file counted from the start (D4.1).
     """
 
     t: np.ndarray
     running_time: np.ndarray
     origin: Origin = field(default_factory=Origin)
+    dataset_start: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "t", frozen_array(self.t, ndim=1))

@@ -49,8 +49,10 @@ _LEADING_COMMA = re.compile(r"\n[^\S\n]*,")  # searched in "\n" + text (faster t
 # as the RAWSEEDS metrics toolkit does (metres).
 GPS_MAX_STD_M = 0.2
 # REC timestamps count from the dataset's start (D4.1); a first timestamp beyond this many
-# seconds is Unix time by mistake.
+# seconds is Unix time, accepted only inside the dataset's span (and converted).
 REC_MAX_FIRST_TIMESTAMP_S = 1.0e6
+# REC has a line once a second: its last may fall up to a second past the poseGT's last.
+REC_SPAN_TOLERANCE_S = 1.0
 # No record of any format comes near this many bytes: a longer line is refused before numpy
 # parses it (a 100 MB line would otherwise become a 10-million-column row).
 MAX_LINE_BYTES = 65536
@@ -450,8 +452,20 @@ def read_associations(source: Source, *, name: str | None = None) -> Association
     return Associations(gt_ids=gt_ids, rec_ids=rec_ids, origin=table.origin)
 
 
-def read_rec(source: Source, *, name: str | None = None) -> RecLog:
-    """REC `timestamp running_time`: seconds from the dataset's start, running time in seconds."""
+def read_rec(
+    source: Source,
+    *,
+    name: str | None = None,
+    dataset_start: float | None = None,
+    dataset_end: float | None = None,
+) -> RecLog:
+    """REC `timestamp running_time`: seconds from the dataset's start, running time in seconds.
+
+    D4.1 counts REC's time from the dataset's start; researchers' logs often carry the
+    dataset's Unix time instead. Given the dataset's start (and end, Unix s), a log whose
+    timestamps fall inside that span is converted to seconds from the start (the RecLog says
+    so in `dataset_start`); one that is neither is refused naming both spans.
+    """
     table = read_table(source, ncols=2, name=name)
     values = table.values
     negative = np.argwhere(values < 0)
@@ -459,15 +473,36 @@ def read_rec(source: Source, *, name: str | None = None) -> RecLog:
         row, column = negative[0]
         what = ("timestamp", "running time")[column]
         raise table.error(row, f"{what} is negative")
-    if values[0, 0] > REC_MAX_FIRST_TIMESTAMP_S:
+    _check_increasing(table, 0, "timestamp")
+    _check_increasing(table, 1, "running time", strict=False)
+    t = values[:, 0]
+    if t[0] <= REC_MAX_FIRST_TIMESTAMP_S:
+        return RecLog(t=t, running_time=values[:, 1], origin=table.origin)
+    found = f"{t[0]:.6f} … {t[-1]:.6f}"
+    if dataset_start is None:
         raise table.error(
             0,
             "timestamps must count seconds from the dataset's start (D4.1), "
-            f"not Unix time: found {values[0, 0]:.6f}",
+            f"not Unix time: found {found} (the dataset's start is not known to convert them)",
         )
-    _check_increasing(table, 0, "timestamp")
-    _check_increasing(table, 1, "running time", strict=False)
-    return RecLog(t=values[:, 0], running_time=values[:, 1], origin=table.origin)
+    end = np.inf if dataset_end is None else dataset_end + REC_SPAN_TOLERANCE_S
+    if not (t[0] >= dataset_start and t[-1] <= end):
+        if dataset_end is None:
+            relative, unix = "D4.1", f"from {dataset_start:.6f}"
+        else:
+            relative = f"0 … {dataset_end - dataset_start:.6f}, D4.1"
+            unix = f"{dataset_start:.6f} … {dataset_end:.6f}"
+        raise table.error(
+            0,
+            f"timestamps span {found} s: neither seconds from the dataset's start "
+            f"({relative}) nor the dataset's Unix time ({unix})",
+        )
+    return RecLog(
+        t=t - dataset_start,
+        running_time=values[:, 1],
+        origin=table.origin,
+        dataset_start=float(dataset_start),
+    )
 
 
 def read_segments(source: Source, *, name: str | None = None) -> Segments:

@@ -1,8 +1,9 @@
 """REC, the Rough Estimate of Complexity (D4.1; mandatory).
 
 The BS gives its running time once per second of the dataset, timestamps counting from the
-dataset's start. Reported: the total running time, the real-time factor (last running time
-over last timestamp: below 1 the algorithm kept up with the data), the growth exponent b of
+dataset's start (a log in the dataset's Unix time is converted by `readers.read_rec`).
+Reported: the total running time, the real-time factor (last running time over last
+timestamp: below 1 the algorithm kept up with the data), the growth exponent b of
 running_time ≈ a·t^b (least squares on log-log, over the points where both are positive) and
 its qualitative shape, which is what D4.1 asks to compare across machines.
 """
@@ -48,10 +49,11 @@ class RECResult:
     points_fitted: int
     t: np.ndarray
     running_time: np.ndarray
+    dataset_start: float | None = None  # subtracted from the log's Unix timestamps (RecLog)
 
     def summary(self) -> dict[str, object]:
         """The JSON `python -m scoring rec` prints."""
-        return {
+        summary: dict[str, object] = {
             "total_s": self.total_s,
             "realtime_factor": self.realtime_factor,
             "growth_exponent": self.growth_exponent,
@@ -59,6 +61,9 @@ class RECResult:
             "shape": self.shape.value,
             "points_fitted": self.points_fitted,
         }
+        if self.dataset_start is not None:
+            summary["dataset_start"] = self.dataset_start
+        return summary
 
     def fitted(self, t: np.ndarray) -> np.ndarray:
         """The fitted growth a·t^b at t (s), for plotting beside the log."""
@@ -88,4 +93,5 @@ def rec(log: RecLog) -> RECResult:
         points_fitted=int(np.count_nonzero(positive)),
         t=log.t,
         running_time=log.running_time,
+        dataset_start=log.dataset_start,
     )

@@ -51,6 +51,7 @@ from submissions.forms import (
     read_sle_archive,
 )
 from submissions.models import Item, LocalizationRun, RTSource, Submission, SubmissionFile
+from submissions.scoreability import submission_scoring_problems
 from submissions.selectors import can_change, submissions_of
 from submissions.services import (
     Details,
@@ -223,6 +224,7 @@ def _label_of(key: str) -> str:
     return {
         "mapping_gt_version": "9 · mappingGT version",
         "sle_runs": "SLE runs",
+        "bp_instance": "4 · BP instance",
     }.get(key, key.replace("_", " "))
 
 
@@ -687,6 +689,10 @@ def _render_review(
         (key, _label_of(key), why, _step_url(submission, FIELD_STEP.get(key, "review")))
         for key, why in _missing(submission)
     ]
+    unscoreable = [
+        (problem, _label_of(problem.field), _step_url(submission, FIELD_STEP[problem.field]))
+        for problem in submission_scoring_problems(submission)
+    ]
     return _render_step(
         request,
         submission,
@@ -694,6 +700,7 @@ def _render_review(
         None,
         sections=sections,
         missing=missing,
+        unscoreable=unscoreable,
         other_errors=list(errors.values()),
         submit_error=bool(errors) or any(row.error for _, rows in sections for row in rows),
     )

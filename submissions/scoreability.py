@@ -1,0 +1,128 @@
+"""What can never be scored, found before submit (the review page, the API, submit itself).
+
+A BS whose trajectory shares no instant with the poseGT, or whose BP instance lacks the ground
+truth a mandatory measure needs, would be queued, fail on the worker and stay frozen. These
+checks read the ground truth's stored spans (groundtruth.selectors), never its files, and say
+it with the engine's own messages (scoring.engine.timespan), the ones `rawseeds-portal
+validate` prints.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from catalog.models import BPInstance, Measure
+from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from groundtruth.selectors import dataset_pose_covers
+from scoring.engine import readers
+from scoring.engine.align import RTSource as EngineRTSource
+from scoring.engine.ate import ate_min_ground_truth_poses
+from scoring.engine.errors import ScoringError
+from scoring.engine.timespan import (
+    Span,
+    estimate_time_problems,
+    missing_corner_list,
+    missing_pose_ground_truth,
+)
+from submissions.models import Item, Submission, SubmissionFile
+from submissions.validation import read_rec
+
+NO_POSE_NOTE = "no poseGT yet: cannot be scored"
+NO_CORNERS_NOTE = "no mappingGT corners yet: cannot be scored"
+
+
+@dataclass(frozen=True)
+class Unscoreable:
+    """A reason the BS could never be scored; `field` is what to change (an item, bp_instance)."""
+
+    field: str
+    message: str
+
+
+def _read(record: SubmissionFile) -> bytes:
+    with record.file.storage.open(record.file.name, "rb") as stored:
+        return stored.read()
+
+
+def _needs(instance: BPInstance) -> tuple[bool, bool]:
+    """(needs a poseGT, needs the location's corner list), from the BP's mandatory measures."""
+    mandatory = set(instance.bp.mandatory_measures)
+    return Measure.ATE in mandatory, Measure.ME in mandatory
+
+
+def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, str]:
+    """A short note for each instance lacking ground truth its mandatory measures need.
+
+    Two queries for any number of instances (the BP-instance choice lists them all).
+    """
+    pose = set(
+        GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.POSE).values_list(
+            "series__dataset_id", "series__source"
+        )
+    )
+    corners = set(
+        GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.CORNERS).values_list(
+            "series__location_id", flat=True
+        )
+    )
+    notes = {}
+    for instance in instances:
+        needs_pose, needs_corners = _needs(instance)
+        dataset = instance.dataset
+        if needs_pose and not any((dataset.pk, s) in pose for s in dataset.pose_sources):
+            notes[instance.pk] = NO_POSE_NOTE
+        elif needs_corners and dataset.location_id not in corners:
+            notes[instance.pk] = NO_CORNERS_NOTE
+    return notes
+
+
+def instance_problems(instance: BPInstance) -> list[str]:
+    """Why no BS of `instance` can be scored today (missing ground truth), or nothing."""
+    note = instance_ground_truth_notes([instance]).get(instance.pk)
+    if note == NO_POSE_NOTE:
+        return [missing_pose_ground_truth(instance=str(instance), dataset=instance.dataset.key)]
+    if note == NO_CORNERS_NOTE:
+        location = instance.dataset.location.key
+        return [missing_corner_list(instance=str(instance), location=location)]
+    return []
+
+
+def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
+    """Every reason the draft could never be scored, in the order the form asks for them.
+
+    Reads the BS's own trajectory and REC files (small, and only here and at submit); a file
+    the engine refuses is left to the item checks, which already name it.
+    """
+    instance = submission.bp_instance
+    problems = [Unscoreable("bp_instance", m) for m in instance_problems(instance)]
+    files = {f.item: f for f in submission.files.filter(item__in=[Item.TRAJECTORY, Item.REC])}
+    covers = dataset_pose_covers(instance.dataset)
+    dataset_span = Span.union([cover.span for cover in covers])
+    trajectory = files.get(Item.TRAJECTORY)
+    if trajectory is not None:
+        try:
+            estimate = readers.read_estimate(_read(trajectory), name=trajectory.original_name)
+        except ScoringError:
+            estimate = None
+        if estimate is not None:
+            minimum = ate_min_ground_truth_poses(EngineRTSource(submission.rt_source))
+            problems += [
+                Unscoreable(Item.TRAJECTORY, message)
+                for message in estimate_time_problems(
+                    name=trajectory.original_name,
+                    estimate=Span.of(estimate.t),
+                    dataset=instance.dataset.key,
+                    dataset_span=dataset_span,
+                    headline=covers[0] if covers else None,
+                    minimum=minimum,
+                )
+            ]
+    rec = files.get(Item.REC)
+    if rec is not None:
+        # Checked on upload against the BP instance's dataset then; the choice may have changed.
+        try:
+            read_rec(_read(rec), name=rec.original_name, dataset_span=dataset_span)
+        except ScoringError as error:
+            problems.append(Unscoreable(Item.REC, str(error)))
+    return problems
