@@ -13,9 +13,11 @@ from rest_framework.response import Response
 
 from catalog import selectors
 from catalog.models import BenchmarkProblem, BPInstance, Dataset
-from groundtruth.selectors import series_list
+from groundtruth.selectors import dataset_pose_covers, series_list
 from portal.api import ApiView
 from portal.api.errors import ApiError
+from scoring.engine.timespan import Span
+from submissions.scoreability import instance_problems
 
 TAG = "catalog"
 
@@ -105,17 +107,62 @@ class SeriesRefSerializer(serializers.Serializer):
     current_version = serializers.IntegerField(source="current_number", allow_null=True)
 
 
+class DatasetInstanceSerializer(InstanceSerializer):
+    cannot_be_scored = serializers.SerializerMethodField(
+        help_text="Why no BS of this instance can be scored yet (ground truth its mandatory "
+        "measures need is missing), as the portal's review page says it; null when it can."
+    )
+
+    @extend_schema_field(serializers.CharField(allow_null=True))
+    def get_cannot_be_scored(self, instance: BPInstance) -> str | None:
+        problems = instance_problems(instance)
+        return problems[0] if problems else None
+
+
+class PoseCoverSerializer(serializers.Serializer):
+    source = serializers.CharField(help_text="The poseGT source: groundtruth, gps, extended.")
+    label = serializers.CharField()
+    start = serializers.FloatField(source="span.start", help_text="Unix seconds.")
+    end = serializers.FloatField(source="span.end", help_text="Unix seconds.")
+    segments = serializers.ListField(
+        child=serializers.ListField(child=serializers.FloatField(), min_length=3, max_length=3),
+        help_text="Covered segments [first, last, poses]: runs of poseGT timestamps no more "
+        "than 1 s apart (Unix seconds).",
+    )
+
+
+class TimeSpanSerializer(serializers.Serializer):
+    start = serializers.FloatField(help_text="The first pose of the dataset's poseGTs, Unix s.")
+    end = serializers.FloatField(help_text="The last pose of the dataset's poseGTs, Unix s.")
+    pose_ground_truth = PoseCoverSerializer(
+        many=True, help_text="The current poseGT of each source, the headline (ATE's) first."
+    )
+
+
 class DatasetDetailSerializer(DatasetSerializer):
     instances = serializers.SerializerMethodField()
     ground_truth = serializers.SerializerMethodField()
+    time_span = serializers.SerializerMethodField()
 
     class Meta(DatasetSerializer.Meta):
-        fields = (*DatasetSerializer.Meta.fields, "instances", "ground_truth")
+        fields = (*DatasetSerializer.Meta.fields, "instances", "ground_truth", "time_span")
 
-    @extend_schema_field(InstanceSerializer(many=True))
+    @extend_schema_field(DatasetInstanceSerializer(many=True))
     def get_instances(self, dataset: Dataset) -> list[dict[str, object]]:
         instances = selectors.dataset_instances(dataset).select_related("dataset__location")
-        return InstanceSerializer(instances, many=True).data
+        return DatasetInstanceSerializer(instances, many=True).data
+
+    @extend_schema_field(TimeSpanSerializer(allow_null=True))
+    def get_time_span(self, dataset: Dataset) -> dict[str, object] | None:
+        """What `rawseeds-portal validate` checks a trajectory's and a REC's times against
+        (null while the dataset has no poseGT)."""
+        covers = dataset_pose_covers(dataset)
+        span = Span.union([cover.span for cover in covers])
+        if span is None:
+            return None
+        return TimeSpanSerializer(
+            {"start": span.start, "end": span.end, "pose_ground_truth": covers}
+        ).data
 
     @extend_schema_field(SeriesRefSerializer(many=True))
     def get_ground_truth(self, dataset: Dataset) -> list[dict[str, object]]:

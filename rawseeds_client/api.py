@@ -16,6 +16,7 @@ import email.utils
 import json
 import secrets
 import time
+import urllib.parse
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
@@ -303,6 +304,10 @@ class Portal:
             if not page.get("next"):
                 return found
             page = self.json("GET", str(page["next"]))
+
+    def dataset(self, key: str) -> dict:
+        """A dataset of the catalog, with its time span (public: no token needed)."""
+        return self.json("GET", f"{API}/datasets/{urllib.parse.quote(key, safe='')}/")
 
     def solution_publish(self, solution_id: int) -> dict:
         return self.json("POST", f"{API}/solutions/{solution_id}/publish/", expect=(200, 201))

@@ -1,7 +1,7 @@
 """`rawseeds-portal`: submit Benchmark Solutions to the RAWSEEDS Benchmark Portal from scripts.
 
     rawseeds-portal login --url URL --username NAME --password-stdin   (or --token-stdin)
-    rawseeds-portal validate FOLDER
+    rawseeds-portal validate FOLDER [--url URL]
     rawseeds-portal submit FOLDER [--wait] [--json] [--no-validate]
     rawseeds-portal list [--json]
     rawseeds-portal publish ID
@@ -20,13 +20,14 @@ import json
 import socket
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TextIO
 
 from rawseeds_client import __version__
 from rawseeds_client.api import ClientError, Portal
 from rawseeds_client.config import Config, ConfigError, config_path, load_config, save_config
-from rawseeds_client.validate import Validation, validate_folder
+from rawseeds_client.manifest import Manifest
+from rawseeds_client.validate import PortalFacts, Validation, validate_folder
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -257,12 +258,48 @@ def _report(validation: Validation) -> None:
     _err(f"{count} problem{'s' if count != 1 else ''}")
 
 
+SKIPPED_TIME_CHECKS = (
+    "skipped the checks against the dataset's time span (trajectory, poseGT overlap, REC in "
+    "Unix time, ground truth of the BP instance): {why}; the portal makes them on submit"
+)
+
+
+def _facts(url: str | None, skipped: list[str]) -> Callable[[Manifest], PortalFacts | None]:
+    """Ask the portal's public catalog about the manifest's dataset; `skipped` hears why not."""
+
+    def lookup(manifest: Manifest) -> PortalFacts | None:
+        if not url:
+            why = "no portal URL (give --url, or run `rawseeds-portal login`)"
+            skipped.append(SKIPPED_TIME_CHECKS.format(why=why))
+            return None
+        try:
+            # Anonymous: the catalog is public, and a stale token must not stop a check.
+            detail = Portal(url).dataset(manifest.dataset)
+            return PortalFacts.from_dataset(detail, bp=manifest.bp)
+        except (ClientError, KeyError, TypeError, ValueError) as error:
+            skipped.append(SKIPPED_TIME_CHECKS.format(why=f"{url}: {error}"))
+            return None
+
+    return lookup
+
+
+def _configured_url() -> str | None:
+    try:
+        return load_config().url
+    except ConfigError:
+        return None
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
-    validation = validate_folder(args.folder)
+    skipped: list[str] = []
+    url = args.url or _configured_url()
+    validation = validate_folder(args.folder, facts=_facts(url, skipped))
     if not validation.ok:
         _report(validation)
         return EXIT_BAD_INPUT
     print(_ready_text(validation, args.folder))
+    for note in skipped:  # "ready" is then only as far as this machine can tell
+        print(note)
     return EXIT_OK
 
 
@@ -283,6 +320,7 @@ def _ready_text(validation: Validation, folder: str) -> str:
 
 def cmd_submit(args: argparse.Namespace) -> int:
     # --no-validate still reads the manifest: without it there is nothing to send.
+    # The time-span checks are left to the server here: its submit makes them, same words.
     validation = validate_folder(args.folder, contents=not args.no_validate)
     if not validation.ok:
         _report(validation)
@@ -457,6 +495,10 @@ def _parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("validate", help="check a submission folder here, before upload")
     p.add_argument("folder", metavar="FOLDER", help="a folder with manifest.toml")
+    p.add_argument(
+        "--url",
+        help="the portal to ask for the dataset's time span (default: the one `login` stored)",
+    )
     p.set_defaults(handler=cmd_validate)
 
     p = commands.add_parser("submit", help="validate, upload and (--wait) follow the scoring")

@@ -9,7 +9,11 @@ problem), all of the manifest's.
 
 What needs the server is left to it: the catalog (dataset, BP, sensor streams), the kidnap
 timestamps, the mappingGT the associations name, and its limits (the size of each item; the
-unpacked size of an archive is checked against the portal's default).
+unpacked size of an archive is checked against the portal's default). One exception: given
+what the portal says of the manifest's dataset (`PortalFacts`, from its public catalog API),
+the checks of what can never be scored run here as on the portal's review page, with the same
+messages (scoring.engine.timespan): the trajectory's time span against the dataset's and its
+poseGT's, the BP instance's ground truth, and a REC log in the dataset's Unix time.
 """
 
 from __future__ import annotations
@@ -28,8 +32,11 @@ from rawseeds_client.manifest import (
     read_manifest,
 )
 from scoring.engine import readers, uploads
-from scoring.engine.data import Associations, Landmarks
+from scoring.engine.align import RTSource
+from scoring.engine.ate import ate_min_ground_truth_poses
+from scoring.engine.data import Associations, Landmarks, Trajectory
 from scoring.engine.errors import ScoringError
+from scoring.engine.timespan import PoseCover, Span, estimate_time_problems
 
 # More unknown ids than this in the associations are summed up in one last line.
 MAX_ID_PROBLEMS = 20
@@ -38,8 +45,36 @@ _READERS: dict[str, Callable[..., object]] = {
     "trajectory": readers.read_estimate,
     "features": readers.read_landmarks,
     "associations": readers.read_associations,
-    "rec": readers.read_rec,
 }
+
+
+@dataclass(frozen=True)
+class PortalFacts:
+    """What the portal's catalog API says of the manifest's dataset and BP instance."""
+
+    dataset_span: Span | None  # None: the dataset has no poseGT yet
+    headline: PoseCover | None  # the poseGT the mandatory ATE is scored against
+    cannot_be_scored: str | None  # the BP instance lacks ground truth (the portal's text)
+
+    @classmethod
+    def from_dataset(cls, detail: dict, *, bp: str) -> PortalFacts:
+        """From GET /api/v1/datasets/{key}/ (`time_span`, `instances`)."""
+        times = detail.get("time_span") or None
+        covers = [
+            PoseCover(
+                source=str(cover["source"]),
+                label=str(cover["label"]),
+                span=Span(float(cover["start"]), float(cover["end"])),
+                segments=tuple((float(a), float(b), int(n)) for a, b, n in cover["segments"]),
+            )
+            for cover in (times or {}).get("pose_ground_truth", [])
+        ]
+        instances = [i for i in detail.get("instances", []) if i.get("bp") == bp]
+        return cls(
+            dataset_span=Span(float(times["start"]), float(times["end"])) if times else None,
+            headline=covers[0] if covers else None,
+            cannot_be_scored=instances[0].get("cannot_be_scored") if instances else None,
+        )
 
 
 @dataclass
@@ -55,12 +90,22 @@ class Validation:
         return not self.problems
 
 
-def validate_folder(folder: str | Path, *, contents: bool = True) -> Validation:
-    """The manifest's problems, and (unless `contents` is false) every named file's."""
+def validate_folder(
+    folder: str | Path,
+    *,
+    contents: bool = True,
+    facts: Callable[[Manifest], PortalFacts | None] | None = None,
+) -> Validation:
+    """The manifest's problems, and (unless `contents` is false) every named file's.
+
+    facts: asks the portal about the manifest's dataset; without it the checks that need the
+    dataset's time span are left to the portal (the caller says so).
+    """
     manifest, problems = read_manifest(folder)
     records: dict[str, int] = {}
     if manifest is None or not contents:
         return Validation(manifest, problems, records)
+    known = facts(manifest) if facts is not None else None
     parsed: dict[str, object] = {}
     named = [(item, ITEMS[item][1], relative) for item, relative in manifest.files.items()]
     if manifest.sle_algorithm is not None:
@@ -73,7 +118,7 @@ def validate_folder(folder: str | Path, *, contents: bool = True) -> Validation:
         except OSError as error:
             problems.append(Problem(name, None, f"cannot read: {error.strerror}"))
             continue
-        problem, value = _check(kind, item, data, name)
+        problem, value = _check(kind, item, data, name, known)
         if problem is not None:
             problems.append(problem)
         elif value is not None:
@@ -83,10 +128,45 @@ def validate_folder(folder: str | Path, *, contents: bool = True) -> Validation:
         parsed.get("associations"), Associations
     ):
         problems += _unknown_features(parsed["features"], parsed["associations"])
+    if known is not None:
+        problems += _unscoreable(manifest, known, parsed.get("trajectory"))
     return Validation(manifest, problems, records)
 
 
-def _check(kind: str, item: str, data: bytes, name: str) -> tuple[Problem | None, object]:
+def _unscoreable(manifest: Manifest, known: PortalFacts, trajectory: object) -> list[Problem]:
+    """What the portal's review page would refuse as never scoreable, in its words."""
+    problems = []
+    if known.cannot_be_scored:
+        problems.append(Problem(manifest.display("manifest.toml"), None, known.cannot_be_scored))
+    if isinstance(trajectory, Trajectory):
+        rt_source = RTSource(manifest.rt.source if manifest.rt else "fit-trajectory")
+        reasons = estimate_time_problems(
+            estimate=Span.of(trajectory.t),
+            dataset=manifest.dataset,
+            dataset_span=known.dataset_span,
+            headline=known.headline,
+            minimum=ate_min_ground_truth_poses(rt_source),
+        )
+        shown = manifest.display(manifest.files["trajectory"])
+        problems += [Problem(shown, None, reason) for reason in reasons]
+    return problems
+
+
+def _read_rec(data: bytes, name: str, known: PortalFacts | None) -> object:
+    # Without the dataset's span a log in Unix time cannot be judged: refused, as the portal
+    # refuses it for a dataset without poseGT.
+    span = known.dataset_span if known is not None else None
+    return readers.read_rec(
+        data,
+        name=name,
+        dataset_start=span.start if span else None,
+        dataset_end=span.end if span else None,
+    )
+
+
+def _check(
+    kind: str, item: str, data: bytes, name: str, known: PortalFacts | None = None
+) -> tuple[Problem | None, object]:
     """(the problem, None) or (None, what the engine read: None for documents and archives)."""
     try:
         if not data:  # as the portal's size check says it, before any reader
@@ -97,6 +177,8 @@ def _check(kind: str, item: str, data: bytes, name: str) -> tuple[Problem | None
             uploads.check_archive(data, name)
         elif kind == "run":
             return None, readers.read_estimate(data, name=name)
+        elif item == "rec":
+            return None, _read_rec(data, name, known)
         else:
             return None, _READERS[item](data, name=name)
     except ScoringError as error:

@@ -108,9 +108,8 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
         if estimate is not None:
             minimum = ate_min_ground_truth_poses(EngineRTSource(submission.rt_source))
             problems += [
-                Unscoreable(Item.TRAJECTORY, message)
-                for message in estimate_time_problems(
-                    name=trajectory.original_name,
+                Unscoreable(Item.TRAJECTORY, f"{trajectory.original_name}: {reason}")
+                for reason in estimate_time_problems(
                     estimate=Span.of(estimate.t),
                     dataset=instance.dataset.key,
                     dataset_span=dataset_span,

@@ -63,13 +63,18 @@ def covered_segments(t: np.ndarray, *, gap: float = GAP_S) -> list[Segment]:
 
 
 def timestamps_inside_at_most(segments: Sequence[Segment], span: Span) -> int:
-    """An upper bound of the segments' timestamps inside `span` (exact unless one is cut)."""
+    """An upper bound of the segments' timestamps inside `span` (exact unless one is cut).
+
+    A cut segment counts whole, except where it only touches the span at one instant: there
+    it holds at most one timestamp (they increase strictly).
+    """
     if not segments:
         return 0
     table = np.asarray(segments, dtype=np.float64).reshape(-1, 3)
     first, last, count = table[:, 0], table[:, 1], table[:, 2]
     touching = (first <= span.end) & (last >= span.start)
-    return int(count[touching].sum())
+    instant = np.minimum(last, span.end) == np.maximum(first, span.start)
+    return int(np.where(instant, np.minimum(count, 1), count)[touching].sum())
 
 
 @dataclass(frozen=True)
@@ -84,15 +89,15 @@ class PoseCover:
 
 def estimate_time_problems(
     *,
-    name: str,
     estimate: Span,
     dataset: str,
     dataset_span: Span | None,
     headline: PoseCover | None,
     minimum: int,
 ) -> list[str]:
-    """Why a trajectory (item 13, or an SLE run) can never get an ATE; empty when it may.
+    """Why a trajectory (item 13) can never get an ATE; empty when it may.
 
+    Reasons, to be shown after the file's name (`name: reason`, as every file error).
     `dataset_span` None (no poseGT yet) checks nothing here: the BP instance's own check says
     it. `headline`: the poseGT the mandatory ATE is scored against; `minimum`: the GT
     timestamps its span must hold (`ate.ate_min_ground_truth_poses`).
@@ -101,7 +106,7 @@ def estimate_time_problems(
         return []
     if not estimate.overlaps(dataset_span):
         return [
-            f"{name}: its timestamps span {estimate} s, but the dataset {dataset} spans "
+            f"its timestamps span {estimate} s, but the dataset {dataset} spans "
             f"{dataset_span} s: timestamps are expected in the dataset's Unix seconds, "
             f"{dataset_span}"
         ]
@@ -109,7 +114,7 @@ def estimate_time_problems(
         return []
     if timestamps_inside_at_most(headline.segments, estimate) < minimum:
         return [
-            f"{name}: fewer than {minimum} ground-truth timestamps of the poseGT "
+            f"fewer than {minimum} ground-truth timestamps of the poseGT "
             f"({headline.label}, {headline.span} s) fall inside its time span {estimate} s: "
             "ATE could not be computed"
         ]

@@ -743,6 +743,11 @@ def _sle_facts(block: ScoreBlock, summary: dict[str, object]) -> None:
     ]
 
 
+REC_CONVERTED_NOTE = (
+    "REC timestamps were in the dataset's Unix time; converted to seconds from its start t0"
+)
+
+
 def _rec_facts(block: ScoreBlock, summary: dict[str, object]) -> None:
     block.facts.extend(
         [
@@ -754,6 +759,15 @@ def _rec_facts(block: ScoreBlock, summary: dict[str, object]) -> None:
             _fact("points fitted (log-log)", summary.get("points_fitted")),
         ]
     )
+    start = summary.get("dataset_start")
+    if isinstance(start, float):
+        block.facts.append(
+            Fact(
+                "time origin t0",
+                (Value(f"{start:.6f}", repr(start), "s (Unix)"),),
+                REC_CONVERTED_NOTE,
+            )
+        )
 
 
 def score_csv_text(score: Score, arrays: dict[str, np.ndarray]) -> str | None:
