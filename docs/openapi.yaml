@@ -2748,12 +2748,17 @@ components:
         instances:
           type: array
           items:
-            $ref: '#/components/schemas/Instance'
+            $ref: '#/components/schemas/DatasetInstance'
           readOnly: true
         ground_truth:
           type: array
           items:
             $ref: '#/components/schemas/SeriesRef'
+          readOnly: true
+        time_span:
+          allOf:
+          - $ref: '#/components/schemas/TimeSpan'
+          nullable: true
           readOnly: true
       required:
       - environment
@@ -2764,6 +2769,38 @@ components:
       - location
       - pose_sources
       - sensor_streams
+      - time_span
+    DatasetInstance:
+      type: object
+      properties:
+        key:
+          type: string
+          description: '`bp/dataset`.'
+        bp:
+          type: string
+        bp_name:
+          type: string
+        dataset:
+          type: string
+        location:
+          type: string
+        environment:
+          type: string
+        cannot_be_scored:
+          type: string
+          nullable: true
+          readOnly: true
+          description: Why no BS of this instance can be scored yet (ground truth
+            its mandatory measures need is missing), as the portal's review page says
+            it; null when it can.
+      required:
+      - bp
+      - bp_name
+      - cannot_be_scored
+      - dataset
+      - environment
+      - key
+      - location
     EnvironmentEnum:
       enum:
       - indoor
@@ -3186,6 +3223,39 @@ components:
           minimum: 1
           nullable: true
           description: 'Item 9: the number of the location''s mappingGT version.'
+    PoseCover:
+      type: object
+      properties:
+        source:
+          type: string
+          description: 'The poseGT source: groundtruth, gps, extended.'
+        label:
+          type: string
+        start:
+          type: number
+          format: double
+          description: Unix seconds.
+        end:
+          type: number
+          format: double
+          description: Unix seconds.
+        segments:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+            maxItems: 3
+            minItems: 3
+          description: 'Covered segments [first, last, poses]: runs of poseGT timestamps
+            no more than 1 s apart (Unix seconds).'
+      required:
+      - end
+      - label
+      - segments
+      - source
+      - start
     PoseSourceEnum:
       enum:
       - groundtruth
@@ -4091,6 +4161,26 @@ components:
       - filters
       - group_by
       - sort
+    TimeSpan:
+      type: object
+      properties:
+        start:
+          type: number
+          format: double
+          description: The first pose of the dataset's poseGTs, Unix s.
+        end:
+          type: number
+          format: double
+          description: The last pose of the dataset's poseGTs, Unix s.
+        pose_ground_truth:
+          type: array
+          items:
+            $ref: '#/components/schemas/PoseCover'
+          description: The current poseGT of each source, the headline (ATE's) first.
+      required:
+      - end
+      - pose_ground_truth
+      - start
     Token:
       type: object
       properties:
