@@ -3,8 +3,9 @@
 A researcher picks Bicocca_2009-02-25b (its real poseGTs stored), uploads the real
 `GraphSLAM Laser.csv` with its timestamps counted from 0, and reaches the review page: it says
 the BS cannot be scored, with both spans, and the Submit button is disabled. Uploading the
-real file in the dataset's Unix time clears it. Screenshots of the review page at 1366×768
-and 390×844 are kept in `test-artifacts/`.
+real file in the dataset's Unix time clears it; scored, its REC (in the dataset's Unix time)
+shows as converted. Screenshots of the review page and the BS page at 1366×768 and 390×844 are
+kept in `test-artifacts/`.
 """
 
 from __future__ import annotations
@@ -16,9 +17,10 @@ import pytest
 from playwright.sync_api import Page, expect
 
 from catalog.models import BPInstance, Dataset
-from groundtruth.models import GroundTruthKind
+from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.services import ground_truth_amend, ground_truth_series_get_or_create
 from scoring.engine import readers
+from scoring.services import submission_score
 from submissions.models import Item, Status, Submission
 from submissions.services import Upload, submission_file_attach
 from tests.uploads import tar_gz
@@ -30,6 +32,10 @@ PASSWORD = "Corridor-Kidnap-2026!"
 STEP_TIMEOUT_MS = 20_000
 DOC = b"# A document\n\nEnough to replicate the BS.\n"
 SIZES = {"desktop": (1366, 768), "phone": (390, 844)}
+T0 = 1235603336.014442  # the dataset's start: GT-extended's first pose
+# A REC log in the dataset's Unix time, as researchers' logs carry it: 0.5 s of running time
+# per second of data, once a second for 20 s.
+REC_UNIX = b"".join(f"{T0 + k:.6f} {0.5 * k:.6f}\n".encode() for k in range(1, 21))
 
 
 def _store_pose_gt(rawseeds) -> None:
@@ -95,7 +101,7 @@ def test_a_trajectory_counted_from_zero_is_refused_before_submit_with_both_spans
         (Item.FULL_OUTPUT, "output.tar.gz", tar_gz()),
         (Item.OUTPUT_FORMAT, "format.md", DOC),
         (Item.RT_EXPLANATION, "rt.md", DOC),
-        (Item.REC, "rec.txt", b"1 0.5\n2 1.0\n3 1.5\n"),
+        (Item.REC, "rec.txt", REC_UNIX),
     ):
         submission_file_attach(
             submission=submission, user=submission.owner, item=item, upload=Upload(name, content)
@@ -133,3 +139,18 @@ def test_a_trajectory_counted_from_zero_is_refused_before_submit_with_both_spans
     page.get_by_role("button", name="Submit").click()
     expect(page.locator("main")).to_contain_text("queued")
     assert Submission.objects.get(pk=submission.pk).status == Status.QUEUED
+
+    # Scored (the task's body, here in the test's process): the REC was converted, and the BS
+    # page says so with its origin.
+    submission_score(submission_id=submission.pk)
+    # The queued page follows the status by itself and reloads once it is scored.
+    expect(page.locator("main")).to_contain_text(
+        "REC timestamps were in the dataset's Unix time; converted to seconds from its start t0",
+        timeout=60_000,
+    )
+    expect(page.locator("main")).to_contain_text("1235603336.014442")
+    _screenshots(page, artifacts, "bs-page-rec-converted")
+    version = GroundTruthVersion.objects.get(series__source="extended")
+    page.goto(live_server.url + version.get_absolute_url())
+    expect(page.locator("main")).not_to_contain_text("segments")
+    _screenshots(page, artifacts, "gt-version-pose")
