@@ -264,7 +264,14 @@ ENTRIES: tuple[Entry, ...] = (
     ),
     _e("a-header-only", A, HEADER_ONLY, path="associations/header-only.txt", line=1),
     # ---- REC
-    _e("r-unix-time", R, "not Unix time", path="rec/unix-timestamps.txt", line=1),
+    # Refused without the dataset's span, and against one it is outside of (the demo's, 2026).
+    _e(
+        "r-unix-time",
+        R,
+        "seconds from the dataset's start",
+        path="rec/unix-timestamps.txt",
+        line=1,
+    ),
     _e(
         "r-decreasing",
         R,
