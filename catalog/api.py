@@ -17,7 +17,7 @@ from groundtruth.selectors import dataset_pose_covers, series_list
 from portal.api import ApiView
 from portal.api.errors import ApiError
 from scoring.engine.timespan import Span
-from submissions.scoreability import instance_problems
+from submissions.scoreability import instances_problems
 
 TAG = "catalog"
 
@@ -115,8 +115,7 @@ class DatasetInstanceSerializer(InstanceSerializer):
 
     @extend_schema_field(serializers.CharField(allow_null=True))
     def get_cannot_be_scored(self, instance: BPInstance) -> str | None:
-        problems = instance_problems(instance)
-        return problems[0] if problems else None
+        return self.context["cannot_be_scored"].get(instance.pk)
 
 
 class PoseCoverSerializer(serializers.Serializer):
@@ -149,8 +148,9 @@ class DatasetDetailSerializer(DatasetSerializer):
 
     @extend_schema_field(DatasetInstanceSerializer(many=True))
     def get_instances(self, dataset: Dataset) -> list[dict[str, object]]:
-        instances = selectors.dataset_instances(dataset).select_related("dataset__location")
-        return DatasetInstanceSerializer(instances, many=True).data
+        instances = list(selectors.dataset_instances(dataset).select_related("dataset__location"))
+        context = {"cannot_be_scored": instances_problems(instances)}
+        return DatasetInstanceSerializer(instances, many=True, context=context).data
 
     @extend_schema_field(TimeSpanSerializer(allow_null=True))
     def get_time_span(self, dataset: Dataset) -> dict[str, object] | None:

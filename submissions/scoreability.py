@@ -77,15 +77,27 @@ def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, st
     return notes
 
 
+def instances_problems(instances: Iterable[BPInstance]) -> dict[int, str]:
+    """Why no BS of each instance can be scored today (missing ground truth), by its pk."""
+    instances = list(instances)
+    problems = {}
+    for pk, note in instance_ground_truth_notes(instances).items():
+        instance = next(i for i in instances if i.pk == pk)
+        if note == NO_POSE_NOTE:
+            problems[pk] = missing_pose_ground_truth(
+                instance=str(instance), dataset=instance.dataset.key
+            )
+        else:
+            problems[pk] = missing_corner_list(
+                instance=str(instance), location=instance.dataset.location.key
+            )
+    return problems
+
+
 def instance_problems(instance: BPInstance) -> list[str]:
     """Why no BS of `instance` can be scored today (missing ground truth), or nothing."""
-    note = instance_ground_truth_notes([instance]).get(instance.pk)
-    if note == NO_POSE_NOTE:
-        return [missing_pose_ground_truth(instance=str(instance), dataset=instance.dataset.key)]
-    if note == NO_CORNERS_NOTE:
-        location = instance.dataset.location.key
-        return [missing_corner_list(instance=str(instance), location=location)]
-    return []
+    problem = instances_problems([instance]).get(instance.pk)
+    return [problem] if problem else []
 
 
 def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
