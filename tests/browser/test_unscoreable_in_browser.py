@@ -12,47 +12,26 @@ from __future__ import annotations
 
 import re
 
-import numpy as np
 import pytest
 from playwright.sync_api import Page, expect
 
-from catalog.models import BPInstance, Dataset
-from groundtruth.models import GroundTruthKind, GroundTruthVersion
-from groundtruth.services import ground_truth_amend, ground_truth_series_get_or_create
-from scoring.engine import readers
+from catalog.models import BPInstance
+from groundtruth.models import GroundTruthVersion
 from scoring.services import submission_score
 from submissions.models import Item, Status, Submission
 from submissions.services import Upload, submission_file_attach
+from tests.bicocca import BICOCCA, T0, counted_from_zero, store_pose_ground_truth
 from tests.uploads import tar_gz
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
-BICOCCA = "Bicocca_2009-02-25b"
 PASSWORD = "Corridor-Kidnap-2026!"
 STEP_TIMEOUT_MS = 20_000
 DOC = b"# A document\n\nEnough to replicate the BS.\n"
 SIZES = {"desktop": (1366, 768), "phone": (390, 844)}
-T0 = 1235603336.014442  # the dataset's start: GT-extended's first pose
 # A REC log in the dataset's Unix time, as researchers' logs carry it: 0.5 s of running time
 # per second of data, once a second for 20 s.
 REC_UNIX = b"".join(f"{T0 + k:.6f} {0.5 * k:.6f}\n".encode() for k in range(1, 21))
-
-
-def _store_pose_gt(rawseeds) -> None:
-    dataset = Dataset.objects.get(key=BICOCCA)
-    for source, suffix in (("groundtruth", "GROUNDTRUTH"), ("extended", "GT-extended")):
-        series = ground_truth_series_get_or_create(
-            kind=GroundTruthKind.POSE, dataset=dataset, source=source
-        )
-        name = f"{BICOCCA}-{suffix}.csv"
-        content = (rawseeds / BICOCCA / name).read_bytes()
-        ground_truth_amend(series=series, content=content, file_name=name, author=None)
-
-
-def _from_zero(path) -> bytes:
-    trajectory = readers.read_estimate(path)
-    rows = np.column_stack([trajectory.t - trajectory.t[0], trajectory.xy, trajectory.theta])
-    return "".join(f"{t:.6f}, {x:.6f}, {y:.6f}, {th:.6f}\n" for t, x, y, th in rows).encode()
 
 
 def _screenshots(page: Page, artifacts, name: str) -> None:
@@ -67,10 +46,10 @@ def test_a_trajectory_counted_from_zero_is_refused_before_submit_with_both_spans
 ):
     page.set_default_timeout(STEP_TIMEOUT_MS)
     page.set_viewport_size({"width": 1366, "height": 768})
-    _store_pose_gt(rawseeds)
+    store_pose_ground_truth(rawseeds)
     instance = BPInstance.objects.get(bp__key="laser", dataset__key=BICOCCA)
     relative = tmp_path / "graphslam-from-zero.csv"
-    relative.write_bytes(_from_zero(rawseeds / BICOCCA / "GraphSLAM Laser.csv"))
+    relative.write_bytes(counted_from_zero(rawseeds))
 
     page.goto(live_server.url + "/")
     page.get_by_role("link", name="Sign up").click()

@@ -13,7 +13,6 @@ import importlib
 import json
 import re
 
-import numpy as np
 import pytest
 from django.apps import apps
 from django.core.files.uploadedfile import SimpleUploadedFile
@@ -21,29 +20,24 @@ from django.urls import reverse
 from rest_framework.test import APIClient
 
 from catalog.models import BPInstance, Dataset
-from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from groundtruth.models import GroundTruthVersion
 from groundtruth.selectors import dataset_time_span
-from groundtruth.services import ground_truth_amend, ground_truth_series_get_or_create
-from scoring.engine import readers
 from scoring.engine.errors import FormatError
 from scoring.models import Score
 from scoring.services import submission_score
 from submissions.models import Item, Status, Submission
 from submissions.services import (
-    Details,
     SubmissionError,
     Upload,
-    submission_create,
     submission_file_attach,
     submission_submit,
 )
+from tests.bicocca import BICOCCA, T0, T1, counted_from_zero, laser_draft, store_pose_ground_truth
 from tests.factories import UserFactory
 from tests.uploads import tar_gz
 
 pytestmark = pytest.mark.django_db
 
-BICOCCA = "Bicocca_2009-02-25b"
-T0, T1 = 1235603336.014442, 1235605091.239062  # GT-extended's first and last pose
 DOC = b"# A document\n\nEnough to replicate the BS.\n"
 RELATIVE_MESSAGE = (
     "graphslam-from-zero.csv: its timestamps span 0.000000 … 1755.224620 s, but the dataset "
@@ -68,25 +62,14 @@ def graphslam(rawseeds) -> bytes:
 
 
 @pytest.fixture
-def from_zero(graphslam) -> bytes:
-    """The real trajectory with its timestamps counted from its first pose."""
-    trajectory = readers.read_estimate(graphslam, name="GraphSLAM Laser.csv")
-    rows = np.column_stack([trajectory.t - trajectory.t[0], trajectory.xy, trajectory.theta])
-    return "".join(f"{t:.6f}, {x:.6f}, {y:.6f}, {th:.6f}\n" for t, x, y, th in rows).encode()
+def from_zero(rawseeds) -> bytes:
+    return counted_from_zero(rawseeds)
 
 
 @pytest.fixture
 def bicocca_gt(rawseeds):
     """The real poseGTs of Bicocca_2009-02-25b, stored as a curator stores them."""
-    dataset = Dataset.objects.get(key=BICOCCA)
-    for source, suffix in (("groundtruth", "GROUNDTRUTH"), ("extended", "GT-extended")):
-        series = ground_truth_series_get_or_create(
-            kind=GroundTruthKind.POSE, dataset=dataset, source=source
-        )
-        name = f"{BICOCCA}-{suffix}.csv"
-        content = (rawseeds / BICOCCA / name).read_bytes()
-        ground_truth_amend(series=series, content=content, file_name=name, author=None)
-    return dataset
+    return store_pose_ground_truth(rawseeds)
 
 
 @pytest.fixture
@@ -96,30 +79,17 @@ def user():
 
 def _draft(user, trajectory: bytes, *, name="graphslam-from-zero.csv", rec: bytes | None = None):
     """A draft of a laser BS on Bicocca with every item D4.1 requires."""
-    submission = submission_create(
-        owner=user,
-        details=Details(
-            bp_instance=BPInstance.objects.get(bp__key="laser", dataset__key=BICOCCA),
-            title="GraphSLAM on Bicocca",
-            authors=["Ada Lovelace"],
-            corresponding_name="Ada Lovelace",
-            corresponding_email="ada@example.org",
-            sensor_streams=["laser", "odometry"],
-        ),
+    return laser_draft(
+        user,
+        {
+            Item.ALGORITHM: ("algorithm.md", DOC),
+            Item.FULL_OUTPUT: ("output.tar.gz", tar_gz()),
+            Item.OUTPUT_FORMAT: ("format.md", DOC),
+            Item.RT_EXPLANATION: ("rt.md", DOC),
+            Item.TRAJECTORY: (name, trajectory),
+            Item.REC: ("rec.txt", _rec() if rec is None else rec),
+        },
     )
-    files = {
-        Item.ALGORITHM: ("algorithm.md", DOC),
-        Item.FULL_OUTPUT: ("output.tar.gz", tar_gz()),
-        Item.OUTPUT_FORMAT: ("format.md", DOC),
-        Item.RT_EXPLANATION: ("rt.md", DOC),
-        Item.TRAJECTORY: (name, trajectory),
-        Item.REC: ("rec.txt", _rec() if rec is None else rec),
-    }
-    for item, (file_name, content) in files.items():
-        submission_file_attach(
-            submission=submission, user=user, item=item, upload=Upload(file_name, content)
-        )
-    return submission
 
 
 def _review(client, submission) -> str:
