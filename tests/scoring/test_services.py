@@ -8,11 +8,12 @@ import pytest
 from django.core import mail
 from django.utils import timezone
 
-from catalog.models import BPInstance, Location
+from catalog.models import BPInstance, Dataset, Location
 from groundtruth.models import GroundTruthKind
 from groundtruth.services import ground_truth_amend, ground_truth_series_get_or_create
 from portal.demo import demo_benchmark_seed, demo_solutions
 from scoring.engine.readers import read_associations
+from scoring.material import current_ground_truth
 from scoring.models import Score
 from scoring.services import submission_score, submissions_sweep
 from submissions.models import Status, Submission
@@ -89,7 +90,12 @@ def test_a_failure_says_which_measure_which_file_and_why_and_emails_the_author(
     demo, django_capture_on_commit_callbacks
 ):
     owner = UserFactory(email="author@example.org")
-    late = b"".join(b"%f, 0.0, 0.0, 0.0\n" % t for t in (2e9, 2e9 + 1, 2e9 + 2))
+    # Inside the poseGT's span, yet between two of its 50 Hz poses: the checks before submit
+    # (which read the stored spans, not the poses) let it through, and the worker fails it.
+    truth = current_ground_truth(Dataset.objects.get(key=DATASET))
+    gt_t = truth.pose(truth.headline_source).t
+    a, b = gt_t[100], gt_t[101]
+    late = b"".join(b"%.6f, 0.0, 0.0, 0.0\n" % (a + (b - a) * k / 4) for k in (1, 2, 3))
     submission = _submit(owner, demo["laser-slam"], trajectory=late, with_map=False)
     with django_capture_on_commit_callbacks(execute=True):
         submission_score(submission_id=submission.pk)
