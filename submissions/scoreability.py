@@ -89,7 +89,7 @@ def instances_problems(instances: Iterable[BPInstance]) -> dict[int, str]:
             )
         else:
             problems[pk] = missing_corner_list(
-                instance=str(instance), location=instance.dataset.location.key
+                instance=str(instance), location=instance.dataset.location.name
             )
     return problems
 

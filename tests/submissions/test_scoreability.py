@@ -26,6 +26,7 @@ from scoring.engine.errors import FormatError
 from scoring.models import Score
 from scoring.services import submission_score
 from submissions.models import Item, Status, Submission
+from submissions.scoreability import instance_ground_truth_notes, instance_problems
 from submissions.services import (
     SubmissionError,
     Upload,
@@ -324,3 +325,19 @@ def test_a_rec_uploaded_before_the_bp_instance_changed_is_checked_again(
     assert problems[-1].startswith(
         "REC running times (timestamp running_time): rec.txt:1: timestamps must count"
     )
+
+
+def test_an_instance_whose_bp_makes_me_mandatory_needs_the_corner_list(bicocca_gt):
+    instance = BPInstance.objects.get(bp__key="laser", dataset__key=BICOCCA)
+    assert instance_problems(instance) == []
+    instance.bp.mandatory_measures = [*instance.bp.mandatory_measures, "me"]
+    instance.bp.save()
+    instance = BPInstance.objects.get(pk=instance.pk)
+    assert instance_problems(instance) == [
+        "Laser SLAM on Bicocca_2009-02-25b: the location Bicocca has no mappingGT corner list "
+        "yet, and ME (mandatory for this BP) needs one: a BS of this BP instance cannot be "
+        "scored until a curator stores it"
+    ]
+    assert instance_ground_truth_notes([instance]) == {
+        instance.pk: "no mappingGT corners yet: cannot be scored"
+    }
