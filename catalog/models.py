@@ -27,6 +27,13 @@ class PoseSource(models.TextChoices):
 # The headline source is the first independent one the dataset has; GT-extended comes from
 # the robot's own laser, so it is the headline only where nothing independent exists.
 POSE_SOURCE_PRIORITY = (PoseSource.GROUNDTRUTH, PoseSource.GPS, PoseSource.EXTENDED)
+# What a column header, a chart or the client calls each source: the RAWSEEDS file's name,
+# which is how researchers quote the figure ("ATE against GT-extended").
+POSE_SOURCE_NAMES = {
+    PoseSource.GROUNDTRUTH.value: "GROUNDTRUTH",
+    PoseSource.GPS.value: "RTK-GPS",
+    PoseSource.EXTENDED.value: "GT-extended",
+}
 
 
 class Measure(models.TextChoices):

@@ -307,10 +307,10 @@ class Portal:
     def solution_publish(self, solution_id: int) -> dict:
         return self.json("POST", f"{API}/solutions/{solution_id}/publish/", expect=(200, 201))
 
-    def table(self, *, group_by: Sequence[str] = ()) -> dict:
+    def table(self, *, group_by: Sequence[str] = (), source: str = "") -> dict:
         """The whole score table as the API shows it to this user: every page's rows in one
         document, shaped as the page's JSON export (no page, size, num_pages)."""
-        params = [*_group_params(group_by), ("size", str(TABLE_PAGE_SIZE))]
+        params = [*_table_params(group_by, source), ("size", str(TABLE_PAGE_SIZE))]
         table = self.json("GET", f"{API}/table/", params=params)
         if not isinstance(table, dict) or not isinstance(table.get("rows"), list):
             raise ClientError("the API's score table has an unexpected shape")
@@ -324,16 +324,16 @@ class Portal:
         table["truncated"] = len(table["rows"]) < int(table.get("total") or 0)
         return table
 
-    def table_csv(self, *, group_by: Sequence[str] = ()) -> str:
+    def table_csv(self, *, group_by: Sequence[str] = (), source: str = "") -> str:
         """The score table page's own CSV export (the same file as the page's CSV link)."""
-        params = [*_group_params(group_by), ("format", "csv")]
+        params = [*_table_params(group_by, source), ("format", "csv")]
         response = self.request("GET", "/table/", params=params, headers={"Accept": "text/csv"})
         response.encoding = response.encoding or "utf-8"
         return response.text
 
 
-def _group_params(group_by: Sequence[str]) -> list[tuple[str, str]]:
-    return [("group", field) for field in group_by]
+def _table_params(group_by: Sequence[str], source: str) -> list[tuple[str, str]]:
+    return [("group", field) for field in group_by] + ([("source", source)] if source else [])
 
 
 def _reason(error: requests.RequestException) -> str:

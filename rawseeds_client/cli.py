@@ -4,8 +4,9 @@
     rawseeds-portal validate FOLDER
     rawseeds-portal submit FOLDER [--wait] [--json] [--no-validate]
     rawseeds-portal list [--json]
+    rawseeds-portal show ID [--json]
     rawseeds-portal publish ID
-    rawseeds-portal table [--group-by FIELD] [--format csv|json]
+    rawseeds-portal table [--group-by FIELD] [--source SOURCE] [--format csv|json]
 
 Exit codes: 0 done; 1 the server failed, or scoring did; 2 bad input (a bad folder, a
 refused upload, not logged in). Problems go to stderr as `file:line: reason`, as
@@ -36,7 +37,15 @@ POLL_FIRST_S = 1.0
 POLL_MAX_S = 5.0
 MEASURES = ("ate", "rpe", "me", "sle", "rec")
 # Keys of a score that say where it comes from, shown in its heading, not as figures.
-_PROVENANCE = ("gt_source", "gt_versions", "engine_version", "score_id", "error", "arrays_url")
+_PROVENANCE = (
+    "gt_source",
+    "gt_source_name",
+    "gt_versions",
+    "engine_version",
+    "score_id",
+    "error",
+    "arrays_url",
+)
 _STATS = ("mean", "std", "ci3_low", "ci3_high")
 _FIRST = ("translation", "rotation", "normalized", "realtime_factor", "growth_exponent", "shape")
 
@@ -167,17 +176,38 @@ def _versions_text(versions: object) -> str:
     return "GT " + ", ".join(texts)
 
 
-def scores_text(scores: dict) -> str:
-    """The scores of a BS for people: one heading per measure, one line per figure."""
+def _score_entries(scores: dict, by_source: dict | None) -> list[tuple[str, object, bool]]:
+    """(measure, score, is the headline of several) for every score to show: each measure's
+    headline, then its scores against the other poseGT sources (the API's order)."""
+    by_source = by_source if isinstance(by_source, dict) else {}
+    known = set(scores) | set(by_source)
+    entries = []
+    for measure in [m for m in MEASURES if m in known] + sorted(known - set(MEASURES)):
+        headline = scores.get(measure)
+        others = by_source.get(measure) if isinstance(by_source.get(measure), dict) else {}
+        headline_id = headline.get("score_id") if isinstance(headline, dict) else None
+        others = [
+            score
+            for score in others.values()
+            if not (isinstance(score, dict) and score.get("score_id") == headline_id)
+        ]
+        if headline is not None:
+            entries.append((measure, headline, bool(others)))
+        entries += [(measure, score, False) for score in others]
+    return entries
+
+
+def scores_text(scores: dict, by_source: dict | None = None) -> str:
+    """The scores of a BS for people: one heading per measure and poseGT source (`ATE
+    against GROUNDTRUTH (headline)`, then `ATE against GT-extended`), one line per figure."""
     lines: list[str] = []
-    names = [m for m in MEASURES if m in scores] + sorted(set(scores) - set(MEASURES))
-    for measure in names:
-        score = scores[measure]
+    for measure, score, marked in _score_entries(scores, by_source):
         if not isinstance(score, dict):
             lines.append(f"{measure.upper()}: {score}")
             continue
+        source = score.get("gt_source_name") or score.get("gt_source")
         where = [
-            f"against {score['gt_source']}" if score.get("gt_source") else "",
+            f"against {source}" + (" (headline)" if marked else "") if source else "",
             _versions_text(score.get("gt_versions")),
             f"engine {score['engine_version']}" if score.get("engine_version") else "",
         ]
@@ -328,7 +358,28 @@ def cmd_submit(args: argparse.Namespace) -> int:
     if args.json:
         _json_out(scores)
     else:
-        print(scores_text(scores))
+        print(scores_text(scores, solution.get("scores_by_source")))
+    return EXIT_OK
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    portal, _ = _portal()
+    solution = portal.solution(args.id)
+    if args.json:
+        _json_out(solution)
+        return EXIT_OK
+    print(f"BS {solution.get('id', args.id)}: {_field(solution, 'title')}")
+    parts = (_field(solution, "bp"), _field(solution, "dataset"))
+    where = " on ".join(part for part in parts if part)
+    state = _field(solution, "status") + (", published" if solution.get("published") else "")
+    print(f"  {state}" + (f"; {where}" if where else ""))
+    if solution.get("page_url"):
+        print(f"  {solution['page_url']}")
+    if solution.get("failure"):
+        print(f"  failure: {solution['failure']}")
+    text = scores_text(solution.get("scores") or {}, solution.get("scores_by_source"))
+    if text:
+        print(text)
     return EXIT_OK
 
 
@@ -409,9 +460,9 @@ def cmd_table(args: argparse.Namespace) -> int:
     portal, _ = _portal()
     group_by = [field for value in args.group_by for field in value.split(",") if field]
     if args.format == "json":
-        _json_out(portal.table(group_by=group_by))
+        _json_out(portal.table(group_by=group_by, source=args.source))
     else:
-        sys.stdout.write(portal.table_csv(group_by=group_by))
+        sys.stdout.write(portal.table_csv(group_by=group_by, source=args.source))
     return EXIT_OK
 
 
@@ -487,6 +538,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="the API's JSON")
     p.set_defaults(handler=cmd_list)
 
+    p = commands.add_parser("show", help="a BS's state and its scores against every poseGT")
+    p.add_argument("id", type=_positive_id, metavar="ID", help="the BS's id (see list)")
+    p.add_argument("--json", action="store_true", help="the API's JSON")
+    p.set_defaults(handler=cmd_show)
+
     p = commands.add_parser("publish", help="show a scored BS in the score table")
     p.add_argument("id", type=_positive_id, metavar="ID", help="the BS's id (see list)")
     p.add_argument("--json", action="store_true", help="the API's JSON")
@@ -499,6 +555,13 @@ def _parser() -> argparse.ArgumentParser:
         default=[],
         metavar="FIELD",
         help="group by dataset, location, bp, … (twice, or comma-separated, for two levels)",
+    )
+    p.add_argument(
+        "--source",
+        default="",
+        metavar="SOURCE",
+        help="the poseGT source of the ATE column: groundtruth, gps, extended (default: each "
+        "dataset's headline); the CSV has every source's ATE mean as ate_<source> anyway",
     )
     p.add_argument("--format", choices=("csv", "json"), default="csv")
     p.set_defaults(handler=cmd_table)

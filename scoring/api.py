@@ -16,6 +16,7 @@ from rest_framework.response import Response
 
 from portal.api import ApiView
 from scoring.leaderboard import (
+    ATE_SOURCES,
     DEFAULT_PAGE_SIZE,
     DEFAULT_SORT,
     FIGURE_COLUMNS,
@@ -41,6 +42,9 @@ class TableViewSerializer(serializers.Serializer):
     group_by = serializers.ListField(child=serializers.CharField())
     sort = serializers.CharField()
     filters = serializers.DictField(child=serializers.CharField())
+    source = serializers.ChoiceField(
+        choices=ATE_SOURCES, allow_null=True, help_text="ATE's poseGT source; null: headline."
+    )
 
 
 class TableColumnSerializer(serializers.Serializer):
@@ -83,6 +87,13 @@ TableRowSerializer = type(
         "environment": serializers.CharField(),
         "sensors": serializers.ListField(child=serializers.CharField()),
         **_figure_fields(),
+        "ate_source": serializers.CharField(
+            allow_null=True, help_text="The poseGT source of ate_mean."
+        ),
+        "ate_by_source": serializers.DictField(
+            child=serializers.FloatField(allow_null=True),
+            help_text="The ATE mean against each poseGT source (null: none there).",
+        ),
         "rec_shape": serializers.CharField(allow_null=True),
         "admissible": serializers.BooleanField(),
         "submitted_at": serializers.DateTimeField(allow_null=True),
@@ -154,6 +165,13 @@ TABLE_PARAMETERS = [
     ),
     OpenApiParameter("text", OpenApiTypes.STR, description="In titles and authors."),
     OpenApiParameter(
+        "source",
+        OpenApiTypes.STR,
+        enum=list(ATE_SOURCES),
+        description="The poseGT source of the ATE column (default: each dataset's headline); "
+        "sorting and the groups' bests follow it.",
+    ),
+    OpenApiParameter(
         "page",
         {"type": "integer", "minimum": 1, "maximum": MAX_PAGE},
         description="A page past the last is the last.",
@@ -193,6 +211,7 @@ class ScoreTableView(ApiView):
             filters=dict(params.filters),
             page=params.page,
             page_size=params.page_size,
+            source=params.source,
         )
         body = json.loads(table_json(table))
         body.update(page=table.page, size=table.page_size, num_pages=table.num_pages)

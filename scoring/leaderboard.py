@@ -42,9 +42,18 @@ from django.db.models import Count, Expression, F, Min, Q, QuerySet, TextField, 
 from django.db.models.expressions import OrderBy
 from django.db.models.functions import Cast, FirstValue, NullIf
 
-from catalog.models import BenchmarkProblem, Dataset, EnvironmentType, Location, SensorStream
+from catalog.models import (
+    POSE_SOURCE_NAMES,
+    BenchmarkProblem,
+    Dataset,
+    EnvironmentType,
+    Location,
+    PoseSource,
+    SensorStream,
+)
 from portal.roles import is_reviewer
 from scoring.models import Score, TableEntry
+from scoring.numbers import figure_latex
 from scoring.table import LOWER_IS_BETTER
 
 User = AbstractBaseUser | AnonymousUser
@@ -102,6 +111,12 @@ class Column:
     best_by: str = ""  # a measure: the field whose minimum is the group's best
     descending_first: bool = False  # the first click on its header sorts it descending
     latex_label: str = ""  # LaTeX source (written here, never user text)
+    field: str = ""  # the TableEntry field of its figure, when it is not `key`
+    source: str = ""  # ATE: the poseGT source it is against ("" each dataset's headline)
+
+    @property
+    def value_field(self) -> str:
+        return self.field or self.key
 
     @property
     def is_figure(self) -> bool:
@@ -170,6 +185,54 @@ COLUMNS: tuple[Column, ...] = (
 )
 COLUMN_BY_KEY = {column.key: column for column in COLUMNS}
 FIGURE_COLUMNS = tuple(column for column in COLUMNS if column.is_figure)
+# `?source=`: the ATE column against one poseGT source for every row; absent, each row's
+# dataset's headline source (its independent GT: GROUNDTRUTH indoors, RTK-GPS outdoors).
+ATE_SOURCES = tuple(PoseSource.values)
+HEADLINE_SOURCE_LABEL = "headline poseGT"
+
+
+def ate_source_field(source: str) -> str:
+    """The TableEntry field of the ATE mean against `source` ("" the headline's)."""
+    return f"ate_{source}" if source else "ate_mean"
+
+
+def _ate_column(source: str) -> Column:
+    name = POSE_SOURCE_NAMES[source]
+    headline = COLUMN_BY_KEY["ate_mean"]
+    field_name = ate_source_field(source)
+    return replace(
+        headline,
+        label=f"ATE mean vs {name}",
+        order=(_field(field_name),),
+        vector=field_name,
+        best_by=field_name,
+        latex_label=f"ATE [m] vs {latex_escape(name)}",
+        field=field_name,
+        source=source,
+    )
+
+
+def columns_for(source: str) -> tuple[Column, ...]:
+    """The table's columns with the ATE column against `source` (the keys stay the same: a
+    view's sort and exports keep their names whatever the source)."""
+    if not source:
+        return COLUMNS
+    ate = _ate_column(source)
+    return tuple(ate if column.key == "ate_mean" else column for column in COLUMNS)
+
+
+def figure_columns_for(source: str) -> tuple[Column, ...]:
+    return tuple(column for column in columns_for(source) if column.is_figure)
+
+
+def source_validate(source: str) -> str:
+    if source and source not in ATE_SOURCES:
+        raise TableParamError(
+            "source", f"no poseGT source {source!r}; known: {', '.join(ATE_SOURCES)}"
+        )
+    return source
+
+
 # What the labels of a D4.1 vector's items are (REC's vector is its own summary).
 VECTOR_LABELS = ("mean", "std", "mean − 3σ", "mean + 3σ")
 REC_VECTOR_LABELS = ("total running time (s)", "real-time factor", "growth exponent b", "shape")
@@ -281,6 +344,7 @@ class TableParams:
     page: int = 1
     page_size: int = DEFAULT_PAGE_SIZE
     format: str = ""
+    source: str = ""  # ATE's poseGT source; "" each dataset's headline
 
     def query(self, **changes: object) -> str:
         """The query string of this state with `changes` applied (None removes a value);
@@ -288,6 +352,8 @@ class TableParams:
         state = replace(self, **changes) if changes else self
         pairs: list[tuple[str, str]] = [("group", key) for key in state.group_by]
         pairs += [(key, state.filters[key]) for key in FILTER_FIELDS if state.filters.get(key)]
+        if state.source:
+            pairs.append(("source", state.source))
         if state.sort != DEFAULT_SORT:
             pairs.append(("sort", state.sort))
         if state.page_size != DEFAULT_PAGE_SIZE:
@@ -299,7 +365,7 @@ class TableParams:
         return urlencode(pairs)
 
 
-QUERY_PARAMS = frozenset({"group", "sort", "page", "size", "format", *FILTER_FIELDS})
+QUERY_PARAMS = frozenset({"group", "sort", "page", "size", "format", "source", *FILTER_FIELDS})
 
 
 def _values(query: Mapping[str, object], name: str) -> list[str]:
@@ -372,7 +438,8 @@ def table_params_from_query(
     Parameters: `group` (repeated, or comma-separated; 0–2 of dataset, location, bp,
     sensors, environment), `sort` (a column key, `-` for descending), the filters `bp`,
     `dataset`, `location` (catalog keys), `environment`, `sensors` (stream keys joined by
-    `+`), `text` (in titles and authors), `page`, `size` and `format` (csv, json, latex).
+    `+`), `text` (in titles and authors), `page`, `size`, `format` (csv, json, latex) and
+    `source` (the poseGT source of the ATE column: groundtruth, gps, extended).
     Empty values count as absent (an unset form field). Anything else → TableParamError.
     """
     unknown = sorted(set(query.keys()) - QUERY_PARAMS)
@@ -427,6 +494,7 @@ def table_params_from_query(
         page=_integer(_single(query, "page"), "page", 1, MAX_PAGE, 1),
         page_size=_integer(_single(query, "size"), "size", 1, MAX_PAGE_SIZE, DEFAULT_PAGE_SIZE),
         format=export,
+        source=source_validate(_single(query, "source")),
     )
 
 
@@ -474,7 +542,7 @@ class TableRow:
     location_name: str
     environment: str
     sensors: str
-    figures: dict[str, float | None]  # FIGURE_COLUMNS keys
+    figures: dict[str, float | None]  # FIGURE_COLUMNS keys (ATE: against the view's source)
     rec_shape: str
     admissible: bool
     submitted_at: datetime | None
@@ -483,6 +551,8 @@ class TableRow:
     hidden: bool
     rescoring: bool
     group_path: tuple[object, ...]
+    ate_source: str = ""  # the poseGT source of figures["ate_mean"]
+    ate_by_source: dict[str, float | None] = field(default_factory=dict)
 
     def value(self, key: str) -> object:
         """The value of a column (None for a missing one)."""
@@ -519,6 +589,15 @@ class ScoreTable:
     groups: list[Group]  # the whole view's, nested for two levels
     overall: Group  # the whole view as one group: its count and bests
     page_groups: list[PageGroup]  # this page's rows under their groups
+    source: str = ""  # the ATE column's poseGT source ("" each row's headline)
+
+    @property
+    def columns(self) -> tuple[Column, ...]:
+        return columns_for(self.source)
+
+    @property
+    def figure_columns(self) -> tuple[Column, ...]:
+        return figure_columns_for(self.source)
 
     @property
     def sort_column(self) -> Column:
@@ -579,9 +658,16 @@ def _best_of(candidates: Iterable[Best]) -> Best | None:
     return min(candidates, key=lambda b: (b.rank, b.submission_id), default=None)
 
 
-def _rollup(field_key: str, label: str, key: str, path: tuple, children: list[Group]) -> Group:
+def _rollup(
+    field_key: str,
+    label: str,
+    key: str,
+    path: tuple,
+    children: list[Group],
+    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+) -> Group:
     best = {}
-    for column in FIGURE_COLUMNS:
+    for column in figures:
         chosen = _best_of(c.best[column.key] for c in children if column.key in c.best)
         if chosen is not None:
             best[column.key] = chosen
@@ -604,7 +690,9 @@ def _group_label(level: GroupField, value: object) -> str:
 
 
 def _leaf_groups(
-    queryset: QuerySet[TableEntry], levels: list[GroupField]
+    queryset: QuerySet[TableEntry],
+    levels: list[GroupField],
+    figures: tuple[Column, ...] = FIGURE_COLUMNS,
 ) -> list[tuple[Group, dict[str, object]]]:
     """The innermost groups (or the whole view when ungrouped), with counts and bests, each
     with its aggregate row (which also carries the outer levels' labels, for the roll-up)."""
@@ -619,7 +707,7 @@ def _leaf_groups(
             ]
         )
     )
-    minima = {f"min_{c.key}": Min(c.best_by) for c in FIGURE_COLUMNS}
+    minima = {f"min_{c.key}": Min(c.best_by) for c in figures}
     # 1. Counts and minima per group, over the whole filtered view.
     if levels:
         order = [name for level in levels for name in (*level.order, level.column)]
@@ -635,15 +723,16 @@ def _leaf_groups(
     # ordered by the measure, then by id. A group's minimum rows are all among them and
     # nothing of the group is lower, so the first is its best; the window sorts a handful.
     candidates = Q()
-    for column in FIGURE_COLUMNS:
+    for column in figures:
         minima_of_column = {a[f"min_{column.key}"] for a in aggregates} - {None}
         if minima_of_column:
             candidates |= Q(**{f"{column.best_by}__in": sorted(minima_of_column)})
     partition = [F(name) for name in identity] or None
     windows: dict[str, Window] = {}
-    for column in FIGURE_COLUMNS:
+    for column in figures:
         order = [F(column.best_by).asc(nulls_last=True), F("submission_id").asc()]
-        for suffix, source in (("id", "submission_id"), ("title", "title"), ("value", column.key)):
+        picked = (("id", "submission_id"), ("title", "title"), ("value", column.value_field))
+        for suffix, source in picked:
             windows[f"best_{column.key}_{suffix}"] = Window(
                 FirstValue(source), partition_by=partition, order_by=order
             )
@@ -664,7 +753,7 @@ def _leaf_groups(
         path = tuple(aggregate[name] for name in identity)
         picks = best_rows.get(path, {})
         best = {}
-        for column in FIGURE_COLUMNS:
+        for column in figures:
             rank = aggregate[f"min_{column.key}"]
             value = picks.get(f"best_{column.key}_value")
             if rank is None or value is None:
@@ -689,7 +778,11 @@ def _leaf_groups(
     return groups
 
 
-def _nest(leaves: list[tuple[Group, dict[str, object]]], levels: list[GroupField]) -> list[Group]:
+def _nest(
+    leaves: list[tuple[Group, dict[str, object]]],
+    levels: list[GroupField],
+    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+) -> list[Group]:
     """The top level of the groups: the leaves, or for two levels their roll-ups."""
     if len(levels) < 2:
         return [group for group, _ in leaves]
@@ -705,6 +798,7 @@ def _nest(leaves: list[tuple[Group, dict[str, object]]], levels: list[GroupField
                 str(first[outer.public]),
                 (identity,),
                 [group for group, _ in members],
+                figures,
             )
         )
     return nested
@@ -732,10 +826,16 @@ _ROW_FIELDS = (
     "dataset_id",
     "location_id",
     *(column.key for column in FIGURE_COLUMNS),
+    "ate_source",
+    *(ate_source_field(source) for source in ATE_SOURCES),
 )
 
 
-def _row(values: dict[str, object], identity: list[str]) -> TableRow:
+def _row(
+    values: dict[str, object],
+    identity: list[str],
+    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+) -> TableRow:
     return TableRow(
         submission_id=values["submission_id"],
         title=values["title"],
@@ -747,7 +847,7 @@ def _row(values: dict[str, object], identity: list[str]) -> TableRow:
         location_name=values["location__name"],
         environment=values["environment"],
         sensors=values["sensors"],
-        figures={column.key: values[column.key] for column in FIGURE_COLUMNS},
+        figures={column.key: values[column.value_field] for column in figures},
         rec_shape=values["rec_shape"],
         admissible=values["admissible"],
         submitted_at=values["submitted_at"],
@@ -756,6 +856,9 @@ def _row(values: dict[str, object], identity: list[str]) -> TableRow:
         hidden=not values["published"],
         rescoring=values["rescoring"],
         group_path=tuple(values[name] for name in identity),
+        ate_source=next((c.source for c in figures if c.key == "ate_mean" and c.source), "")
+        or values["ate_source"],
+        ate_by_source={s: values[ate_source_field(s)] for s in ATE_SOURCES},
     )
 
 
@@ -789,8 +892,10 @@ def score_table(
     filters: Mapping[str, str] | None = None,
     page: int = 1,
     page_size: int = DEFAULT_PAGE_SIZE,
+    source: str = "",
 ) -> ScoreTable:
-    """One page of the score table as `user` may see it.
+    """One page of the score table as `user` may see it, its ATE against `source` (each
+    dataset's headline poseGT source when empty).
 
     Rows are ordered by the group keys, then by `sort` (missing values last in both
     directions), then by BS id. Groups (and the overall count and bests) are the whole
@@ -804,12 +909,14 @@ def score_table(
         raise TableParamError("size", f"{page_size} is outside 1–{EXPORT_MAX_ROWS}")
     if page < 1:
         raise TableParamError("page", f"{page} is below 1")
+    figures = figure_columns_for(source_validate(source))
+    column = next((c for c in figures if c.key == column.key), column)
     queryset = _filtered(table_entries_visible_to(user), filters)
 
-    leaves = _leaf_groups(queryset, levels)
+    leaves = _leaf_groups(queryset, levels, figures)
     if levels:
-        groups = _nest(leaves, levels)
-        overall = _rollup("", "all", "", (), [group for group, _ in leaves])
+        groups = _nest(leaves, levels, figures)
+        overall = _rollup("", "all", "", (), [group for group, _ in leaves], figures)
         overall.children = groups
     else:
         groups = []
@@ -824,7 +931,7 @@ def score_table(
         values = queryset.order_by(*_ordering(levels, column, descending)).values(*_ROW_FIELDS)[
             start : start + page_size
         ]
-        rows = [_row(item, identity) for item in values]
+        rows = [_row(item, identity, figures) for item in values]
     return ScoreTable(
         group_by=tuple(level.key for level in levels),
         sort=sort,
@@ -837,6 +944,7 @@ def score_table(
         groups=groups,
         overall=overall,
         page_groups=_page_groups(rows, groups, len(levels)),
+        source=source,
     )
 
 
@@ -845,24 +953,34 @@ def score_table(
 
 
 def instance_entries(
-    *, user: User | None, bp_key: str, dataset_key: str, limit: int = COMPARE_CANDIDATES
+    *,
+    user: User | None,
+    bp_key: str,
+    dataset_key: str,
+    source: str = "",
+    limit: int = COMPARE_CANDIDATES,
 ) -> list[TableRow]:
-    """The BSs of one BP instance the user may see, best ATE first (missing last)."""
+    """The BSs of one BP instance the user may see, best ATE (against `source`, the
+    headline's when empty) first, missing last."""
     values = (
         table_entries_visible_to(user)
         .filter(bp__key=bp_key, dataset__key=dataset_key)
-        .order_by(F("ate_mean").asc(nulls_last=True), "submission_id")
+        .order_by(
+            F(ate_source_field(source_validate(source))).asc(nulls_last=True), "submission_id"
+        )
         .values(*_ROW_FIELDS)[:limit]
     )
-    return [_row(item, []) for item in values]
+    return [_row(item, [], figure_columns_for(source)) for item in values]
 
 
-def headline_ate_scores(*, submission_ids: list[int]) -> dict[int, Score]:
-    """The newest headline ATE score of each BS (the one its table row shows), with the GT
-    versions it was computed against. Two queries whatever the number of BSs."""
+def ate_scores(*, submission_ids: list[int], source: str = "") -> dict[int, Score]:
+    """The newest ATE score of each BS against `source` (the headline one when empty: the
+    one its table row shows), with the GT versions it was computed against. Two queries
+    whatever the number of BSs."""
     scores: dict[int, Score] = {}
+    against = {"gt_source": source} if source else {"headline": True}
     queryset = (
-        Score.objects.filter(submission_id__in=submission_ids, measure="ate", headline=True)
+        Score.objects.filter(submission_id__in=submission_ids, measure="ate", **against)
         .prefetch_related("gt_versions__series")
         .order_by("submission_id", "-created_at", "-pk")
     )
@@ -872,10 +990,11 @@ def headline_ate_scores(*, submission_ids: list[int]) -> dict[int, Score]:
 
 
 def compare_ids_from_query(query: Mapping[str, object]) -> list[int]:
-    """The `bs` parameters of a comparison URL: distinct BS ids, at most MAX_COMPARE."""
-    unknown = sorted(set(query.keys()) - {"bs"})
+    """The `bs` parameters of a comparison URL: distinct BS ids, at most MAX_COMPARE (its
+    `source` is read by `compare_source_from_query`)."""
+    unknown = sorted(set(query.keys()) - {"bs", "source"})
     if unknown:
-        raise TableParamError(unknown[0], "unknown parameter; known: bs")
+        raise TableParamError(unknown[0], "unknown parameter; known: bs, source")
     ids: list[int] = []
     for text in _values(query, "bs"):
         for part in text.split(","):
@@ -888,8 +1007,24 @@ def compare_ids_from_query(query: Mapping[str, object]) -> list[int]:
     return ids
 
 
+def compare_source_from_query(query: Mapping[str, object]) -> str:
+    return source_validate(_single(query, "source"))
+
+
 # --------------------------------------------------------------------------------------------
 # Exports: the whole filtered, sorted view (score_table with page_size=EXPORT_MAX_ROWS)
+
+# Beside each figure its D4.1 vector's other items, as the JSON's `vectors` has them (REC's
+# vector is its own summary: total running time, real-time factor, growth exponent, shape).
+_VECTOR_SUFFIXES = ("std", "ci3_low", "ci3_high")
+_REC_CSV = (("rec_total_s", 0), ("rec_growth_exponent", 2))
+
+
+def _csv_figure_names(column: Column) -> list[str]:
+    if column.vector == "rec":
+        return [column.key, *(name for name, _ in _REC_CSV)]
+    return [column.key, *(f"{column.key}_{suffix}" for suffix in _VECTOR_SUFFIXES)]
+
 
 CSV_COLUMNS = (
     "submission_id",
@@ -900,7 +1035,9 @@ CSV_COLUMNS = (
     "location",
     "environment",
     "sensors",
-    *(column.key for column in FIGURE_COLUMNS),
+    *(name for column in FIGURE_COLUMNS for name in _csv_figure_names(column)),
+    "ate_source",
+    *(ate_source_field(source) for source in ATE_SOURCES),
     "rec_shape",
     "admissible",
     "submitted_at",
@@ -922,11 +1059,24 @@ def _finite(number: object) -> object:
     return number
 
 
-def _csv_record(row: TableRow) -> list[object]:
-    figures = [
-        "" if _finite(row.figures[c.key]) is None else repr(row.figures[c.key])
-        for c in FIGURE_COLUMNS
-    ]
+def _csv_number(value: object) -> str:
+    return repr(value) if isinstance(value, int | float) and _finite(value) is not None else ""
+
+
+def _csv_figures(row: TableRow, column: Column) -> list[str]:
+    vector = row.vectors.get(column.vector)
+    vector = vector if isinstance(vector, list) else []
+
+    def item(index: int) -> str:
+        return _csv_number(vector[index]) if index < len(vector) else ""
+
+    if column.vector == "rec":
+        return [_csv_number(row.figures[column.key]), *(item(i) for _, i in _REC_CSV)]
+    return [_csv_number(row.figures[column.key]), item(1), item(2), item(3)]
+
+
+def _csv_record(row: TableRow, figure_columns: tuple[Column, ...]) -> list[object]:
+    figures = [text for c in figure_columns for text in _csv_figures(row, c)]
     return [
         row.submission_id,
         _csv_text(row.title),
@@ -937,6 +1087,8 @@ def _csv_record(row: TableRow) -> list[object]:
         row.environment,
         row.sensors,
         *figures,
+        row.ate_source,
+        *(_csv_number(row.ate_by_source.get(source)) for source in ATE_SOURCES),
         row.rec_shape,
         "yes" if row.admissible else "no",
         row.submitted_at.isoformat() if row.submitted_at else "",
@@ -948,12 +1100,14 @@ def _csv_record(row: TableRow) -> list[object]:
 
 def table_csv(table: ScoreTable) -> str:
     """The rows as CSV: one header line, then a line per BS, in the view's order; figures
-    at full precision, missing ones empty."""
+    at full precision with their D4.1 vectors, missing ones empty; `ate_source` names the
+    poseGT source of each row's ATE (the view's `source`, or the row's headline), and
+    `ate_<source>` gives its ATE mean against every source."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
     for row in table.rows:
-        writer.writerow(_csv_record(row))
+        writer.writerow(_csv_record(row, table.figure_columns))
     return out.getvalue()
 
 
@@ -970,6 +1124,8 @@ def row_json(row: TableRow) -> dict[str, object]:
         "environment": row.environment,
         "sensors": row.sensors.split("+") if row.sensors else [],
         **row.figures,
+        "ate_source": row.ate_source or None,
+        "ate_by_source": row.ate_by_source,
         "rec_shape": row.rec_shape or None,
         "admissible": row.admissible,
         "submitted_at": row.submitted_at.isoformat() if row.submitted_at else None,
@@ -1002,7 +1158,12 @@ def table_json(table: ScoreTable) -> str:
     """The view (grouping, sort, filters), the columns, every row with its figures and D4.1
     vectors, the groups with their counts and bests, and the overall bests."""
     document = {
-        "view": {"group_by": list(table.group_by), "sort": table.sort, "filters": table.filters},
+        "view": {
+            "group_by": list(table.group_by),
+            "sort": table.sort,
+            "filters": table.filters,
+            "source": table.source or None,
+        },
         "total": table.total,
         "exported": len(table.rows),
         "truncated": table.truncated,
@@ -1014,7 +1175,7 @@ def table_json(table: ScoreTable) -> str:
                 "lower_is_better": c.lower_is_better if c.is_figure else None,
                 "vector": c.vector or None,
             }
-            for c in COLUMNS
+            for c in table.columns
         ],
         "vector_items": {"default": list(VECTOR_LABELS), "rec": list(REC_VECTOR_LABELS)},
         "rows": [row_json(row) for row in table.rows],
@@ -1056,14 +1217,9 @@ def latex_escape(text: str) -> str:
     return _LATEX_PATTERN.sub(lambda m: _LATEX_SPECIALS[m.group()], text)
 
 
-def _latex_number(value: float | None, decimals: int, bold: bool) -> str:
-    value = _finite(value)
-    if value is None:
-        return "--"
-    text = f"{abs(value):.{decimals}f}"
-    if value < 0 and float(text) != 0.0:
-        text = "$-$" + text
-    return rf"\textbf{{{text}}}" if bold else text
+def _latex_number(value: float | None, bold: bool) -> str:
+    text = figure_latex(value)
+    return rf"\textbf{{{text}}}" if bold and text != "--" else text
 
 
 def _latex_columns(table: ScoreTable) -> list[Column]:
@@ -1078,14 +1234,15 @@ def _latex_columns(table: ScoreTable) -> list[Column]:
         "rec_shape",
         "admissible",
     ]
-    return [COLUMN_BY_KEY[key] for key in keys if key not in table.group_by]
+    by_key = {column.key: column for column in table.columns}
+    return [by_key[key] for key in keys if key not in table.group_by]
 
 
 def _latex_cell(row: TableRow, column: Column, best: dict[str, Best]) -> str:
     if column.is_figure:
         chosen = best.get(column.key)
         bold = chosen is not None and chosen.submission_id == row.submission_id
-        return _latex_number(row.figures[column.key], column.decimals, bold)
+        return _latex_number(row.figures[column.key], bold)
     if column.key == "title":
         marks = [
             r" \emph{(hidden)}" if row.hidden else "",
@@ -1101,8 +1258,9 @@ def _latex_cell(row: TableRow, column: Column, best: dict[str, Best]) -> str:
 
 
 def table_latex(table: ScoreTable) -> str:
-    """A booktabs `tabular` of the view, ready for a paper: escaped text, figures with fixed
-    decimals and units in the header, `--` for a missing figure, the best figure of each
+    """A booktabs `tabular` of the view, ready for a paper: escaped text, figures as the
+    page writes them (`scoring.numbers`, scientific notation for tiny ones) and units and
+    the ATE's poseGT source in the header, `--` for a missing figure, the best figure of each
     group (of the view when ungrouped) in bold, groups as \\multicolumn header lines."""
     columns = _latex_columns(table)
     width = len(columns)
@@ -1153,6 +1311,8 @@ def table_latex(table: ScoreTable) -> str:
 
 def _view_summary(table: ScoreTable) -> str:
     parts = [f"{len(table.rows)} of {table.total} BSs", f"sorted by {table.sort}"]
+    against = POSE_SOURCE_NAMES[table.source] if table.source else "each dataset's headline"
+    parts.append(f"ATE against {against} poseGT")
     if table.group_by:
         parts.append("grouped by " + " then ".join(table.group_by))
     if table.filters:

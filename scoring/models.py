@@ -81,7 +81,15 @@ class TableEntry(models.Model):
     title = models.CharField(max_length=200)
     authors = models.CharField(max_length=500)
     submitted_at = models.DateTimeField(null=True)
-    ate_mean = models.FloatField(null=True)
+    ate_mean = models.FloatField(null=True, help_text="Against the headline poseGT source.")
+    ate_source = models.CharField(
+        max_length=12, blank=True, help_text="The headline poseGT source behind ate_mean."
+    )
+    # The ATE mean against each poseGT source the dataset has (ate_mean is one of them), so
+    # that the table sorts and picks bests by any source in SQL (`?source=extended`).
+    ate_groundtruth = models.FloatField(null=True, help_text="ATE mean against GROUNDTRUTH.")
+    ate_gps = models.FloatField(null=True, help_text="ATE mean against RTK-GPS.")
+    ate_extended = models.FloatField(null=True, help_text="ATE mean against GT-extended.")
     rpe_translation = models.FloatField(null=True)
     rpe_rotation = models.FloatField(null=True)
     me_mean = models.FloatField(null=True)
@@ -90,7 +98,10 @@ class TableEntry(models.Model):
     rec_realtime_factor = models.FloatField(null=True)
     rec_shape = models.CharField(max_length=20, blank=True)
     admissible = models.BooleanField(default=False)
-    vectors = models.JSONField(default=dict, help_text="The D4.1 vector behind each figure.")
+    vectors = models.JSONField(
+        default=dict,
+        help_text="The D4.1 vector behind each figure (ATE per source: ate_<source>).",
+    )
     gt_versions = models.JSONField(default=list, help_text="Labels of the GT versions used.")
     rescoring = models.BooleanField(default=False, help_text="A re-scoring is running.")
     updated_at = models.DateTimeField(auto_now=True)
@@ -100,7 +111,8 @@ class TableEntry(models.Model):
             models.Index(fields=[field], name=f"table_{field}")
             for field in (
                 "ate_mean", "rpe_translation", "rpe_rotation", "me_abs_mean", "sle_mean",
-                "rec_realtime_factor", "submitted_at", "title", "environment", "sensors",
+                "rec_realtime_factor", "ate_groundtruth", "ate_gps", "ate_extended",
+                "submitted_at", "title", "environment", "sensors",
             )
         ] + [
             models.Index(fields=["published", "bp", "dataset"], name="table_published_bp_dataset"),

@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import io
+from collections.abc import Iterable
 
 import numpy as np
+from django.db.models import Max
 
+from catalog.models import POSE_SOURCE_PRIORITY
+from groundtruth.models import GroundTruthVersion
 from scoring.models import Score
 from submissions.models import Submission
 
@@ -26,6 +30,34 @@ def submission_scores(submission: Submission) -> list[Score]:
         )
         .order_by("measure", "-headline", "gt_source", "-created_at")
     )
+
+
+def current_scores(scores: Iterable[Score]) -> dict[tuple[str, str], Score]:
+    """The current score of each (measure, poseGT source): the newest of those computed
+    against the current version of every GT series they used, whatever the source (the
+    headline one, GT-extended, the relations). A measure waiting for its re-scoring against a
+    new version has none. `scores` with `gt_versions` prefetched; one query."""
+    scores = sorted(scores, key=lambda s: (s.created_at, s.pk), reverse=True)
+    series_ids = {v.series_id for score in scores for v in score.gt_versions.all()}
+    newest = dict(
+        GroundTruthVersion.objects.filter(series_id__in=series_ids)
+        .values("series_id")
+        .annotate(number=Max("number"))
+        .values_list("series_id", "number")
+    )
+    current: dict[tuple[str, str], Score] = {}
+    for score in scores:
+        if all(v.number == newest.get(v.series_id) for v in score.gt_versions.all()):
+            current.setdefault((score.measure, score.gt_source), score)
+    return current
+
+
+_SOURCE_ORDER = [source.value for source in POSE_SOURCE_PRIORITY]
+
+
+def source_rank(source: str) -> int:
+    """Where a poseGT source comes in lists (the independent ones first)."""
+    return _SOURCE_ORDER.index(source) if source in _SOURCE_ORDER else len(_SOURCE_ORDER)
 
 
 def score_arrays(score: Score) -> dict[str, np.ndarray]:

@@ -11,14 +11,14 @@ from django.db import transaction
 from django.db.models import Count, Max
 from django.utils import timezone
 
-from catalog.models import Measure
+from catalog.models import Measure, PoseSource
 from scoring.models import Score, TableEntry
 from submissions.models import Status, Submission
 
 # Table columns that sort with lower is better, and what each is computed from.
 LOWER_IS_BETTER = (
     "ate_mean", "rpe_translation", "rpe_rotation", "me_abs_mean", "sle_mean",
-    "rec_realtime_factor",
+    "rec_realtime_factor", "ate_groundtruth", "ate_gps", "ate_extended",
 )
 
 
@@ -33,6 +33,30 @@ def _current_headline(submission: Submission) -> dict[str, Score]:
     for score in queryset:
         scores.setdefault(score.measure, score)
     return scores
+
+
+def _current_ate_by_source(submission: Submission) -> dict[str, Score]:
+    """The newest ATE score against each poseGT source (the headline source among them)."""
+    scores: dict[str, Score] = {}
+    queryset = Score.objects.filter(submission=submission, measure=Measure.ATE).order_by(
+        "gt_source", "-created_at", "-pk"
+    )
+    for score in queryset:
+        scores.setdefault(score.gt_source, score)
+    return scores
+
+
+def ate_source_figures(scores: dict[str, Score]) -> dict[str, object]:
+    """`ate_<source>` (the ATE mean against each poseGT source, None where it could not be
+    computed) and their D4.1 vectors, from the newest ATE score of each source."""
+    figures: dict[str, object] = {f"ate_{source}": None for source in PoseSource.values}
+    vectors: dict[str, object] = {}
+    for source, score in scores.items():
+        if source in PoseSource.values and score.ok:
+            figures[f"ate_{source}"] = score.summary["translation"]["mean"]
+            vectors[f"ate_{source}"] = _vector(score.summary["translation"])
+    figures["vectors"] = vectors
+    return figures
 
 
 def _vector(block: dict | None) -> list[float | None] | None:
@@ -92,7 +116,12 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
         TableEntry.objects.filter(submission=submission).delete()
         return None
     dataset = submission.bp_instance.dataset
-    values = figures_of(_current_headline(submission))
+    headline = _current_headline(submission)
+    values = figures_of(headline)
+    by_source = ate_source_figures(_current_ate_by_source(submission))
+    values["vectors"] = {**values["vectors"], **by_source.pop("vectors")}
+    values.update(by_source)
+    values["ate_source"] = headline[Measure.ATE].gt_source if Measure.ATE in headline else ""
     entry, _ = TableEntry.objects.update_or_create(
         submission=submission,
         defaults={

@@ -14,6 +14,7 @@ import hashlib
 import html
 import math
 from dataclasses import dataclass, field, replace
+from urllib.parse import urlencode
 
 import numpy as np
 import plotly
@@ -26,13 +27,15 @@ from django.urls import reverse
 from django.utils.safestring import mark_safe
 from django.views.decorators.http import require_safe
 
-from catalog.models import BPInstance
+from catalog.models import POSE_SOURCE_NAMES, BPInstance
 from groundtruth.models import GroundTruthKind
 from scoring.leaderboard import (
+    ATE_SOURCES,
     COLUMNS,
     EXPORT_MAX_ROWS,
     FIGURE_COLUMNS,
     GROUP_FIELDS,
+    HEADLINE_SOURCE_LABEL,
     MAX_COMPARE,
     REC_VECTOR_LABELS,
     VECTOR_LABELS,
@@ -43,8 +46,11 @@ from scoring.leaderboard import (
     TableParamError,
     TableParams,
     TableRow,
+    ate_scores,
+    columns_for,
     compare_ids_from_query,
-    headline_ate_scores,
+    compare_source_from_query,
+    figure_columns_for,
     instance_entries,
     score_table,
     table_choices,
@@ -54,6 +60,7 @@ from scoring.leaderboard import (
     table_params_from_query,
     table_sensor_options,
 )
+from scoring.numbers import figure_text
 from scoring.selectors import score_arrays
 from scoring.table import table_version
 from submissions.views.page import break_gaps, figure_html, style_figure
@@ -85,14 +92,6 @@ EXPORTS = {
 # Cells
 
 
-def number_text(value: float | None) -> str:
-    if value is None:
-        return "—"
-    if not math.isfinite(value):
-        return str(value)
-    return f"{value:.1f}" if abs(value) >= 1e4 else f"{value:.4g}"
-
-
 @dataclass(frozen=True)
 class Cell:
     text: str
@@ -107,24 +106,30 @@ def vector_items(column: Column, vector: object) -> tuple[tuple[str, str], ...]:
         return ()
     labels = REC_VECTOR_LABELS if column.vector == "rec" else VECTOR_LABELS
     return tuple(
-        (label, number_text(item) if isinstance(item, int | float) else str(item))
+        (label, figure_text(item) if isinstance(item, int | float) else str(item))
         for label, item in zip(labels, vector, strict=False)
     )
 
 
+def source_name(source: str) -> str:
+    return POSE_SOURCE_NAMES.get(source, source or HEADLINE_SOURCE_LABEL)
+
+
 def figure_cell(row: TableRow, column: Column, best: dict[str, Best] | None = None) -> Cell:
     value = row.figures[column.key]
+    against = f" against {source_name(row.ate_source)}" if column.key == "ate_mean" else ""
     if value is None:
-        return Cell("—", "not computed", css="num missing")
+        return Cell("—", f"not computed{against}", css="num missing")
     items = vector_items(column, row.vectors.get(column.vector))
     unit = f" {column.unit}" if column.unit else ""
-    title = f"{column.label}: {value!r}{unit}"
+    label = "ATE mean" if column.key == "ate_mean" else column.label
+    title = f"{label}{against}: {value!r}{unit}"
     if items:
         name = "REC" if column.vector == "rec" else "D4.1 vector"
         title += f" · {name}: " + " · ".join(f"{label} {text}" for label, text in items)
     chosen = (best or {}).get(column.key)
     is_best = chosen is not None and chosen.submission_id == row.submission_id
-    return Cell(number_text(value), title, items, css="num", best=is_best)
+    return Cell(figure_text(value), title, items, css="num", best=is_best)
 
 
 @dataclass(frozen=True)
@@ -135,13 +140,16 @@ class RowView:
     figures: list[Cell]
 
 
-def row_view(row: TableRow, best: dict[str, Best] | None = None) -> RowView:
+def row_view(
+    row: TableRow, best: dict[str, Best] | None = None, *, source: str = ""
+) -> RowView:
     compare = reverse("scoring:compare", args=[row.bp, row.dataset])
+    query = urlencode([("bs", row.submission_id), *([("source", source)] if source else [])])
     return RowView(
         row=row,
         url=reverse("submissions:detail", args=[row.submission_id]),
-        compare_url=f"{compare}?bs={row.submission_id}",
-        figures=[figure_cell(row, column, best) for column in FIGURE_COLUMNS],
+        compare_url=f"{compare}?{query}",
+        figures=[figure_cell(row, column, best) for column in figure_columns_for(source)],
     )
 
 
@@ -153,9 +161,9 @@ class BestCell:
     url: str = ""
 
 
-def best_cells(group: Group) -> list[BestCell]:
+def best_cells(group: Group, source: str = "") -> list[BestCell]:
     cells = []
-    for column in FIGURE_COLUMNS:
+    for column in figure_columns_for(source):
         chosen = group.best.get(column.key)
         if chosen is None:
             cells.append(BestCell(column.label, "—"))
@@ -163,7 +171,7 @@ def best_cells(group: Group) -> list[BestCell]:
         cells.append(
             BestCell(
                 column.label,
-                number_text(chosen.value),
+                figure_text(chosen.value),
                 f"best {column.label}: {chosen.title} (BS #{chosen.submission_id})",
                 reverse("submissions:detail", args=[chosen.submission_id]),
             )
@@ -192,13 +200,24 @@ class Header:
     hint: str
 
 
-def headers(params: TableParams) -> list[Header]:
+def ate_label(params: TableParams, rows: list[TableRow]) -> str:
+    """The ATE column's header names its poseGT source: the chosen one, or the headline
+    source of the rows shown when they share one (else "headline poseGT")."""
+    if params.source:
+        return f"ATE mean vs {source_name(params.source)}"
+    sources = {row.ate_source for row in rows if row.ate_source}
+    return f"ATE mean vs {source_name(sources.pop() if len(sources) == 1 else '')}"
+
+
+def headers(params: TableParams, rows: list[TableRow] | None = None) -> list[Header]:
     """The column headers as links that sort on them and keep the other parameters: the first
     click sorts a column its natural way (lower is better: ascending), the next reverses it."""
     current = params.sort.removeprefix("-")
     descending = params.sort.startswith("-")
     result = []
-    for column in COLUMNS:
+    for column in columns_for(params.source):
+        if column.key == "ate_mean":
+            column = replace(column, label=ate_label(params, rows or []))
         if column.key == current:
             target = column.key if descending else f"-{column.key}"
             state = "desc" if descending else "asc"
@@ -208,6 +227,8 @@ def headers(params: TableParams) -> list[Header]:
         hint = "lower is better" if column.is_figure and column.lower_is_better else ""
         if column.key == "me_mean":
             hint = "sorted by |ME mean|: closer to 0 is better"
+        if column.key == "ate_mean":
+            hint += "; the poseGT source is chosen above the table"
         url = "?" + params.query(sort=target, page=1)
         result.append(Header(column, url, state, hint))
     return result
@@ -215,6 +236,7 @@ def headers(params: TableParams) -> list[Header]:
 
 def _group_views(table: ScoreTable, params: TableParams) -> list[GroupView]:
     instance_levels = {"bp", "dataset"} == set(table.group_by)
+    source = table.source
 
     def compare_url(group: Group, rows: list[TableRow]) -> str:
         if not instance_levels or not rows:
@@ -222,23 +244,29 @@ def _group_views(table: ScoreTable, params: TableParams) -> list[GroupView]:
         ids = [str(b.submission_id) for b in group.best.values()]
         ids = list(dict.fromkeys(ids))[:MAX_COMPARE]
         base = reverse("scoring:compare", args=[rows[0].bp, rows[0].dataset])
-        return f"{base}?" + "&".join(f"bs={i}" for i in ids)
+        return f"{base}?" + urlencode(
+            [*(("bs", i) for i in ids), *([("source", source)] if source else [])]
+        )
 
     views = []
     for page_group in table.page_groups:
-        view = GroupView(page_group.group, best_cells(page_group.group))
+        view = GroupView(page_group.group, best_cells(page_group.group, source))
         if page_group.children:
             for child in page_group.children:
                 view.children.append(
                     GroupView(
                         child.group,
-                        best_cells(child.group),
-                        rows=[row_view(row, child.group.best) for row in child.rows],
+                        best_cells(child.group, source),
+                        rows=[
+                            row_view(row, child.group.best, source=source) for row in child.rows
+                        ],
                         compare_url=compare_url(child.group, child.rows),
                     )
                 )
         else:
-            view.rows = [row_view(row, page_group.group.best) for row in page_group.rows]
+            view.rows = [
+                row_view(row, page_group.group.best, source=source) for row in page_group.rows
+            ]
             view.compare_url = compare_url(page_group.group, page_group.rows)
         views.append(view)
     return views
@@ -279,6 +307,7 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
         "group_by": list(params.group_by),
         "sort": params.sort,
         "filters": dict(params.filters),
+        "source": params.source,
     }
     if params.format:
         return _export(score_table(**common, page=1, page_size=EXPORT_MAX_ROWS), params.format)
@@ -302,6 +331,8 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
         "group_first": params.group_by[0] if params.group_by else "",
         "group_second": params.group_by[1] if len(params.group_by) > 1 else "",
         "sensor_options": table_sensor_options(user=request.user),
+        "source_choices": [("", f"{HEADLINE_SOURCE_LABEL} (each dataset's own)")]
+        + [(source, POSE_SOURCE_NAMES[source]) for source in ATE_SOURCES],
         "page_sizes": (25, 50, 100, 200, 500),
     }
     return render(request, "scoring/table.html", context)
@@ -317,19 +348,21 @@ def _table_html(params: TableParams, common: dict) -> str:
     if table.page != params.page:  # past the last page: the links say which page it is
         params = replace(params, page=table.page)
     flat_rows = (
-        [row_view(row, table.overall.best) for row in table.rows] if not table.group_by else []
+        [row_view(row, table.overall.best, source=table.source) for row in table.rows]
+        if not table.group_by
+        else []
     )
     context = {
         "table": table,
         "params": params,
-        "headers": headers(params),
-        "figure_columns": FIGURE_COLUMNS,
+        "headers": headers(params, table.rows),
+        "figure_columns": table.figure_columns,
         # The best-of-group row spans the columns before and after the figures.
         "leading_columns": COLUMNS.index(FIGURE_COLUMNS[0]),
         "trailing_columns": len(COLUMNS) - COLUMNS.index(FIGURE_COLUMNS[-1]) - 1,
         "flat_rows": flat_rows,
         "groups": _group_views(table, params),
-        "overall_bests": best_cells(table.overall),
+        "overall_bests": best_cells(table.overall, table.source),
         "export_links": [
             (label, "?" + params.query(format=export, page=1))
             for export, label in (("csv", "CSV"), ("json", "JSON"), ("latex", "LaTeX"))
@@ -384,7 +417,7 @@ def trajectory_figure(compared: list[Compared]) -> go.Figure:
         keep = thin(len(t))
         _, x, y = break_gaps(t[keep], gt[keep, 0], gt[keep, 1])
         label = (
-            f"poseGT v{version.number} ({version.series.source})"
+            f"poseGT {source_name(version.series.source)} v{version.number}"
             if version is not None
             else "poseGT"
         )
@@ -452,11 +485,11 @@ class SideBySide:
     cells: list[Cell]
 
 
-def side_by_side(compared: list[Compared]) -> list[SideBySide]:
-    """The chosen BSs' headline figures, a row per measure, a column per BS; the best of each
-    row marked (ME by |mean|)."""
+def side_by_side(compared: list[Compared], source: str = "") -> list[SideBySide]:
+    """The chosen BSs' headline figures (ATE against `source`), a row per measure, a column
+    per BS; the best of each row marked (ME by |mean|)."""
     lines = []
-    for index, column in enumerate(FIGURE_COLUMNS):
+    for index, column in enumerate(figure_columns_for(source)):
         ranks = [
             abs(v) if column.key == "me_mean" else v
             for c in compared
@@ -477,7 +510,10 @@ def side_by_side(compared: list[Compared]) -> list[SideBySide]:
                     best=rank is not None and rank == best and len(compared) > 1,
                 )
             )
-        lines.append(SideBySide(column.label, column.unit, cells))
+        label = column.label
+        if column.key == "ate_mean" and not source:
+            label = ate_label(TableParams(), [c.row.row for c in compared])
+        lines.append(SideBySide(label, column.unit, cells))
     return lines
 
 
@@ -492,13 +528,16 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
     )
     try:
         chosen_ids = compare_ids_from_query(request.GET)
+        source = compare_source_from_query(request.GET)
     except TableParamError as error:
         return _bad_request(request, error)
-    candidates = instance_entries(user=request.user, bp_key=bp, dataset_key=dataset)
+    candidates = instance_entries(
+        user=request.user, bp_key=bp, dataset_key=dataset, source=source
+    )
     by_id = {row.submission_id: row for row in candidates}
     missing = [pk for pk in chosen_ids if pk not in by_id]
     chosen = [by_id[pk] for pk in chosen_ids if pk in by_id]
-    scores = headline_ate_scores(submission_ids=[row.submission_id for row in chosen])
+    scores = ate_scores(submission_ids=[row.submission_id for row in chosen], source=source)
     compared = []
     for number, row in enumerate(chosen):
         score = scores.get(row.submission_id)
@@ -511,11 +550,11 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
             )
         compared.append(
             Compared(
-                row=row_view(row),
+                row=row_view(row, source=source),
                 color=PALETTE[number % len(PALETTE)],
                 arrays=arrays,
                 pose_version=pose,
-                note="" if arrays else "no ATE arrays to draw",
+                note="" if arrays else f"no ATE against {source_name(source)} to draw",
             )
         )
     charts = []
@@ -526,13 +565,14 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
         errors = error_figure(compared)
         trajectory_traces = [trace.name for trace in trajectory.data if trace.meta == "bs"]
         error_traces = [trace.name for trace in errors.data]
+        against = source_name(source)
         charts = [
             (
-                "Trajectories over the poseGT, after RT",
+                f"Trajectories over the poseGT ({against}), after RT",
                 figure_html(trajectory, "compare-trajectories", height=560),
                 "each estimate is drawn at the poseGT instants it was scored at",
             ),
-            ("ATE error over time", figure_html(errors, "compare-errors"), ""),
+            (f"ATE error over time, against {against}", figure_html(errors, "compare-errors"), ""),
         ]
     chosen_set = set(chosen_ids)
     return render(
@@ -546,13 +586,21 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
             "charts": charts,
             "trajectory_traces": trajectory_traces,
             "error_traces": error_traces,
-            "side_by_side": side_by_side(compared),
+            "side_by_side": side_by_side(compared, source),
+            "source": "" if source == instance.dataset.headline_source else source,
+            "source_choices": [("", f"{HEADLINE_SOURCE_LABEL} ({_headline_name(instance)})")]
+            + [(key, POSE_SOURCE_NAMES[key]) for key in instance.dataset.pose_sources
+               if key in ATE_SOURCES and key != instance.dataset.headline_source],
             "plotly_version": plotly.__version__,
             "max_compare": MAX_COMPARE,
             "table_url": reverse("scoring:table")
             + "?"
             + TableParams(
-                group_by=("dataset", "bp"), filters={"bp": bp, "dataset": dataset}
+                group_by=("dataset", "bp"), filters={"bp": bp, "dataset": dataset}, source=source
             ).query(),
         },
     )
+
+
+def _headline_name(instance: BPInstance) -> str:
+    return source_name(instance.dataset.headline_source or "")

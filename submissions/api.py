@@ -44,13 +44,14 @@ from rest_framework.permissions import IsAuthenticated
 from rest_framework.request import Request
 from rest_framework.response import Response
 
-from catalog.models import BPInstance
+from catalog.models import POSE_SOURCE_NAMES, BPInstance
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
 from portal.api.throttles import SubmissionQuota, quota_of
 from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
-from scoring.selectors import headline_scores, submission_scores
+from scoring.models import Score
+from scoring.selectors import current_scores, headline_scores, source_rank, submission_scores
 from submissions.downloads import item_attachment, run_attachment
 from submissions.models import (
     Item,
@@ -397,6 +398,11 @@ SCORE_SCHEMA = {
     "(its summary keys are then absent).",
     "properties": {
         "gt_source": {"type": "string", "nullable": True},
+        "gt_source_name": {
+            "type": "string",
+            "nullable": True,
+            "description": "The source as RAWSEEDS names it: GROUNDTRUTH, GT-extended, RTK-GPS.",
+        },
         "gt_versions": {
             "type": "array",
             "items": {
@@ -426,7 +432,10 @@ class ScoreHistorySerializer(serializers.Serializer):
     gt_versions = GTVersionRefSerializer(many=True)
     engine_version = serializers.CharField()
     headline = serializers.BooleanField()
-    current = serializers.BooleanField(help_text="The score `scores` shows for the measure.")
+    current = serializers.BooleanField(
+        help_text="Against the current version of every GT series it used: the score "
+        "`scores_by_source` shows for its measure and poseGT source (any source)."
+    )
     ok = serializers.BooleanField()
     created_at = serializers.DateTimeField()
     arrays_url = serializers.URLField()
@@ -485,6 +494,7 @@ class SolutionSerializer(SolutionSummarySerializer):
     runs = serializers.SerializerMethodField()
     missing = serializers.SerializerMethodField()
     scores = serializers.SerializerMethodField()
+    scores_by_source = serializers.SerializerMethodField()
     score_history = serializers.SerializerMethodField()
 
     @extend_schema_field(SolutionDetailsSerializer)
@@ -525,26 +535,40 @@ class SolutionSerializer(SolutionSummarySerializer):
 
     @extend_schema_field({"type": "object", "additionalProperties": SCORE_SCHEMA})
     def get_scores(self, submission: Submission) -> dict[str, dict[str, object]]:
+        """The headline score of each measure (the score table's default figures)."""
         request = self.context.get("request")
-        scores = {}
-        for measure, score in headline_scores(submission).items():
-            body = dict(score.summary) if isinstance(score.summary, dict) else {}
-            body.update(
-                gt_source=score.gt_source or body.get("gt_source") or None,
-                gt_versions=_versions(score),
-                engine_version=score.engine_version,
-                score_id=score.pk,
-                error=score.error or None,
-                arrays_url=_arrays_url(request, score),
-            )
-            scores[measure] = body
+        scores = {
+            measure: score_json(score, request)
+            for measure, score in headline_scores(submission).items()
+        }
         return {m: scores[m] for m in sorted(scores, key=_measure_rank)}
+
+    @extend_schema_field(
+        {
+            "type": "object",
+            "description": "The current score of each measure against each poseGT source "
+            "(ATE against GROUNDTRUTH and GT-extended, ...), by measure then source; ME and "
+            "REC, which need no poseGT, under the source \"\".",
+            "additionalProperties": {"type": "object", "additionalProperties": SCORE_SCHEMA},
+        }
+    )
+    def get_scores_by_source(self, submission: Submission) -> dict[str, dict[str, object]]:
+        request = self.context.get("request")
+        current = sorted(
+            current_scores(submission_scores(submission)).items(),
+            key=lambda item: (_measure_rank(item[0][0]), source_rank(item[0][1])),
+        )
+        scores: dict[str, dict[str, object]] = {}
+        for (measure, source), score in current:
+            scores.setdefault(measure, {})[source] = score_json(score, request)
+        return scores
 
     @extend_schema_field(ScoreHistorySerializer(many=True))
     def get_score_history(self, submission: Submission) -> list[dict[str, object]]:
         """Every score of the BS (old ones stay as history after a re-scoring)."""
         request = self.context.get("request")
-        current = {score.pk for score in headline_scores(submission).values()}
+        history = submission_scores(submission)
+        current = {score.pk for score in current_scores(history).values()}
         return ScoreHistorySerializer(
             [
                 {
@@ -559,10 +583,25 @@ class SolutionSerializer(SolutionSummarySerializer):
                     "created_at": score.created_at,
                     "arrays_url": _arrays_url(request, score),
                 }
-                for score in submission_scores(submission)
+                for score in history
             ],
             many=True,
         ).data
+
+
+def score_json(score: Score, request: Request | None) -> dict[str, object]:
+    """A score as the API shows it: the engine's summary and what it was computed against."""
+    body = dict(score.summary) if isinstance(score.summary, dict) else {}
+    body.update(
+        gt_source=score.gt_source or body.get("gt_source") or None,
+        gt_source_name=POSE_SOURCE_NAMES.get(score.gt_source) or score.gt_source or None,
+        gt_versions=_versions(score),
+        engine_version=score.engine_version,
+        score_id=score.pk,
+        error=score.error or None,
+        arrays_url=_arrays_url(request, score),
+    )
+    return body
 
 
 def _measure_rank(measure: str) -> int:

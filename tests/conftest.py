@@ -1,5 +1,6 @@
 """Fixtures shared by the whole suite."""
 
+import os
 from pathlib import Path
 
 import pytest
@@ -7,8 +8,12 @@ from django.core.cache import cache
 
 from tests.workers import shared_media, start_worker  # noqa: F401 - fixtures for every test
 
-# The real RAWSEEDS files live beside the repository (../shared/data/rawseeds), never in it.
-RAWSEEDS = Path(__file__).resolve().parents[2] / "shared" / "data" / "rawseeds"
+# The real RAWSEEDS files live beside the repository (../shared/data/rawseeds), never in it;
+# $RAWSEEDS_DATA names them for a checkout kept elsewhere (a second worktree).
+RAWSEEDS = Path(
+    os.environ.get("RAWSEEDS_DATA")
+    or Path(__file__).resolve().parents[2] / "shared" / "data" / "rawseeds"
+)
 
 
 @pytest.fixture(scope="session")

@@ -35,7 +35,7 @@ from django.views.decorators.cache import never_cache
 from django.views.decorators.gzip import gzip_page
 from django.views.decorators.http import require_POST, require_safe
 
-from catalog.models import Measure
+from catalog.models import POSE_SOURCE_NAMES, Measure, PoseSource
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
 from scoring.engine import readers
@@ -43,7 +43,8 @@ from scoring.engine.align import RT, ScaleMode, associated_points, fit_corners
 from scoring.engine.data import Associations, Landmarks, Trajectory
 from scoring.engine.errors import ScoringError
 from scoring.models import Score
-from scoring.selectors import score_arrays, submission_scores
+from scoring.numbers import figure_text
+from scoring.selectors import current_scores, score_arrays, source_rank, submission_scores
 from submissions.downloads import item_attachment, run_attachment
 from submissions.models import (
     Item,
@@ -70,7 +71,7 @@ PLOTLY_JS = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
 # immutable, and so are the BS's files and the GT versions it names. They are kept in the
 # (shared) cache; the version in the key changes with the way they are drawn, and the time
 # limit bounds what an older portal's drawing leaves behind.
-CHARTS_CACHE_KEY = "bs-charts:v1"
+CHARTS_CACHE_KEY = "bs-charts:v2"
 CHARTS_CACHE_S = 3600
 
 MEASURE_NAMES = {
@@ -255,8 +256,7 @@ def value_of(number: object) -> Value:
     if isinstance(number, float):
         if not math.isfinite(number):
             return Value(str(number), str(number))
-        text = f"{number:.1f}" if abs(number) >= 1e4 else f"{number:.4g}"
-        return Value(text, repr(number))
+        return Value(figure_text(number), repr(number))
     return Value(str(number))
 
 
@@ -315,7 +315,7 @@ class ScoreBlock:
     """One score as the page shows it."""
 
     score: Score
-    current: bool  # the headline score the score table shows for its measure
+    current: bool  # against the current GT versions: the newest of its measure and source
     versions: list[GroundTruthVersion]
     stats: list[StatsRow] = field(default_factory=list)
     facts: list[Fact] = field(default_factory=list)
@@ -323,6 +323,10 @@ class ScoreBlock:
     runs: list[dict[str, object]] = field(default_factory=list)
     charts: list[Chart] = field(default_factory=list)
     has_csv: bool = False
+
+    @property
+    def source_name(self) -> str:
+        return POSE_SOURCE_NAMES.get(self.score.gt_source, self.score.gt_source)
 
     @property
     def source(self) -> str:
@@ -333,16 +337,29 @@ class ScoreBlock:
         if self.score.measure == Measure.RPE:
             if source == "relations":
                 return "against the dataset's stored relations"
-            return f"against consecutive poses of the poseGT source {source}"
-        return f"against the poseGT source {source}"
+            return f"against consecutive poses of the poseGT {self.source_name}"
+        return f"against the poseGT {self.source_name}"
+
+    @property
+    def source_note(self) -> str:
+        """What the poseGT source is (its coverage, whether it is independent)."""
+        source = self.score.gt_source
+        return PoseSource(source).label if source in PoseSource.values else ""
+
+    @property
+    def is_headline(self) -> bool:
+        """The figure the score table shows by default for its measure."""
+        return self.current and self.score.headline
 
     @property
     def role(self) -> str:
-        if self.current:
+        if self.is_headline:
             return "headline"
+        if self.current:
+            return f"also against {self.source_name}"
         if self.score.headline:
             return "earlier headline (older ground truth or engine)"
-        return "secondary poseGT source"
+        return f"earlier, against {self.source_name} (older ground truth or engine)"
 
 
 @dataclass
@@ -518,23 +535,28 @@ def _page_context(request: HttpRequest, submission: Submission) -> dict[str, obj
 def _score_groups(
     submission: Submission, scores: list[Score], files: dict[str, SubmissionFile]
 ) -> list[MeasureGroup]:
-    """Every score of the BS by measure (D4.1 order), newest first, the headline marked."""
+    """Every score of the BS by measure (D4.1 order): the headline first, then the current
+    score against each other poseGT source (independent ones first), each with its plots,
+    then the older ones, newest first."""
+    current = {score.pk for score in current_scores(scores).values()}
+
+    def order(score: Score) -> tuple[int, int, float, int]:
+        rank = (0 if score.headline else 1) if score.pk in current else 2
+        return (rank, source_rank(score.gt_source), -score.created_at.timestamp(), -score.pk)
+
     by_measure: dict[str, list[Score]] = {}
     for score in scores:
         by_measure.setdefault(score.measure, []).append(score)
     groups = []
     ate_rt: RT | None = None
     for measure in Measure:
-        measure_scores = sorted(
-            by_measure.get(measure, []), key=lambda s: (s.created_at, s.pk), reverse=True
-        )
+        measure_scores = sorted(by_measure.get(measure, []), key=order)
         if not measure_scores:
             continue
-        current = next((s for s in measure_scores if s.headline), None)
         blocks = []
         for score in measure_scores:
             block = _score_block(
-                score, current=score is current, rt_source=submission.get_rt_source_display()
+                score, current=score.pk in current, rt_source=submission.get_rt_source_display()
             )
             if block.current and score.ok:
                 try:
@@ -545,7 +567,7 @@ def _score_groups(
                     # Stored arrays or files that no longer read: show the numbers anyway.
                     logger.exception("plots of score %s could not be drawn", score.pk)
                     block.warnings.append(f"the plots could not be drawn: {error}")
-                if measure == Measure.ATE:
+                if measure == Measure.ATE and score.headline:
                     ate_rt = RT(**score.summary["rt"])
             blocks.append(block)
         groups.append(MeasureGroup(measure, Measure(measure).label, MEASURE_NAMES[measure], blocks))
@@ -881,6 +903,7 @@ def _charts(
     key = f"chart-{score.measure}-{score.pk}"
     if score.measure == Measure.ATE:
         charts = []
+        against = _source_name(score.gt_source)
         pose = _version_of(score, GroundTruthKind.POSE)
         if pose is not None and "estimate_xy" in arrays:
             charts.append(
@@ -888,7 +911,7 @@ def _charts(
                     arrays, _pose_line(pose.pk, pose.sha256), pose, div_id=f"{key}-trajectory"
                 )
             )
-        charts.append(ate_chart(arrays, div_id=f"{key}-errors"))
+        charts.append(ate_chart(arrays, div_id=f"{key}-errors", against=against))
         return charts
     if score.measure == Measure.RPE:
         return [rpe_chart(arrays, div_id=f"{key}-errors")]
@@ -920,7 +943,7 @@ def trajectory_chart(
             x=gt_line[0],
             y=gt_line[1],
             mode="lines",
-            name=f"poseGT v{pose.number} ({pose.series.source})",
+            name=f"poseGT {_source_name(pose.series.source)} v{pose.number}",
             line={"color": "#adb5bd", "width": 4},
         )
     )
@@ -936,13 +959,17 @@ def trajectory_chart(
     style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
     fig.update_yaxes(scaleanchor="x", scaleratio=1)
     return Chart(
-        "Trajectory over the poseGT, after RT",
+        f"Trajectory over the poseGT {_source_name(pose.series.source)}, after RT",
         figure_html(fig, div_id, height=520),
         "the estimate is drawn at the poseGT timestamps it was scored at",
     )
 
 
-def ate_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
+def _source_name(source: str) -> str:
+    return POSE_SOURCE_NAMES.get(source, source)
+
+
+def ate_chart(arrays: dict[str, np.ndarray], *, div_id: str, against: str = "") -> Chart:
     t = arrays["t"]
     keep = every(len(t))
     columns = [arrays["errors"][keep]]
@@ -970,7 +997,8 @@ def ate_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
         yaxis_rangemode="tozero",
         yaxis2=right_axis("orientation error (rad)"),
     )
-    return Chart("ATE error over time", figure_html(fig, div_id))
+    title = f"ATE error over time, against {against}" if against else "ATE error over time"
+    return Chart(title, figure_html(fig, div_id))
 
 
 def rpe_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:

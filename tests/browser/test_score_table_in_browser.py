@@ -264,7 +264,12 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     name, text = _download(page, "JSON")
     assert name == "rawseeds-score-table.json"
     document = json.loads(text)
-    assert document["view"] == {"group_by": ["bp"], "sort": "-sle_mean", "filters": {"text": TEXT}}
+    assert document["view"] == {
+        "group_by": ["bp"],
+        "sort": "-sle_mean",
+        "filters": {"text": TEXT},
+        "source": None,
+    }
     assert document["total"] == document["exported"] == len(matching)
     assert not document["truncated"]
     assert [row["submission_id"] for row in document["rows"]] == shown

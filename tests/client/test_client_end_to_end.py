@@ -45,7 +45,15 @@ class Refuse:
 sys.meta_path.insert(0, Refuse())
 """
 # What the stored score says of its provenance; everything else is the engine's summary.
-PROVENANCE = {"gt_source", "gt_versions", "engine_version", "score_id", "error", "arrays_url"}
+PROVENANCE = {
+    "gt_source",
+    "gt_source_name",
+    "gt_versions",
+    "engine_version",
+    "score_id",
+    "error",
+    "arrays_url",
+}
 
 
 def _run(args: list[str], env: dict[str, str], stdin: str = "") -> subprocess.CompletedProcess:

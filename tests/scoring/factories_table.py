@@ -16,8 +16,11 @@ from submissions.models import Status, Submission
 from tests.factories import UserFactory
 
 _numbers = count(1)
+# The ATE mean against each poseGT source (the table's `?source=`), beside the headline's.
+ATE_BY_SOURCE = ("ate_groundtruth", "ate_gps", "ate_extended")
 _VECTOR_KEYS = {
     "ate_mean": "ate",
+    **{key: key for key in ATE_BY_SOURCE},
     "rpe_translation": "rpe_translation",
     "rpe_rotation": "rpe_rotation",
     "me_mean": "me",
@@ -62,6 +65,10 @@ def entry_values(
 ) -> dict[str, object]:
     dataset = instance.dataset
     me = figures.get("me_mean")
+    # The headline ATE is the one against the dataset's headline source, unless told apart.
+    headline = dataset.headline_source or ""
+    if headline and f"ate_{headline}" not in figures:
+        figures = {**figures, f"ate_{headline}": figures.get("ate_mean")}
     return {
         "submission": submission,
         "owner_id_copy": submission.owner_id,
@@ -75,6 +82,8 @@ def entry_values(
         "authors": authors,
         "submitted_at": submitted_at,
         **{key: figures.get(key) for key in FIGURES},
+        **{key: figures.get(key) for key in ATE_BY_SOURCE},
+        "ate_source": headline if figures.get("ate_mean") is not None else "",
         "me_abs_mean": abs(me) if me is not None else None,
         "rec_shape": rec_shape if figures.get("rec_realtime_factor") is not None else "",
         "admissible": admissible,
@@ -103,8 +112,9 @@ def scored_bs(
     **figures: float | None,
 ) -> TableEntry:
     """A scored BS and its table row. Figures not given default to ATE 1.0 and REC 0.5
-    (the mandatory ones); pass `sle_mean=None` etc. for a missing one."""
-    unknown = set(figures) - set(FIGURES)
+    (the mandatory ones); pass `sle_mean=None` etc. for a missing one, `ate_extended=…` for
+    the ATE against another poseGT source (the headline source's is `ate_mean`)."""
+    unknown = set(figures) - set(FIGURES) - set(ATE_BY_SOURCE)
     if unknown:
         raise TypeError(f"unknown figures {sorted(unknown)}")
     figures = {"ate_mean": 1.0, "rec_realtime_factor": 0.5, **figures}
