@@ -2446,6 +2446,16 @@ paths:
         description: A column key, `-key` for descending (default ate_mean); missing
           values sort last both ways.
       - in: query
+        name: source
+        schema:
+          type: string
+          enum:
+          - extended
+          - gps
+          - groundtruth
+        description: 'The poseGT source of the ATE column (default: each dataset''s
+          headline); sorting and the groups'' bests follow it.'
+      - in: query
         name: text
         schema:
           type: string
@@ -3102,6 +3112,9 @@ components:
       - id
       - name
       - token
+    NullEnum:
+      enum:
+      - null
     PaginatedSolutionSummaryList:
       type: object
       required:
@@ -3448,7 +3461,9 @@ components:
           type: boolean
         current:
           type: boolean
-          description: The score `scores` shows for the measure.
+          description: 'Against the current version of every GT series it used: the
+            score `scores_by_source` shows for its measure and poseGT source (any
+            source).'
         ok:
           type: boolean
         created_at:
@@ -3649,6 +3664,11 @@ components:
               gt_source:
                 type: string
                 nullable: true
+              gt_source_name:
+                type: string
+                nullable: true
+                description: 'The source as RAWSEEDS names it: GROUNDTRUTH, GT-extended,
+                  RTK-GPS.'
               gt_versions:
                 type: array
                 items:
@@ -3682,6 +3702,60 @@ components:
             - arrays_url
             additionalProperties: true
           readOnly: true
+        scores_by_source:
+          type: object
+          description: The current score of each measure against each poseGT source
+            (ATE against GROUNDTRUTH and GT-extended, ...), by measure then source;
+            ME and REC, which need no poseGT, under the source "".
+          additionalProperties:
+            type: object
+            additionalProperties:
+              type: object
+              description: The engine's summary exactly as `python -m scoring` prints
+                it, with what the score was computed against. `error` says why a measure
+                could not be computed (its summary keys are then absent).
+              properties:
+                gt_source:
+                  type: string
+                  nullable: true
+                gt_source_name:
+                  type: string
+                  nullable: true
+                  description: 'The source as RAWSEEDS names it: GROUNDTRUTH, GT-extended,
+                    RTK-GPS.'
+                gt_versions:
+                  type: array
+                  items:
+                    type: object
+                    properties:
+                      series:
+                        type: integer
+                      number:
+                        type: integer
+                      id:
+                        type: integer
+                    required:
+                    - series
+                    - number
+                    - id
+                engine_version:
+                  type: string
+                score_id:
+                  type: integer
+                error:
+                  type: string
+                  nullable: true
+                arrays_url:
+                  type: string
+                  format: uri
+              required:
+              - gt_versions
+              - engine_version
+              - score_id
+              - error
+              - arrays_url
+              additionalProperties: true
+          readOnly: true
         score_history:
           type: array
           items:
@@ -3707,6 +3781,7 @@ components:
       - score_history
       - scored_at
       - scores
+      - scores_by_source
       - status
       - submitted_at
       - title
@@ -4029,6 +4104,17 @@ components:
           format: double
           nullable: true
           description: REC real-time factor
+        ate_source:
+          type: string
+          nullable: true
+          description: The poseGT source of ate_mean.
+        ate_by_source:
+          type: object
+          additionalProperties:
+            type: number
+            format: double
+            nullable: true
+          description: 'The ATE mean against each poseGT source (null: none there).'
         rec_shape:
           type: string
           nullable: true
@@ -4053,7 +4139,9 @@ components:
           type: boolean
       required:
       - admissible
+      - ate_by_source
       - ate_mean
+      - ate_source
       - authors
       - bp
       - bp_name
@@ -4087,10 +4175,32 @@ components:
           type: object
           additionalProperties:
             type: string
+        source:
+          nullable: true
+          description: |-
+            ATE's poseGT source; null: headline.
+
+            * `groundtruth` - groundtruth
+            * `gps` - gps
+            * `extended` - extended
+          oneOf:
+          - $ref: '#/components/schemas/TableViewSourceEnum'
+          - $ref: '#/components/schemas/NullEnum'
       required:
       - filters
       - group_by
       - sort
+      - source
+    TableViewSourceEnum:
+      enum:
+      - groundtruth
+      - gps
+      - extended
+      type: string
+      description: |-
+        * `groundtruth` - groundtruth
+        * `gps` - gps
+        * `extended` - extended
     Token:
       type: object
       properties:

@@ -641,6 +641,7 @@ def test_a_scored_bs_has_its_headline_scores_as_the_engine_prints_them(users, wo
         "attempts",
         "items",
         "scores",
+        "scores_by_source",
         "details",
         "runs",
         "missing",
@@ -722,6 +723,7 @@ def test_the_table_takes_the_page_s_parameters_and_answers_its_json(clients, use
         "group_by": ["dataset", "bp"],
         "sort": "-ate_mean",
         "filters": {"bp": "laser"},
+        "source": None,
     }
     assert body["total"] == 2 and len(body["rows"]) == 1 and body["num_pages"] == 2
     assert body["groups"][0]["field"] == "dataset" and body["groups"][0]["groups"][0]["count"] == 2

@@ -553,7 +553,12 @@ def test_json_export_has_rows_with_vectors_and_the_groups():
     _two_datasets()
     table = whole(group_by=["dataset", "bp"], sort="-ate_mean")
     document = json.loads(table_json(table))
-    assert document["view"] == {"group_by": ["dataset", "bp"], "sort": "-ate_mean", "filters": {}}
+    assert document["view"] == {
+        "group_by": ["dataset", "bp"],
+        "sort": "-ate_mean",
+        "filters": {},
+        "source": None,
+    }
     assert document["total"] == document["exported"] == 5 and not document["truncated"]
     assert document["rows"] == [json.loads(json.dumps(row_json(r))) for r in table.rows]
     first = document["rows"][0]
@@ -611,11 +616,12 @@ def test_latex_export_is_a_booktabs_tabular_ready_for_a_paper(group_by):
         r"\textasciicircum{}caret back\textbackslash{}slash"
     )
     assert escaped in text
-    # Units in the header, fixed decimals, -- for a missing figure, the group's best in bold.
+    # Units in the header, figures as the page writes them, -- for a missing figure, the
+    # group's best in bold.
     header = data_lines[0]
     assert "ATE [m]" in header and "SLE [m]" in header and "[rad]" in header
     laser_b = next(line for line in data_lines if line.startswith("bic-laser-b"))
-    assert r"\textbf{0.100}" in laser_b and "0.400" in laser_b
+    assert r"\textbf{0.1} " in laser_b and ("{0.4}" in laser_b or " 0.4 " in laser_b)
     assert " -- " in next(line for line in data_lines if line.startswith("bic-mono"))
     for key in group_by:  # a grouped field is a header, not a column
         assert GROUP_FIELDS[key].label not in header.split(" & ")
@@ -781,10 +787,10 @@ def test_the_demo_data_in_the_table_and_the_comparison(client, settings, tmp_pat
     for name, trace in zip(names, response.context["trajectory_traces"], strict=True):
         assert trace.startswith(name)
     html = response.content.decode()
-    assert html.count("data-plotly-for=") == 2 and "poseGT v1" in html
+    assert html.count("data-plotly-for=") == 2 and re.search(r"poseGT \S+ v1", html)
     assert reverse("submissions:plotly_js") in html
     side = response.context["side_by_side"]
-    ate = next(line for line in side if line.label == "ATE mean")
+    ate = next(line for line in side if line.label.startswith("ATE mean vs "))
     assert [cell.best for cell in ate.cells].count(True) == 1
     # One BS alone draws its own line; an anonymous visitor cannot choose the hidden one.
     client.logout()

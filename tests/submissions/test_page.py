@@ -319,7 +319,7 @@ def test_the_page_shows_the_per_measure_problems_and_the_failure(client, scored)
     assert "ATE: no ground-truth timestamp falls inside" in html
 
 
-def test_scores_are_grouped_by_measure_newest_first_headline_marked(client, scored):
+def test_scores_are_grouped_by_measure_headline_first_then_other_sources(client, scored):
     ate = Score.objects.get(submission=scored, measure="ate")
     secondary = Score.objects.create(
         submission=scored,
@@ -333,8 +333,9 @@ def test_scores_are_grouped_by_measure_newest_first_headline_marked(client, scor
     client.force_login(scored.owner)
     html = _page(client, scored).content.decode()
     section = html[html.index('id="measure-ate"') : html.index('id="measure-rpe"')]
-    assert section.index(f'id="score-{secondary.pk}"') < section.index(f'id="score-{ate.pk}"')
-    assert "secondary poseGT source" in section
+    # The headline first though the other source's score is newer.
+    assert section.index(f'id="score-{ate.pk}"') < section.index(f'id="score-{secondary.pk}"')
+    assert "also against GT-extended" in section and "secondary" not in section
     assert section.count('class="badge headline"') == 1
 
 
