@@ -38,8 +38,10 @@ def _current_headline(submission: Submission) -> dict[str, Score]:
 def _current_ate_by_source(submission: Submission) -> dict[str, Score]:
     """The newest ATE score against each poseGT source (the headline source among them)."""
     scores: dict[str, Score] = {}
-    queryset = Score.objects.filter(submission=submission, measure=Measure.ATE).order_by(
-        "gt_source", "-created_at", "-pk"
+    queryset = (
+        Score.objects.filter(submission=submission, measure=Measure.ATE)
+        .prefetch_related("gt_versions__series__dataset", "gt_versions__series__location")
+        .order_by("gt_source", "-created_at", "-pk")
     )
     for score in queryset:
         scores.setdefault(score.gt_source, score)
@@ -118,9 +120,15 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
     dataset = submission.bp_instance.dataset
     headline = _current_headline(submission)
     values = figures_of(headline)
-    by_source = ate_source_figures(_current_ate_by_source(submission))
+    ate_by_source = _current_ate_by_source(submission)
+    by_source = ate_source_figures(ate_by_source)
     values["vectors"] = {**values["vectors"], **by_source.pop("vectors")}
     values.update(by_source)
+    # The row shows the ATE against every source: it names every source's GT version too.
+    values["gt_versions"] = sorted(
+        {*values["gt_versions"]}
+        | {str(v) for score in ate_by_source.values() if score.ok for v in score.gt_versions.all()}
+    )
     values["ate_source"] = headline[Measure.ATE].gt_source if Measure.ATE in headline else ""
     entry, _ = TableEntry.objects.update_or_create(
         submission=submission,

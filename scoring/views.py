@@ -198,15 +198,20 @@ class Header:
     url: str
     state: str  # "asc", "desc" or ""
     hint: str
+    source: str = ""  # ATE: "vs GT-extended", on a line of its own (the column stays narrow)
+
+
+def ate_against(params: TableParams, rows: list[TableRow]) -> str:
+    """The poseGT source the ATE column's header names: the chosen one, or the headline
+    source of the rows shown when they share one (else "headline poseGT")."""
+    if params.source:
+        return f"vs {source_name(params.source)}"
+    sources = {row.ate_source for row in rows if row.ate_source}
+    return f"vs {source_name(sources.pop() if len(sources) == 1 else '')}"
 
 
 def ate_label(params: TableParams, rows: list[TableRow]) -> str:
-    """The ATE column's header names its poseGT source: the chosen one, or the headline
-    source of the rows shown when they share one (else "headline poseGT")."""
-    if params.source:
-        return f"ATE mean vs {source_name(params.source)}"
-    sources = {row.ate_source for row in rows if row.ate_source}
-    return f"ATE mean vs {source_name(sources.pop() if len(sources) == 1 else '')}"
+    return f"ATE mean {ate_against(params, rows)}"
 
 
 def headers(params: TableParams, rows: list[TableRow] | None = None) -> list[Header]:
@@ -216,8 +221,10 @@ def headers(params: TableParams, rows: list[TableRow] | None = None) -> list[Hea
     descending = params.sort.startswith("-")
     result = []
     for column in columns_for(params.source):
+        source = ""
         if column.key == "ate_mean":
-            column = replace(column, label=ate_label(params, rows or []))
+            column = replace(column, label="ATE mean")
+            source = ate_against(params, rows or [])
         if column.key == current:
             target = column.key if descending else f"-{column.key}"
             state = "desc" if descending else "asc"
@@ -230,7 +237,7 @@ def headers(params: TableParams, rows: list[TableRow] | None = None) -> list[Hea
         if column.key == "ate_mean":
             hint += "; the poseGT source is chosen above the table"
         url = "?" + params.query(sort=target, page=1)
-        result.append(Header(column, url, state, hint))
+        result.append(Header(column, url, state, hint, source))
     return result
 
 

@@ -22,6 +22,9 @@ from tests.graphslam import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, graphslam_scored
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
 STEP_TIMEOUT_MS = 15_000
+# The BS page draws four plots of the real 1,755 s path on its first visit (then cached): on
+# a loaded machine that can take longer than a step.
+FIRST_DRAW_TIMEOUT_MS = 120_000
 VIEWPORTS = {"desktop": {"width": 1366, "height": 768}, "phone": {"width": 390, "height": 844}}
 
 
@@ -52,14 +55,14 @@ def test_the_visitor_picks_gt_extended_and_sees_its_ate_in_the_table(
     for name, viewport in VIEWPORTS.items():
         page.set_viewport_size(viewport)
         page.goto(live_server.url + reverse("scoring:table"))
-        expect(_ate_header(page)).to_have_text("ATE mean vs GROUNDTRUTH (m)")
+        expect(_ate_header(page)).to_have_text("ATE mean (m) vs GROUNDTRUTH")
         expect(ate_figure).to_have_text(figure_text(means["groundtruth"]))
         page.screenshot(path=str(artifacts / f"ate-sources-table-headline-{name}.png"))
 
         page.get_by_label("ATE against poseGT").select_option(label="GT-extended")
         page.get_by_role("button", name="Apply").click()
         page.wait_for_url(lambda url: _params(url).get("source") == ["extended"])
-        expect(_ate_header(page)).to_have_text("ATE mean vs GT-extended (m)")
+        expect(_ate_header(page)).to_have_text("ATE mean (m) vs GT-extended")
         expect(ate_figure).to_have_text(figure_text(means["extended"]))
         expect(ate_cell).to_have_attribute(
             "title", re.compile(r"^ATE mean against GT-extended: 0\.385")
@@ -71,12 +74,12 @@ def test_the_visitor_picks_gt_extended_and_sees_its_ate_in_the_table(
     _ate_header(page).click()
     page.wait_for_url(lambda url: _params(url).get("sort") == ["-ate_mean"])
     assert _params(page.url).get("source") == ["extended"]
-    expect(_ate_header(page)).to_have_text(re.compile(r"^ATE mean vs GT-extended \(m\)"))
+    expect(_ate_header(page)).to_have_text(re.compile(r"^ATE mean \(m\) vs GT-extended"))
 
     # The BS page: the headline card first, then GT-extended's, each with its two plots.
     for name, viewport in VIEWPORTS.items():
         page.set_viewport_size(viewport)
-        page.goto(live_server.url + submission.get_absolute_url())
+        page.goto(live_server.url + submission.get_absolute_url(), timeout=FIRST_DRAW_TIMEOUT_MS)
         cards = page.locator("#measure-ate div.score[data-source]")
         expect(cards).to_have_count(2)
         expect(cards.nth(0)).to_contain_text("headline")
@@ -87,3 +90,21 @@ def test_the_visitor_picks_gt_extended_and_sees_its_ate_in_the_table(
         page.locator("#measure-ate").screenshot(
             path=str(artifacts / f"ate-sources-bs-page-{name}.png")
         )
+
+    # The compare page: the source chosen there too, named on the figures and the plots.
+    compare = reverse("scoring:compare", args=["laser", submission.bp_instance.dataset.key])
+    for name, viewport in VIEWPORTS.items():
+        page.set_viewport_size(viewport)
+        page.goto(f"{live_server.url}{compare}?bs={submission.pk}", timeout=FIRST_DRAW_TIMEOUT_MS)
+        expect(page.locator("table.side")).to_contain_text("ATE mean vs GROUNDTRUTH")
+        page.get_by_label("ATE against poseGT").select_option(label="GT-extended")
+        page.get_by_role("button", name="Compare").click()
+        page.wait_for_url(
+            lambda url: _params(url).get("source") == ["extended"], timeout=FIRST_DRAW_TIMEOUT_MS
+        )
+        expect(page.locator("table.side")).to_contain_text("ATE mean vs GT-extended")
+        expect(page.locator("table.side")).to_contain_text(figure_text(means["extended"]))
+        errors = page.locator("h2", has_text="ATE error over time, against GT-extended")
+        expect(errors).to_be_visible()
+        expect(page.locator(".plotly-graph-div .main-svg").first).to_be_visible()
+        page.screenshot(path=str(artifacts / f"ate-sources-compare-{name}.png"), full_page=True)

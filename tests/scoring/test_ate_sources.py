@@ -49,9 +49,9 @@ def three():
 
 def _header(html: str) -> str:
     """The text of the ATE column's header (its link)."""
-    match = re.search(r'<a href="\?[^"]*sort=-?ate_mean[^"]*">(ATE mean[^<]*)', html)
+    match = re.search(r'<a href="\?[^"]*sort=-?ate_mean[^"]*">(ATE mean.*?)</a>', html)
     assert match, "no ATE header"
-    return match.group(1).strip()
+    return " ".join(re.sub(r"<[^>]+>", "", match.group(1)).split())
 
 
 # --------------------------------------------------------------------------------------------
@@ -95,12 +95,12 @@ def test_an_unknown_source_is_refused_by_name():
 
 def test_the_page_names_the_source_in_the_header_and_keeps_it_in_every_link(client, three):
     default = client.get(TABLE).content.decode()
-    assert _header(default) == "ATE mean vs GROUNDTRUTH"
+    assert _header(default) == "ATE mean (m) vs GROUNDTRUTH"
     assert '<option value="extended">GT-extended</option>' in default
 
     response = client.get(TABLE, {"source": "extended", "group": "dataset"})
     html = response.content.decode()
-    assert _header(html) == "ATE mean vs GT-extended"
+    assert _header(html) == "ATE mean (m) vs GT-extended"
     assert '<option value="extended" selected>GT-extended</option>' in html
     cell = re.search(rf'<tr id="bs-{three["b"]}".*?</tr>', html, re.S).group(0)
     assert 'title="ATE mean against GT-extended: 0.2 m' in cell
@@ -114,7 +114,7 @@ def test_a_mixed_view_says_headline_and_each_cell_its_source(client):
     scored_bs(title="indoor", dataset=DATASET, ate_mean=0.1)
     scored_bs(title="outdoor", dataset="Bovisa_2008-10-04", ate_mean=2.0)
     html = client.get(TABLE).content.decode()
-    assert _header(html) == "ATE mean vs headline poseGT"
+    assert _header(html) == "ATE mean (m) vs headline poseGT"
     assert 'title="ATE mean against RTK-GPS: 2.0 m' in html
     assert 'title="ATE mean against GROUNDTRUTH: 0.1 m' in html
 
@@ -222,14 +222,18 @@ def test_the_compare_page_follows_the_source(client, three):
 def test_graphslam_laser_against_both_sources_in_table_and_compare(client, rawseeds):
     submission = graphslam_scored(rawseeds, UserFactory())
     html = client.get(TABLE, {"dataset": BICOCCA}).content.decode()
-    assert _header(html) == "ATE mean vs GROUNDTRUTH"
+    assert _header(html) == "ATE mean (m) vs GROUNDTRUTH"
     assert f"<summary>{figure_text(ATE_GROUNDTRUTH_M)}</summary>" in html
     html = client.get(TABLE, {"dataset": BICOCCA, "source": "extended"}).content.decode()
-    assert _header(html) == "ATE mean vs GT-extended"
+    assert _header(html) == "ATE mean (m) vs GT-extended"
     assert f"<summary>{figure_text(ATE_EXTENDED_M)}</summary>" in html
     row = whole(source="extended").rows[0]
     assert row.figures["ate_mean"] == pytest.approx(ATE_EXTENDED_M, abs=5e-5)
     assert row.ate_by_source["groundtruth"] == pytest.approx(ATE_GROUNDTRUTH_M, abs=5e-6)
+    # The row names the GT version behind each source's figure.
+    assert {f"poseGT ({source}) of {BICOCCA} v1" for source in ("groundtruth", "extended")} <= set(
+        row.gt_versions
+    )
 
     url = reverse("scoring:compare", args=["laser", BICOCCA])
     page = client.get(url, {"bs": submission.pk, "source": "extended"}).content.decode()
