@@ -36,6 +36,11 @@ POSE_SOURCE_NAMES = {
 }
 
 
+def pose_source_name(source: str) -> str:
+    """`GT-extended` for `extended`; any other source (RPE's `relations`) as it is."""
+    return POSE_SOURCE_NAMES.get(source, source)
+
+
 class Measure(models.TextChoices):
     ATE = "ate", "ATE"
     RPE = "rpe", "RPE"

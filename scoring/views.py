@@ -27,7 +27,7 @@ from django.urls import reverse
 from django.utils.safestring import mark_safe
 from django.views.decorators.http import require_safe
 
-from catalog.models import POSE_SOURCE_NAMES, BPInstance
+from catalog.models import POSE_SOURCE_NAMES, BPInstance, pose_source_name
 from groundtruth.models import GroundTruthKind
 from scoring.leaderboard import (
     ATE_SOURCES,
@@ -112,7 +112,7 @@ def vector_items(column: Column, vector: object) -> tuple[tuple[str, str], ...]:
 
 
 def source_name(source: str) -> str:
-    return POSE_SOURCE_NAMES.get(source, source or HEADLINE_SOURCE_LABEL)
+    return pose_source_name(source) if source else HEADLINE_SOURCE_LABEL
 
 
 def figure_cell(row: TableRow, column: Column, best: dict[str, Best] | None = None) -> Cell:

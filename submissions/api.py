@@ -44,7 +44,7 @@ from rest_framework.permissions import IsAuthenticated
 from rest_framework.request import Request
 from rest_framework.response import Response
 
-from catalog.models import POSE_SOURCE_NAMES, BPInstance
+from catalog.models import BPInstance, pose_source_name
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
 from portal.api.throttles import SubmissionQuota, quota_of
@@ -594,7 +594,7 @@ def score_json(score: Score, request: Request | None) -> dict[str, object]:
     body = dict(score.summary) if isinstance(score.summary, dict) else {}
     body.update(
         gt_source=score.gt_source or body.get("gt_source") or None,
-        gt_source_name=POSE_SOURCE_NAMES.get(score.gt_source) or score.gt_source or None,
+        gt_source_name=pose_source_name(score.gt_source) or None,
         gt_versions=_versions(score),
         engine_version=score.engine_version,
         score_id=score.pk,

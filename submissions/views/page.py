@@ -35,7 +35,7 @@ from django.views.decorators.cache import never_cache
 from django.views.decorators.gzip import gzip_page
 from django.views.decorators.http import require_POST, require_safe
 
-from catalog.models import POSE_SOURCE_NAMES, Measure, PoseSource
+from catalog.models import Measure, PoseSource, pose_source_name
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
 from scoring.engine import readers
@@ -326,7 +326,7 @@ class ScoreBlock:
 
     @property
     def source_name(self) -> str:
-        return POSE_SOURCE_NAMES.get(self.score.gt_source, self.score.gt_source)
+        return pose_source_name(self.score.gt_source)
 
     @property
     def source(self) -> str:
@@ -903,7 +903,7 @@ def _charts(
     key = f"chart-{score.measure}-{score.pk}"
     if score.measure == Measure.ATE:
         charts = []
-        against = _source_name(score.gt_source)
+        against = pose_source_name(score.gt_source)
         pose = _version_of(score, GroundTruthKind.POSE)
         if pose is not None and "estimate_xy" in arrays:
             charts.append(
@@ -943,7 +943,7 @@ def trajectory_chart(
             x=gt_line[0],
             y=gt_line[1],
             mode="lines",
-            name=f"poseGT {_source_name(pose.series.source)} v{pose.number}",
+            name=f"poseGT {pose_source_name(pose.series.source)} v{pose.number}",
             line={"color": "#adb5bd", "width": 4},
         )
     )
@@ -959,14 +959,10 @@ def trajectory_chart(
     style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
     fig.update_yaxes(scaleanchor="x", scaleratio=1)
     return Chart(
-        f"Trajectory over the poseGT {_source_name(pose.series.source)}, after RT",
+        f"Trajectory over the poseGT {pose_source_name(pose.series.source)}, after RT",
         figure_html(fig, div_id, height=520),
         "the estimate is drawn at the poseGT timestamps it was scored at",
     )
-
-
-def _source_name(source: str) -> str:
-    return POSE_SOURCE_NAMES.get(source, source)
 
 
 def ate_chart(arrays: dict[str, np.ndarray], *, div_id: str, against: str = "") -> Chart:
