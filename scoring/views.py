@@ -541,6 +541,8 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
     candidates = instance_entries(
         user=request.user, bp_key=bp, dataset_key=dataset, source=source
     )
+    # One dataset: its headline source has a name.
+    against = source_name(source or instance.dataset.headline_source or "")
     by_id = {row.submission_id: row for row in candidates}
     missing = [pk for pk in chosen_ids if pk not in by_id]
     chosen = [by_id[pk] for pk in chosen_ids if pk in by_id]
@@ -561,7 +563,7 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
                 color=PALETTE[number % len(PALETTE)],
                 arrays=arrays,
                 pose_version=pose,
-                note="" if arrays else f"no ATE against {source_name(source)} to draw",
+                note="" if arrays else f"no ATE against {against} to draw",
             )
         )
     charts = []
@@ -572,7 +574,6 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
         errors = error_figure(compared)
         trajectory_traces = [trace.name for trace in trajectory.data if trace.meta == "bs"]
         error_traces = [trace.name for trace in errors.data]
-        against = source_name(source)
         charts = [
             (
                 f"Trajectories over the poseGT ({against}), after RT",

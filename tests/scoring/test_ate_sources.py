@@ -206,6 +206,7 @@ def test_the_compare_page_follows_the_source(client, three):
     ids = [("bs", three["a"]), ("bs", three["b"])]
     default = client.get(url, ids).content.decode()
     assert "ATE mean vs GROUNDTRUTH" in default
+    assert ">headline poseGT (GROUNDTRUTH)</option>" in default
     extended = client.get(url, [*ids, ("source", "extended")]).content.decode()
     assert "ATE mean vs GT-extended" in extended
     assert '<option value="extended" selected>GT-extended</option>' in extended
