@@ -57,7 +57,9 @@ def test_the_visitor_picks_gt_extended_and_sees_its_ate_in_the_table(
         page.goto(live_server.url + reverse("scoring:table"))
         expect(_ate_header(page)).to_have_text("ATE mean (m) vs GROUNDTRUTH")
         expect(ate_figure).to_have_text(figure_text(means["groundtruth"]))
-        page.screenshot(path=str(artifacts / f"ate-sources-table-headline-{name}.png"))
+        page.screenshot(
+            path=str(artifacts / f"ate-sources-table-headline-{name}.png"), full_page=True
+        )
 
         page.get_by_label("ATE against poseGT").select_option(label="GT-extended")
         page.get_by_role("button", name="Apply").click()
@@ -68,7 +70,9 @@ def test_the_visitor_picks_gt_extended_and_sees_its_ate_in_the_table(
             "title", re.compile(r"^ATE mean against GT-extended: 0\.385")
         )
         expect(page.get_by_label("ATE against poseGT")).to_have_value("extended")
-        page.screenshot(path=str(artifacts / f"ate-sources-table-extended-{name}.png"))
+        page.screenshot(
+            path=str(artifacts / f"ate-sources-table-extended-{name}.png"), full_page=True
+        )
 
     # Sorting by the header keeps the source.
     _ate_header(page).click()
