@@ -2581,6 +2581,16 @@ paths:
         description: A column key, `-key` for descending (default ate_mean); missing
           values sort last both ways.
       - in: query
+        name: source
+        schema:
+          type: string
+          enum:
+          - extended
+          - gps
+          - groundtruth
+        description: 'The poseGT source of the ATE column (default: each dataset''s
+          headline); sorting and the groups'' bests follow it.'
+      - in: query
         name: text
         schema:
           type: string
@@ -3280,6 +3290,9 @@ components:
       - id
       - name
       - token
+    NullEnum:
+      enum:
+      - null
     PaginatedSolutionSummaryList:
       type: object
       required:
@@ -3672,7 +3685,9 @@ components:
           type: boolean
         current:
           type: boolean
-          description: The score `scores` shows for the measure.
+          description: 'Against the current version of every GT series it used: the
+            score `scores_by_source` shows for its measure and poseGT source (any
+            source).'
         ok:
           type: boolean
         created_at:
@@ -3881,6 +3896,11 @@ components:
               gt_source:
                 type: string
                 nullable: true
+              gt_source_name:
+                type: string
+                nullable: true
+                description: 'The source as RAWSEEDS names it: GROUNDTRUTH, GT-extended,
+                  RTK-GPS.'
               gt_versions:
                 type: array
                 items:
@@ -3914,6 +3934,60 @@ components:
             - arrays_url
             additionalProperties: true
           readOnly: true
+        scores_by_source:
+          type: object
+          description: The current score of each measure against each poseGT source
+            (ATE against GROUNDTRUTH and GT-extended, ...), by measure then source;
+            ME and REC, which need no poseGT, under the source "".
+          additionalProperties:
+            type: object
+            additionalProperties:
+              type: object
+              description: The engine's summary exactly as `python -m scoring` prints
+                it, with what the score was computed against. `error` says why a measure
+                could not be computed (its summary keys are then absent).
+              properties:
+                gt_source:
+                  type: string
+                  nullable: true
+                gt_source_name:
+                  type: string
+                  nullable: true
+                  description: 'The source as RAWSEEDS names it: GROUNDTRUTH, GT-extended,
+                    RTK-GPS.'
+                gt_versions:
+                  type: array
+                  items:
+                    type: object
+                    properties:
+                      series:
+                        type: integer
+                      number:
+                        type: integer
+                      id:
+                        type: integer
+                    required:
+                    - series
+                    - number
+                    - id
+                engine_version:
+                  type: string
+                score_id:
+                  type: integer
+                error:
+                  type: string
+                  nullable: true
+                arrays_url:
+                  type: string
+                  format: uri
+              required:
+              - gt_versions
+              - engine_version
+              - score_id
+              - error
+              - arrays_url
+              additionalProperties: true
+          readOnly: true
         score_history:
           type: array
           items:
@@ -3941,6 +4015,7 @@ components:
       - score_history
       - scored_at
       - scores
+      - scores_by_source
       - status
       - submitted_at
       - title
@@ -4269,6 +4344,17 @@ components:
           format: double
           nullable: true
           description: REC real-time factor
+        ate_source:
+          type: string
+          nullable: true
+          description: The poseGT source of ate_mean.
+        ate_by_source:
+          type: object
+          additionalProperties:
+            type: number
+            format: double
+            nullable: true
+          description: 'The ATE mean against each poseGT source (null: none there).'
         rec_shape:
           type: string
           nullable: true
@@ -4293,7 +4379,9 @@ components:
           type: boolean
       required:
       - admissible
+      - ate_by_source
       - ate_mean
+      - ate_source
       - authors
       - bp
       - bp_name
@@ -4327,10 +4415,32 @@ components:
           type: object
           additionalProperties:
             type: string
+        source:
+          nullable: true
+          description: |-
+            ATE's poseGT source; null: headline.
+
+            * `groundtruth` - groundtruth
+            * `gps` - gps
+            * `extended` - extended
+          oneOf:
+          - $ref: '#/components/schemas/TableViewSourceEnum'
+          - $ref: '#/components/schemas/NullEnum'
       required:
       - filters
       - group_by
       - sort
+      - source
+    TableViewSourceEnum:
+      enum:
+      - groundtruth
+      - gps
+      - extended
+      type: string
+      description: |-
+        * `groundtruth` - groundtruth
+        * `gps` - gps
+        * `extended` - extended
     TimeSpan:
       type: object
       properties:
