@@ -6,12 +6,20 @@ from django.contrib.auth.decorators import login_required
 from django.contrib.auth.forms import UserCreationForm
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
+from django.templatetags.static import static
 from django.views.decorators.cache import never_cache
 from django.views.decorators.http import require_http_methods, require_safe
 
 from catalog.selectors import catalog_overview
 from portal.api.throttles import quota_of
 from portal.tokens import NAME_MAX_LENGTH, TokenError, token_create, token_revoke, tokens_of
+
+
+@require_safe
+def favicon(request: HttpRequest) -> HttpResponse:
+    """Browsers ask for /favicon.ico whatever the page links: the static icon answers (a 404
+    here was a failed request on every page)."""
+    return redirect(static("img/favicon.svg"), permanent=True)
 
 
 @require_safe

@@ -100,6 +100,7 @@ class Cell:
     vector: tuple[tuple[str, str], ...] = ()  # (label, value) pairs, for the <details>
     css: str = ""
     best: bool = False
+    key: str = ""  # its column's
 
 
 def vector_items(column: Column, vector: object) -> tuple[tuple[str, str], ...]:
@@ -115,7 +116,7 @@ def vector_items(column: Column, vector: object) -> tuple[tuple[str, str], ...]:
 def figure_cell(row: TableRow, column: Column, best: dict[str, Best] | None = None) -> Cell:
     value = row.figures[column.key]
     if value is None:
-        return Cell("—", "not computed", css="num missing")
+        return Cell("—", "not computed", css="num missing", key=column.key)
     items = vector_items(column, row.vectors.get(column.vector))
     unit = f" {column.unit}" if column.unit else ""
     title = f"{column.label}: {value!r}{unit}"
@@ -124,7 +125,7 @@ def figure_cell(row: TableRow, column: Column, best: dict[str, Best] | None = No
         title += f" · {name}: " + " · ".join(f"{label} {text}" for label, text in items)
     chosen = (best or {}).get(column.key)
     is_best = chosen is not None and chosen.submission_id == row.submission_id
-    return Cell(number_text(value), title, items, css="num", best=is_best)
+    return Cell(number_text(value), title, items, css="num", best=is_best, key=column.key)
 
 
 @dataclass(frozen=True)
@@ -133,6 +134,28 @@ class RowView:
     url: str
     compare_url: str
     figures: list[Cell]
+
+    @property
+    def authors_short(self) -> str:
+        return first_author(self.row.authors)
+
+    @property
+    def sensor_streams(self) -> list[str]:
+        """The streams of `a+b+c`: the cell may break after each `+`."""
+        return self.row.sensors.split("+")
+
+    @property
+    def dataset_parts(self) -> list[str]:
+        """The dataset's key cut at `_` (`Bicocca_2009-02-25b`): the cell may break there."""
+        return self.row.dataset.split("_")
+
+
+def first_author(authors: str) -> str:
+    """"First author et al." for a row's authors (joined by ", " in the table's read model);
+    the whole list goes in the cell's title: five names would wrap a narrow column to five
+    lines."""
+    first, _, rest = authors.partition(", ")
+    return f"{first} et al." if rest else authors
 
 
 def row_view(row: TableRow, best: dict[str, Best] | None = None) -> RowView:
@@ -191,6 +214,22 @@ class Header:
     state: str  # "asc", "desc" or ""
     hint: str
 
+    @property
+    def label(self) -> str:
+        return SHORT_LABELS.get(self.column.key, self.column.label)
+
+
+# Compact headers of the columns whose cells are narrower than their labels, so that the
+# default view fits a 1,366 px screen; the whole label is the header's title.
+SHORT_LABELS = {
+    "rec_realtime_factor": "REC RTF",
+    "rec_shape": "REC shape",
+    "admissible": "Adm.",
+    "gt_versions": "GT",
+    "sensors": "Sensors",
+    "environment": "Env.",
+}
+
 
 def headers(params: TableParams) -> list[Header]:
     """The column headers as links that sort on them and keep the other parameters: the first
@@ -208,6 +247,8 @@ def headers(params: TableParams) -> list[Header]:
         hint = "lower is better" if column.is_figure and column.lower_is_better else ""
         if column.key == "me_mean":
             hint = "sorted by |ME mean|: closer to 0 is better"
+        if column.key in SHORT_LABELS:
+            hint = "; ".join(filter(None, [column.label, hint]))
         url = "?" + params.query(sort=target, page=1)
         result.append(Header(column, url, state, hint))
     return result
@@ -319,13 +360,18 @@ def _table_html(params: TableParams, common: dict) -> str:
     flat_rows = (
         [row_view(row, table.overall.best) for row in table.rows] if not table.group_by else []
     )
+    # Inside a group every row has the group's value: its column is left out.
+    grouped = set(table.group_by)
     context = {
         "table": table,
         "params": params,
-        "headers": headers(params),
+        "grouped": grouped,
+        "headers": [h for h in headers(params) if h.column.key not in grouped],
         "figure_columns": FIGURE_COLUMNS,
         # The best-of-group row spans the columns before and after the figures.
-        "leading_columns": COLUMNS.index(FIGURE_COLUMNS[0]),
+        "leading_columns": len(
+            [c for c in COLUMNS[: COLUMNS.index(FIGURE_COLUMNS[0])] if c.key not in grouped]
+        ),
         "trailing_columns": len(COLUMNS) - COLUMNS.index(FIGURE_COLUMNS[-1]) - 1,
         "flat_rows": flat_rows,
         "groups": _group_views(table, params),
@@ -362,9 +408,10 @@ class Compared:
 
 
 def trace_name(row: TableRow) -> str:
-    """A BS's legend entry; plotly.js reads a few HTML tags in names, so the title is escaped
-    (it shows the entities as the characters)."""
-    return html.escape(f"#{row.submission_id} {row.title}")
+    """A BS's legend entry; plotly.js reads a few HTML tags in names, so the title is escaped.
+    Only &, < and >: plotly.js turns `&amp;`, `&lt;` and `&gt;` back into characters but not
+    `&quot;`, which a title's quote would otherwise show as, literally, in the legend."""
+    return html.escape(f"#{row.submission_id} {row.title}", quote=False)
 
 
 def trajectory_figure(compared: list[Compared]) -> go.Figure:

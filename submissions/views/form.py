@@ -382,7 +382,8 @@ def _save_step(
                 saved.append(f"SLE run {slot.dataset.key} at {slot.kidnap_text}")
             elif name == "sle_archive":
                 count = _attach_archive(request, submission, form, upload)
-                saved.append(f"{count} SLE runs from {safe_display_name(upload.name)}")
+                runs = "SLE run" if count == 1 else "SLE runs"
+                saved.append(f"{count} {runs} from {safe_display_name(upload.name)}")
         except (FormatError, SubmissionError) as error:
             _add_error(form, error, name)
     return saved

@@ -35,6 +35,26 @@ CHROMIUM_ARGS = [
     "--disable-sync",
 ]
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"  # <repo>/test-artifacts
+# Where the sweep of every page (test_every_page.py) saves its screenshots.
+SCREENSHOTS_ENV = "PORTAL_SCREENSHOTS"
+_screenshots_used: list[Path] = []
+
+
+def screenshots_folder() -> Path:
+    """`$PORTAL_SCREENSHOTS`, or `test-artifacts/pages/`: made, and printed at the end of the
+    run so that a developer can look at the pages."""
+    folder = Path(os.environ.get(SCREENSHOTS_ENV) or ARTIFACTS / "pages").resolve()
+    folder.mkdir(parents=True, exist_ok=True)
+    if folder not in _screenshots_used:
+        _screenshots_used.append(folder)
+    return folder
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    for folder in _screenshots_used:
+        count = len(list(folder.glob("*.png")))
+        terminalreporter.write_sep("-", "screenshots of the pages")
+        terminalreporter.write_line(f"{count} screenshots in {folder}")
 
 
 @pytest.fixture(scope="session")

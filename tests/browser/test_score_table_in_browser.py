@@ -24,7 +24,6 @@ from django.urls import reverse
 from playwright.sync_api import Page, expect
 
 from portal.demo import DEMO_DATASET_KEYS, demo_benchmark_seed, demo_solutions_seed
-from scoring.leaderboard import COLUMNS
 from scoring.models import Score
 from submissions.models import Status, Submission
 
@@ -34,7 +33,6 @@ STEP_TIMEOUT_MS = 15_000
 CAMPUS = "DemoCampus_2026-01-07"
 TEXT = "laser"
 VIEWPORT = {"width": 1920, "height": 1080}
-COLUMN_INDEX = {column.key: index for index, column in enumerate(COLUMNS)}
 
 
 # --------------------------------------------------------------------------------------------
@@ -87,7 +85,7 @@ def _view(page: Page) -> list[tuple[str, list[int]]]:
 
 def _cell_value(page: Page, submission_id: int, key: str) -> float | None:
     """The exact figure of a row's cell (its title attribute holds `label: repr unit …`)."""
-    cell = page.locator(f"tr#bs-{submission_id} > td").nth(COLUMN_INDEX[key])
+    cell = page.locator(f"tr#bs-{submission_id} > td[data-column={key}]")
     title = cell.get_attribute("title") or ""
     if title == "not computed":
         return None
@@ -183,7 +181,7 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     assert all(_figure(pk, "sle") is not None for pk in set(titles) - set(campus))
     for pk in campus:
         assert _cell_value(page, pk, "sle_mean") is None
-        expect(page.locator(f"tr#bs-{pk} > td").nth(COLUMN_INDEX["sle_mean"])).to_have_text("—")
+        expect(page.locator(f"tr#bs-{pk} > td[data-column=sle_mean]")).to_have_text("—")
     for key, (_, ids) in zip(sorted(by_dataset), _view(page), strict=True):
         assert ids == _expected_order(by_dataset[key], "sle", descending=False), key
     # Grouped by BP (through the form, which keeps the sort), missing values share groups

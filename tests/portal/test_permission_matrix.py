@@ -102,6 +102,8 @@ MATRIX: list[Entry] = [
     Entry("home", lambda w: "/", "GET", every(200)),
     Entry("home", lambda w: "/", "HEAD", every(200)),
     Entry("home", lambda w: "/", "PUT", every(405)),
+    # The icon browsers ask for on every page: a permanent redirect to the static one.
+    Entry("favicon", lambda w: "/favicon.ico", "GET", every(301)),
     Entry("login", lambda w: "/accounts/login/", "GET", every(200)),
     # An empty form: its errors, for everyone (the view's PUT is Django's, the same as POST).
     Entry("login", lambda w: "/accounts/login/", "POST", every(200)),

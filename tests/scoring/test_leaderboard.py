@@ -505,7 +505,7 @@ def test_cells_show_the_whole_vector_on_hover_and_expansion(client):
     assert f"<dt>mean + 3σ</dt><dd>{high:.4g}</dd>" in row  # in the <details>
     assert row.count("<details>") == 3  # ATE, REC and the GT versions; the others are missing
     assert reverse("submissions:detail", args=[entry.submission_id]) in row
-    assert '<td class="num missing" title="not computed">—</td>' in row
+    assert '<td class="num missing" title="not computed" data-column="sle_mean">—</td>' in row
 
 
 def test_the_page_collapses_groups_into_details(client):
@@ -830,3 +830,61 @@ def test_a_nul_character_in_a_parameter_is_a_400_not_a_database_error(client):
     response = client.get("/table/", {"text": "laser\x00"})
     assert response.status_code == 400
     assert "NUL" in response.content.decode()
+
+
+# --------------------------------------------------------------------------------------------
+# The table's layout: what keeps it within a 1,366 px screen
+
+
+def _headers(table_html: str) -> list[str]:
+    return [re.sub(r"<[^>]+>|\s+", " ", th).strip() for th in re.findall(
+        r"<th\b.*?</th>", table_html, re.S
+    )]
+
+
+def test_a_grouped_by_column_is_left_out_inside_its_groups(client):
+    _two_datasets()
+    flat = client.get(TABLE).content.decode()
+    assert any(h.startswith("Dataset") for h in _headers(flat))
+    page = client.get(TABLE, {"group": ["dataset", "bp"]}).content.decode()
+    tables = re.findall(r'<table class="scores">.*?</table>', page, re.S)
+    assert len(tables) == 4
+    for table in tables:
+        shown = _headers(table)
+        assert not any(h.startswith(("Dataset", "BP")) for h in shown), shown
+        assert len(shown) == len(COLUMNS) - 2
+        # The best-of-group row spans what is left of the columns before the figures.
+        assert 'colspan="5"' in table
+        for row in re.findall(r'<tr id="bs-.*?</tr>', table, re.S):
+            assert row.count("<td") == len(COLUMNS) - 2
+            assert "Bicocca_" not in row.split("data-column")[0]  # no dataset cell
+
+
+def test_authors_show_the_first_author_et_al_with_the_whole_list_on_hover(client):
+    many = scored_bs(title="many", authors="Ada Lovelace, Alan Turing, Grace Hopper")
+    one = scored_bs(title="one", authors="Ada Lovelace")
+    page = client.get(TABLE).content.decode()
+    for entry, shown in ((many, "Ada Lovelace et al."), (one, "Ada Lovelace")):
+        row = re.search(rf'<tr id="bs-{entry.submission_id}".*?</tr>', page, re.S).group()
+        cell = re.search(r'<td class="authors" title="([^"]*)">([^<]*)</td>', row)
+        assert cell.groups() == (entry.authors, shown)
+
+
+def test_long_headers_are_compact_with_the_whole_label_as_their_title(client):
+    scored_bs(title="x")
+    page = client.get(TABLE).content.decode()
+    shown = _headers(page)
+    assert "REC RTF" in shown and "GT" in shown and "Adm." in shown
+    assert 'title="REC real-time factor; lower is better"' in page
+    assert 'title="GT versions"' in page
+
+
+def test_the_compare_legend_shows_a_title_as_typed():
+    from scoring.views import trace_name
+
+    entry = scored_bs(title='Laser "GraphSLAM" & <b>friends</b>')
+    row = row_view(whole().rows[0]).row
+    assert row.submission_id == entry.submission_id
+    name = trace_name(row)
+    # plotly.js turns &amp; &lt; &gt; back into characters, but shows &quot; as it is.
+    assert name == f'#{entry.submission_id} Laser "GraphSLAM" &amp; &lt;b&gt;friends&lt;/b&gt;'
