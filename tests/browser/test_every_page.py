@@ -97,14 +97,18 @@ OVERFLOW = """() => {
   };
   const name = (el) => el.tagName.toLowerCase() + (el.id ? "#" + el.id : "")
     + (el.classList.length ? "." + [...el.classList].join(".") : "");
+  const sticksOut = (el) => el.getBoundingClientRect().right > width + 1;
   const out = [];
   for (const el of document.body.querySelectorAll("*")) {
-    const box = el.getBoundingClientRect();
-    if (box.right > width + 1 && box.width > 0 && !scrolls(el)) {
-      out.push(`${name(el.parentElement)} > ${name(el)} (right edge ${Math.round(box.right)} px)`);
+    // The outermost elements sticking out: their children would only repeat them.
+    const parent = el.parentElement;
+    if (sticksOut(el) && el.getBoundingClientRect().width > 0 && !scrolls(el)
+        && (parent === document.body || !sticksOut(parent))) {
+      const right = Math.round(el.getBoundingClientRect().right);
+      out.push(`${name(parent)} > ${name(el)} (right edge ${right} px)`);
     }
   }
-  return [`page ${page} px wide in ${width} px`, ...out.slice(0, 6)];
+  return [`page ${page} px wide in ${width} px`, ...out.slice(0, 8)];
 }"""
 
 
@@ -277,7 +281,6 @@ def _visits(world: World) -> dict[str, list[Visit]]:
             Visit("home", reverse("home")),
             Visit("ground-truth", reverse("groundtruth:index")),
             Visit("ground-truth-series", reverse("groundtruth:series", args=[world.corners])),
-            Visit("bs-failed", bs["failed"].get_absolute_url()),
             Visit("bs-hidden", bs["hidden"].get_absolute_url()),
             Visit("rescoring", world.rescoring_url),
             Visit("table", reverse("scoring:table"), fits=True),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 
 import numpy as np
 import pytest
@@ -577,3 +578,20 @@ def test_the_status_partial_asks_for_a_reload_once_the_state_is_final(client, qu
     assert "hx-trigger" not in response.content.decode()
     html = _page(client, queued).content.decode()
     assert "hx-trigger" not in html and "js/htmx.min.js" not in html
+
+
+def _status_text(client, submission) -> str:
+    html = client.get(reverse("submissions:status", args=[submission.pk])).content.decode()
+    return " ".join(re.sub(r"<[^>]+>", " ", html).split())
+
+
+def test_the_status_line_names_the_state_once(client, scored):
+    # The badge says "scored" / "failed": the words after it must not say it again.
+    client.force_login(scored.owner)
+    text = _status_text(client, scored)
+    assert text.startswith("scored on 20"), text
+    assert "scored scored" not in text
+    Submission.objects.filter(pk=scored.pk).update(status=Status.FAILED, failure="ATE: no")
+    text = _status_text(client, scored)
+    assert text.startswith("failed"), text
+    assert "scoring failed" not in text and "failed failed" not in text
