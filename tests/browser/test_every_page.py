@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from urllib.parse import urlsplit
+from urllib.parse import parse_qs, urlsplit
 
 import numpy as np
 import pytest
@@ -355,7 +355,9 @@ class Watch:
             self.problems.append(f"{response.status}: {response.url}")
 
 
-def _look(page: Page, base: str, visit: Visit, watch: Watch, width: str) -> list[str]:
+def _look(
+    page: Page, base: str, visit: Visit, watch: Watch, width: str, exports: set[str]
+) -> list[str]:
     watch.problems.clear()
     watch.refused = base + visit.url if visit.status >= 400 else ""
     response = page.goto(base + visit.url)
@@ -368,6 +370,8 @@ def _look(page: Page, base: str, visit: Visit, watch: Watch, width: str) -> list
         for match in pattern.finditer(text):
             around = text[max(0, match.start() - 40) : match.end() + 40].replace("\n", " ")
             problems.append(f"{what} visible: …{around}…")
+    # The export links as the page gives them (CSV, JSON, LaTeX of this view): fetched later.
+    exports.update(page.eval_on_selector_all("a[href*='format=']", "as => as.map(a => a.href)"))
     icons = page.locator("link[rel~=icon]")
     if icons.count() == 0:
         problems.append("no <link rel=icon>")
@@ -400,6 +404,8 @@ def test_every_page_at_both_widths_for_every_role(browser: Browser, live_server,
     world = _world()
     base = live_server.url
     folder = screenshots_folder()
+    for old in folder.glob("*.png"):  # a page gone since the last run leaves no stale picture
+        old.unlink()
     visits = _visits(world)
 
     # Every page of the URLconf is looked at, fetched, or excluded with a reason.
@@ -419,19 +425,24 @@ def test_every_page_at_both_widths_for_every_role(browser: Browser, live_server,
         page.set_default_timeout(STEP_TIMEOUT_MS)
         watch = Watch()
         watch.attach(page)
+        exports: set[str] = set()
         for width, viewport in WIDTHS.items():
             page.set_viewport_size(viewport)
             for visit in role_visits:
-                found = _look(page, base, visit, watch, width)
+                found = _look(page, base, visit, watch, width, exports)
                 problems += [f"{role} {visit.label} @{width}: {p}" for p in found]
                 page.screenshot(path=str(folder / f"{role}-{visit.label}-{width}.png"),
                                 full_page=True)
-        if role == "submitter":
-            for url in _fetches(world):
-                answer = context.request.get(base + url)
-                if answer.status != 200:
-                    problems.append(f"{role} fetch {url}: {answer.status}")
-                answer.dispose()
+        fetches = [base + url for url in _fetches(world)] if role == "submitter" else []
+        for url in fetches + sorted(exports):
+            answer = context.request.get(url)
+            if answer.status != 200:
+                problems.append(f"{role} fetch {url}: {answer.status}")
+            answer.dispose()
+        if role == "anonymous":  # every table view's three exports
+            formats = {parse_qs(urlsplit(url).query)["format"][0] for url in exports}
+            assert formats == {"csv", "json", "latex"}
+            assert len(exports) >= 3 * len([v for v in role_visits if v.fits])
         context.close()
     (folder / "problems.txt").write_text("".join(f"{p}\n" for p in problems))
     assert problems == [], f"{len(problems)} problems:\n" + "\n".join(problems)
