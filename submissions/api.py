@@ -28,6 +28,7 @@ import re
 
 from django.db import transaction
 from django.http import FileResponse, Http404
+from django.template.defaultfilters import pluralize
 from django.urls import reverse
 from drf_spectacular.types import OpenApiTypes
 from drf_spectacular.utils import (
@@ -335,8 +336,8 @@ def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload
         raise exceptions.ValidationError({"sle_runs": given.errors})
     if sorted(run_files) != list(range(len(specs))):
         raise ApiError(
-            f"sle_runs describes {len(specs)} runs: give the files sle_run_0 … "
-            f"sle_run_{len(specs) - 1} (got {len(run_files)})"
+            f"sle_runs describes {len(specs)} run{pluralize(len(specs))}: give the files "
+            f"sle_run_0 … sle_run_{len(specs) - 1} (got {len(run_files)})"
             if specs
             else f"{len(run_files)} SLE run files without sle_runs to describe them",
             field="sle_runs",

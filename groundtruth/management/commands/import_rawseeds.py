@@ -14,6 +14,7 @@ import hashlib
 from pathlib import Path
 
 from django.core.management.base import BaseCommand, CommandError, CommandParser
+from django.template.defaultfilters import pluralize
 
 from catalog.models import Dataset, PoseSource
 from groundtruth.models import GroundTruthKind
@@ -103,7 +104,9 @@ class Command(BaseCommand):
             dataset.pose_sources = [*dataset.pose_sources, source]
             dataset.save(update_fields=["pose_sources"])
         version = amendment.version
-        rescored = f"; re-scoring {rescoring.total} BSs" if rescoring else ""
+        rescored = (
+            f"; re-scoring {rescoring.total} BS{pluralize(rescoring.total)}" if rescoring else ""
+        )
         self.stdout.write(
             f"took {path.name} as {series} v{version.number}: {version.rows} records{rescored}"
         )
