@@ -6,7 +6,8 @@ info:
     ground truth, the score table, Benchmark Solutions (create, upload, submit, publish,
     hide) and their scores. Authenticate with `Authorization: Token <key>` (make a
     token on your profile page, /accounts/profile/) or with the browser''s session.
-    Every error is `{"error": {"code", "message", "field", "file", "line", "reason"}}`.'
+    Every error is one JSON object under the key `error`, with the keys `code`, `message`,
+    `field`, `file`, `line` and `reason`.'
 paths:
   /api/v1/auth/token/:
     post:

@@ -257,8 +257,9 @@ SPECTACULAR_SETTINGS = {
         "Everything the portal's pages do for a submitter: the catalog, the ground truth, the "
         "score table, Benchmark Solutions (create, upload, submit, publish, hide) and their "
         "scores. Authenticate with `Authorization: Token <key>` (make a token on your "
-        "profile page, /accounts/profile/) or with the browser's session. Every error is "
-        '`{"error": {"code", "message", "field", "file", "line", "reason"}}`.'
+        "profile page, /accounts/profile/) or with the browser's session. Every error is one "
+        "JSON object under the key `error`, with the keys `code`, `message`, `field`, `file`, "
+        "`line` and `reason`."
     ),
     "VERSION": "1.0.0",
     "SERVE_INCLUDE_SCHEMA": False,

@@ -70,6 +70,7 @@ EXCLUDED = {
     "submissions:submit": "POST only: the review step's button, visited",
     "submissions:publish": "POST only: the BS page's button, visited",
     "submissions:hide": "POST only: the BS page's button, visited",
+    "submissions:copy": "POST only: the failed and scored BS pages' button, visited",
 }
 # Fetched (not rendered): downloads, exports, fragments and scripts; each must answer 200.
 FETCHED = {
@@ -207,13 +208,18 @@ def _table_views(bs: Submission) -> list[Visit]:
         Visit("table-filtered", f"{table}?text=laser&bp=laser", fits=True),
         Visit("table-small-pages", f"{table}?size=25&page=2"),
         Visit("table-bad-parameter", f"{table}?group=colour", status=400),
+        *[Visit(f"table-source-{source}", f"{table}?source={source}", fits=True)
+          for source in ("groundtruth", "extended")],
+        Visit("table-source-by-dataset", f"{table}?source=extended&group=dataset", fits=True),
     ]
     instance = bs.bp_instance
     same = Submission.objects.filter(
         bp_instance=instance, status=Status.SCORED, published=True
     ).values_list("pk", flat=True)
     compare = reverse("scoring:compare", args=[instance.bp.key, instance.dataset.key])
-    views.append(Visit("compare", compare + "?" + "&".join(f"bs={pk}" for pk in same)))
+    chosen = "&".join(f"bs={pk}" for pk in same)
+    views.append(Visit("compare", f"{compare}?{chosen}"))
+    views.append(Visit("compare-source", f"{compare}?{chosen}&source=extended"))
     return views
 
 
@@ -275,6 +281,8 @@ def _visits(world: World) -> dict[str, list[Visit]]:
             Visit("bs-hidden", bs["hidden"].get_absolute_url()),
             Visit("rescoring", world.rescoring_url),
             Visit("table", reverse("scoring:table")),
+            Visit("review", reverse("submissions:review")),
+            Visit("review-hidden", reverse("submissions:review") + "?status=hidden"),
         ],
         # What differs for a curator: the amend and create forms, every hidden BS.
         "curator": [
@@ -285,6 +293,9 @@ def _visits(world: World) -> dict[str, list[Visit]]:
             Visit("rescoring", world.rescoring_url),
             Visit("table", reverse("scoring:table"), fits=True),
             Visit("profile", reverse("profile")),
+            Visit("roles", reverse("roles")),
+            Visit("roles-search", reverse("roles") + "?q=sweep"),
+            Visit("review", reverse("submissions:review")),
         ],
     }
 
