@@ -115,7 +115,6 @@ def _clone_bss(count: int) -> list[int]:
 
 
 def _amend(delta: float) -> object:
-    import io
 
     import numpy as np
 
@@ -123,6 +122,8 @@ def _amend(delta: float) -> object:
     from groundtruth.models import GroundTruthKind, GroundTruthSeries
     from groundtruth.selectors import series_current_version, version_content
     from scoring.engine import readers
+    from scoring.engine.data import Landmarks
+    from scoring.engine.maps import corners_text
     from scoring.rescoring import ground_truth_amend_and_rescore
 
     series = GroundTruthSeries.objects.get(
@@ -132,10 +133,9 @@ def _amend(delta: float) -> object:
     corners = readers.read_landmarks(version_content(current), name="c")
     xy = np.array(corners.xy)
     xy[0, 0] += delta
-    out = io.StringIO()
-    np.savetxt(out, np.column_stack([corners.ids, xy]), fmt=["%d", "%.6f", "%.6f"])
+    moved = corners_text(Landmarks(ids=corners.ids, xy=xy))
     _, rescoring = ground_truth_amend_and_rescore(
-        series=series, content=out.getvalue().encode(), file_name="bench.txt", author=None,
+        series=series, content=moved.encode(), file_name="bench.txt", author=None,
         justification=f"benchmark: corner moved by {delta} m",
     )
     return rescoring

@@ -29,7 +29,7 @@ def corners_diff(old: Landmarks, new: Landmarks) -> dict[str, object]:
         "removed": np.setdiff1d(old_ids, new_ids).tolist(),
         "moved": [
             {
-                "id": int(common[i]),
+                "id": str(common[i]),
                 "from": [float(v) for v in np.asarray(old.xy)[old_rows[i]]],
                 "to": [float(v) for v in np.asarray(new.xy)[new_rows[i]]],
                 "distance": float(distance[i]),

@@ -111,7 +111,7 @@ def _unknown_features(features: Landmarks, associations: Associations) -> list[P
         Problem(
             associations.name,
             associations.origin.line_of(int(row)),
-            f"rec_id {int(associations.rec_ids[row])} is not in {features.name}",
+            f"rec_id {associations.rec_ids[row]} is not in {features.name}",
         )
         for row in missing[:MAX_ID_PROBLEMS]
     ]

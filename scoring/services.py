@@ -210,10 +210,10 @@ def _rt_of(submission: Submission) -> RT | None:
 
 def _usable_associations(
     associations: Associations, corners: Landmarks
-) -> tuple[Associations, list[int]]:
+) -> tuple[Associations, list[str]]:
     """Drop associations to corners the current mappingGT no longer has (and say which)."""
     known = np.isin(associations.gt_ids, corners.ids)
-    dropped = [int(i) for i in np.asarray(associations.gt_ids)[~known]]
+    dropped = [str(i) for i in np.asarray(associations.gt_ids)[~known]]
     if not dropped:
         return associations, []
     rows = np.flatnonzero(known)

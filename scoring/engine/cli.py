@@ -132,7 +132,7 @@ def _cmd_align(args: argparse.Namespace) -> dict[str, object]:
     fit = fit_corners(features, corners, associations, scale=_scale(args))
     summary = fit.to_dict()
     summary["residuals"] = [
-        {"gt_id": int(g), "rec_id": int(f), "residual": float(d)}
+        {"gt_id": str(g), "rec_id": str(f), "residual": float(d)}
         for g, f, d in zip(associations.gt_ids, associations.rec_ids, fit.residuals, strict=True)
     ]
     return summary

@@ -7,8 +7,10 @@ error found later (an unknown id, a pose outside the ground truth) still names f
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from decimal import Decimal
 
 import numpy as np
 
@@ -22,6 +24,71 @@ def frozen_array(
         raise ValueError(f"expected a {ndim}-D array, got shape {array.shape}")
     array.setflags(write=False)
     return array
+
+
+# A decimal number as the readers accept one (ASCII only: `1_000` and `٣` are text).
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+# An integer-valued number with more digits than this is kept as written (`1e999999`).
+_MAX_ID_DIGITS = 40
+
+
+def _canonical_id(token: str) -> str:
+    if not _DECIMAL.match(token):
+        return token
+    number = Decimal(token)
+    if number.adjusted() >= _MAX_ID_DIGITS or number != number.to_integral_value():
+        return token
+    return str(int(number))
+
+
+def _is_ascii(strings: np.ndarray) -> np.ndarray:
+    width = strings.dtype.itemsize // 4
+    if width == 0:
+        return np.ones(len(strings), dtype=bool)
+    return strings.view(np.uint32).reshape(len(strings), width).max(axis=1) < 128
+
+
+def id_array(values: object) -> np.ndarray:
+    """(N,) read-only str array of landmark ids (corners, features, associations).
+
+    An id is a token (DESIGN.md): any text without whitespace or control characters, compared
+    as written (`c12` is not `C12`, `2.5` is not `2.50`), except that a decimal number with
+    an integer value is written as that integer: `7`, `7.0`, `+7`, `007` and `7e0` are all the
+    id `7`, so numeric ids compare as the numbers they are. Integer and float arrays (ids made
+    by code) become their integer text the same way.
+    """
+    array = np.asarray(values)
+    if array.ndim != 1:
+        raise ValueError(f"expected a 1-D array of ids, got shape {array.shape}")
+    if array.dtype.kind in "iub":
+        out = array.astype(np.int64).astype(str)
+    elif array.dtype.kind == "f":
+        integral = np.isfinite(array) & (array == np.round(array)) & (np.abs(array) < 2.0**63)
+        ints = np.where(integral, array, 0.0).astype(np.int64).astype(str)
+        out = np.where(integral, ints, array.astype(str))
+    else:
+        out = array.astype(str)
+        if out.size:
+            # Vectorised for plain digits (the common case); only tokens that start like a
+            # number and are not plain digits go through Decimal, one by one.
+            digits = np.char.isdigit(out) & _is_ascii(out)
+            padded = digits & np.char.startswith(out, "0") & (np.char.str_len(out) > 1)
+            if padded.any():
+                stripped = np.char.lstrip(out[padded], "0")
+                out[padded] = np.where(stripped == "", "0", stripped)
+            starts = out.astype("U1")
+            maybe = ~digits & np.isin(starts, list("+-.0123456789"))
+            rows = np.flatnonzero(maybe)
+            if rows.size:
+                changed = [_canonical_id(str(token)) for token in out[rows]]
+                out = out.astype(object)  # a canonical integer may be longer than the token
+                out[rows] = changed
+                out = out.astype(str)
+    if out.dtype.kind != "U":
+        out = out.astype(str)
+    out = out.copy()
+    out.setflags(write=False)
+    return out
 
 
 def _row_is_line(row: int) -> int:
@@ -118,7 +185,7 @@ class Relations:
 class Landmarks:
     """Point features of a map: mappingGT corners or a BS's reconstructed features.
 
-    ids: (N,) int64, unique. xy: (N, 2) float64, metres.
+    ids: (N,) str, unique tokens (`id_array`). xy: (N, 2) float64, metres.
     """
 
     ids: np.ndarray
@@ -126,7 +193,7 @@ class Landmarks:
     origin: Origin = field(default_factory=Origin)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "ids", frozen_array(self.ids, dtype=np.int64, ndim=1))
+        object.__setattr__(self, "ids", id_array(self.ids))
         object.__setattr__(self, "xy", frozen_array(self.xy, ndim=2))
 
     def __len__(self) -> int:
@@ -141,7 +208,7 @@ class Landmarks:
 class Associations:
     """Pairs (mappingGT corner id, reconstructed feature id); each id appears once.
 
-    gt_ids, rec_ids: (N,) int64.
+    gt_ids, rec_ids: (N,) str tokens (`id_array`).
     """
 
     gt_ids: np.ndarray
@@ -149,8 +216,8 @@ class Associations:
     origin: Origin = field(default_factory=Origin)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "gt_ids", frozen_array(self.gt_ids, dtype=np.int64, ndim=1))
-        object.__setattr__(self, "rec_ids", frozen_array(self.rec_ids, dtype=np.int64, ndim=1))
+        object.__setattr__(self, "gt_ids", id_array(self.gt_ids))
+        object.__setattr__(self, "rec_ids", id_array(self.rec_ids))
 
     def __len__(self) -> int:
         return len(self.gt_ids)

@@ -15,6 +15,7 @@ import enum
 import io
 import os
 import re
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +31,7 @@ from scoring.engine.data import (
     Relations,
     Segments,
     Trajectory,
+    id_array,
 )
 from scoring.engine.errors import FormatError
 from scoring.engine.se2 import wrap
@@ -56,6 +58,9 @@ REC_MAX_FIRST_TIMESTAMP_S = 1.0e6
 MAX_LINE_BYTES = 65536
 # A TUM quaternion must be unit within this tolerance.
 QUATERNION_NORM_TOLERANCE = 1e-3
+# Unix seconds of a RAWSEEDS-era recording lie between 1973 and 2286: a column of such values
+# that strictly increases is a timestamp column wherever it stands.
+UNIX_TIME_RANGE_S = (1.0e8, 1.0e10)
 
 
 class Format(enum.Enum):
@@ -78,6 +83,62 @@ class Format(enum.Enum):
 
 GROUND_TRUTH_FORMATS = (Format.TRAJECTORY, Format.GROUNDTRUTH, Format.GPS, Format.TUM)
 ESTIMATE_FORMATS = (Format.TRAJECTORY, Format.TUM)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The columns of a file layout, named as a user of that file knows them: error messages
+    say what was expected in these terms, never in the format detector's."""
+
+    names: tuple[str, ...]
+    summary: str | None = None  # how a message lists the columns when there are many
+    label: str | None = None  # the layout's name when an item takes several (`TUM`)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def columns(self) -> str:
+        listed = self.summary or ", ".join(self.names)
+        return f"{self.label}: {listed}" if self.label else listed
+
+
+_COVARIANCE = tuple(f"cov_{a}_{b}" for a in ("x", "y", "theta") for b in ("x", "y", "theta"))
+TRAJECTORY_LAYOUT = Layout(("timestamp", "x", "y", "theta"))
+GROUNDTRUTH_LAYOUT = Layout(
+    ("timestamp", "x", "y", "theta", *_COVARIANCE),
+    summary="timestamp, x, y, theta, then the 3x3 covariance of (x, y, theta) row by row",
+    label="RAWSEEDS GROUNDTRUTH",
+)
+TUM_LAYOUT = Layout(("timestamp", "x", "y", "z", "qx", "qy", "qz", "qw"), label="TUM")
+RELATIONS_LAYOUT = Layout(("t1", "t2", "x", "y", "z", "roll", "pitch", "yaw"))
+LANDMARKS_LAYOUT = Layout(("id", "x", "y"))
+ASSOCIATIONS_LAYOUT = Layout(("gt_id", "rec_id"))
+REC_LAYOUT = Layout(("timestamp", "running_time"))
+SEGMENTS_LAYOUTS = (
+    Layout(("x1", "y1", "x2", "y2")),
+    Layout(("x1", "y1", "z1", "x2", "y2", "z2"), label="3D"),
+)
+KIDNAPS_LAYOUT = Layout(("kidnap_timestamp",))
+LAYOUTS: dict[Format, tuple[Layout, ...]] = {
+    Format.TRAJECTORY: (TRAJECTORY_LAYOUT,),
+    Format.GROUNDTRUTH: (GROUNDTRUTH_LAYOUT,),
+    Format.TUM: (TUM_LAYOUT,),
+    Format.RELATIONS: (RELATIONS_LAYOUT,),
+    Format.LANDMARKS: (LANDMARKS_LAYOUT,),
+    Format.ASSOCIATIONS: (ASSOCIATIONS_LAYOUT,),
+    Format.REC: (REC_LAYOUT,),
+    Format.SEGMENTS: SEGMENTS_LAYOUTS,
+}
+
+
+def expected_columns(layouts: tuple[Layout, ...]) -> str:
+    """`4 columns (timestamp, x, y, theta) or 8 (TUM: timestamp, x, ...)`."""
+    parts = []
+    for index, layout in enumerate(layouts):
+        count = len(layout)
+        unit = f" column{'s' if count != 1 else ''}" if index == 0 else ""
+        parts.append(f"{count}{unit} ({layout.columns()})")
+    return " or ".join(parts)
 
 
 # --------------------------------------------------------------------------------------------
@@ -149,10 +210,15 @@ def _decode(data: bytes, name: str) -> str:
 
 @dataclass(frozen=True)
 class Table:
-    """A parsed numeric table: `values` (N, C) float64, and how rows map to file lines."""
+    """A parsed table: `values` (N, C) float64, and how rows map to file lines.
+
+    `tokens` (N, K) str holds the K id columns (`read_table(ids=...)`), as written; their
+    places in `values` hold 0.
+    """
 
     values: np.ndarray
     origin: Origin
+    tokens: np.ndarray | None = None
 
     @property
     def name(self) -> str:
@@ -160,6 +226,20 @@ class Table:
 
     def error(self, row: int, reason: str) -> FormatError:
         return FormatError(reason, file=self.name, line=self.origin.line_of(int(row)))
+
+
+# Id columns hold tokens (DESIGN.md: `12`, `c12`, `door_2`): whitespace and commas separate
+# fields and `#` starts a comment, so a token cannot hold them; a control character is refused.
+_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]")
+# A first line of names only is a header; in a file of id columns only (associations), ids
+# are names too, so there a header must use these words (case-insensitive; `-` is `_`).
+_ID_HEADER_WORDS = frozenset(
+    {
+        "id", "ids", "gt", "rec", "gt_id", "rec_id", "gtid", "recid", "gt_ids", "rec_ids",
+        "corner", "feature", "corner_id", "feature_id", "mappinggt", "mappinggt_id",
+        "landmark", "landmark_id", "bs_id", "id_gt", "id_rec",
+    }
+)  # fmt: skip
 
 
 def _data_line_numbers(lines: list[str], skip_header: bool) -> list[int]:
@@ -175,13 +255,38 @@ def _is_name(token: str) -> bool:
     return not _is_number(token) and token[0] not in "0123456789+-." and not token.isdigit()
 
 
+def _is_id_header(tokens: list[str]) -> bool:
+    return all(token.lower().replace("-", "_") in _ID_HEADER_WORDS for token in tokens)
+
+
 def _tokens(line: str) -> list[str]:
     stripped = line.strip().removesuffix(",").strip()
     return [token for token in _SPLIT.split(stripped) if token]
 
 
+def _column_name(layouts: tuple[Layout, ...], count: int | None, column: int) -> str:
+    """` (the y column)`: a 0-based column named by the layout of `count` columns (or by the
+    only layout), or nothing when no layout names it."""
+    named = [layout for layout in layouts if len(layout) == count] or (
+        list(layouts) if len(layouts) == 1 else []
+    )
+    if named and column < len(named[0]):
+        return f" (the {named[0].names[column]} column)"
+    return ""
+
+
+def _count_error(layouts: tuple[Layout, ...], allowed: tuple[int, ...], found: int) -> str:
+    expected = expected_columns(layouts) if layouts else _columns_text(allowed)
+    return f"expected {expected}, found {found}"
+
+
 def _scan_for_error(
-    lines: list[str], name: str, ncols: tuple[int, ...], skip_header: bool
+    lines: list[str],
+    name: str,
+    allowed: tuple[int, ...],
+    skip_header: bool,
+    layouts: tuple[Layout, ...] = (),
+    ids: tuple[int, ...] = (),
 ) -> FormatError:
     """Find the first bad line of a table that numpy refused (slow: error path only)."""
     expected: int | None = None
@@ -195,15 +300,16 @@ def _scan_for_error(
         seen_data = True
         number = index + 1
         tokens = _tokens(line)
-        for column, token in enumerate(tokens, start=1):
-            if not _is_number(token):
+        for column, token in enumerate(tokens):
+            if column not in ids and not _is_number(token):
                 shown = token if len(token) <= 40 else token[:37] + "..."
+                which = _column_name(layouts, len(tokens), column)
                 return FormatError(
-                    f"field {column} is not a number: {shown!r}", file=name, line=number
+                    f"field {column + 1} is not a number: {shown!r}{which}", file=name, line=number
                 )
-        if len(tokens) not in ncols:
+        if len(tokens) not in allowed:
             return FormatError(
-                f"expected {_columns_text(ncols)}, found {len(tokens)}", file=name, line=number
+                _count_error(layouts, allowed, len(tokens)), file=name, line=number
             )
         if expected is None:
             expected = len(tokens)
@@ -218,7 +324,7 @@ def _scan_for_error(
 
 def _columns_text(ncols: tuple[int, ...]) -> str:
     if len(ncols) == 1:
-        return f"{ncols[0]} columns"
+        return f"{ncols[0]} column{'s' if ncols[0] != 1 else ''}"
     return " or ".join(str(n) for n in ncols) + " columns"
 
 
@@ -232,17 +338,28 @@ def _first_data_line(lines: list[str]) -> tuple[int, str] | None:
 def read_table(
     source: Source,
     *,
-    ncols: int | tuple[int, ...],
+    ncols: int | tuple[int, ...] | None = None,
     name: str | None = None,
     header: list[str] | None = None,
+    layouts: tuple[Layout, ...] = (),
+    ids: tuple[int, ...] = (),
 ) -> Table:
     """Parse a file of the shared grammar into an (N, C) float64 table.
 
-    ncols: the accepted column counts. header: column names for error messages (unused in
-    parsing; any header line of names is skipped). Refuses non-numeric fields, NaN/inf,
-    wrong or changing column counts, empty fields, empty and header-only files.
+    layouts: the accepted layouts (their column counts, and the names messages use); or
+    ncols, the accepted column counts, unnamed. ids: the columns that hold id tokens, kept
+    as text in `Table.tokens`. header: unused (kept for callers; any header line of names is
+    skipped, once its column count matches the data's). Refuses non-numeric fields, NaN/inf,
+    wrong or changing column counts, empty fields, empty and header-only files, control
+    characters in an id.
     """
-    allowed = (ncols,) if isinstance(ncols, int) else tuple(ncols)
+    layouts = tuple(layouts)
+    if layouts:
+        allowed = tuple(len(layout) for layout in layouts)
+    elif ncols is None:
+        raise TypeError("read_table needs layouts or ncols")
+    else:
+        allowed = (ncols,) if isinstance(ncols, int) else tuple(ncols)
     data, name = _load_bytes(source, name)
     text = _decode(data, name)
     if "#" in text:
@@ -256,6 +373,16 @@ def read_table(
     if leading_comma:
         line = padded.count("\n", 0, leading_comma.start() + 1)
         raise FormatError("empty field before the first comma", file=name, line=line)
+    if ids:
+        control = _CONTROL.search(text)
+        if control:
+            line = text.count("\n", 0, control.start()) + 1
+            raise FormatError(
+                f"control character U+{ord(control.group()):04X}: an id is a token of "
+                "printable characters without whitespace",
+                file=name,
+                line=line,
+            )
 
     lines: list[str] | None = None
     first = _first_data_line(text.split("\n", 64)[:64])
@@ -269,6 +396,13 @@ def read_table(
     # A header holds names only: a line mixing names and numbers, or with a token that starts
     # like a number (a date, `1_000`), is a data line with a bad field.
     skip_header = all(_is_name(token) for token in first_tokens)
+    if skip_header and ids and set(range(len(first_tokens))) <= set(ids):
+        # Ids are names too: a line of known header words, or of another count than the
+        # next line (`names of the columns` over `c12 r39`), is a header.
+        second = _first_data_line(text.split("\n", first_index + 64)[first_index + 1 :][:63])
+        skip_header = _is_id_header(first_tokens) or (
+            second is not None and len(_tokens(second[1])) != len(first_tokens)
+        )
 
     def lines_of_text() -> list[str]:
         nonlocal lines
@@ -285,13 +419,6 @@ def read_table(
             raise FormatError(
                 "only a header line, no data", file=name, line=first_index + 1
             )
-    try:
-        values = np.loadtxt(io.StringIO(body), dtype=np.float64, ndmin=2, comments=None)
-    except ValueError:
-        raise _scan_for_error(lines_of_text(), name, allowed, skip_header) from None
-    if values.shape[0] == 0:
-        raise FormatError("the file has no data lines", file=name, line=1)
-    values.setflags(write=False)
 
     line_numbers: list[int] | None = None
 
@@ -301,13 +428,55 @@ def read_table(
             line_numbers = _data_line_numbers(lines_of_text(), skip_header)
         return line_numbers[row] if 0 <= row < len(line_numbers) else row + 1
 
-    table = Table(values=values, origin=Origin(name=name, line_of=line_of))
-    if values.shape[1] not in allowed:
-        raise table.error(0, f"expected {_columns_text(allowed)}, found {values.shape[1]}")
+    origin = Origin(name=name, line_of=line_of)
+
+    def scan() -> FormatError:
+        return _scan_for_error(lines_of_text(), name, allowed, skip_header, layouts, ids)
+
+    tokens: np.ndarray | None = None
+    try:
+        if ids:
+            # Three passes of numpy's C reader: the column count (one character a cell, so
+            # little memory), the id tokens as text, the numeric columns as float64.
+            shape = np.loadtxt(io.StringIO(body), dtype="U1", ndmin=2, comments=None)
+            count = shape.shape[1]
+            if shape.shape[0] and count not in allowed:
+                raise Table(shape, origin).error(0, _count_error(layouts, allowed, count))
+            if shape.shape[0] and max(ids) >= count:
+                raise Table(shape, origin).error(0, _count_error(layouts, allowed, count))
+            values = np.zeros(shape.shape, dtype=np.float64)
+            if shape.shape[0]:
+                with warnings.catch_warnings():
+                    # numpy notes that the header's blank line is not counted as a row.
+                    warnings.simplefilter("ignore", UserWarning)
+                    tokens = np.loadtxt(
+                        io.StringIO(body), dtype=str, ndmin=2, comments=None, usecols=ids
+                    )
+                numeric = tuple(c for c in range(count) if c not in ids)
+                if numeric:
+                    values[:, numeric] = np.loadtxt(
+                        io.StringIO(body), dtype=np.float64, ndmin=2, comments=None,
+                        usecols=numeric,
+                    )  # fmt: skip
+        else:
+            values = np.loadtxt(io.StringIO(body), dtype=np.float64, ndmin=2, comments=None)
+    except ValueError:
+        raise scan() from None
+    if values.shape[0] == 0:
+        raise FormatError("the file has no data lines", file=name, line=1)
+    values.setflags(write=False)
+    if tokens is not None:
+        tokens.setflags(write=False)
+
+    table = Table(values=values, origin=origin, tokens=tokens)
+    count = values.shape[1]
+    if count not in allowed:
+        raise table.error(0, _count_error(layouts, allowed, count))
     finite = np.isfinite(values)
     if not finite.all():
         row, column = np.argwhere(~finite)[0]
-        raise table.error(row, f"field {column + 1} is not a finite number")
+        which = _column_name(layouts, count, int(column))
+        raise table.error(row, f"field {column + 1} is not a finite number{which}")
     return table
 
 
@@ -337,13 +506,35 @@ def _check_increasing(table: Table, column: int, what: str, *, strict: bool = Tr
         raise table.error(row, reason)
 
 
-def _integer_column(table: Table, column: int, what: str) -> np.ndarray:
-    values = table.values[:, column]
-    bad = np.flatnonzero((values != np.round(values)) | (np.abs(values) > 2**53))
-    if bad.size:
-        row = int(bad[0])
-        raise table.error(row, f"{what} must be an integer, found {float(values[row])!r}")
-    return values.astype(np.int64)
+def _check_timestamp_first(table: Table, layout: Layout) -> None:
+    """Refuse a file whose timestamps stand in another column than the first.
+
+    The rule: a column is a timestamp column when it strictly increases and every value is of
+    Unix-time magnitude (`UNIX_TIME_RANGE_S`). When the first column is not one and another
+    is, the columns are in the wrong order, whether or not the first happens to increase
+    (x of a robot driving straight does). A first column that increases from 0 is left to
+    the checks that know the dataset's span.
+    """
+    values = table.values
+    if len(values) < 2:
+        return
+    low, high = UNIX_TIME_RANGE_S
+    increasing = np.all(values[1:] > values[:-1], axis=0)
+    unix = np.all((values >= low) & (values <= high), axis=0)
+    timelike = increasing & unix
+    if timelike[0] or not timelike[1:].any():
+        return
+    column = int(np.flatnonzero(timelike)[0])
+    if not increasing[0]:
+        why = "it does not increase"
+    else:
+        why = f"{values[0, 0]:.6g} is not Unix seconds"
+    raise table.error(
+        0,
+        f"field 1 does not look like a timestamp ({why}) but field {column + 1} does "
+        f"(Unix seconds, increasing from {values[0, column]:.6f}): the columns must be "
+        f"{layout.columns()} (the timestamp first)",
+    )
 
 
 def _check_unique(table: Table, ids: np.ndarray, what: str) -> None:
@@ -359,14 +550,20 @@ def _check_unique(table: Table, ids: np.ndarray, what: str) -> None:
         )
 
 
+def _read_timed(source: Source, layout: Layout, name: str | None) -> Table:
+    table = read_table(source, layouts=(layout,), name=name)
+    _check_timestamp_first(table, layout)
+    _check_increasing(table, 0, "timestamp")
+    return table
+
+
 # --------------------------------------------------------------------------------------------
 # Formats
 
 
 def read_trajectory(source: Source, *, name: str | None = None) -> Trajectory:
     """`timestamp x y theta`: a BS trajectory (item 13), an SLE run, or a GT-extended file."""
-    table = read_table(source, ncols=4, name=name)
-    _check_increasing(table, 0, "timestamp")
+    table = _read_timed(source, TRAJECTORY_LAYOUT, name)
     values = table.values
     return Trajectory(
         t=values[:, 0], xy=values[:, 1:3], theta=wrap(values[:, 3]), origin=table.origin
@@ -375,8 +572,7 @@ def read_trajectory(source: Source, *, name: str | None = None) -> Trajectory:
 
 def read_groundtruth(source: Source, *, name: str | None = None) -> Trajectory:
     """RAWSEEDS `SESSION-GROUNDTRUTH.csv`: `t x y theta` then the 3x3 covariance, row-major."""
-    table = read_table(source, ncols=13, name=name)
-    _check_increasing(table, 0, "timestamp")
+    table = _read_timed(source, GROUNDTRUTH_LAYOUT, name)
     values = table.values
     variances = values[:, [4, 8, 12]]
     negative = np.argwhere(variances < 0)
@@ -396,8 +592,7 @@ def read_groundtruth(source: Source, *, name: str | None = None) -> Trajectory:
 
 def read_tum(source: Source, *, name: str | None = None) -> Trajectory:
     """TUM `timestamp x y z qx qy qz qw`; the yaw is taken from the unit quaternion."""
-    table = read_table(source, ncols=8, name=name)
-    _check_increasing(table, 0, "timestamp")
+    table = _read_timed(source, TUM_LAYOUT, name)
     values = table.values
     qx, qy, qz, qw = values[:, 4], values[:, 5], values[:, 6], values[:, 7]
     with np.errstate(over="ignore"):  # a huge component: an infinite norm, refused below
@@ -414,7 +609,7 @@ def read_tum(source: Source, *, name: str | None = None) -> Trajectory:
 
 def read_relations(source: Source, *, name: str | None = None) -> Relations:
     """RAWSEEDS `SESSION.relations`: `t1 t2 x y z roll pitch yaw`, planar, yaw unwrapped."""
-    table = read_table(source, ncols=8, name=name)
+    table = read_table(source, layouts=(RELATIONS_LAYOUT,), name=name)
     values = table.values
     same = np.flatnonzero(values[:, 0] == values[:, 1])
     if same.size:
@@ -429,9 +624,11 @@ def read_relations(source: Source, *, name: str | None = None) -> Relations:
 
 
 def read_landmarks(source: Source, *, name: str | None = None) -> Landmarks:
-    """`id x y`: BS features (item 10) or mappingGT corners; ids are unique integers."""
-    table = read_table(source, ncols=3, name=name)
-    ids = _integer_column(table, 0, "id")
+    """`id x y`: BS features (item 10) or mappingGT corners; ids are unique tokens
+    (`data.id_array` says when two are the same)."""
+    table = read_table(source, layouts=(LANDMARKS_LAYOUT,), name=name, ids=(0,))
+    assert table.tokens is not None
+    ids = id_array(table.tokens[:, 0])
     _check_unique(table, ids, "id")
     return Landmarks(ids=ids, xy=table.values[:, 1:3], origin=table.origin)
 
@@ -442,9 +639,10 @@ read_corners = read_landmarks
 
 def read_associations(source: Source, *, name: str | None = None) -> Associations:
     """`gt_id rec_id` pairs (item 11): each corner and each feature used at most once."""
-    table = read_table(source, ncols=2, name=name)
-    gt_ids = _integer_column(table, 0, "gt_id")
-    rec_ids = _integer_column(table, 1, "rec_id")
+    table = read_table(source, layouts=(ASSOCIATIONS_LAYOUT,), name=name, ids=(0, 1))
+    assert table.tokens is not None
+    gt_ids = id_array(table.tokens[:, 0])
+    rec_ids = id_array(table.tokens[:, 1])
     _check_unique(table, gt_ids, "gt_id")
     _check_unique(table, rec_ids, "rec_id")
     return Associations(gt_ids=gt_ids, rec_ids=rec_ids, origin=table.origin)
@@ -452,7 +650,8 @@ def read_associations(source: Source, *, name: str | None = None) -> Association
 
 def read_rec(source: Source, *, name: str | None = None) -> RecLog:
     """REC `timestamp running_time`: seconds from the dataset's start, running time in seconds."""
-    table = read_table(source, ncols=2, name=name)
+    table = read_table(source, layouts=(REC_LAYOUT,), name=name)
+    _check_timestamp_first(table, REC_LAYOUT)
     values = table.values
     negative = np.argwhere(values < 0)
     if negative.size:
@@ -472,7 +671,7 @@ def read_rec(source: Source, *, name: str | None = None) -> RecLog:
 
 def read_segments(source: Source, *, name: str | None = None) -> Segments:
     """Map segments `x1 y1 x2 y2`, or 3D `x1 y1 z1 x2 y2 z2` projected on the floor (z dropped)."""
-    table = read_table(source, ncols=(4, 6), name=name)
+    table = read_table(source, layouts=SEGMENTS_LAYOUTS, name=name)
     values = table.values
     if values.shape[1] == 6:
         values = values[:, [0, 1, 3, 4]]
@@ -626,32 +825,62 @@ def _utm(lat: np.ndarray, lon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 # Detection by content
 
 
+@dataclass(frozen=True)
+class _Head:
+    """What the first data lines of a file show: NMEA sentences, or the column count of the
+    first numeric line (`line`, 1-based) with the numeric lines of that count (`sample`)."""
+
+    gps: bool
+    ncols: int = 0
+    line: int = 1
+    sample: np.ndarray | None = None
+    # No numeric line: the column count of the first line with a number in it (a data line
+    # with a bad field), for a reader that knows the item to say which field is bad.
+    partial: tuple[int, int] | None = None  # (ncols, line)
+
+
+def _head(data: bytes, name: str) -> _Head:
+    truncated = len(data) > _DETECT_BYTES
+    head = _decode(data[:_DETECT_BYTES], name) if not truncated else _decode_head(data, name)
+    if "$GP" in head:
+        return _Head(gps=True)
+    lines = _COMMENT.sub("", head).split("\n")
+    if truncated:
+        lines = lines[:-1]  # the last line may be cut in the middle
+    rows = [(i + 1, _tokens(line)) for i, line in enumerate(lines) if line.strip()][:_DETECT_ROWS]
+    numeric = [(n, row) for n, row in rows if all(_is_number(token) for token in row)]
+    if not numeric:
+        tokens = [row for _, row in rows]
+        if len(rows) == 1 and not truncated and all(_HEADER_NAME.match(t) for t in tokens[0]):
+            raise FormatError("only a header line, no data", file=name, line=rows[0][0])
+        # Features with token ids (`c12 1.5 2.0`): numbers but for the first field.
+        named = [row for row in tokens if len(row) == 3 and all(map(_is_number, row[1:]))]
+        if named and len(named) >= len(tokens) - 1:
+            return _Head(gps=False, ncols=3, line=rows[0][0])
+        partial = next(((len(row), n) for n, row in rows if any(map(_is_number, row))), None)
+        return _Head(gps=False, partial=partial)
+    line, first = numeric[0]
+    ncols = len(first)
+    sample = np.array([[float(token) for token in row] for _, row in numeric if len(row) == ncols])
+    return _Head(gps=False, ncols=ncols, line=line, sample=sample)
+
+
 def detect_format(source: Source, *, name: str | None = None) -> Format:
     """Guess a file's format from its content (its first data lines), never from its name.
 
     `$GP` sentences: GPS. 13 columns: GROUNDTRUTH. 8 columns: TUM when the last four form unit
     quaternions, RELATIONS otherwise. 4 columns: TRAJECTORY. 3: LANDMARKS. 2: REC when the
     first column increases, the second never decreases and some value is not an integer;
-    ASSOCIATIONS otherwise.
+    ASSOCIATIONS otherwise. A reader that knows which item a file is (`read_estimate`,
+    `read_ground_truth`) says what that item expects instead of what this guess found.
     """
     data, name = _load_bytes(source, name)
-    truncated = len(data) > _DETECT_BYTES
-    head = _decode(data[:_DETECT_BYTES], name) if not truncated else _decode_head(data, name)
-    if "$GP" in head:
+    head = _head(data, name)
+    if head.gps:
         return Format.GPS
-    lines = _COMMENT.sub("", head).split("\n")
-    if truncated:
-        lines = lines[:-1]  # the last line may be cut in the middle
-    rows = [_tokens(line) for line in lines if line.strip()][:_DETECT_ROWS]
-    numeric = [row for row in rows if all(_is_number(token) for token in row)]
-    if not numeric:
-        if len(rows) == 1 and not truncated and all(_HEADER_NAME.match(t) for t in rows[0]):
-            line = next(i for i, text in enumerate(lines) if text.strip()) + 1
-            raise FormatError("only a header line, no data", file=name, line=line)
-        raise FormatError("cannot tell the format: no numeric data line", file=name, line=1)
-    rows = numeric
-    ncols = len(rows[0])
-    sample = np.array([[float(token) for token in row] for row in rows if len(row) == ncols])
+    if not head.ncols:
+        raise FormatError(_NO_NUMERIC_LINE, file=name, line=1)
+    ncols, sample = head.ncols, head.sample
     if ncols == 13:
         return Format.GROUNDTRUTH
     if ncols == 4:
@@ -659,21 +888,24 @@ def detect_format(source: Source, *, name: str | None = None) -> Format:
     if ncols == 3:
         return Format.LANDMARKS
     if ncols == 8:
+        assert sample is not None
         with np.errstate(over="ignore"):  # a huge value: an infinite norm, not a unit one
             norms = np.linalg.norm(sample[:, 4:8], axis=1)
         if np.all(np.abs(norms - 1.0) <= QUATERNION_NORM_TOLERANCE):
             return Format.TUM
         return Format.RELATIONS
     if ncols == 2:
+        assert sample is not None
         first, second = sample[:, 0], sample[:, 1]
         increasing = np.all(first[1:] > first[:-1]) and np.all(second[1:] >= second[:-1])
         if increasing and np.any(sample != np.round(sample)):
             return Format.REC
         return Format.ASSOCIATIONS
-    raise FormatError(f"cannot tell the format from {ncols} columns", file=name, line=1)
+    raise FormatError(f"cannot tell the format from {ncols} columns", file=name, line=head.line)
 
 
 _DETECT_BYTES = MAX_LINE_BYTES
+_NO_NUMERIC_LINE = "cannot tell the format: no numeric data line"
 _HEADER_NAME = re.compile(r"[A-Za-z_][\w.()\[\]/-]*\Z")
 _DETECT_ROWS = 50
 
@@ -707,24 +939,59 @@ def read(source: Source, fmt: Format = Format.AUTO, *, name: str | None = None) 
     return _READERS[fmt](data, name=name)
 
 
+def _expected_of(allowed: tuple[Format, ...]) -> str:
+    text = expected_columns(tuple(LAYOUTS[f][0] for f in allowed if f in LAYOUTS))
+    if Format.GPS in allowed:
+        text += " or RAWSEEDS GPS lines (`unix_time, $GPGGA,...`)"
+    return text
+
+
 def _read_one_of(
     source: Source, fmt: Format, allowed: tuple[Format, ...], what: str, name: str | None
 ) -> Trajectory:
+    """Read a file that must be a `what` (a trajectory, a poseGT) in one of `allowed` formats.
+
+    With AUTO the column count chooses among `allowed` only, and a file that fits none is
+    refused with what a `what` has, in its own columns: never as the format it looks like.
+    """
     data, name = _load_bytes(source, name)
     if fmt is Format.AUTO:
-        fmt = detect_format(data, name=name)
-    if fmt not in allowed:
+        head = _head(data, name)
+        by_count = {len(LAYOUTS[f][0]): f for f in allowed if f in LAYOUTS}
+        if head.gps and Format.GPS in allowed:
+            fmt = Format.GPS
+        elif head.gps:
+            raise FormatError(
+                f"RAWSEEDS GPS lines are ground truth, not a {what}: expected "
+                f"{_expected_of(allowed)}",
+                file=name,
+                line=1,
+            )
+        elif head.ncols in by_count:
+            fmt = by_count[head.ncols]
+        elif not head.ncols and head.partial and head.partial[0] in by_count:
+            fmt = by_count[head.partial[0]]  # its reader names the bad field
+        elif not head.ncols:
+            raise FormatError(_NO_NUMERIC_LINE, file=name, line=1)
+        else:
+            raise FormatError(
+                f"expected {_expected_of(allowed)}, found {head.ncols}", file=name, line=head.line
+            )
+    elif fmt not in allowed:
         names = ", ".join(str(f) for f in allowed)
-        article = "an" if str(fmt)[0] in "aeiou" else "a"
-        reason = f"{article} {fmt} file is not a {what} (expected {names})"
-        if fmt is Format.RELATIONS and Format.TUM in allowed:
-            # 8 columns are TUM too, when the quaternions are unit: say where one is not.
-            try:
-                read_tum(data, name=name)
-            except FormatError as error:
-                reason += f"; read as TUM, line {error.line}: {error.reason}"
-        raise FormatError(reason, file=name, line=1)
-    result = _READERS[fmt](data, name=name)
+        raise FormatError(f"a {what} is not read as {fmt} (it is {names})", file=name, line=1)
+    try:
+        result = _READERS[fmt](data, name=name)
+    except FormatError as error:
+        if fmt is Format.TUM and error.reason.startswith("quaternion is not unit"):
+            # 8 columns that are not TUM are most likely a RAWSEEDS relations file.
+            raise FormatError(
+                f"{error.reason}: 8 columns are read as TUM ({', '.join(TUM_LAYOUT.names)}); a "
+                f"relations file ({RELATIONS_LAYOUT.columns()}) is not a {what}",
+                file=error.file,
+                line=error.line,
+            ) from None
+        raise
     assert isinstance(result, Trajectory)
     return result
 
@@ -733,7 +1000,7 @@ def read_ground_truth(
     source: Source, fmt: Format = Format.AUTO, *, name: str | None = None
 ) -> Trajectory:
     """A poseGT in any format the engine reads: trajectory/GT-extended, GROUNDTRUTH, GPS, TUM."""
-    return _read_one_of(source, fmt, GROUND_TRUTH_FORMATS, "ground truth", name)
+    return _read_one_of(source, fmt, GROUND_TRUTH_FORMATS, "poseGT", name)
 
 
 def read_estimate(

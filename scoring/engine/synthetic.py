@@ -636,12 +636,19 @@ def rec_log(
 def _write_table(
     path: PathLike, columns: Sequence[np.ndarray], formats: Sequence[str], delimiter: str
 ) -> Path:
-    """Write columns (each (N,), ints exact below 2**53) as text, one `%` format per chunk.
+    """Write columns (each (N,): numbers, ints exact below 2**53, or id text) as text, one `%`
+    format per chunk.
 
     A whole chunk is one format string applied to one tuple: the formatting runs in C, with no
     Python loop over lines, and memory stays bounded for files of any length.
     """
-    table = np.column_stack([np.asarray(column, dtype=np.float64) for column in columns])
+    arrays = [np.asarray(column) for column in columns]
+    if any(array.dtype.kind in "UO" for array in arrays):
+        table = np.empty((len(arrays[0]), len(arrays)), dtype=object)
+        for index, array in enumerate(arrays):
+            table[:, index] = array if array.dtype.kind in "UO" else array.astype(np.float64)
+    else:
+        table = np.column_stack([array.astype(np.float64) for array in arrays])
     line = delimiter.join(formats) + "\n"
     path = Path(path)
     with path.open("w", encoding="utf-8", newline="\n") as out:
@@ -695,12 +702,12 @@ def write_tum(path: PathLike, trajectory: Trajectory) -> Path:
 
 def write_landmarks(path: PathLike, landmarks: Landmarks) -> Path:
     """`id x y`: mappingGT corners or BS features (item 10)."""
-    return _write_table(path, [landmarks.ids, *landmarks.xy.T], ["%d", "%.6f", "%.6f"], " ")
+    return _write_table(path, [landmarks.ids, *landmarks.xy.T], ["%s", "%.6f", "%.6f"], " ")
 
 
 def write_associations(path: PathLike, associations: Associations) -> Path:
     """`gt_id rec_id` (item 11)."""
-    return _write_table(path, [associations.gt_ids, associations.rec_ids], ["%d", "%d"], " ")
+    return _write_table(path, [associations.gt_ids, associations.rec_ids], ["%s", "%s"], " ")
 
 
 def write_relations(path: PathLike, relations: Relations) -> Path:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import html
 import io
 import logging
 import math
@@ -40,7 +41,7 @@ from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
 from scoring.engine import readers
 from scoring.engine.align import RT, ScaleMode, associated_points, fit_corners
-from scoring.engine.data import Associations, Landmarks, Trajectory
+from scoring.engine.data import Associations, Landmarks, Trajectory, id_array
 from scoring.engine.errors import ScoringError
 from scoring.models import Score
 from scoring.selectors import score_arrays, submission_scores
@@ -111,8 +112,8 @@ CSV_COLUMNS = {
         ("rotation_error", "rotation_errors", "%.12g"),
     ),
     Measure.ME: (
-        ("gt_id_a", "gt_a", "%d"),
-        ("gt_id_b", "gt_b", "%d"),
+        ("gt_id_a", "gt_a", "%s"),
+        ("gt_id_b", "gt_b", "%s"),
         ("d_gt", "d_gt", "%.12g"),
         ("d", "d", "%.12g"),
         ("normalized", "normalized", "%.12g"),
@@ -761,13 +762,20 @@ def score_csv_text(score: Score, arrays: dict[str, np.ndarray]) -> str | None:
     columns = [c for c in CSV_COLUMNS[score.measure] if c[1] in arrays]
     if not columns:
         return None
-    data = [np.asarray(arrays[key], dtype=np.float64) for _, key, _ in columns]
+    # `%s` columns are ids (tokens; scores stored before ids were tokens hold integers).
+    data = [
+        id_array(arrays[key]) if fmt == "%s" else np.asarray(arrays[key], dtype=np.float64)
+        for _, key, fmt in columns
+    ]
     if score.measure == Measure.SLE:
         data[0] = data[0] + 1  # runs numbered from 1, as in the page's table
+    table = np.empty((len(data[0]), len(data)), dtype=object)
+    for index, column in enumerate(data):
+        table[:, index] = column
     out = io.StringIO()
     np.savetxt(
         out,
-        np.column_stack(data),
+        table,
         fmt=[fmt for _, _, fmt in columns],
         delimiter=",",
         header=",".join(header for header, _, _ in columns),
@@ -1066,7 +1074,7 @@ def map_figure(
             y=corners.xy[:, 1],
             mode="markers",
             name=corners_label,
-            text=corners.ids,
+            text=_id_text(corners.ids),
             hovertemplate="corner %{text}<br>%{x:.3f}, %{y:.3f}<extra></extra>",
             marker={"color": "#495057", "size": 10, "symbol": "square-open"},
         )
@@ -1077,7 +1085,7 @@ def map_figure(
             y=moved[:, 1],
             mode="markers",
             name="BS features after RT",
-            text=features.ids,
+            text=_id_text(features.ids),
             hovertemplate="feature %{text}<br>%{x:.3f}, %{y:.3f}<extra></extra>",
             marker={"color": "#0b5cad", "size": 5},
         )
@@ -1085,6 +1093,11 @@ def map_figure(
     style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
     fig.update_yaxes(scaleanchor="x", scaleratio=1)
     return figure_html(fig, div_id, height=520)
+
+
+def _id_text(ids: np.ndarray) -> list[str]:
+    # Ids are the submitter's tokens, and plotly reads a few HTML tags in hover text.
+    return [html.escape(str(token)) for token in ids.tolist()]
 
 
 def _map_chart(

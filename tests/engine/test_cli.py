@@ -118,7 +118,7 @@ def test_me_align_and_rec(capsys, files):
         associations,
     )
     assert code == 0
-    assert [row["gt_id"] for row in printed["residuals"]] == [1, 2, 3]
+    assert [row["gt_id"] for row in printed["residuals"]] == ["1", "2", "3"]
     assert printed["mirrored_better"] is False
     rec = files("rec.csv", "1 0.5\n2 1.0\n3 1.5\n4 2.0\n")
     code, printed, _ = cli(capsys, "rec", "--rec", rec)
@@ -157,7 +157,7 @@ def test_bad_file_is_reported_with_file_line_and_reason_and_exit_2(files):
     est = files("est.csv", "# header comment\n0,0,0,0\n1,abc,0,0\n")
     code, _, err = run("ate", "--gt", gt, "--est", est)
     assert code == 2
-    assert err.strip() == "est.csv:3: field 2 is not a number: 'abc'"
+    assert err.strip() == "est.csv:3: field 2 is not a number: 'abc' (the x column)"
 
 
 def test_measure_errors_and_bad_options_also_exit_2(capsys, files):

@@ -161,7 +161,7 @@ def test_an_l_with_a_gap_gives_its_corner():
     segments = Segments(ends=[[[0.0, 0.0], [5.0, 0.0]], [[5.2, 0.3], [5.2, 4.0]]])
     result = corners_from_segments(segments)
     np.testing.assert_allclose(result.corners.xy, [[5.2, 0.0]], atol=1e-12)
-    assert result.corners.ids.tolist() == [1]
+    assert result.corners.ids.tolist() == ['1']
     assert result.segment_pairs.tolist() == [[0, 1]]
     assert result.segment_pairs.dtype == np.int64
     np.testing.assert_allclose(result.angles_deg, [90.0])
@@ -181,7 +181,7 @@ def test_an_oblique_corner_is_the_intersection_of_the_support_lines():
 
 def test_a_rectangle_room_gives_its_four_corners():
     result = corners_from_segments(Segments(ends=ROOM))
-    assert result.corners.ids.tolist() == [1, 2, 3, 4]
+    assert result.corners.ids.tolist() == ['1', '2', '3', '4']
     assert result.segment_pairs.tolist() == ROOM_PAIRS
     np.testing.assert_allclose(result.corners.xy, ROOM_CORNERS, atol=1e-12)
     assert result.adjacent_pairs == 4
@@ -331,7 +331,7 @@ def test_clusters_of_a_closed_room_give_its_four_corners():
     points, labels = _room_points()
     result = corners_from_clusters(points, labels, closed=True)
     np.testing.assert_allclose(result.corners.xy, CLUSTER_CORNERS, atol=1e-12)
-    assert result.corners.ids.tolist() == [1, 2, 3, 4]
+    assert result.corners.ids.tolist() == ['1', '2', '3', '4']
     assert result.labels.tolist() == [30, 10, 20, 40]
     assert result.cluster_pairs.tolist() == [[30, 10], [10, 20], [20, 40], [40, 30]]
     np.testing.assert_allclose(result.angles_deg, 90.0)
@@ -374,7 +374,7 @@ def test_near_parallel_consecutive_clusters_are_skipped_and_reported():
     result = corners_from_clusters(points, labels)
     assert result.cluster_pairs.tolist() == [[2, 3]]
     np.testing.assert_allclose(result.corners.xy, [[6.0, 0.0]], atol=1e-12)
-    assert result.corners.ids.tolist() == [1]
+    assert result.corners.ids.tolist() == ['1']
     assert result.summary()["skipped"] == [{"clusters": [1, 2], "angle_deg": pytest.approx(0.0)}]
 
 
@@ -428,7 +428,7 @@ def test_corners_text_known_answer():
 def test_corners_of_segments_round_trip_through_read_landmarks():
     result = corners_from_segments(Segments(ends=ROOM))
     back = read_landmarks(corners_text(result.corners).encode(), name="corners.txt")
-    assert back.ids.tolist() == [1, 2, 3, 4]
+    assert back.ids.tolist() == ['1', '2', '3', '4']
     np.testing.assert_allclose(back.xy, ROOM_CORNERS, atol=5e-7)
 
 
@@ -538,6 +538,6 @@ def test_corners_text_round_trips_through_read_landmarks(ids, data):
     )
     landmarks = Landmarks(ids=ids, xy=xy)
     back = read_landmarks(corners_text(landmarks).encode(), name="corners.txt")
-    assert back.ids.tolist() == ids
+    assert back.ids.tolist() == [str(i) for i in ids]
     # 6 decimals: at most half a micrometre off, plus the rounding of numbers near 1e6 m.
     np.testing.assert_allclose(back.xy, xy, rtol=0, atol=5e-7 + 1e-9)

@@ -21,8 +21,8 @@ def test_hand_computed_normalized_differences():
     # Pairs (1,2), (1,3), (2,3): D_GT 3, 4, 5; D 3.3, 4, sqrt(3.3² + 4²).
     expected = [0.1, 0.0, (math.sqrt(3.3**2 + 16.0) - 5.0) / 5.0]
     np.testing.assert_allclose(result.normalized_values, expected, atol=1e-12)
-    np.testing.assert_array_equal(result.gt_a, [1, 1, 2])
-    np.testing.assert_array_equal(result.gt_b, [2, 3, 3])
+    np.testing.assert_array_equal(result.gt_a, ["1", "1", "2"])
+    np.testing.assert_array_equal(result.gt_b, ["2", "3", "3"])
     assert result.pairs == 3 and result.scale == 1.0
     assert result.normalized.mean == pytest.approx(sum(expected) / 3)
 

@@ -118,6 +118,13 @@ TABLES: dict[str, tuple[Callable[..., object], int, list[str]]] = {
     "table": (read_table3, 3, ["1 2 3", "4 5 6", "7 8 9"]),
 }
 TABLE_KINDS = list(TABLES)
+# Columns holding id tokens, where a word is an id, not a bad number.
+ID_FIELDS = {"landmarks": {0}, "associations": {0, 1}}
+
+
+def skip_id_field(kind: str, column: int) -> None:
+    if column in ID_FIELDS.get(kind, ()):
+        pytest.skip("an id is any token: this field takes a word")
 
 GPS_LINES = [
     gga(1.0),
@@ -462,6 +469,9 @@ def test_bad_field_is_refused_at_its_line(kind, token, reason, row):
     reader, _, lines = TABLES[kind]
     lines = list(lines)
     lines[row] = replace_field(lines[row], 1, token)
+    if kind == "associations":  # field 2 is rec_id: an id is any token, these included
+        assert reader(text(*PREFIX, *lines)).rec_ids[row] == token
+        return
     refused(reader, text(*PREFIX, *lines), 4 + row, reason)
 
 
@@ -534,24 +544,38 @@ def test_read_features_and_read_corners_are_read_landmarks():
     assert readers.read_corners is readers.read_landmarks
 
 
-@pytest.mark.parametrize(
-    ("reader", "lines", "reason"),
-    [
-        (readers.read_landmarks, ["1 0 0", "2 0 0", "2.5 1 1"], "id must be an integer"),
-        (readers.read_landmarks, ["1 0 0", "2 0 0", "1e17 1 1"], "id must be an integer"),
-        (readers.read_associations, ["1 10", "2 11", "3.5 12"], "gt_id must be an integer"),
-        (readers.read_associations, ["1 10", "2 11", "3 12.25"], "rec_id must be an integer"),
-    ],
-    ids=["landmark", "landmark-beyond-2**53", "gt_id", "rec_id"],
-)
-def test_non_integer_ids_are_refused(reader, lines, reason):
-    refused(reader, text(*PREFIX, *lines), 6, reason)
+def test_ids_are_tokens_kept_as_written():
+    landmarks = readers.read_landmarks(text("c12 0 0", "L3 0 1", "door_2 1 1", "2.5 2 2", "é 3 3"))
+    assert landmarks.ids.tolist() == ["c12", "L3", "door_2", "2.5", "é"]
+    associations = readers.read_associations(text("c12 r39", "L3 1e17", "door_2 x"))
+    assert associations.gt_ids.tolist() == ["c12", "L3", "door_2"]
+    assert associations.rec_ids.tolist() == ["r39", "100000000000000000", "x"]
 
 
-def test_integer_valued_float_ids_are_accepted_as_integers():
-    landmarks = readers.read_landmarks(text("1.0 0 0", "2e0 0 0", "-3 1 1"))
-    assert landmarks.ids.dtype == np.int64
-    assert landmarks.ids.tolist() == [1, 2, -3]
+def test_integer_valued_numbers_are_one_id():
+    landmarks = readers.read_landmarks(text("1.0 0 0", "2e0 0 0", "-3 1 1", "007 2 2", "+8 3 3"))
+    assert landmarks.ids.tolist() == ["1", "2", "-3", "7", "8"]
+    refused(readers.read_landmarks, text("7 0 0", "c 1 1", "7.0 2 2"), 3, "duplicate id 7")
+    refused(readers.read_associations, text("1 a", "2 b", "01 c"), 3, "duplicate gt_id 1")
+
+
+def test_ids_are_case_sensitive_text():
+    assert readers.read_landmarks(text("c12 0 0", "C12 1 1")).ids.tolist() == ["c12", "C12"]
+    refused(readers.read_landmarks, text("c12 0 0", "c12 1 1"), 2, "duplicate id c12")
+
+
+@pytest.mark.parametrize("reader", [readers.read_landmarks, readers.read_associations])
+@pytest.mark.parametrize("control", ["\x01", "\x7f", "\x0b", "\x1f", "\x85"])
+def test_an_id_with_a_control_character_is_refused(reader, control):
+    line = f"c{control}1 0 0" if reader is readers.read_landmarks else f"c{control}1 r1"
+    refused(reader, text("# ids", line), 2, "control character U+")
+
+
+def test_associations_header_words_and_id_tokens():
+    assert readers.read_associations(text("gt_id rec_id", "c1 r1")).gt_ids.tolist() == ["c1"]
+    assert readers.read_associations(text("Corner Feature", "c1 r1")).gt_ids.tolist() == ["c1"]
+    # A first line of two tokens over lines of two tokens is data, not a header.
+    assert readers.read_associations(text("c1 r1", "c2 r2")).gt_ids.tolist() == ["c1", "c2"]
 
 
 # Empty and near-empty files, for every reader: (data, line, reason for tables, reason for gps)
@@ -603,6 +627,7 @@ def test_header_line_then_data_is_accepted(kind, header):
 
 @pytest.mark.parametrize("kind", TABLE_KINDS)
 def test_line_numbers_after_a_header_count_the_header(kind):
+    skip_id_field(kind, 1)
     reader, _, lines = TABLES[kind]
     lines = list(lines)
     lines[2] = replace_field(lines[2], 1, "oops")
@@ -611,12 +636,14 @@ def test_line_numbers_after_a_header_count_the_header(kind):
 
 @pytest.mark.parametrize("kind", TABLE_KINDS)
 def test_a_second_header_line_is_refused(kind):
+    skip_id_field(kind, 0)
     reader, _, lines = TABLES[kind]
     refused(reader, text("names", "more names", *lines), 2, "field 1 is not a number: 'more'")
 
 
 @pytest.mark.parametrize("kind", TABLE_KINDS)
 def test_a_first_line_mixing_names_and_numbers_is_a_bad_data_line(kind):
+    skip_id_field(kind, 0)
     reader, _, lines = TABLES[kind]
     lines = list(lines)
     lines[0] = replace_field(lines[0], 0, "t")
@@ -625,6 +652,7 @@ def test_a_first_line_mixing_names_and_numbers_is_a_bad_data_line(kind):
 
 @pytest.mark.parametrize("kind", TABLE_KINDS)
 def test_comments_and_blank_lines_count_in_line_numbers(kind):
+    skip_id_field(kind, 1)
     reader, _, lines = TABLES[kind]
     bad = replace_field(lines[2], 1, "x")
     data = text(
@@ -746,6 +774,7 @@ def test_crlf_line_endings_are_accepted_as_windows_files(kind):
 
 @pytest.mark.parametrize("kind", ALL_KINDS)
 def test_crlf_line_numbers_are_unchanged(kind):
+    skip_id_field(kind, 1)
     reader, lines = SAMPLES[kind]
     lines = [*lines, "1 2 bad"] if kind == "gps" else [*lines[:2], replace_field(lines[2], 1, "x")]
     data = text("# windows", "", *lines).replace(b"\n", b"\r\n")
@@ -1049,10 +1078,13 @@ def test_detect_format_refuses_unknown_column_counts(ncols):
 
 def test_read_ground_truth_refuses_a_relations_file_clearly():
     data = text(*TABLES["relations"][2])
-    error = refused(readers.read_ground_truth, data, 1, "a relations file is not a ground truth")
-    assert "trajectory, groundtruth, gps, tum" in error.reason
-    refused(readers.read_ground_truth, text("1 10", "2 11"), 1, "associations file is not")
-    with pytest.raises(FormatError, match="a relations file is not a ground truth"):
+    error = refused(readers.read_ground_truth, data, 1, "quaternion is not unit")
+    assert "a relations file (t1, t2, x, y, z, roll, pitch, yaw) is not a poseGT" in error.reason
+    error = refused(readers.read_ground_truth, text("1 10", "2 11"), 1, "expected 4 columns")
+    assert "(timestamp, x, y, theta)" in error.reason
+    assert "13 (RAWSEEDS GROUNDTRUTH" in error.reason and "RAWSEEDS GPS" in error.reason
+    assert error.reason.endswith("found 2")
+    with pytest.raises(FormatError, match="a poseGT is not read as relations"):
         readers.read_ground_truth(text(*TABLES["tum"][2]), Format.RELATIONS)
 
 
@@ -1063,13 +1095,78 @@ def test_read_ground_truth_accepts_its_formats(kind):
 
 
 def test_read_estimate_refuses_gps():
-    error = refused(readers.read_estimate, text(*GPS_LINES), 1, "a gps file is not a trajectory")
-    assert "expected trajectory, tum" in error.reason
+    error = refused(readers.read_estimate, text(*GPS_LINES), 1, "GPS lines are ground truth")
+    assert "expected 4 columns (timestamp, x, y, theta)" in error.reason
 
 
-@pytest.mark.parametrize("kind", ["groundtruth", "relations", "landmarks", "rec"])
-def test_read_estimate_refuses_other_formats(kind):
-    refused(readers.read_estimate, text(*SAMPLES[kind][1]), 1, "is not a trajectory")
+@pytest.mark.parametrize(
+    ("kind", "found"), [("groundtruth", 13), ("landmarks", 3), ("rec", 2), ("segments", 4)]
+)
+def test_read_estimate_refuses_other_formats_in_a_trajectory_s_terms(kind, found):
+    if found == 4:
+        return  # 4 columns are a trajectory's count: read as one (segments have no timestamp)
+    error = refused(readers.read_estimate, text(*SAMPLES[kind][1]), 1, "expected 4 columns")
+    assert error.reason == (
+        "expected 4 columns (timestamp, x, y, theta) or 8 (TUM: timestamp, x, y, z, qx, qy, "
+        f"qz, qw), found {found}"
+    )
+
+
+def test_read_estimate_names_a_non_unit_quaternion_and_the_relations_it_may_be():
+    error = refused(readers.read_estimate, text(*SAMPLES["relations"][1]), 1, "is not unit")
+    assert "a relations file (t1, t2, x, y, z, roll, pitch, yaw) is not a trajectory" in (
+        error.reason
+    )
+
+
+def test_a_trajectory_missing_theta_says_what_a_trajectory_has():
+    data = text("1235640000.0 0 0", "1235640000.1 0.1 0")
+    error = refused(readers.read_estimate, data, 1, "expected 4 columns (timestamp, x, y, theta)")
+    assert error.reason.endswith("found 3")
+    reason = "expected 4 columns (timestamp, x, y, theta), found 3"
+    refused(readers.read_trajectory, data, 1, reason)
+
+
+@pytest.mark.parametrize(
+    ("reader", "lines", "line", "reason"),
+    [
+        (readers.read_landmarks, ["1 0"], 1, "expected 3 columns (id, x, y), found 2"),
+        (readers.read_associations, ["1 2 3"], 1, "expected 2 columns (gt_id, rec_id), found 3"),
+        (readers.read_rec, ["1"], 1, "expected 2 columns (timestamp, running_time), found 1"),
+        (readers.read_relations, ["1 2 3"], 1, "expected 8 columns (t1, t2, x, y, z, roll, pitch"),
+        (readers.read_groundtruth, ["1 2 3 4"], 1, "13 columns (RAWSEEDS GROUNDTRUTH: "),
+        (readers.read_segments, ["1 2 3"], 1, "expected 4 columns (x1, y1, x2, y2) or 6 (3D: "),
+        (readers.read_trajectory, ["1 2 abc 4"], 1, "field 3 is not a number: 'abc' (the y"),
+        (readers.read_landmarks, ["c1 2 nan"], 1, "field 3 is not a finite number (the y column)"),
+        (readers.read_rec, ["1 fast"], 1, "field 2 is not a number: 'fast' (the running_time"),
+    ],
+)
+def test_each_item_kind_is_refused_in_its_own_terms(reader, lines, line, reason):
+    refused(reader, text(*lines), line, reason)
+
+
+X_FIRST = ["0.10 1235640000.0 0 0", "0.20 1235640000.1 0 0.1", "0.30 1235640000.2 0 0.2"]
+
+
+@pytest.mark.parametrize("xs", [("0.10", "0.20", "0.30"), ("0.30", "0.20", "0.10")])
+def test_a_timestamp_in_the_second_column_is_recognised(xs):
+    # x increasing (a robot driving straight) or decreasing: refused the same way.
+    lines = [f"{x} {line.split(' ', 1)[1]}" for x, line in zip(xs, X_FIRST, strict=True)]
+    for reader in (readers.read_trajectory, readers.read_estimate, readers.read_ground_truth):
+        error = refused(reader, text(*lines), 1, "field 1 does not look like a timestamp")
+        assert "field 2 does (Unix seconds, increasing from 1235640000.000000)" in error.reason
+        assert "timestamp, x, y, theta (the timestamp first)" in error.reason
+
+
+def test_timestamps_from_zero_in_the_first_column_are_left_to_the_span_checks():
+    trajectory = readers.read_trajectory(text("0.0 1 2 0", "0.1 1 2 0"))
+    assert trajectory.t.tolist() == [0.0, 0.1]
+
+
+def test_rec_with_unix_time_in_the_second_column_is_recognised():
+    refused(
+        readers.read_rec, text("0.5 1235640000.0", "1.5 1235640001.0"), 1, "does not look like"
+    )
 
 
 @pytest.mark.parametrize("kind", ["trajectory", "tum"])

@@ -57,7 +57,7 @@ def _pairwise_min(xy: np.ndarray) -> float:
 def test_default_plan_corners_are_the_rooms_and_halls_of_one_corridor():
     corners = floor_plan_corners()
     assert len(corners) == DEFAULT_PLAN.corner_count == 12 * 8 + 4
-    np.testing.assert_array_equal(corners.ids, np.arange(1, 101))
+    np.testing.assert_array_equal(corners.ids, np.arange(1, 101).astype(str))
     # Corridor 0's first south room: inner corners half a wall off the partition at x = 0,
     # its corridor wall (0.2 m thick) at y in [-0.2, 0].
     np.testing.assert_allclose(corners.xy[:4], [[0.1, -0.2], [4.9, -0.2], [4.9, -6.2], [0.1, -6.2]])
@@ -253,7 +253,7 @@ def test_features_have_their_own_ids_missing_and_extra_ones():
     features, associations = features_for(corners, rt=RT(), seed=2, missing=0.1, extra=0.05)
     assert len(associations) == 90  # every reconstructed corner, 10 of 100 missing
     assert len(features) == 90 + 5
-    assert features.ids.min() >= FEATURE_ID_BASE
+    assert features.ids.astype(np.int64).min() >= FEATURE_ID_BASE
     assert len(np.unique(features.ids)) == len(features)
     assert set(associations.rec_ids) <= set(features.ids.tolist())
     assert set(associations.gt_ids) <= set(corners.ids.tolist())
