@@ -2850,10 +2850,27 @@ components:
           type: integer
         id:
           type: integer
+        kind:
+          type: string
+          description: corners, pose, relations or kidnaps.
+        source:
+          type: string
+          description: The poseGT source (pose only, else empty).
+        subject:
+          type: string
+          description: The dataset (or, for corners, the location).
+        label:
+          type: string
+          description: 'The version named for people: `Bicocca_2009-02-25b GT-extended
+            poseGT v1`.'
       required:
       - id
+      - kind
+      - label
       - number
       - series
+      - source
+      - subject
     Group:
       type: object
       properties:
@@ -3660,10 +3677,22 @@ components:
                       type: integer
                     id:
                       type: integer
+                    kind:
+                      type: string
+                    source:
+                      type: string
+                    subject:
+                      type: string
+                    label:
+                      type: string
                   required:
                   - series
                   - number
                   - id
+                  - kind
+                  - source
+                  - subject
+                  - label
               engine_version:
                 type: string
               score_id:

@@ -28,7 +28,7 @@ Parsed = Landmarks | Trajectory | Relations | KidnapSet
 
 def read_kidnaps(data: bytes, *, name: str) -> KidnapSet:
     """One kidnap timestamp per line (Unix seconds), strictly increasing."""
-    table = readers.read_table(data, ncols=1, name=name)
+    table = readers.read_table(data, layouts=(readers.KIDNAPS_LAYOUT,), name=name)
     t = table.values[:, 0]
     repeated = np.flatnonzero(np.diff(t) <= 0)
     if repeated.size:

@@ -193,13 +193,26 @@ def _quote(text: str) -> str:
 
 
 class Portal:
-    """The portal at `url`, as the user whose token this is (no token: anonymous)."""
+    """The portal at `url`, as the user whose token this is (no token: anonymous).
+
+    `public`: every request of this portal is a public read (the score table, the catalog).
+    A token the server refuses (401) then costs nothing: `warn` hears why, and the request
+    is sent again anonymously, as are the ones after it.
+    """
 
     def __init__(
-        self, url: str, token: str | None = None, *, session: requests.Session | None = None
+        self,
+        url: str,
+        token: str | None = None,
+        *,
+        session: requests.Session | None = None,
+        public: bool = False,
+        warn: Callable[[str], None] | None = None,
     ):
         self.url = url.rstrip("/")
         self.token = token
+        self.public = public
+        self.warn = warn
         self.session = session or requests.Session()
         self.session.headers["User-Agent"] = "rawseeds-portal (rawseeds_client)"
         self.session.headers["Accept"] = "application/json"
@@ -217,10 +230,13 @@ class Portal:
     ) -> requests.Response:
         """One request, retried once after a 429's Retry-After; anything unexpected raises."""
         headers = dict(kwargs.pop("headers", None) or {})
-        if self.token:
-            headers["Authorization"] = f"Token {self.token}"
         url = path if path.startswith(("http://", "https://")) else self.url + path
-        for attempt in (1, 2):
+        throttled = False
+        while True:
+            if self.token:
+                headers["Authorization"] = f"Token {self.token}"
+            else:
+                headers.pop("Authorization", None)
             try:
                 # Never followed: a redirected POST would turn into a GET, and the token
                 # would go wherever the redirect points.
@@ -229,8 +245,18 @@ class Portal:
                 )
             except requests.RequestException as error:
                 raise ClientError(f"cannot reach {self.url}: {_reason(error)}") from None
-            if response.status_code == 429 and attempt == 1:
+            if response.status_code == 429 and not throttled:
+                throttled = True
                 time.sleep(retry_after_seconds(response.headers.get("Retry-After")))
+                continue
+            if response.status_code == 401 and self.token and self.public:
+                if self.warn is not None:
+                    reason = ClientError.from_response(response)
+                    self.warn(
+                        f"the stored token was refused ({reason}); reading anonymously: run "
+                        "`rawseeds-portal login` again to act as yourself"
+                    )
+                self.token = None
                 continue
             break
         if response.status_code not in expect and response.is_redirect:
@@ -303,6 +329,20 @@ class Portal:
             if not page.get("next"):
                 return found
             page = self.json("GET", str(page["next"]))
+
+    def bps(self) -> list[dict]:
+        """The BPs of the catalog (public)."""
+        return self._list(f"{API}/bps/", "BPs")
+
+    def datasets(self) -> list[dict]:
+        """The datasets of the catalog (public)."""
+        return self._list(f"{API}/datasets/", "datasets")
+
+    def _list(self, path: str, what: str) -> list[dict]:
+        found = self.json("GET", path)
+        if not isinstance(found, list) or not all(isinstance(row, dict) for row in found):
+            raise ClientError(f"the API's list of {what} has an unexpected shape")
+        return found
 
     def solution_publish(self, solution_id: int) -> dict:
         return self.json("POST", f"{API}/solutions/{solution_id}/publish/", expect=(200, 201))

@@ -5,7 +5,13 @@
     rawseeds-portal submit FOLDER [--wait] [--json] [--no-validate]
     rawseeds-portal list [--json]
     rawseeds-portal publish ID
-    rawseeds-portal table [--group-by FIELD] [--format csv|json]
+    rawseeds-portal table [--group-by FIELD] [--format csv|json] [--url URL]
+    rawseeds-portal bps [--json] [--url URL]
+    rawseeds-portal datasets [--json] [--url URL]
+
+`table`, `bps` and `datasets` are public reads: they need no login (give --url, or
+$RAWSEEDS_PORTAL_URL, or log in once); a stored token the portal refuses is dropped for them
+with a warning.
 
 Exit codes: 0 done; 1 the server failed, or scoring did; 2 bad input (a bad folder, a
 refused upload, not logged in). Problems go to stderr as `file:line: reason`, as
@@ -17,6 +23,7 @@ from __future__ import annotations
 import argparse
 import getpass
 import json
+import os
 import socket
 import sys
 import time
@@ -25,7 +32,14 @@ from typing import TextIO
 
 from rawseeds_client import __version__
 from rawseeds_client.api import ClientError, Portal
-from rawseeds_client.config import Config, ConfigError, config_path, load_config, save_config
+from rawseeds_client.config import (
+    Config,
+    ConfigError,
+    config_path,
+    load_config,
+    load_config_if_any,
+    save_config,
+)
 from rawseeds_client.validate import Validation, validate_folder
 
 EXIT_OK = 0
@@ -34,6 +48,7 @@ EXIT_BAD_INPUT = 2
 WAIT_TIMEOUT_S = 3600.0
 POLL_FIRST_S = 1.0
 POLL_MAX_S = 5.0
+URL_ENV = "RAWSEEDS_PORTAL_URL"
 MEASURES = ("ate", "rpe", "me", "sle", "rec")
 # Keys of a score that say where it comes from, shown in its heading, not as figures.
 _PROVENANCE = ("gt_source", "gt_versions", "engine_version", "score_id", "error", "arrays_url")
@@ -154,12 +169,15 @@ def _figures(label: str, value: object, lines: list[str]) -> None:
 
 
 def _versions_text(versions: object) -> str:
-    """`GT v1 (series 3)`: the ground-truth versions a score was computed against."""
+    """`GT Bicocca_2009-02-25b GT-extended poseGT v1`: the ground-truth versions a score was
+    computed against, named as the API names them (`v1 (series 3)` from an older portal)."""
     if not isinstance(versions, list) or not versions:
         return ""
     texts = []
     for version in versions:
-        if isinstance(version, dict) and "number" in version:
+        if isinstance(version, dict) and version.get("label"):
+            texts.append(str(version["label"]))
+        elif isinstance(version, dict) and "number" in version:
             series = f" (series {version['series']})" if "series" in version else ""
             texts.append(f"v{version['number']}{series}")
         else:
@@ -211,6 +229,29 @@ def _portal() -> tuple[Portal, Config]:
     except ConfigError as error:
         raise _Stop(str(error), EXIT_BAD_INPUT) from None
     return Portal(config.url, config.token), config
+
+
+def _public_portal(args: argparse.Namespace) -> Portal:
+    """The portal for a public read: --url, $RAWSEEDS_PORTAL_URL or the login's URL; the
+    stored token goes along (hidden BSs of one's own show) only to the portal it is for."""
+    try:
+        config = load_config_if_any()
+    except ConfigError as error:
+        if not (args.url or os.environ.get(URL_ENV)):
+            raise _Stop(str(error), EXIT_BAD_INPUT) from None
+        _err(f"warning: {error}; reading anonymously")
+        config = None
+    url = (args.url or os.environ.get(URL_ENV) or (config.url if config else "")).rstrip("/")
+    if not url:
+        raise _Stop(
+            f"give the portal's address: --url URL (or ${URL_ENV}, or `rawseeds-portal "
+            "login` once)",
+            EXIT_BAD_INPUT,
+        )
+    if not url.startswith(("http://", "https://")):
+        raise _Stop(f"--url {url!r}: give the portal's address, http(s)://…", EXIT_BAD_INPUT)
+    token = config.token if config and config.url.rstrip("/") == url else None
+    return Portal(url, token, public=True, warn=lambda text: _err(f"warning: {text}"))
 
 
 def _read_secret(what: str) -> str:
@@ -405,8 +446,55 @@ def cmd_publish(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _print_rows(rows: list[tuple[str, ...]]) -> None:
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    for row in rows:
+        cells = [cell.ljust(width) for cell, width in zip(row, widths, strict=True)]
+        print("  ".join(cells).rstrip())
+
+
+def cmd_bps(args: argparse.Namespace) -> int:
+    bps = _public_portal(args).bps()
+    if args.json:
+        _json_out(bps)
+        return EXIT_OK
+    rows = [("key", "name", "instances", "mandatory", "sensor streams")]
+    for bp in bps:
+        rows.append(
+            (
+                _field(bp, "key"),
+                _field(bp, "name"),
+                _field(bp, "instance_count"),
+                ", ".join(map(str, bp.get("mandatory_measures") or [])),
+                ", ".join(map(str, bp.get("sensor_streams") or [])),
+            )
+        )
+    _print_rows(rows)
+    return EXIT_OK
+
+
+def cmd_datasets(args: argparse.Namespace) -> int:
+    datasets = _public_portal(args).datasets()
+    if args.json:
+        _json_out(datasets)
+        return EXIT_OK
+    rows = [("key", "location", "environment", "duration (s)", "poseGT sources")]
+    for dataset in datasets:
+        rows.append(
+            (
+                _field(dataset, "key"),
+                _field(dataset, "location"),
+                _field(dataset, "environment"),
+                _field(dataset, "duration_s"),
+                ", ".join(map(str, dataset.get("pose_sources") or [])),
+            )
+        )
+    _print_rows(rows)
+    return EXIT_OK
+
+
 def cmd_table(args: argparse.Namespace) -> int:
-    portal, _ = _portal()
+    portal = _public_portal(args)
     group_by = [field for value in args.group_by for field in value.split(",") if field]
     if args.format == "json":
         _json_out(portal.table(group_by=group_by))
@@ -501,8 +589,26 @@ def _parser() -> argparse.ArgumentParser:
         help="group by dataset, location, bp, … (twice, or comma-separated, for two levels)",
     )
     p.add_argument("--format", choices=("csv", "json"), default="csv")
+    _url_option(p)
     p.set_defaults(handler=cmd_table)
+
+    p = commands.add_parser("bps", help="the Benchmark Problems (no login needed)")
+    p.add_argument("--json", action="store_true", help="the API's JSON")
+    _url_option(p)
+    p.set_defaults(handler=cmd_bps)
+
+    p = commands.add_parser("datasets", help="the datasets (no login needed)")
+    p.add_argument("--json", action="store_true", help="the API's JSON")
+    _url_option(p)
+    p.set_defaults(handler=cmd_datasets)
     return parser
+
+
+def _url_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--url",
+        help=f"the portal (default: ${URL_ENV}, else the one `login` stored); no login needed",
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -61,6 +61,14 @@ def load_config(path: Path | None = None) -> Config:
     return Config(url=url, token=token)
 
 
+def load_config_if_any(path: Path | None = None) -> Config | None:
+    """The configuration, or None when there is none (public reads need no login)."""
+    path = path or config_path()
+    if not path.exists():
+        return None
+    return load_config(path)
+
+
 def save_config(config: Config, path: Path | None = None) -> Path:
     """Write the configuration (mode 0600) and return where."""
     path = path or config_path()

@@ -44,7 +44,8 @@ from rest_framework.permissions import IsAuthenticated
 from rest_framework.request import Request
 from rest_framework.response import Response
 
-from catalog.models import BPInstance
+from catalog.models import BPInstance, PoseSource
+from groundtruth.models import GroundTruthKind
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
 from portal.api.throttles import SubmissionQuota, quota_of
@@ -388,6 +389,12 @@ class GTVersionRefSerializer(serializers.Serializer):
     series = serializers.IntegerField()
     number = serializers.IntegerField()
     id = serializers.IntegerField()
+    kind = serializers.CharField(help_text="corners, pose, relations or kidnaps.")
+    source = serializers.CharField(help_text="The poseGT source (pose only, else empty).")
+    subject = serializers.CharField(help_text="The dataset (or, for corners, the location).")
+    label = serializers.CharField(
+        help_text="The version named for people: `Bicocca_2009-02-25b GT-extended poseGT v1`."
+    )
 
 
 SCORE_SCHEMA = {
@@ -405,8 +412,12 @@ SCORE_SCHEMA = {
                     "series": {"type": "integer"},
                     "number": {"type": "integer"},
                     "id": {"type": "integer"},
+                    "kind": {"type": "string"},
+                    "source": {"type": "string"},
+                    "subject": {"type": "string"},
+                    "label": {"type": "string"},
                 },
-                "required": ["series", "number", "id"],
+                "required": ["series", "number", "id", "kind", "source", "subject", "label"],
             },
         },
         "engine_version": {"type": "string"},
@@ -436,9 +447,43 @@ def _absolute(request: Request | None, url: str) -> str:
     return request.build_absolute_uri(url) if request is not None else url
 
 
-def _versions(score: object) -> list[dict[str, int]]:
-    versions = sorted(score.gt_versions.all(), key=lambda v: (v.series.kind, v.pk))
-    return [{"series": v.series_id, "number": v.number, "id": v.pk} for v in versions]
+# How people name a poseGT source (the RAWSEEDS file it comes from).
+_SOURCE_NAMES = {
+    PoseSource.GROUNDTRUTH: "GROUNDTRUTH",
+    PoseSource.GPS: "RTK-GPS",
+    PoseSource.EXTENDED: "GT-extended",
+}
+_KIND_NAMES = {
+    GroundTruthKind.CORNERS: "mappingGT corners",
+    GroundTruthKind.POSE: "poseGT",
+    GroundTruthKind.RELATIONS: "RPE relations",
+    GroundTruthKind.KIDNAPS: "SLE kidnap timestamps",
+}
+
+
+def _versions(score: object) -> list[dict[str, object]]:
+    """The GT versions a score was computed against: ids, and what each is in words."""
+    refs = []
+    for version in sorted(score.gt_versions.all(), key=lambda v: (v.series.kind, v.pk)):
+        series = version.series
+        subject = series.subject.key if series.subject is not None else ""
+        what = " ".join(
+            part
+            for part in (subject, _SOURCE_NAMES.get(series.source, series.source))
+            if part
+        )
+        refs.append(
+            {
+                "series": version.series_id,
+                "number": version.number,
+                "id": version.pk,
+                "kind": series.kind,
+                "source": series.source,
+                "subject": subject,
+                "label": f"{what} {_KIND_NAMES.get(series.kind, series.kind)} v{version.number}",
+            }
+        )
+    return refs
 
 
 def _arrays_url(request: Request | None, score: object) -> str:

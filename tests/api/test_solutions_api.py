@@ -659,12 +659,27 @@ def test_a_scored_bs_has_its_headline_scores_as_the_engine_prints_them(users, wo
         assert summary == score.summary  # exactly the engine's summary
         assert entry["engine_version"] == score.engine_version
         assert entry["error"] is None
-        assert entry["gt_versions"] == [
+        assert [
+            {key: ref[key] for key in ("series", "number", "id")} for ref in entry["gt_versions"]
+        ] == [
             {"series": v.series_id, "number": v.number, "id": v.pk}
             for v in sorted(score.gt_versions.all(), key=lambda v: (v.series.kind, v.pk))
         ]
+        for ref, version in zip(
+            entry["gt_versions"],
+            sorted(score.gt_versions.all(), key=lambda v: (v.series.kind, v.pk)),
+            strict=True,
+        ):
+            assert ref["kind"] == version.series.kind
+            assert ref["subject"] == version.series.subject.key
+            assert ref["label"].startswith(version.series.subject.key + " ")
+            assert ref["label"].endswith(f" v{version.number}")
         assert bool(entry["gt_versions"]) is (measure != "rec")  # REC needs no ground truth
     assert body["scores"]["ate"]["gt_source"] == "groundtruth"
+    pose = [ref for ref in body["scores"]["ate"]["gt_versions"] if ref["kind"] == "pose"]
+    assert [ref["label"] for ref in pose] == [
+        f"{world.published.bp_instance.dataset.key} GROUNDTRUTH poseGT v{pose[0]['number']}"
+    ]
     assert body["scores"]["ate"]["translation"]["mean"] < 0.1
     current = {e["score_id"] for e in body["score_history"] if e["current"]}
     assert current == {entry["score_id"] for entry in body["scores"].values()}

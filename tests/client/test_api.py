@@ -391,6 +391,27 @@ def test_submit_refused_by_the_server_is_bad_input(portal, logged_in, capsys):
     assert cli.main(["submit", str(EXAMPLE), "--no-progress"]) == 1
 
 
+def test_scores_name_their_ground_truth_series():
+    score = {
+        "gt_source": "extended",
+        "gt_versions": [
+            {
+                "series": 12,
+                "number": 1,
+                "id": 30,
+                "kind": "pose",
+                "source": "extended",
+                "subject": "Bicocca_2009-02-25b",
+                "label": "Bicocca_2009-02-25b GT-extended poseGT v1",
+            }
+        ],
+        "engine_version": "1.0.0",
+    }
+    assert cli.scores_text({"ate": score}).splitlines()[0] == (
+        "ATE  against extended; GT Bicocca_2009-02-25b GT-extended poseGT v1; engine 1.0.0"
+    )
+
+
 def test_submit_wait_follows_the_scoring(portal, logged_in, capsys, no_sleep, monkeypatch):
     monkeypatch.setattr(cli.time, "sleep", no_sleep.append)
     scores = {

@@ -65,6 +65,11 @@ def _current(kind: str, *, dataset: Dataset | None = None, location=None):
     return series_current_version(series)
 
 
+def _ids(refs: list[dict]) -> list[dict]:
+    """The ids of GT version references (beside them the API names each version)."""
+    return [{key: ref[key] for key in ("series", "number", "id")} for ref in refs]
+
+
 def _summary(score: dict) -> dict:
     return {key: value for key, value in score.items() if key not in PROVENANCE}
 
@@ -140,12 +145,12 @@ def test_submit_the_example_and_get_the_scores_of_python_m_scoring(
     expected = _scoring("ate", "--gt", str(gt["pose"]), "--est", files["trajectory"], "--rt", rt)
     assert scores["ate"]["gt_source"] == expected.pop("gt_source") == "groundtruth"
     assert _summary(scores["ate"]) == expected
-    assert scores["ate"]["gt_versions"] == refs("pose")
+    assert _ids(scores["ate"]["gt_versions"]) == refs("pose")
 
     expected = _scoring("rpe", "--est", files["trajectory"], "--relations", str(gt["relations"]))
     assert _summary(scores["rpe"]) == expected
     assert scores["rpe"]["gt_source"] == "relations"
-    assert scores["rpe"]["gt_versions"] == refs("relations")
+    assert _ids(scores["rpe"]["gt_versions"]) == refs("relations")
 
     expected = _scoring(
         "me",
@@ -159,7 +164,7 @@ def test_submit_the_example_and_get_the_scores_of_python_m_scoring(
     me = _summary(scores["me"])
     assert me.pop("dropped_associations") == []  # the portal's own addition: none dropped
     assert me == expected
-    assert scores["me"]["gt_versions"] == refs("corners")
+    assert _ids(scores["me"]["gt_versions"]) == refs("corners")
 
     runs = [
         arg
@@ -186,7 +191,7 @@ def test_submit_the_example_and_get_the_scores_of_python_m_scoring(
     ]
     assert sle == expected
     assert expected["runs_provided"] == expected["runs_expected"] == 10
-    assert scores["sle"]["gt_versions"] == refs("localization_pose", "kidnaps")
+    assert _ids(scores["sle"]["gt_versions"]) == refs("localization_pose", "kidnaps")
 
     expected = _scoring("rec", "--rec", files["rec"])
     assert _summary(scores["rec"]) == expected

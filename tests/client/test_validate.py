@@ -89,6 +89,18 @@ def test_the_committed_example_is_what_the_script_writes():
     assert sum(len(content) for content in committed.values()) < 2_000_000
 
 
+def test_token_ids_are_valid_and_checked_against_the_features(folder, capsys):
+    features = b"door_101 1.0 2.0\nL3 3.5 2.0\nc12 3.5 -1.0\n104 1.0 -1.0\n"
+    root = folder(**{"features.txt": features, "associations.txt": b"1 door_101\n2 L3\n3 c12\n"})
+    assert validate_folder(root).problems == []
+    assert main(["validate", str(root)]) == 0
+    capsys.readouterr()
+    root = folder(**{"features.txt": features, "associations.txt": b"1 door_101\n2 door_2\n"})
+    assert [p.reason for p in validate_folder(root).problems] == [
+        f"rec_id door_2 is not in {root}/features.txt"
+    ]
+
+
 @pytest.mark.parametrize(
     ("relative", "content", "reader"),
     [
@@ -99,7 +111,9 @@ def test_the_committed_example_is_what_the_script_writes():
         ),
         ("trajectory.csv", b"1.0, 0.0, 0.0, 0.0\n0.5, 0.1, 0.0, 0.0\n", readers.read_estimate),
         ("features.txt", b"1 0.0 0.0\n2 1.0 0.0\n1 2.0 0.0\n", readers.read_landmarks),
-        ("associations.txt", b"1 101\n2 1.5\n", readers.read_associations),
+        ("associations.txt", b"1 101\n2 r\x012\n", readers.read_associations),
+        ("trajectory.csv", b"0.1 1235560000.0 0 0\n0.2 1235560000.5 0 0\n", readers.read_estimate),
+        ("trajectory.csv", b"1235560000.0 0 0\n1235560000.5 0.1 0\n", readers.read_estimate),
         ("rec.csv", b"1235560000.0 0.1\n1235560001.0 0.2\n", readers.read_rec),
         ("rec.csv", b"\xff\xfe1\x002\x00", readers.read_rec),
         ("sle/26a-1.csv", b"1.0 0.0 0.0\n", readers.read_estimate),

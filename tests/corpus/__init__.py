@@ -78,6 +78,9 @@ NOT_A_NUMBER = "is not a number"
 NOT_FINITE = "is not a finite number"
 NO_DATA = "no numeric data line"
 HEADER_ONLY = "only a header line, no data"
+TRAJECTORY_COLUMNS = (
+    "expected 4 columns (timestamp, x, y, theta) or 8 (TUM: timestamp, x, y, z, qx, qy, qz, qw)"
+)
 TOO_LONG = "the line is longer than 65536 bytes"
 BINARY = "UTF-16 or binary content"
 DOC_BINARY = "binary or UTF-16 content"
@@ -114,24 +117,30 @@ ENTRIES: tuple[Entry, ...] = (
     _e(
         "t-three-columns",
         T,
-        "a landmarks file is not a trajectory",
+        f"{TRAJECTORY_COLUMNS}, found 3",
         path="trajectory/three-columns.csv",
         line=1,
     ),
     _e(
         "t-five-columns",
         T,
-        "cannot tell the format from 5 columns",
+        f"{TRAJECTORY_COLUMNS}, found 5",
         path="trajectory/five-columns.csv",
         line=1,
     ),
-    _e("t-ragged", T, "expected 4 columns, found 3", path="trajectory/ragged-columns.csv", line=3),
+    _e(
+        "t-ragged",
+        T,
+        "expected 4 columns (timestamp, x, y, theta), found 3",
+        path="trajectory/ragged-columns.csv",
+        line=3,
+    ),
     _e(
         "t-tum-not-unit",
         T,
-        "read as TUM, line 2: quaternion is not unit",
+        "quaternion is not unit (norm 0.707107): 8 columns are read as TUM",
         path="trajectory/tum-quaternion-not-unit.txt",
-        line=1,
+        line=2,
     ),
     # ---- trajectory: order
     _e("t-unsorted", T, "does not increase", path="trajectory/unsorted-timestamps.csv", line=3),
@@ -213,7 +222,13 @@ ENTRIES: tuple[Entry, ...] = (
         line=1,
     ),
     # ---- features (item 10)
-    _e("f-float-id", F, "id must be an integer, found 2.5", path="features/float-id.txt", line=2),
+    _e(
+        "f-control-character-id",
+        F,
+        "control character U+0001",
+        path="features/control-character-id.txt",
+        line=2,
+    ),
     _e(
         "f-duplicate-id",
         F,
@@ -222,8 +237,20 @@ ENTRIES: tuple[Entry, ...] = (
         line=3,
     ),
     _e("f-nan", F, f"field 2 {NOT_FINITE}", path="features/nan-coordinate.txt", line=2),
-    _e("f-two-columns", F, "expected 3 columns, found 2", path="features/two-columns.txt", line=1),
-    _e("f-huge-id", F, "id must be an integer", path="features/huge-id.txt", line=2),
+    _e(
+        "f-two-columns",
+        F,
+        "expected 3 columns (id, x, y), found 2",
+        path="features/two-columns.txt",
+        line=1,
+    ),
+    _e(
+        "f-duplicate-number-id",
+        F,
+        "duplicate id 7 (first on line 1)",
+        path="features/duplicate-number-id.txt",
+        line=3,
+    ),
     _e("f-empty", F, "the file is empty", path="features/empty.txt", line=1),
     _e(
         "f-100mb-single-line",
@@ -251,15 +278,15 @@ ENTRIES: tuple[Entry, ...] = (
     _e(
         "a-three-columns",
         A,
-        "expected 2 columns, found 3",
+        "expected 2 columns (gt_id, rec_id), found 3",
         path="associations/three-columns.txt",
         line=1,
     ),
     _e(
-        "a-float-id",
+        "a-control-character-id",
         A,
-        "rec_id must be an integer, found 101.5",
-        path="associations/float-id.txt",
+        "control character U+007F",
+        path="associations/control-character-id.txt",
         line=2,
     ),
     _e("a-header-only", A, HEADER_ONLY, path="associations/header-only.txt", line=1),
@@ -293,7 +320,7 @@ ENTRIES: tuple[Entry, ...] = (
     _e(
         "s-three-columns",
         S,
-        "a landmarks file is not a trajectory",
+        f"{TRAJECTORY_COLUMNS}, found 3",
         path="sle_run/three-columns.csv",
         line=1,
     ),
@@ -566,10 +593,10 @@ ENTRIES: tuple[Entry, ...] = (
     ),
     _e("c-nan", "corners", f"field 2 {NOT_FINITE}", path="corners/nan.txt", line=2),
     _e(
-        "c-float-id",
+        "c-control-character-id",
         "corners",
-        "id must be an integer, found 2.5",
-        path="corners/float-id.txt",
+        "control character U+001B",
+        path="corners/control-character-id.txt",
         line=2,
     ),
     _e("c-header-only", "corners", HEADER_ONLY, path="corners/header-only.txt", line=1),
@@ -585,7 +612,7 @@ ENTRIES: tuple[Entry, ...] = (
     _e(
         "p-groundtruth-12-columns",
         "pose",
-        "cannot tell the format from 12 columns",
+        "expected 4 columns (timestamp, x, y, theta) or 13 (RAWSEEDS GROUNDTRUTH: ",
         path="pose/groundtruth-12-columns.csv",
         line=1,
     ),
@@ -628,9 +655,9 @@ ENTRIES: tuple[Entry, ...] = (
     _e(
         "p-tum-not-unit",
         "pose",
-        "read as TUM, line 2: quaternion is not unit",
+        "quaternion is not unit (norm 0.707107)",
         path="pose/tum-not-unit.txt",
-        line=1,
+        line=2,
     ),
     # ---- ground truth: RPE relations
     _e(
@@ -650,7 +677,7 @@ ENTRIES: tuple[Entry, ...] = (
     _e(
         "rel-seven-columns",
         "relations",
-        "expected 8 columns, found 7",
+        "expected 8 columns (t1, t2, x, y, z, roll, pitch, yaw), found 7",
         path="relations/seven-columns.relations",
         line=1,
     ),
@@ -665,7 +692,7 @@ ENTRIES: tuple[Entry, ...] = (
     _e(
         "k-two-columns",
         "kidnaps",
-        "expected 1 columns, found 2",
+        "expected 1 column (kidnap_timestamp), found 2",
         path="kidnaps/two-columns.txt",
         line=1,
     ),
