@@ -3,9 +3,10 @@ import math
 import numpy as np
 import pytest
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from scoring.engine.align import ScaleMode
-from scoring.engine.data import Associations, Landmarks, Origin
+from scoring.engine.align import ScaleMode, fit_corners
+from scoring.engine.data import Associations, Landmarks, Origin, id_array
 from scoring.engine.errors import MeasureError
 from scoring.engine.me import me
 from scoring.engine.se2 import rotate
@@ -70,3 +71,52 @@ def test_coincident_corners_are_refused():
     corners = Landmarks(ids=[1, 2], xy=[[1.0, 1.0], [1.0, 1.0]])
     with pytest.raises(MeasureError, match="coincide"):
         me(corners, corners, Associations(gt_ids=[1, 2], rec_ids=[1, 2]))
+
+
+_TOKEN = st.text(
+    alphabet="abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.:/éß",
+    min_size=1,
+    max_size=8,
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.data(), n=st.integers(min_value=2, max_value=40), scale=st.sampled_from(ScaleMode))
+def test_me_and_the_rt_fit_with_token_ids_equal_them_with_numbers(data, n, scale):
+    """Renaming every corner and feature id to a token changes nothing but the ids."""
+    seed = data.draw(st.integers(min_value=0, max_value=2**32 - 1))
+    rng = np.random.default_rng(seed)
+    corner_xy = rng.uniform(-50, 50, size=(n + 3, 2))
+    feature_xy = rotate(corner_xy[:n], 0.3) * 1.1 + [2.0, -1.0] + rng.normal(0, 0.05, (n, 2))
+    corner_ids = np.arange(1, n + 4)
+    feature_ids = 1000 + rng.permutation(n)
+    numeric = (
+        Landmarks(ids=feature_ids, xy=feature_xy),
+        Landmarks(ids=corner_ids, xy=corner_xy),
+        Associations(gt_ids=corner_ids[:n], rec_ids=feature_ids),
+    )
+    drawn = data.draw(
+        st.lists(_TOKEN, min_size=2 * n + 3, max_size=2 * n + 3, unique_by=canonical)
+    )
+    tokens = [canonical(token) for token in drawn]  # `007` is the id `7`
+    corner_name = dict(zip(corner_ids.astype(str), tokens[: n + 3], strict=True))
+    feature_name = dict(zip(feature_ids.astype(str), tokens[n + 3 :], strict=True))
+    renamed = (
+        Landmarks(ids=[feature_name[str(i)] for i in feature_ids], xy=feature_xy),
+        Landmarks(ids=[corner_name[str(i)] for i in corner_ids], xy=corner_xy),
+        Associations(
+            gt_ids=[corner_name[str(i)] for i in corner_ids[:n]],
+            rec_ids=[feature_name[str(i)] for i in feature_ids],
+        ),
+    )
+    expected, got = me(*numeric, scale=scale), me(*renamed, scale=scale)
+    assert got.summary() == expected.summary()
+    np.testing.assert_array_equal(got.normalized_values, expected.normalized_values)
+    assert got.gt_a.tolist() == [corner_name[i] for i in expected.gt_a.tolist()]
+    assert got.gt_b.tolist() == [corner_name[i] for i in expected.gt_b.tolist()]
+    fit, fit_renamed = fit_corners(*numeric, scale=scale), fit_corners(*renamed, scale=scale)
+    assert fit_renamed.to_dict() == fit.to_dict()
+
+
+def canonical(token: str) -> str:
+    return str(id_array([token])[0])

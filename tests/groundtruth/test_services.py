@@ -63,9 +63,9 @@ def test_amendment_makes_n_plus_1_keeps_n_byte_for_byte_and_diffs(corner_series,
     )
     assert amendment.version.number == 2
     diff = amendment.diff
-    assert diff["added"] == [5]
-    assert diff["removed"] == [4]
-    assert [m["id"] for m in diff["moved"]] == [2]
+    assert diff["added"] == ["5"]
+    assert diff["removed"] == ["4"]
+    assert [m["id"] for m in diff["moved"]] == ["2"]
     assert diff["moved"][0]["distance"] == pytest.approx(1.0)
     assert diff["unchanged"] == 2
     v1.refresh_from_db()

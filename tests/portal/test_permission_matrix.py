@@ -25,7 +25,6 @@ Two tests:
 from __future__ import annotations
 
 import copy
-import io
 import json
 import re
 from typing import NamedTuple
@@ -44,6 +43,8 @@ from groundtruth.selectors import series_current_version, version_content
 from portal.demo import demo_benchmark_seed, demo_solutions
 from portal.tokens import token_create
 from scoring.engine import readers
+from scoring.engine.data import Landmarks
+from scoring.engine.maps import corners_text
 from scoring.rescoring import ground_truth_amend_and_rescore
 from submissions.services import submission_create
 from tests.api.conftest import OFFICE, details_json, service_details, submitted
@@ -315,9 +316,7 @@ def _moved(content: bytes) -> bytes:
     corners = readers.read_landmarks(content, name="c")
     xy = np.array(corners.xy)
     xy[0, 0] += 0.5
-    out = io.StringIO()
-    np.savetxt(out, np.column_stack([corners.ids, xy]), fmt=["%d", "%.6f", "%.6f"])
-    return out.getvalue().encode()
+    return corners_text(Landmarks(ids=corners.ids, xy=xy)).encode()
 
 
 class World:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import json
 import subprocess
 import sys
@@ -16,6 +15,8 @@ from groundtruth.models import GroundTruthKind, GroundTruthSeries
 from groundtruth.selectors import version_content
 from portal.demo import demo_benchmark_seed, demo_solutions_seed
 from scoring.engine import readers
+from scoring.engine.data import Landmarks
+from scoring.engine.maps import corners_text
 from scoring.models import RescoringStatus, Score, TableEntry
 from scoring.rescoring import (
     affected_submissions,
@@ -44,10 +45,8 @@ def _associated(submission: Submission) -> set[int]:
 def _moved(content: bytes, corner: int, dx: float) -> bytes:
     corners = readers.read_landmarks(content, name="c")
     xy = np.array(corners.xy)
-    xy[np.asarray(corners.ids) == corner, 0] += dx
-    out = io.StringIO()
-    np.savetxt(out, np.column_stack([corners.ids, xy]), fmt=["%d", "%.6f", "%.6f"])
-    return out.getvalue().encode()
+    xy[np.asarray(corners.ids) == str(corner), 0] += dx
+    return corners_text(Landmarks(ids=corners.ids, xy=xy)).encode()
 
 
 def _me_cli(corners: bytes, submission: Submission, tmp_path) -> dict:

@@ -114,7 +114,7 @@ def _corners():
 def _map_files(corners, *, x: float, y: float, theta: float, scale: float = 1.0, mirror=False):
     """Features such that corners = scale·R(theta)·features + (x, y), ids 1000 + corner id."""
     chosen = np.arange(0, len(corners), 3)
-    gt_ids = corners.ids[chosen]
+    gt_ids = corners.ids[chosen].astype(np.int64)
     features = rotate(corners.xy[chosen] - np.array([x, y]), -theta) / scale
     if mirror:
         features = features * np.array([1.0, -1.0])

@@ -1,0 +1,62 @@
+"""A BS whose features have token ids (`door_101`), on its page in Chromium: scored, its map
+drawn with the ids as written in the hover text, at a desktop and a phone width (screenshots
+`test-artifacts/bs-token-ids-*.png`)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+from django.test import Client
+from playwright.sync_api import Page, expect
+
+from portal.demo import demo_benchmark_seed, demo_solutions
+from submissions.models import Status
+from tests.api.conftest import OFFICE, submitted
+from tests.factories import UserFactory
+
+pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
+
+VIEWPORTS = {"desktop": (1366, 768), "phone": (390, 844)}
+
+
+def _renamed(solution):
+    features = b"".join(
+        b"door_" + line.strip() + b"\n"
+        for line in solution.features.splitlines()
+        if line.strip() and not line.lstrip().startswith(b"#")
+    )
+    associations = b"".join(
+        b"%s door_%s\n" % tuple(line.split()[:2])
+        for line in solution.associations.splitlines()
+        if line.strip() and not line.lstrip().startswith(b"#")
+    )
+    return dataclasses.replace(solution, features=features, associations=associations)
+
+
+def test_the_page_of_a_bs_with_token_ids(live_server, page: Page, artifacts):
+    demo_benchmark_seed()
+    owner = UserFactory()
+    submission = submitted(owner, _renamed(demo_solutions(dataset_key=OFFICE)[1]), title="Doors")
+    client = Client()
+    client.force_login(owner)
+    page.context.add_cookies(
+        [{"name": "sessionid", "value": client.cookies["sessionid"].value, "url": live_server.url}]
+    )
+    errors: list[str] = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    for name, (width, height) in VIEWPORTS.items():
+        page.set_viewport_size({"width": width, "height": height})
+        page.goto(live_server.url + submission.get_absolute_url())
+        expect(page.locator("#bs-status .state")).to_have_text(Status.SCORED.label)
+        charts = page.locator("div.chart .js-plotly-plot")
+        expect(charts.first).to_be_visible(timeout=20_000)
+        texts = page.evaluate(
+            """() => [...document.querySelectorAll('div.chart .js-plotly-plot')]
+                 .flatMap(div => div.data || []).map(trace => trace.text || [])"""
+        )
+        shown = {str(t) for trace in texts for t in (trace if isinstance(trace, list) else [])}
+        assert any(t.startswith("door_") for t in shown), json.dumps(texts)[:400]
+        page.screenshot(path=str(artifacts / f"bs-token-ids-{name}.png"), full_page=True)
+    assert errors == []
