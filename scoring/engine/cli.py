@@ -59,8 +59,12 @@ def _format(text: str) -> r.Format:
 def _write_columns(
     path: str, header: str, columns: Sequence[np.ndarray], formats: Sequence[str]
 ) -> None:
-    """Write per-item values; timestamps keep their microseconds, values get nanometres."""
-    table = np.column_stack(columns)
+    """Write per-item values; timestamps keep their microseconds, values get nanometres; id
+    columns (text) as written."""
+    table = np.empty((len(columns[0]), len(columns)), dtype=object)
+    for index, column in enumerate(columns):
+        array = np.asarray(column)
+        table[:, index] = array if array.dtype.kind in "UO" else array.astype(np.float64)
     np.savetxt(path, table, fmt=list(formats), delimiter=" ", header=header, comments="# ")
 
 
@@ -122,7 +126,7 @@ def _cmd_me(args: argparse.Namespace) -> dict[str, object]:
             args.errors_out,
             "gt_id_a gt_id_b d_gt d normalized",
             [result.gt_a, result.gt_b, result.d_gt, result.d, result.normalized_values],
-            ["%d", "%d", "%.9f", "%.9f", "%.12f"],
+            ["%s", "%s", "%.9f", "%.9f", "%.12f"],
         )
     return result.summary()
 

@@ -188,3 +188,33 @@ def test_corners_from_a_segment_map_round_trip_to_a_corner_file(capsys, files, t
     np.testing.assert_allclose(
         sorted(map(tuple, np.round(corners.xy, 9))), [(0, 0), (0, 4), (6, 0), (6, 4)], atol=1e-9
     )
+
+
+def test_me_and_align_with_token_ids(capsys, files, tmp_path):
+    corners = files("corners.txt", "id x y\nc1 0 0\nc2 3 0\nc3 0 4\n")
+    features = files("features.txt", "door_1 0 0\nL2 3.3 0\n007 0 4\n")
+    associations = files("associations.txt", "gt_id rec_id\nc1 door_1\nc2 L2\nc3 7.0\n")
+    out = tmp_path / "me.txt"
+    maps = ("--corners", corners, "--features", features, "--associations", associations)
+    code, printed, err = cli(capsys, "me", *maps, "--errors-out", str(out))
+    assert (code, err) == (0, "")
+    assert printed["normalized"]["max"] == pytest.approx(0.1)
+    assert [line.split()[:2] for line in out.read_text().splitlines()[1:]] == [
+        ["c1", "c2"],
+        ["c1", "c3"],
+        ["c2", "c3"],
+    ]
+    code, printed, err = cli(capsys, "align", *maps)
+    assert [(r["gt_id"], r["rec_id"]) for r in printed["residuals"]] == [
+        ("c1", "door_1"),
+        ("c2", "L2"),
+        ("c3", "7"),
+    ]
+
+
+def test_a_trajectory_with_x_first_exits_2_naming_the_columns(capsys, files):
+    gt = files("gt.csv", "1235640000.0 0 0 0\n1235640001.0 1 0 0\n")
+    est = files("est.csv", "0.0 1235640000.0 0 0\n1.0 1235640001.0 0 0\n")
+    code, _, err = cli(capsys, "ate", "--gt", gt, "--est", est)
+    assert code == 2
+    assert err.startswith("est.csv:1: field 1 does not look like a timestamp")
