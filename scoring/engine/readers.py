@@ -229,8 +229,9 @@ class Table:
 
 
 # Id columns hold tokens (DESIGN.md: `12`, `c12`, `door_2`): whitespace and commas separate
-# fields and `#` starts a comment, so a token cannot hold them; a control character is refused.
-_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]")
+# fields and `#` starts a comment, so a token cannot hold them; a control character is refused
+# (those that are white space, like U+001C, separate fields as in every file).
+_CONTROL = re.compile(r"[\x00-\x08\x0e-\x1b\x7f-\x84\x86-\x9f]")
 # A first line of names only is a header; in a file of id columns only (associations), ids
 # are names too, so there a header must use these words (case-insensitive; `-` is `_`).
 _ID_HEADER_WORDS = frozenset(
@@ -965,7 +966,7 @@ def _read_one_of(
                 f"RAWSEEDS GPS lines are ground truth, not a {what}: expected "
                 f"{_expected_of(allowed)}",
                 file=name,
-                line=1,
+                line=_line_at_offset(data, data.find(b"$GP")),
             )
         elif head.ncols in by_count:
             fmt = by_count[head.ncols]

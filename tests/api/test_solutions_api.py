@@ -239,10 +239,19 @@ BAD_TRAJECTORIES = [
     pytest.param(
         b"timestamp x y theta\n1 0 0 0\n2 abc 0 0\n",
         3,
-        "field 2 is not a number: 'abc'",
+        "field 2 is not a number: 'abc' (the x column)",
         id="non-numeric",
     ),
-    pytest.param(b"1 0 0 0\n2 nan 0 0\n", 2, "field 2 is not a finite number", id="nan"),
+    pytest.param(
+        b"1 0 0 0\n2 nan 0 0\n", 2, "field 2 is not a finite number (the x column)", id="nan"
+    ),
+    pytest.param(
+        b"1235640000.0 0 0\n1235640000.1 0.1 0\n",
+        1,
+        "expected 4 columns (timestamp, x, y, theta) or 8 (TUM: timestamp, x, y, z, qx, qy, qz, "
+        "qw), found 3",
+        id="no-theta",
+    ),
     pytest.param(b"", 1, "the file is empty", id="empty"),
 ]
 

@@ -565,7 +565,7 @@ def test_ids_are_case_sensitive_text():
 
 
 @pytest.mark.parametrize("reader", [readers.read_landmarks, readers.read_associations])
-@pytest.mark.parametrize("control", ["\x01", "\x7f", "\x0b", "\x1f", "\x85"])
+@pytest.mark.parametrize("control", ["\x01", "\x08", "\x1b", "\x7f", "\x9f"])
 def test_an_id_with_a_control_character_is_refused(reader, control):
     line = f"c{control}1 0 0" if reader is readers.read_landmarks else f"c{control}1 r1"
     refused(reader, text("# ids", line), 2, "control character U+")

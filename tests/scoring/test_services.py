@@ -134,7 +134,7 @@ def test_associations_to_a_removed_corner_are_dropped_and_reported(demo):
     submission = _submit(UserFactory(), solution)
     submission_score(submission_id=submission.pk)
     me = submission.scores.get(measure="me")
-    assert me.summary["dropped_associations"] == [removed]
+    assert me.summary["dropped_associations"] == [str(removed)]
     assert me.summary["associations"] == len(associations) - 1
 
 

@@ -718,15 +718,42 @@ BAD_FILES = [
         "trajectory",
         "traj.csv",
         b"timestamp x y theta\n1 0 0 0\n2 abc 0 0\n",
-        "traj.csv:3: field 2 is not a number: 'abc'",
+        "traj.csv:3: field 2 is not a number: 'abc' (the x column)",
         id="trajectory-non-numeric-field",
     ),
     pytest.param(
         "trajectory",
         "trajectory",
         "traj.csv",
+        b"1235640000.0 0 0\n1235640000.1 0.1 0\n",
+        "traj.csv:1: expected 4 columns (timestamp, x, y, theta) or 8 (TUM: timestamp, x, y, z, "
+        "qx, qy, qz, qw), found 3",
+        id="trajectory-without-theta",
+    ),
+    pytest.param(
+        "trajectory",
+        "trajectory",
+        "traj.csv",
+        b"0.1 1235640000.0 0 0\n0.2 1235640000.1 0 0\n0.3 1235640000.2 0 0\n",
+        "traj.csv:1: field 1 does not look like a timestamp (0.1 is not Unix seconds) but field 2 "
+        "does (Unix seconds, increasing from 1235640000.000000): the columns must be timestamp, "
+        "x, y, theta (the timestamp first)",
+        id="trajectory-x-first",
+    ),
+    pytest.param(
+        "map",
+        "features",
+        "features.txt",
+        b"c1 0 0\nc2 1\n",
+        "features.txt:2: expected 3 columns (id, x, y), found 2",
+        id="features-two-columns",
+    ),
+    pytest.param(
+        "trajectory",
+        "trajectory",
+        "traj.csv",
         b"1 0 0 0\n2 nan 0 0\n",
-        "traj.csv:2: field 2 is not a finite number",
+        "traj.csv:2: field 2 is not a finite number (the x column)",
         id="trajectory-nan",
     ),
     pytest.param(
@@ -734,7 +761,7 @@ BAD_FILES = [
         "trajectory",
         "traj.csv",
         b"1 0 0 0\n2 0 0\n",
-        "traj.csv:2: expected 4 columns, found 3",
+        "traj.csv:2: expected 4 columns (timestamp, x, y, theta), found 3",
         id="trajectory-wrong-column-count",
     ),
     pytest.param(
@@ -933,7 +960,9 @@ def test_the_valid_files_of_a_save_are_stored_when_another_is_refused(author, dr
         },
     )
     assert response.status_code == 200
-    assert _errors(response, "trajectory") == ["traj.csv:2: field 2 is not a number: 'x'"]
+    assert _errors(response, "trajectory") == [
+        "traj.csv:2: field 2 is not a number: 'x' (the x column)"
+    ]
     assert _errors(response, "rec") == []
     assert "The rest of this save was stored" in response.content.decode()
     assert [f.item for f in draft.files.all()] == [Item.REC]
