@@ -350,7 +350,7 @@ def read_table(
     layouts: the accepted layouts (their column counts, and the names messages use); or
     ncols, the accepted column counts, unnamed. ids: the columns that hold id tokens, kept
     as text in `Table.tokens`. header: unused (kept for callers; any header line of names is
-    skipped, once its column count matches the data's). Refuses non-numeric fields, NaN/inf,
+    skipped). Refuses non-numeric fields, NaN/inf,
     wrong or changing column counts, empty fields, empty and header-only files, control
     characters in an id.
     """
@@ -441,9 +441,7 @@ def read_table(
             # little memory), the id tokens as text, the numeric columns as float64.
             shape = np.loadtxt(io.StringIO(body), dtype="U1", ndmin=2, comments=None)
             count = shape.shape[1]
-            if shape.shape[0] and count not in allowed:
-                raise Table(shape, origin).error(0, _count_error(layouts, allowed, count))
-            if shape.shape[0] and max(ids) >= count:
+            if shape.shape[0] and (count not in allowed or max(ids) >= count):
                 raise Table(shape, origin).error(0, _count_error(layouts, allowed, count))
             values = np.zeros(shape.shape, dtype=np.float64)
             if shape.shape[0]:
