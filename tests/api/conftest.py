@@ -3,6 +3,7 @@ demo benchmark and BSs in every state (made and scored through the services, in 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -234,3 +235,18 @@ def error_of(response) -> dict[str, object]:
 def capture(django_capture_on_commit_callbacks) -> Callable:
     """No broker in these tests: the scoring task sent on commit is captured, not sent."""
     return lambda: django_capture_on_commit_callbacks(execute=False)
+
+
+def with_token_ids(solution):
+    """The same BS with every feature id `n` written `door_n`."""
+    features = b"".join(
+        b"door_" + line.lstrip() + b"\n"
+        for line in solution.features.splitlines()
+        if line.strip() and not line.lstrip().startswith(b"#")
+    )
+    associations = b"".join(
+        b"%s door_%s\n" % tuple(line.split()[:2])
+        for line in solution.associations.splitlines()
+        if line.strip() and not line.lstrip().startswith(b"#")
+    )
+    return dataclasses.replace(solution, features=features, associations=associations)

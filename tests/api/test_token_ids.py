@@ -12,30 +12,15 @@ from django.urls import reverse
 
 from groundtruth.diff import corners_diff
 from scoring.engine.data import Landmarks
-from tests.api.conftest import client_for, details_json, multipart, submitted
+from tests.api.conftest import client_for, details_json, multipart, submitted, with_token_ids
 
 pytestmark = pytest.mark.django_db
-
-
-def _renamed(solution):
-    """The same BS with every feature id `n` written `door_n`."""
-    features = b"".join(
-        b"door_" + line.lstrip() + b"\n"
-        for line in solution.features.splitlines()
-        if line.strip() and not line.lstrip().startswith(b"#")
-    )
-    associations = b"".join(
-        b"%s door_%s\n" % tuple(line.split()[:2])
-        for line in solution.associations.splitlines()
-        if line.strip() and not line.lstrip().startswith(b"#")
-    )
-    return dataclasses.replace(solution, features=features, associations=associations)
 
 
 def test_a_bs_with_token_ids_is_scored_as_the_same_bs_with_numbers(
     users, laser, django_capture_on_commit_callbacks
 ):
-    renamed = _renamed(laser)
+    renamed = with_token_ids(laser)
     assert b"door_" in renamed.features and b"door_" in renamed.associations
     with django_capture_on_commit_callbacks(execute=False):
         numbers = submitted(users["owner"], laser, title="Numbers")
@@ -64,7 +49,7 @@ def test_a_bs_with_token_ids_is_scored_as_the_same_bs_with_numbers(
 
 
 def test_the_api_accepts_features_with_token_ids(users, laser, capture):
-    renamed = _renamed(laser)
+    renamed = with_token_ids(laser)
     with capture():
         response = client_for(users["owner"]).post(
             "/api/v1/solutions/", multipart(renamed, details_json(renamed)), format="multipart"

@@ -4,7 +4,6 @@ drawn with the ids as written in the hover text, at a desktop and a phone width 
 
 from __future__ import annotations
 
-import dataclasses
 import json
 
 import pytest
@@ -13,7 +12,7 @@ from playwright.sync_api import Page, expect
 
 from portal.demo import demo_benchmark_seed, demo_solutions
 from submissions.models import Status
-from tests.api.conftest import OFFICE, submitted
+from tests.api.conftest import OFFICE, submitted, with_token_ids
 from tests.factories import UserFactory
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
@@ -21,24 +20,11 @@ pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 VIEWPORTS = {"desktop": (1366, 768), "phone": (390, 844)}
 
 
-def _renamed(solution):
-    features = b"".join(
-        b"door_" + line.strip() + b"\n"
-        for line in solution.features.splitlines()
-        if line.strip() and not line.lstrip().startswith(b"#")
-    )
-    associations = b"".join(
-        b"%s door_%s\n" % tuple(line.split()[:2])
-        for line in solution.associations.splitlines()
-        if line.strip() and not line.lstrip().startswith(b"#")
-    )
-    return dataclasses.replace(solution, features=features, associations=associations)
-
-
 def test_the_page_of_a_bs_with_token_ids(live_server, page: Page, artifacts):
     demo_benchmark_seed()
     owner = UserFactory()
-    submission = submitted(owner, _renamed(demo_solutions(dataset_key=OFFICE)[1]), title="Doors")
+    solution = with_token_ids(demo_solutions(dataset_key=OFFICE)[1])
+    submission = submitted(owner, solution, title="Doors")
     client = Client()
     client.force_login(owner)
     page.context.add_cookies(
