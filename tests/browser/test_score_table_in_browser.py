@@ -283,5 +283,6 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     first = shown[0]
     page.locator(f"tr#bs-{first} td.title a").click()
     expect(page).to_have_url(re.compile(re.escape(reverse("submissions:detail", args=[first]))))
-    expect(page.locator("h1")).to_have_text(titles[first])
+    # A first view draws every plot of the BS (cached after): slow on a loaded 2-core machine.
+    expect(page.locator("h1")).to_have_text(titles[first], timeout=60_000)
     expect(page).to_have_title(re.compile(re.escape(titles[first])))

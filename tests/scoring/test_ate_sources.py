@@ -98,7 +98,8 @@ def test_the_page_names_the_source_in_the_header_and_keeps_it_in_every_link(clie
     assert _header(default) == "ATE mean (m) vs GROUNDTRUTH"
     assert '<option value="extended">GT-extended</option>' in default
 
-    response = client.get(TABLE, {"source": "extended", "group": "dataset"})
+    # Grouped by BP: the dataset column (the compare link) stays in the rows.
+    response = client.get(TABLE, {"source": "extended", "group": "bp"})
     html = response.content.decode()
     assert _header(html) == "ATE mean (m) vs GT-extended"
     assert '<option value="extended" selected>GT-extended</option>' in html
