@@ -11,8 +11,8 @@ from groundtruth.selectors import series_current_version, version_content
 from scoring.models import RescoringEntry
 from scoring.rescoring import ground_truth_amend_and_rescore, rescoring_run_entry
 from tests.api.conftest import client_for
+from tests.bicocca import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, BICOCCA, graphslam_scored
 from tests.factories import CuratorFactory, UserFactory
-from tests.graphslam import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, BICOCCA, graphslam_scored
 
 pytestmark = pytest.mark.django_db
 

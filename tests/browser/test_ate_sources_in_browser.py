@@ -16,8 +16,8 @@ from playwright.sync_api import Page, expect
 
 from scoring.models import Score
 from scoring.numbers import figure_text
+from tests.bicocca import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, graphslam_scored
 from tests.factories import UserFactory
-from tests.graphslam import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, graphslam_scored
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 

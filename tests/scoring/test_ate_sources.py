@@ -23,8 +23,8 @@ from scoring.leaderboard import (
     table_params_from_query,
 )
 from scoring.numbers import figure_latex, figure_text
+from tests.bicocca import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, BICOCCA, graphslam_scored
 from tests.factories import UserFactory
-from tests.graphslam import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, BICOCCA, graphslam_scored
 from tests.scoring.factories_table import scored_bs
 
 pytestmark = pytest.mark.django_db

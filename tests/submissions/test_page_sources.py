@@ -10,8 +10,8 @@ import pytest
 
 from scoring.models import Score
 from scoring.numbers import figure_text
+from tests.bicocca import graphslam_scored
 from tests.factories import UserFactory
-from tests.graphslam import graphslam_scored
 
 pytestmark = pytest.mark.django_db
 
