@@ -37,10 +37,7 @@ def _account(factory, username: str):
 
 
 def _counts(message) -> bool:
-    """A console error, but for the favicon's 404 (the site-wide sweep test owns that one)."""
-    return message.type == "error" and not message.location.get("url", "").endswith(
-        "/favicon.ico"
-    )
+    return message.type == "error"
 
 
 def _log_in(page: Page, base_url: str, username: str) -> None:

@@ -33,8 +33,7 @@ def test_the_page_of_a_bs_with_token_ids(live_server, page: Page, artifacts):
     errors: list[str] = []
 
     def console(message) -> None:
-        # The favicon is another change's (issue #11, cosmetics); everything else counts.
-        if message.type == "error" and "favicon" not in (message.location or {}).get("url", ""):
+        if message.type == "error":
             errors.append(message.text)
 
     page.on("console", console)
