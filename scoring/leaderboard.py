@@ -1310,7 +1310,8 @@ def table_latex(table: ScoreTable) -> str:
 
 
 def _view_summary(table: ScoreTable) -> str:
-    parts = [f"{len(table.rows)} of {table.total} BSs", f"sorted by {table.sort}"]
+    noun = "BS" if table.total == 1 else "BSs"
+    parts = [f"{len(table.rows)} of {table.total} {noun}", f"sorted by {table.sort}"]
     against = POSE_SOURCE_NAMES[table.source] if table.source else "each dataset's headline"
     parts.append(f"ATE against {against} poseGT")
     if table.group_by:

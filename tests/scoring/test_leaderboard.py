@@ -627,6 +627,13 @@ def test_latex_export_is_a_booktabs_tabular_ready_for_a_paper(group_by):
         assert GROUP_FIELDS[key].label not in header.split(" & ")
 
 
+def test_the_latex_summary_counts_one_bs_in_the_singular():
+    _two_datasets()
+    one = table_latex(whole(filters={"text": "LASER-A"}))
+    assert "1 of 1 BS;" in one and "BSs" not in one
+    assert "5 of 5 BSs;" in table_latex(whole())
+
+
 def test_latex_escape_covers_the_ten_specials():
     assert latex_escape("&%$#_{}~^\\") == (
         r"\&\%\$\#\_\{\}\textasciitilde{}\textasciicircum{}\textbackslash{}"
