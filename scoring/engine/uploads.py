@@ -13,14 +13,18 @@ What only the server knows (its size limits, set by its settings) is passed in o
 from __future__ import annotations
 
 import bz2
+import gzip
 import io
 import lzma
 import re
+import struct
 import tarfile
 import zipfile
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import PurePosixPath
+from typing import BinaryIO
 
 from scoring.engine.errors import FormatError
 
@@ -38,9 +42,19 @@ def safe_display_name(name: str) -> str:
     return cleaned[:MAX_SHOWN]
 
 
-# A member compressed more than this many times is a decompression bomb, not an output file.
+# Every archive kind is held to the same bounds, counted while it is read (never after a full
+# decompression): unpacked bytes at most MAX_COMPRESSION_RATIO times the compressed bytes read
+# so far (a zip: its members' compressed sizes, never more than the file's size), and at most
+# the unpacked limit in all.
 MAX_COMPRESSION_RATIO = 200
+# Below this many unpacked bytes no ratio makes a bomb: a tar's headers and zero padding
+# compress 100 to 450 times (1,000 one-line files: 1 MB in 2.3 kB of bzip2), and reading a few
+# MiB costs milliseconds.
+RATIO_FREE_BYTES = 4 * 1024 * 1024
 MAX_ARCHIVE_MEMBERS = 20_000
+# A zip's central directory is read whole and becomes one object per entry: bounded before
+# it is read (about 800 bytes an entry at the member limit).
+MAX_CENTRAL_DIRECTORY_BYTES = 16 * 1024 * 1024
 # The portal's default SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES (a server may set another).
 MAX_UNPACKED_BYTES = 4 * 1024 * 1024 * 1024
 NESTED_ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".tbz2")
@@ -144,22 +158,79 @@ def _check_member_content(archive: str, member: str, head: bytes) -> None:
         raise _refuse(archive, f"member {member!r} is an archive: nested archives are not accepted")
 
 
-def _check_totals(archive: str, count: int, unpacked: int, limit: int) -> None:
+class _Bounds:
+    """The unpacked-size bounds of one archive, checked on running counts."""
+
+    def __init__(self, name: str, limit: int):
+        self.name, self.limit = name, limit
+
+    def check(self, unpacked: int, packed: int, what: str = "") -> None:
+        """unpacked: bytes unpacked so far; packed: the compressed bytes they came from."""
+        if unpacked > self.limit:
+            raise _refuse(self.name, f"{what}unpacks to more than {self.limit} bytes")
+        if unpacked > RATIO_FREE_BYTES and unpacked > MAX_COMPRESSION_RATIO * packed:
+            reason = f"{what}unpacks to more than {MAX_COMPRESSION_RATIO}× its size (a bomb?)"
+            raise _refuse(self.name, reason)
+
+
+def _check_count(archive: str, count: int) -> None:
     if count > MAX_ARCHIVE_MEMBERS:
         raise _refuse(archive, f"more than {MAX_ARCHIVE_MEMBERS} members")
-    if unpacked > limit:
-        raise _refuse(archive, f"unpacks to more than {limit} bytes")
 
 
-def _check_zip(data: bytes, name: str, limit: int) -> Checked:
+def _zip_directory(source: BinaryIO, name: str) -> None:
+    """Refuse a zip whose central directory is too big or lists too many members, before
+    `zipfile.ZipFile()` turns every entry into an object (2 million empty members: 1.15 GB).
+
+    The end record is read by zipfile's own function (ZIP64 record and locator included) and
+    the directory located and walked exactly as `ZipFile()` then does, so that what is counted
+    here is what it would build. The walk reads only the fixed part of each entry and stops at
+    the first entry over the limit, whatever count the end record claims.
+    """
     try:
-        archive = zipfile.ZipFile(io.BytesIO(data))
+        end = zipfile._EndRecData(source)
+    except (OSError, zipfile.BadZipFile) as error:
+        raise _refuse(name, f"not a readable zip archive ({error})") from None
+    if not end:
+        return  # ZipFile() refuses it, with its own words
+    _check_count(name, end[zipfile._ECD_ENTRIES_TOTAL])
+    size = end[zipfile._ECD_SIZE]
+    if size > MAX_CENTRAL_DIRECTORY_BYTES:
+        reason = f"its member list takes more than {MAX_CENTRAL_DIRECTORY_BYTES} bytes"
+        raise _refuse(name, reason)
+    start = end[zipfile._ECD_LOCATION] - size
+    if end[zipfile._ECD_SIGNATURE] == zipfile.stringEndArchive64:
+        start -= zipfile.sizeEndCentDir64 + zipfile.sizeEndCentDir64Locator
+    if start < 0:
+        return
+    source.seek(start)
+    directory = source.read(size)
+    count = offset = 0
+    header = zipfile.sizeCentralDir
+    while offset < len(directory):
+        count += 1
+        _check_count(name, count)
+        if offset + header > len(directory):
+            return  # truncated: ZipFile() says so
+        lengths = struct.unpack_from("<3H", directory, offset + 28)
+        offset += header + sum(lengths)
+
+
+def _check_zip(source: BinaryIO, name: str, limit: int) -> Checked:
+    _zip_directory(source, name)
+    source.seek(0, io.SEEK_END)
+    size = source.tell()
+    source.seek(0)
+    try:
+        archive = zipfile.ZipFile(source)
         members = archive.infolist()
     except _UNREADABLE as error:
         raise _refuse(name, f"not a readable zip archive ({error})") from None
     if not members:
         raise _refuse(name, "the archive is empty")  # as for a tar
-    unpacked = 0
+    _check_count(name, len(members))
+    bounds = _Bounds(name, limit)
+    unpacked = packed = 0
     for info in members:
         _check_member_path(name, info.filename)
         mode = info.external_attr >> 16
@@ -167,11 +238,11 @@ def _check_zip(data: bytes, name: str, limit: int) -> Checked:
             raise _refuse(name, f"member {info.filename!r} is a symbolic link")
         if info.flag_bits & 0x1:
             raise _refuse(name, f"member {info.filename!r} is encrypted")
-        ratio = info.file_size / max(info.compress_size, 1)
-        if ratio > MAX_COMPRESSION_RATIO:
-            raise _refuse(name, f"member {info.filename!r} is compressed {ratio:.0f}:1 (a bomb?)")
+        bounds.check(info.file_size, info.compress_size, f"member {info.filename!r} ")
         unpacked += info.file_size
-        _check_totals(name, len(members), unpacked, limit)
+        # Members that claim more compressed bytes than the file holds overlap (a bomb).
+        packed = min(packed + info.compress_size, size)
+        bounds.check(unpacked, packed)
     for info in members:  # only once every header passed: a bomb is never opened
         if not info.is_dir():
             try:
@@ -185,10 +256,11 @@ def _check_zip(data: bytes, name: str, limit: int) -> Checked:
 
 
 class _CountingReader(io.RawIOBase):
-    """Decompressed stream that stops past the unpacked-size limit (tar bombs)."""
+    """A stream that counts the bytes read through it and calls `after` on each chunk, so a
+    bound is checked at the first chunk over it (tar bombs are never decompressed whole)."""
 
-    def __init__(self, stream: io.BufferedIOBase, limit: int, name: str):
-        self._stream, self._limit, self._name, self.count = stream, limit, name, 0
+    def __init__(self, stream: BinaryIO, after: Callable[[], None] | None = None):
+        self._stream, self._after, self.count = stream, after, 0
 
     def readable(self) -> bool:
         return True
@@ -196,39 +268,45 @@ class _CountingReader(io.RawIOBase):
     def readinto(self, buffer: memoryview) -> int:
         chunk = self._stream.read(len(buffer))
         self.count += len(chunk)
-        if self.count > self._limit:
-            raise _refuse(self._name, f"unpacks to more than {self._limit} bytes")
+        if self._after is not None:
+            self._after()
         buffer[: len(chunk)] = chunk
         return len(chunk)
 
 
-def _decompressor(data: bytes) -> io.BufferedIOBase | None:
-    if data.startswith(b"\x1f\x8b"):
-        import gzip
-
-        return gzip.GzipFile(fileobj=io.BytesIO(data))
-    if data.startswith(b"BZh"):
-        return bz2.BZ2File(io.BytesIO(data))
-    if data.startswith(b"\xfd7zXZ\x00"):
-        return lzma.LZMAFile(io.BytesIO(data))
+def _decompressor(head: bytes, source: BinaryIO) -> BinaryIO | None:
+    if head.startswith(b"\x1f\x8b"):
+        return gzip.GzipFile(fileobj=source)
+    if head.startswith(b"BZh"):
+        return bz2.BZ2File(source)
+    if head.startswith(b"\xfd7zXZ\x00"):
+        return lzma.LZMAFile(source)
     return None
 
 
-def _check_tar(data: bytes, name: str, limit: int) -> Checked:
-    stream = _decompressor(data)
-    raw = _CountingReader(stream if stream is not None else io.BytesIO(data), limit, name)
+def _check_tar(source: BinaryIO, head: bytes, name: str, limit: int) -> Checked:
+    bounds = _Bounds(name, limit)
+    packed = _CountingReader(source)
+    stream = _decompressor(head, packed)
+    raw = _CountingReader(
+        stream if stream is not None else packed,
+        lambda: bounds.check(raw.count, packed.count),
+    )
     count = unpacked = 0
     try:
         with tarfile.open(fileobj=io.BufferedReader(raw), mode="r|") as archive:
             for member in archive:
                 count += 1
+                _check_count(name, count)
                 _check_member_path(name, member.name)
                 if member.issym() or member.islnk():
                     raise _refuse(name, f"member {member.name!r} is a link")
                 if not (member.isfile() or member.isdir()):
                     raise _refuse(name, f"member {member.name!r} is a device or special file")
                 unpacked += member.size
-                _check_totals(name, count, unpacked, limit)
+                # What the headers claim is bounded before it is read.
+                if unpacked > limit:
+                    raise _refuse(name, f"unpacks to more than {limit} bytes")
                 if member.isfile():
                     content = archive.extractfile(member)
                     _check_member_content(name, member.name, content.read(_SNIFF_BYTES))
@@ -241,12 +319,22 @@ def _check_tar(data: bytes, name: str, limit: int) -> Checked:
     return Checked("application/x-tar", {"members": count, "unpacked_bytes": unpacked})
 
 
-def check_archive(data: bytes, name: str, *, max_unpacked: int = MAX_UNPACKED_BYTES) -> Checked:
+def check_archive(
+    data: bytes | BinaryIO, name: str, *, max_unpacked: int = MAX_UNPACKED_BYTES
+) -> Checked:
     """A zip or a (compressed) tar, judged by its magic bytes, never extracted; refused when
-    its members would unpack to more than `max_unpacked` bytes."""
-    if data.startswith(b"PK\x03\x04") or data.startswith(b"PK\x05\x06"):
-        return _check_zip(data, name, max_unpacked)
-    compressed = _decompressor(data) is not None
-    if compressed or data[257:262] == b"ustar":
-        return _check_tar(data, name, max_unpacked)
+    its members would unpack to more than `max_unpacked` bytes, or to more than
+    MAX_COMPRESSION_RATIO times the compressed bytes they come from.
+
+    data: the archive's bytes, or a seekable binary file (read from its start).
+    """
+    source = io.BytesIO(data) if isinstance(data, bytes | bytearray | memoryview) else data
+    source.seek(0)
+    head = source.read(_SNIFF_BYTES)
+    source.seek(0)
+    if head.startswith((b"PK\x03\x04", b"PK\x05\x06")):
+        return _check_zip(source, name, max_unpacked)
+    compressed = head.startswith((b"\x1f\x8b", b"BZh", b"\xfd7zXZ\x00"))
+    if compressed or head[257:262] == b"ustar":
+        return _check_tar(source, head, name, max_unpacked)
     raise _refuse(name, "not a zip or tar archive (.zip, .tar, .tar.gz, .tar.bz2, .tar.xz)")

@@ -83,6 +83,7 @@ BINARY = "UTF-16 or binary content"
 DOC_BINARY = "binary or UTF-16 content"
 MARKUP = "HTML, SVG or XML is not accepted"
 SCRIPTS = "scripts and embedded objects are not accepted"
+BOMB = "unpacks to more than 200× its size (a bomb?)"
 SPOOFED_NAME = "a.php\x00.csv"
 RTL_NAME = "trajectory\u202evsc.php"  # shows as "trajectoryphp.csv"
 LONG_NAME = "t" * 296 + ".csv"
@@ -510,6 +511,38 @@ ENTRIES: tuple[Entry, ...] = (
         generator="zip_too_many_members",
         name="output.zip",
     ),
+    _e(
+        "z-zip64-too-many-members",
+        Z,
+        "more than 20000 members",
+        generator="zip64_too_many_members",
+        name="output.zip",
+    ),
+    _e(
+        "z-zip-count-wraps",
+        Z,
+        "more than 20000 members",
+        generator="zip_count_wraps",
+        name="output.zip",
+        item="source_code",
+    ),
+    _e(
+        "z-zip-directory-too-big",
+        Z,
+        "its member list takes more than 16777216 bytes",
+        generator="zip_central_directory_too_big",
+        name="output.zip",
+    ),
+    _e("z-tar-gz-bomb", Z, BOMB, generator="tar_gz_bomb", name="output.tar.gz"),
+    _e(
+        "z-tar-bz2-bomb",
+        Z,
+        BOMB,
+        generator="tar_bz2_bomb",
+        name="source.tar.bz2",
+        item="source_code",
+    ),
+    _e("z-tar-xz-bomb", Z, BOMB, generator="tar_xz_bomb", name="output.tar.xz"),
     _e("z-tar-slip", Z, "climbs out of the archive", generator="tar_slip", name="output.tar.gz"),
     _e(
         "z-tar-absolute",

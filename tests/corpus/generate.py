@@ -165,6 +165,88 @@ def zip_too_many_members() -> bytes:
     )
 
 
+def _listing(members: int) -> tuple[bytes, bytes]:
+    """One empty file's local header, and a central directory listing it `members` times
+    (a zip's listing is read from its central directory alone)."""
+    name = b"a.txt"
+    local = struct.pack("<4s2B4HL2L2H", b"PK\x03\x04", 20, 0, 0, 0, 0, 0, 0, 0, 0, len(name), 0)
+    entry = struct.pack(
+        "<4s4B4HL2L5H2L", b"PK\x01\x02", 20, 3, 20, 0, 0, 0, 0, 0, 0, 0, 0, len(name), 0,
+        0, 0, 0, 0, 0,
+    )  # fmt: skip
+    return local + name, (entry + name) * members
+
+
+def zip64_with_members(members: int) -> bytes:
+    """A ZIP64 archive listing `members` empty files: its count is in the ZIP64 end record
+    (the plain one says 0xFFFF), as any writer stores more than 65,535 members."""
+    local, directory = _listing(members)
+    record = struct.pack(
+        "<4sQ2H2L4Q", b"PK\x06\x06", 44, 45, 45, 0, 0, members, members, len(directory),
+        len(local),
+    )  # fmt: skip
+    locator = struct.pack("<4sLQL", b"PK\x06\x07", 0, len(local) + len(directory), 1)
+    end = struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, 0xFFFF, 0xFFFF, 0xFFFFFFFF, 0xFFFFFFFF, 0)
+    return local + directory + record + locator + end
+
+
+def zip_with_wrapped_count(members: int) -> bytes:
+    """A plain zip listing `members` empty files whose end record holds the count modulo
+    65,536 (as writers without ZIP64 store it): only the member list tells the truth."""
+    local, directory = _listing(members)
+    count = members % 0x10000
+    end = struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, count, count, len(directory), len(local), 0)
+    return local + directory + end
+
+
+def zip64_too_many_members() -> bytes:
+    return zip64_with_members(100_000)
+
+
+def zip_count_wraps() -> bytes:
+    return zip_with_wrapped_count(70_000)
+
+
+def zip_central_directory_too_big() -> bytes:
+    """300 members with 60 kB comments: a 17 MiB member list for a handful of files."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", compression=zipfile.ZIP_STORED) as archive:
+        for i in range(300):
+            info = zipfile.ZipInfo(f"output/{i:03d}.txt")
+            info.comment = b"c" * 60_000
+            archive.writestr(info, b"1 0 0 0\n")
+    return buffer.getvalue()
+
+
+def tar_bomb(compress: Callable[[bytes], bytes], unpacked: int = 1024 * MB) -> bytes:
+    """A tar of one member of `unpacked` zeros, as concatenated compressed streams (gzip
+    members, bzip2 and xz streams are read one after the other): built in a second, a few kB
+    to 1 MB on disk, `unpacked` bytes once decompressed."""
+    chunk = 8 * MB
+    info = tarfile.TarInfo("output/zeros.bin")
+    info.size = unpacked
+    first = compress(info.tobuf(tarfile.GNU_FORMAT) + bytes(chunk))
+    return first + compress(bytes(chunk)) * (unpacked // chunk - 1) + compress(bytes(1024))
+
+
+def tar_gz_bomb() -> bytes:
+    import gzip
+
+    return tar_bomb(lambda data: gzip.compress(data, mtime=0))
+
+
+def tar_bz2_bomb() -> bytes:
+    import bz2
+
+    return tar_bomb(bz2.compress)
+
+
+def tar_xz_bomb() -> bytes:
+    import lzma
+
+    return tar_bomb(lzma.compress)
+
+
 def tar_slip() -> bytes:
     return _tar([("output/README.md", README), ("output/../../../etc/evil", b"x\n")])
 

@@ -951,13 +951,12 @@ def test_a_bad_file_is_refused_next_to_its_field(
 def test_a_zip_bomb_is_refused(author, draft, media_root):
     bomb = _zip_bomb()
     info = zipfile.ZipFile(io.BytesIO(bomb)).infolist()[0]
-    ratio = info.file_size / info.compress_size
-    assert ratio > 200
+    assert info.file_size / info.compress_size > 200
     response = author.post(
         _edit(draft, "method"), {"full_output": SimpleUploadedFile("output.zip", bomb)}
     )
     assert _errors(response, "full_output") == [
-        f"output.zip:1: member 'zeros.bin' is compressed {ratio:.0f}:1 (a bomb?)"
+        "output.zip:1: member 'zeros.bin' unpacks to more than 200× its size (a bomb?)"
     ]
     _assert_nothing_stored(media_root)
 
