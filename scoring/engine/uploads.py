@@ -12,6 +12,7 @@ What only the server knows (its size limits, set by its settings) is passed in o
 
 from __future__ import annotations
 
+import _compression
 import bz2
 import gzip
 import io
@@ -55,6 +56,8 @@ MAX_ARCHIVE_MEMBERS = 20_000
 # A zip's central directory is read whole and becomes one object per entry: bounded before
 # it is read (about 800 bytes an entry at the member limit).
 MAX_CENTRAL_DIRECTORY_BYTES = 16 * 1024 * 1024
+# An xz stream names the dictionary its decoder allocates (up to 4 GiB): `xz -9` needs 65 MiB.
+MAX_XZ_DECODER_BYTES = 128 * 1024 * 1024
 # The portal's default SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES (a server may set another).
 MAX_UNPACKED_BYTES = 4 * 1024 * 1024 * 1024
 NESTED_ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".tbz2")
@@ -280,7 +283,12 @@ def _decompressor(head: bytes, source: BinaryIO) -> BinaryIO | None:
     if head.startswith(b"BZh"):
         return bz2.BZ2File(source)
     if head.startswith(b"\xfd7zXZ\x00"):
-        return lzma.LZMAFile(source)
+        # LZMAFile's own reader (concatenated streams, trailing zeros), which LZMAFile gives
+        # no way to pass a memory limit to.
+        raw = _compression.DecompressReader(
+            source, lzma.LZMADecompressor, lzma.LZMAError, memlimit=MAX_XZ_DECODER_BYTES
+        )
+        return io.BufferedReader(raw)
     return None
 
 
