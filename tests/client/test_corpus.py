@@ -56,6 +56,7 @@ SUBMITTED = (
     "s-unsorted",
     "d-markdown-script",
     "z-zip-slip",
+    "z-tar-bz2-bomb",
     "d-over-size-cap",
 )
 ONLY_THE_SERVER_KNOWS = {"d-over-size-cap"}  # its limit is the server's setting
@@ -186,7 +187,9 @@ def test_a_name_no_file_can_have_is_refused_in_the_manifest_and_shown_safely(
     assert entry.upload_name not in problem and len(problem) < len(str(bs_folder)) + 250
 
 
-@pytest.mark.parametrize("entry_id", ["t-rtl-name", "d-elf-rtl-name", "z-tar-symlink"])
+@pytest.mark.parametrize(
+    "entry_id", ["t-rtl-name", "d-elf-rtl-name", "z-tar-symlink", "z-tar-xz-bomb"]
+)
 def test_validate_as_a_subprocess_without_the_portal(bs_folder, corpus_cache, tmp_path, entry_id):
     """The client as a researcher runs it, where Django cannot even be imported."""
     entry = next(e for e in ENTRIES if e.id == entry_id)
