@@ -79,6 +79,9 @@ _ARCHIVE_MAGIC = re.compile(
     rb"|\A7z\xbc\xaf\x27\x1c|\ARar!\x1a\x07",
 )
 _SNIFF_BYTES = 264  # enough for a tar header's "ustar" at offset 257
+# A tar is read in chunks this big: the bounds are checked after each (so a bomb stops within
+# one), and a tar of GiBs is not read through in a million small Python calls.
+_TAR_READ_BYTES = 1024 * 1024
 _UNREADABLE = (
     zipfile.BadZipFile,
     zlib.error,
@@ -302,7 +305,8 @@ def _check_tar(source: BinaryIO, head: bytes, name: str, limit: int) -> Checked:
     )
     count = unpacked = 0
     try:
-        with tarfile.open(fileobj=io.BufferedReader(raw), mode="r|") as archive:
+        buffered = io.BufferedReader(raw, _TAR_READ_BYTES)
+        with tarfile.open(fileobj=buffered, mode="r|", bufsize=_TAR_READ_BYTES) as archive:
             for member in archive:
                 count += 1
                 _check_count(name, count)
