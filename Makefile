@@ -8,7 +8,7 @@ RUN_STAMP := $(VENV)/.installed-run
 RUN_HOST ?= 127.0.0.1
 RUN_PORT ?= 8000
 
-.PHONY: run test lint bench bench-load clean services browser
+.PHONY: run test lint bench bench-load clean services browser latex
 
 # The suite's services: PostgreSQL and Redis at their URLs (the local servers by default).
 # On the project's machines they run before the session and for CI; elsewhere, on Debian with
@@ -49,10 +49,14 @@ services:
 browser:
 	@command -v chromium >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium)
 
+# The LaTeX export is compiled with plain pdflatex (texlive-latex-base: about 12 MB).
+latex:
+	@command -v pdflatex >/dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq texlive-latex-base)
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
-test: $(STAMP) lint services browser
+test: $(STAMP) lint services browser latex
 	$(PY) -m pytest
 
 bench: $(STAMP)

@@ -5,7 +5,7 @@ from django.contrib import messages
 from django.contrib.auth import get_user_model, login
 from django.contrib.auth.decorators import login_required
 from django.contrib.auth.forms import UserCreationForm
-from django.core.exceptions import PermissionDenied
+from django.core.exceptions import PermissionDenied, ValidationError
 from django.core.paginator import Paginator
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
@@ -15,7 +15,6 @@ from django.views.decorators.cache import never_cache
 from django.views.decorators.http import require_http_methods, require_safe
 
 from catalog.selectors import catalog_overview
-from portal.api.throttles import quota_of
 from portal.models import Role, RoleChange
 from portal.roles import (
     RoleError,
@@ -27,6 +26,8 @@ from portal.roles import (
     users_with_roles,
 )
 from portal.tokens import NAME_MAX_LENGTH, TokenError, token_create, token_revoke, tokens_of
+from portal.usernames import username_lookalike_exists
+from submissions.selectors import quota_of
 
 
 @require_safe
@@ -44,6 +45,15 @@ def home(request: HttpRequest) -> HttpResponse:
 class SignupForm(UserCreationForm):
     class Meta(UserCreationForm.Meta):
         fields = ("username", "email")
+
+    def clean_username(self) -> str:
+        username = super().clean_username()
+        if username_lookalike_exists(username):
+            raise ValidationError(
+                "This username looks like one already taken (letters that pass for others, "
+                "such as Cyrillic а for Latin a, count as the same): choose another."
+            )
+        return username
 
 
 @require_http_methods(["GET", "POST"])

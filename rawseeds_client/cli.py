@@ -31,6 +31,7 @@ from rawseeds_client.api import ClientError, Portal
 from rawseeds_client.config import Config, ConfigError, config_path, load_config, save_config
 from rawseeds_client.manifest import Manifest
 from rawseeds_client.validate import PortalFacts, Validation, validate_folder
+from scoring.engine.text import visible
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -70,8 +71,14 @@ class _Stop(Exception):
 # Output
 
 
+def _say(text: str) -> None:
+    """A line on stdout; server text (titles, authors, messages) has its control and bidi
+    characters shown as escapes (`\\x1b`), so that it cannot drive the terminal."""
+    print(visible(text))
+
+
 def _err(text: str) -> None:
-    print(text, file=sys.stderr)
+    print(visible(text), file=sys.stderr)
 
 
 def _json_out(value: object) -> None:
@@ -284,7 +291,7 @@ def cmd_login(args: argparse.Namespace) -> int:
             raise _Stop("the portal answered without a token", EXIT_FAILED)
         how = f"a new token {created.get('name', args.name)!r}"
     path = save_config(Config(url=url, token=token))
-    print(f"logged in to {url} with {how}; stored in {path}")
+    _say(f"logged in to {url} with {how}; stored in {path}")
     return EXIT_OK
 
 
@@ -334,9 +341,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
     if not validation.ok:
         _report(validation)
         return EXIT_BAD_INPUT
-    print(_ready_text(validation, args.folder))
+    _say(_ready_text(validation, args.folder))
     for note in skipped:  # "ready" is then only as far as this machine can tell
-        print(note)
+        _say(note)
     return EXIT_OK
 
 
@@ -366,7 +373,7 @@ def cmd_submit(args: argparse.Namespace) -> int:
     manifest = validation.manifest
     assert manifest is not None
     portal, config = _portal()
-    say = _err if args.json else print
+    say = _err if args.json else _say
     progress = None if args.no_progress else ProgressBar(sys.stderr)
     uploads = manifest.uploads()
     try:
@@ -402,7 +409,7 @@ def cmd_submit(args: argparse.Namespace) -> int:
     if args.json:
         _json_out(scores)
     else:
-        print(scores_text(scores, solution.get("scores_by_source")))
+        _say(scores_text(scores, solution.get("scores_by_source")))
     return EXIT_OK
 
 
@@ -412,18 +419,18 @@ def cmd_show(args: argparse.Namespace) -> int:
     if args.json:
         _json_out(solution)
         return EXIT_OK
-    print(f"BS {solution.get('id', args.id)}: {_field(solution, 'title')}")
+    _say(f"BS {solution.get('id', args.id)}: {_field(solution, 'title')}")
     parts = (_field(solution, "bp"), _field(solution, "dataset"))
     where = " on ".join(part for part in parts if part)
     state = _field(solution, "status") + (", published" if solution.get("published") else "")
-    print(f"  {state}" + (f"; {where}" if where else ""))
+    _say(f"  {state}" + (f"; {where}" if where else ""))
     if solution.get("page_url"):
-        print(f"  {solution['page_url']}")
+        _say(f"  {solution['page_url']}")
     if solution.get("status") == "failed":
-        print(f"  {failed_text(solution.get('id', args.id), solution)}")
+        _say(f"  {failed_text(solution.get('id', args.id), solution)}")
     text = scores_text(solution.get("scores") or {}, solution.get("scores_by_source"))
     if text:
-        print(text)
+        _say(text)
     return EXIT_OK
 
 
@@ -443,12 +450,12 @@ def cmd_status(args: argparse.Namespace) -> int:
     if args.json:
         _json_out(status)
     elif status.get("status") == "failed":
-        print(failed_text(args.id, status))
+        _say(failed_text(args.id, status))
     else:
         state = status.get("status") or "?"
         if state == "scoring" and status.get("current_measure"):
             state += f" {status['current_measure']}"
-        print(f"BS {args.id}: {state}")
+        _say(f"BS {args.id}: {state}")
     return EXIT_FAILED if status.get("status") == "failed" else EXIT_OK
 
 
@@ -462,7 +469,7 @@ def cmd_copy(args: argparse.Namespace) -> int:
         _json_out(draft)
         return EXIT_OK
     page = draft.get("page_url") or f"{config.url}/solutions/{draft_id}/"
-    print(f"copied BS {args.id} into the new draft {draft_id}: {page}")
+    _say(f"copied BS {args.id} into the new draft {draft_id}: {page}")
     return EXIT_OK
 
 
@@ -509,7 +516,7 @@ def cmd_list(args: argparse.Namespace) -> int:
         _json_out(solutions)
         return EXIT_OK
     if not solutions:
-        print("no BS matches" if args.all or any(filters.values()) else "no BSs yet")
+        _say("no BS matches" if args.all or any(filters.values()) else "no BSs yet")
         return EXIT_OK
     rows = [("id", "status", "published", "bp", "dataset", "title")]
     for s in solutions:
@@ -526,7 +533,7 @@ def cmd_list(args: argparse.Namespace) -> int:
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     for row in rows:
         cells = [cell.ljust(width) for cell, width in zip(row, widths, strict=True)]
-        print("  ".join(cells).rstrip())
+        _say("  ".join(cells).rstrip())
     return EXIT_OK
 
 
@@ -536,7 +543,7 @@ def cmd_publish(args: argparse.Namespace) -> int:
     if args.json:
         _json_out(result)
     else:
-        print(f"published BS {args.id}: it is in the score table")
+        _say(f"published BS {args.id}: it is in the score table")
     return EXIT_OK
 
 
@@ -546,7 +553,7 @@ def cmd_table(args: argparse.Namespace) -> int:
     if args.format == "json":
         _json_out(portal.table(group_by=group_by, source=args.source))
     else:
-        sys.stdout.write(portal.table_csv(group_by=group_by, source=args.source))
+        sys.stdout.write(visible(portal.table_csv(group_by=group_by, source=args.source)))
     return EXIT_OK
 
 

@@ -29,6 +29,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
+from scoring.engine.text import text_problem
 from scoring.engine.uploads import MAX_SHOWN, safe_display_name
 
 MANIFEST = "manifest.toml"
@@ -304,6 +305,10 @@ class _Reader:
         if not isinstance(value, str) or not value.strip():
             self.problem(name, f"{name} must be a non-empty string")
             return None
+        why = text_problem(value, what=name)
+        if why is not None:  # the portal refuses it too: it would reach others' screens
+            self.problem(name, why)
+            return None
         return value.strip()
 
     def strings(self, table: dict, key: str, what: str) -> list[str]:
@@ -317,6 +322,14 @@ class _Reader:
             or not all(isinstance(v, str) and v.strip() for v in value)
         ):
             self.problem(key, f"{key} must be a non-empty list of non-empty strings: {what}")
+            return []
+        refused = False
+        for number, text in enumerate(value, start=1):
+            why = text_problem(text, what=f"{key} {number}")
+            if why is not None:
+                self.problem(key, why)
+                refused = True
+        if refused:
             return []
         values = [v.strip() for v in value]
         repeated = sorted({v for v in values if values.count(v) > 1})

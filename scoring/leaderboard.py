@@ -52,6 +52,7 @@ from catalog.models import (
     SensorStream,
 )
 from portal.roles import is_reviewer
+from scoring.latex import latex_text
 from scoring.models import Score, TableEntry
 from scoring.numbers import figure_latex
 from scoring.table import LOWER_IS_BETTER
@@ -206,7 +207,7 @@ def _ate_column(source: str) -> Column:
         order=(_field(field_name),),
         vector=field_name,
         best_by=field_name,
-        latex_label=f"ATE [m] vs {latex_escape(name)}",
+        latex_label=f"ATE [m] vs {latex_text(name)}",
         field=field_name,
         source=source,
     )
@@ -1045,12 +1046,15 @@ CSV_COLUMNS = (
     "hidden",
     "rescoring",
 )
-_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+# A line that starts with one of these is a formula to a spreadsheet; a CR or LF inside a
+# field starts a line of its own there, so each line gets the guard.
+_FORMULA_LINE_START = re.compile(r"(?:^|(?<=[\r\n]))(?=[=+\-@\t])")
 
 
 def _csv_text(text: str) -> str:
-    """Text a spreadsheet will not run as a formula (a leading quote, as OWASP advises)."""
-    return "'" + text if text.startswith(_FORMULA_START) else text
+    """Text a spreadsheet will not run as a formula: a quote before each line's formula
+    start (OWASP's advice, line by line: `Benign\r=cmd` is two lines in a spreadsheet)."""
+    return _FORMULA_LINE_START.sub("'", text)
 
 
 def _finite(number: object) -> object:
@@ -1083,7 +1087,7 @@ def _csv_record(row: TableRow, figure_columns: tuple[Column, ...]) -> list[objec
         _csv_text(row.authors),
         row.bp,
         row.dataset,
-        row.location,
+        _csv_text(row.location),
         row.environment,
         row.sensors,
         *figures,
@@ -1107,8 +1111,21 @@ def table_csv(table: ScoreTable) -> str:
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
     for row in table.rows:
-        writer.writerow(_csv_record(row, table.figure_columns))
+        record = _csv_record(row, table.figure_columns)
+        if any(isinstance(value, str) and "\r" in value for value in record):
+            out.write(_csv_line_quoting_cr(record))
+        else:
+            writer.writerow(record)
     return out.getvalue()
+
+
+def _csv_line_quoting_cr(record: list[object]) -> str:
+    """A CSV line whose fields holding a CR are quoted too (Python's csv quotes a field for
+    the line terminator's characters only, here LF: a bare CR would end the line for
+    spreadsheets that read CR as a line break)."""
+    line = io.StringIO()
+    csv.writer(line, lineterminator="\r\n").writerow(record)
+    return line.getvalue()[:-2] + "\n"
 
 
 def row_json(row: TableRow) -> dict[str, object]:
@@ -1197,26 +1214,6 @@ def _json_finite(value: object) -> object:
     return _finite(value)
 
 
-_LATEX_SPECIALS = {
-    "\\": r"\textbackslash{}",
-    "&": r"\&",
-    "%": r"\%",
-    "$": r"\$",
-    "#": r"\#",
-    "_": r"\_",
-    "{": r"\{",
-    "}": r"\}",
-    "~": r"\textasciitilde{}",
-    "^": r"\textasciicircum{}",
-}
-_LATEX_PATTERN = re.compile("|".join(re.escape(c) for c in _LATEX_SPECIALS))
-
-
-def latex_escape(text: str) -> str:
-    """Text as LaTeX typesets it literally (the ten special characters escaped)."""
-    return _LATEX_PATTERN.sub(lambda m: _LATEX_SPECIALS[m.group()], text)
-
-
 def _latex_number(value: float | None, bold: bool) -> str:
     text = figure_latex(value)
     return rf"\textbf{{{text}}}" if bold and text != "--" else text
@@ -1248,13 +1245,13 @@ def _latex_cell(row: TableRow, column: Column, best: dict[str, Best]) -> str:
             r" \emph{(hidden)}" if row.hidden else "",
             r" \emph{(re-scoring)}" if row.rescoring else "",
         ]
-        return latex_escape(row.title) + "".join(marks)
+        return latex_text(row.title) + "".join(marks)
     if column.key == "admissible":
         return "yes" if row.admissible else "no"
     if column.key == "sensors":
-        return latex_escape(row.sensors.replace("+", ", ")) if row.sensors else "--"
+        return latex_text(row.sensors.replace("+", ", ")) if row.sensors else "--"
     value = row.value(column.key)
-    return latex_escape(str(value)) if value not in (None, "") else "--"
+    return latex_text(str(value)) if value not in (None, "") else "--"
 
 
 def table_latex(table: ScoreTable) -> str:
@@ -1267,7 +1264,7 @@ def table_latex(table: ScoreTable) -> str:
     spec = "".join("r" if c.is_figure else "l" for c in columns)
     lines = [
         '% RAWSEEDS Benchmark Portal score table (measures of D4.1 "Benchmark Problems").',
-        "% Needs \\usepackage{booktabs}. " + latex_escape(_view_summary(table)).replace("\n", " "),
+        "% Needs \\usepackage{booktabs}. " + latex_text(_view_summary(table)),
     ]
     versions = sorted({label for row in table.rows for label in row.gt_versions})
     if versions:
@@ -1284,7 +1281,7 @@ def table_latex(table: ScoreTable) -> str:
             lines.append(" & ".join(_latex_cell(row, c, best) for c in columns) + r" \\")
 
     def header(group: Group, indent: bool) -> None:
-        label = rf"\textbf{{{latex_escape(group.field_label)}: {latex_escape(group.label)}}}"
+        label = rf"\textbf{{{latex_text(group.field_label)}: {latex_text(group.label)}}}"
         if indent:
             label = r"\quad " + label
         count = f"{group.count} BS" + ("" if group.count == 1 else "s")

@@ -48,7 +48,6 @@ from rest_framework.response import Response
 from catalog.models import BPInstance, pose_source_name
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
-from portal.api.throttles import SubmissionQuota, quota_of
 from portal.roles import is_reviewer
 from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
@@ -67,6 +66,7 @@ from submissions.selectors import (
     ListedStatus,
     SubmissionFilters,
     SubmittedOrder,
+    quota_of,
     submission_get,
     submissions_filter,
     submissions_of,
@@ -85,6 +85,7 @@ from submissions.services import (
     submission_file_attach,
     submission_hide,
     submission_publish,
+    submission_quota_check,
     submission_run_attach,
     submission_submit,
     submission_update,
@@ -361,12 +362,6 @@ def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload
         fields.setdefault(safe_display_name(run_files[index].name), name)
         runs.append(RunUpload(dataset=spec["dataset"], kidnap=spec["kidnap"], upload=upload))
     return files, runs, fields
-
-
-def _check_quota(request: Request, view: object) -> None:
-    quota = SubmissionQuota()
-    if not quota.allow_request(request, view):
-        raise exceptions.Throttled(wait=quota.wait(), detail=quota.message())
 
 
 # --------------------------------------------------------------------------------------------
@@ -815,7 +810,7 @@ class SolutionListView(NoNulMixin, GenericAPIView):
             raise ApiError("details: the BS's details (JSON) are required", field="details")
         data = _validated(NewSolutionDetailsSerializer(data=_json_value(request, "details")))
         if not data["draft"]:
-            _check_quota(request, self)  # before any file is read
+            submission_quota_check(user=request.user)  # before any file is read
         files, runs, fields = _create_uploads(request)
         details = _details_of(data)
         if data["draft"]:
@@ -1023,7 +1018,6 @@ class SolutionSubmitView(ApiView):
     )
     def post(self, request: Request, pk: int) -> Response:
         submission = _solution(request, pk)
-        _check_quota(request, self)
         submission_submit(submission=submission, user=request.user)
         return _solution_response(request, pk)
 

@@ -11,13 +11,44 @@ Lists (the reviewer's list, the API's) narrow what the user may see with one set
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import UTC, datetime, timedelta
 
+from django.conf import settings
 from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
 from django.db import models
 from django.db.models import F, Q, QuerySet
+from django.utils import timezone
 
 from portal.roles import is_reviewer
 from submissions.models import Status, Submission
+
+
+@dataclass(frozen=True)
+class Quota:
+    limit: int
+    used: int
+    remaining: int
+    resets_at: datetime
+
+
+def _day_start(now: datetime) -> datetime:
+    return now.astimezone(UTC).replace(hour=0, minute=0, second=0, microsecond=0)
+
+
+def quota_of(user: AbstractBaseUser, *, now: datetime | None = None) -> Quota:
+    """Today's (UTC) submission quota of a user: SUBMISSION_QUOTA_PER_DAY BSs submitted
+    today that did not fail (a BS whose scoring failed gives its place back)."""
+    now = now or timezone.now()
+    start = _day_start(now)
+    used = (
+        Submission.objects.filter(owner=user.pk, submitted_at__gte=start)
+        .exclude(status__in=[Status.FAILED, Status.DRAFT])
+        .count()
+    )
+    limit = settings.SUBMISSION_QUOTA_PER_DAY
+    return Quota(
+        limit=limit, used=used, remaining=max(0, limit - used), resets_at=start + timedelta(days=1)
+    )
 
 
 class SubmissionNotFound(Exception):

@@ -11,6 +11,7 @@ import hashlib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
+from django.contrib.auth import get_user_model
 from django.contrib.auth.models import AbstractBaseUser
 from django.core.files.base import ContentFile, File
 from django.db import transaction
@@ -22,6 +23,7 @@ from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
 from scoring.engine import readers
 from scoring.engine.errors import ScoringError
+from scoring.engine.text import text_problem
 from scoring.engine.uploads import safe_display_name
 from submissions.models import (
     DATA_ITEMS,
@@ -33,6 +35,7 @@ from submissions.models import (
     SubmissionFile,
 )
 from submissions.scoreability import submission_scoring_problems
+from submissions.selectors import Quota, quota_of
 from submissions.validation import check_item, check_localization_run
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
@@ -111,6 +114,34 @@ def _locked_own(submission: Submission, user: AbstractBaseUser, *, draft: bool) 
     return locked
 
 
+class SubmissionQuotaExceeded(SubmissionError):
+    """The user's daily submission quota is used up; `retry_after` is in seconds (from now
+    to the next UTC midnight, when it resets)."""
+
+    def __init__(self, quota: Quota):
+        super().__init__(
+            f"daily submission quota reached: {quota.used} of {quota.limit} BSs submitted "
+            "today (UTC); it resets at 00:00 UTC, and BSs whose scoring failed do not count.",
+            code="quota_exceeded",
+        )
+        self.quota = quota
+        self.retry_after = max(1.0, (quota.resets_at - timezone.now()).total_seconds())
+
+
+def submission_quota_check(*, user: AbstractBaseUser) -> None:
+    """Refuse at once if the user's quota is used up (no lock: a cheap early answer before
+    a request's files are read; `submission_submit` decides under its lock)."""
+    quota = quota_of(user)
+    if quota.remaining <= 0:
+        raise SubmissionQuotaExceeded(quota)
+
+
+def _lock_user(user: AbstractBaseUser) -> None:
+    """Serialise the submissions of one user until the transaction ends, so that two
+    concurrent ones cannot both see the last place of the quota free."""
+    get_user_model().objects.select_for_update().only("pk").get(pk=user.pk)
+
+
 class SubmissionInvalid(SubmissionError):
     """Every problem of a BS's details at once (each a SubmissionError with its field), so
     that the form and the API list them all instead of one per save."""
@@ -135,6 +166,10 @@ def details_problems(details: Details) -> list[SubmissionError]:
     def problem(message: str, field: str) -> None:
         problems.append(SubmissionError(message, field=field))
 
+    for text, what, where in _texts(details):
+        why = text_problem(text, what=what)
+        if why is not None:
+            problem(why, where)
     if not details.title.strip():
         problem("item 1: the BS needs a title", "title")
     if not [a for a in details.authors if a.strip()]:
@@ -170,6 +205,24 @@ def details_problems(details: Details) -> list[SubmissionError]:
             "mapping_gt_version",
         )
     return problems
+
+
+CORRESPONDING = ("corresponding_name", "corresponding_email")
+
+
+def _texts(details: Details) -> list[tuple[str, str, str]]:
+    """(text, its name in a message, its field) of every text item another person reads."""
+    return [
+        (details.title, "item 1: the title", "title"),
+        *(
+            (author, f"item 2: author {number}", "authors")
+            for number, author in enumerate(details.authors, start=1)
+        ),
+        (details.corresponding_name, "item 3: the corresponding author's name", CORRESPONDING[0]),
+        (details.corresponding_email, "item 3: the corresponding author's email", CORRESPONDING[1]),
+        (details.faculty_name, "item 3: the faculty person's name", "faculty_name"),
+        (details.faculty_email, "item 3: the faculty person's email", "faculty_email"),
+    ]
 
 
 def _mapping_version(details: Details) -> GroundTruthVersion | None:
@@ -455,11 +508,21 @@ def _read(record: SubmissionFile | LocalizationRun) -> bytes:
 
 
 def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Submission:
-    """Commit the BS and its state `queued` in one transaction; scoring is enqueued on commit."""
+    """Commit the BS and its state `queued` in one transaction; scoring is enqueued on commit.
+
+    Every path that submits (the form, the API's create and submit, the client) comes here,
+    so the daily quota is checked here, under a lock of the user's row that is held until
+    the commit: concurrent submissions of one user pass one at a time and each counts the
+    ones committed before it (SubmissionQuotaExceeded past the quota).
+    """
     from scoring.services import scoring_enqueue  # scoring depends on submissions, not back
 
     with transaction.atomic():
+        _lock_user(user)  # before the BS's row: always the same order, no deadlock
         locked = _locked_own(submission, user, draft=True)
+        quota = quota_of(user)
+        if quota.remaining <= 0:
+            raise SubmissionQuotaExceeded(quota)
         missing = missing_items(locked)
         if missing:
             item, why = missing[0]

@@ -18,6 +18,7 @@ file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain'
 |---|---|---|
 | scoring.engine FormatError (a refused file) | 400 | `bad_file` |
 | any other engine error (files that cannot be scored together) | 400 | `invalid` |
+| SubmissionQuotaExceeded (the daily quota) | 429 | `throttled`, with `Retry-After` |
 | SubmissionError | 400 (403: permission_denied; 409: not_draft, not_copyable, ...) | `.code` |
 | SubmissionNotFound, Http404 | 404 | `not_found` |
 | GroundTruthError | 400 | `ground_truth_refused` |
@@ -55,7 +56,7 @@ from portal.tokens import TokenError
 from scoring.engine.errors import FormatError, ScoringError
 from scoring.leaderboard import TableParamError
 from submissions.selectors import SubmissionNotFound
-from submissions.services import SubmissionError, SubmissionInvalid
+from submissions.services import SubmissionError, SubmissionInvalid, SubmissionQuotaExceeded
 
 CONFLICT_CODES = frozenset({"not_draft", "not_scored", "not_admissible", "not_copyable"})
 # SubmissionError.field (the services' and the form's names) → the API's input names.
@@ -155,6 +156,8 @@ def _response_for(exc: Exception) -> tuple[int, dict[str, Any], dict[str, str]] 
         return exc.status_code, exc.body, headers
     if isinstance(exc, ScoringError):
         return 400, ApiError.from_scoring_error(exc).body, headers
+    if isinstance(exc, SubmissionQuotaExceeded):  # a throttle to clients: wait and retry
+        exc = exceptions.Throttled(wait=exc.retry_after, detail=exc.message)
     if isinstance(exc, SubmissionError):
         if exc.code == "permission_denied":
             code = 403

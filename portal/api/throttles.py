@@ -1,28 +1,21 @@
-"""Request rates and the daily submission quota.
+"""Request rates.
 
 - `UserRateThrottle` / `AnonRateThrottle`: DRF's, per user (per address when anonymous), at
   the rates of REST_FRAMEWORK["DEFAULT_THROTTLE_RATES"] (env API_THROTTLE_USER, _ANON).
 - `TokenCreateThrottle`: making a token from a password, per address (env
   API_THROTTLE_TOKEN_CREATE): a brake on password guessing.
-- `SubmissionQuota`: SUBMISSION_QUOTA_PER_DAY BSs submitted per user per UTC day; a BS whose
-  scoring failed does not count. The views that submit (creating a complete BS, submitting a
-  draft) check it before they call the services; a draft being saved is not a submission.
+
+The daily submission quota is no rate of requests: `submission_submit` (submissions/services.py)
+enforces it under a lock of the user's row, for every path that submits
+(`submissions.selectors.quota_of` counts).
 
 Rates are counted in Django's cache (per process with the default local-memory cache).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from datetime import UTC, datetime, timedelta
-
-from django.conf import settings
-from django.contrib.auth.models import AbstractBaseUser
-from django.utils import timezone
 from rest_framework import throttling
 from rest_framework.request import Request
-
-from submissions.models import Status, Submission
 
 
 class UserRateThrottle(throttling.UserRateThrottle):
@@ -45,49 +38,3 @@ class TokenCreateThrottle(throttling.SimpleRateThrottle):
 
     def get_cache_key(self, request: Request, view: object) -> str:
         return self.cache_format % {"scope": self.scope, "ident": self.get_ident(request)}
-
-
-@dataclass(frozen=True)
-class Quota:
-    limit: int
-    used: int
-    remaining: int
-    resets_at: datetime
-
-
-def _day_start(now: datetime) -> datetime:
-    return now.astimezone(UTC).replace(hour=0, minute=0, second=0, microsecond=0)
-
-
-def quota_of(user: AbstractBaseUser, *, now: datetime | None = None) -> Quota:
-    """Today's (UTC) submission quota of a user: BSs submitted today that did not fail."""
-    now = now or timezone.now()
-    start = _day_start(now)
-    used = (
-        Submission.objects.filter(owner=user.pk, submitted_at__gte=start)
-        .exclude(status__in=[Status.FAILED, Status.DRAFT])
-        .count()
-    )
-    limit = settings.SUBMISSION_QUOTA_PER_DAY
-    return Quota(
-        limit=limit, used=used, remaining=max(0, limit - used), resets_at=start + timedelta(days=1)
-    )
-
-
-class SubmissionQuota(throttling.BaseThrottle):
-    """At most SUBMISSION_QUOTA_PER_DAY submitted BSs per user per UTC day."""
-
-    def allow_request(self, request: Request, view: object) -> bool:
-        if not request.user or not request.user.is_authenticated:
-            return True  # writes need an account anyway
-        self.quota = quota_of(request.user)
-        return self.quota.remaining > 0
-
-    def wait(self) -> float:
-        return max(1.0, (self.quota.resets_at - timezone.now()).total_seconds())
-
-    def message(self) -> str:
-        return (
-            f"daily submission quota reached: {self.quota.used} of {self.quota.limit} BSs "
-            "submitted today (UTC); BSs whose scoring failed do not count."
-        )

@@ -353,6 +353,20 @@ def test_a_bad_document_in_a_draft_request_leaves_nothing_behind(users, laser, s
             "(Multisensor SLAM combines streams)",
         ),
         ({"mapping_gt_version": 99}, "mapping_gt_version", None),
+        (
+            {"title": "A\x1b[2JB"},
+            "title",
+            "item 1: the title: holds the control character U+001B (ESC) at character 2; "
+            "control and bidirectional-override characters are not allowed",
+        ),
+        ({"title": "Benign\r=cmd"}, "title", None),
+        ({"authors": ["Ada", "\u202eAlan"]}, "authors", None),
+        (
+            {"corresponding": {"name": "Ada\x07", "email": "ada@example.org"}},
+            "corresponding.name",
+            None,
+        ),
+        ({"faculty": {"name": "Babbage\x9b", "email": "b@example.org"}}, "faculty.name", None),
     ],
 )
 def test_the_services_rules_refuse_details_with_their_texts(

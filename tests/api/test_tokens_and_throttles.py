@@ -12,10 +12,10 @@ from django.utils import timezone
 from rest_framework.test import APIClient
 from rest_framework.throttling import SimpleRateThrottle
 
-from portal.api.throttles import quota_of
 from portal.models import ApiToken
 from portal.tokens import token_authenticate, token_create
 from submissions.models import Status, Submission
+from submissions.selectors import quota_of
 from tests.api.conftest import client_for, details_json, error_of, multipart
 from tests.factories import UserFactory
 

@@ -562,3 +562,37 @@ def test_list_all_asks_for_every_bs_the_user_may_see_with_the_filters(portal, lo
     assert cli.main(["list", "--status", "failed"]) == 0
     assert portal.seen[-1].path == "/api/v1/solutions/?status=failed&mine=1"
     assert capsys.readouterr().out == "no BS matches\n"
+
+
+# --------------------------------------------------------------------------------------------
+# Server text on the terminal
+
+HOSTILE = "Benign\x1b]8;;http://evil.example/\x07link\x1b]8;;\x07\x1b[2J\x08\r\u202eevil"
+
+
+def _raw_controls(text: str) -> set[str]:
+    return {ch for ch in text if ch != "\n" and (ord(ch) < 0x20 or 0x7F <= ord(ch) < 0xA0)} | (
+        set(text) & set("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069")
+    )
+
+
+def test_server_text_reaches_the_terminal_with_its_controls_made_visible(
+    portal, logged_in, capsys
+):
+    row = {"id": 7, "status": "scored", "published": True, "bp": "laser",
+           "dataset": "Bicocca_2009-02-25b", "title": HOSTILE}
+    portal.answer(200, {"count": 1, "next": None, "results": [row]})
+    assert cli.main(["list", "--all"]) == 0
+    out = capsys.readouterr().out
+    assert not _raw_controls(out)
+    assert r"Benign\x1b]8;;http://evil.example/\x07link" in out and r"\r\u202eevil" in out
+
+    portal.answer(200, f'id,title\n7,"{HOSTILE}"\n'.encode(), Content_Type="text/csv")
+    assert cli.main(["table", "--format", "csv"]) == 0
+    out = capsys.readouterr().out
+    assert not _raw_controls(out) and out.startswith("id,title\n7,")
+
+    portal.error(400, "invalid", f"no such dataset {HOSTILE}")
+    assert cli.main(["status", "7"]) != 0
+    err = capsys.readouterr().err
+    assert not _raw_controls(err) and r"\x1b[2J\x08" in err

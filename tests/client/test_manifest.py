@@ -540,3 +540,31 @@ def test_toml_cut_short_names_its_last_line(folder):
     (problem,) = found
     assert problem.line == len(text.splitlines())
     assert problem.reason.startswith("not valid TOML: ")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "reason"),
+    [
+        (
+            'title = "GraphSLAM on Bicocca 25b"',
+            'title = "GraphSLAM\\u001b]0;owned\\u0007"',
+            "title: holds the control character U+001B (ESC) at character 10",
+        ),
+        (
+            '"Second Author"',
+            '"Second \\u202eAuthor"',
+            "authors 2: holds the control character U+202E (RIGHT-TO-LEFT OVERRIDE)",
+        ),
+        (
+            'name = "First Author"',
+            'name = "First\\rAuthor"',
+            "contact.corresponding.name: holds the control character U+000D (carriage return)",
+        ),
+    ],
+)
+def test_control_and_bidi_characters_are_refused_as_the_portal_refuses_them(
+    folder, old, new, reason
+):
+    text = edit(old, new)
+    problem = only(folder(text))
+    assert f"manifest.toml:{line_of(text, new[:12])}: {reason}" in problem

@@ -59,3 +59,37 @@ def test_roles():
     assert role_of(AnonymousUser()) == "anonymous"
     curator.is_active = False
     assert not is_curator(curator)
+
+
+@pytest.mark.parametrize(
+    "lookalike",
+    ["\u0430lice", "\u0430l\u0456\u0441\u0435", "AL\u0406CE", "a1ice", "\u03b1lice"],
+)
+def test_a_username_that_passes_for_another_is_refused_at_sign_up(client, lookalike):
+    UserFactory(username="alice")
+    response = client.post(
+        reverse("signup"),
+        {
+            "username": lookalike,
+            "email": "mallory@example.org",
+            "password1": "a-long-passphrase-42",
+            "password2": "a-long-passphrase-42",
+        },
+    )
+    assert response.status_code == 200
+    assert "looks like one already taken" in response.content.decode()
+    assert get_user_model().objects.count() == 1
+
+
+def test_a_username_unlike_the_others_is_accepted(client):
+    UserFactory(username="alice")
+    response = client.post(
+        reverse("signup"),
+        {
+            "username": "alicia",
+            "email": "alicia@example.org",
+            "password1": "a-long-passphrase-42",
+            "password2": "a-long-passphrase-42",
+        },
+    )
+    assert response.status_code == 302

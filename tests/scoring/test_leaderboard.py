@@ -14,6 +14,7 @@ from django.db import connection
 from django.test.utils import CaptureQueriesContext
 from django.urls import reverse
 
+from scoring.latex import latex_text
 from scoring.leaderboard import (
     COLUMNS,
     CSV_COLUMNS,
@@ -22,7 +23,6 @@ from scoring.leaderboard import (
     GROUP_FIELDS,
     TableParamError,
     TableParams,
-    latex_escape,
     row_json,
     score_table,
     table_csv,
@@ -627,8 +627,8 @@ def test_latex_export_is_a_booktabs_tabular_ready_for_a_paper(group_by):
         assert GROUP_FIELDS[key].label not in header.split(" & ")
 
 
-def test_latex_escape_covers_the_ten_specials():
-    assert latex_escape("&%$#_{}~^\\") == (
+def test_latex_text_escapes_the_ten_specials():
+    assert latex_text("&%$#_{}~^\\") == (
         r"\&\%\$\#\_\{\}\textasciitilde{}\textasciicircum{}\textbackslash{}"
     )
 
@@ -766,7 +766,7 @@ def test_the_demo_data_in_the_table_and_the_comparison(client, settings, tmp_pat
     page = client.get(TABLE, {"group": ["dataset", "bp"]})
     assert page.status_code == 200 and laser_slam.title not in page.content.decode()
     assert (
-        latex_escape(laser_slam.title)
+        latex_text(laser_slam.title)
         not in client.get(TABLE, {"format": "latex"}).content.decode()
     )
 

@@ -578,6 +578,43 @@ def test_a_faculty_name_without_email_is_refused_next_to_the_email(author, draft
     assert draft.faculty_name == ""
 
 
+HOLDS = "holds the control character"
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "shown"),
+    [
+        ("title", "Benign\x1b[2J title", f"item 1: the title: {HOLDS} U+001B (ESC)"),
+        ("title", "Benign\r=cmd|' /C calc'!A0", f"item 1: the title: {HOLDS} U+000D"),
+        ("title", "SLAM \u202etxet", f"item 1: the title: {HOLDS} U+202E"),
+        ("authors", "Ada Lovelace\nAlan\x07 Turing", f"item 2: author 2: {HOLDS} U+0007 (BEL)"),
+        (
+            "corresponding_name",
+            "Ada\x08\x08\x08Eve",
+            f"item 3: the corresponding author's name: {HOLDS} U+0008",
+        ),
+        ("faculty_name", "Charles \u2066Babbage", f"item 3: the faculty person's name: {HOLDS}"),
+    ],
+)
+def test_control_and_bidi_characters_are_refused_next_to_their_field(
+    author, draft, field, value, shown
+):
+    response = author.post(
+        _edit(draft, "details"),
+        {
+            **CONTACTS,
+            field: value,
+            "bp_instance": draft.bp_instance_id,
+            "sensor_streams": ["laser"],
+        },
+    )
+    assert response.status_code == 200
+    [error] = _errors(response, field)
+    assert error.startswith(shown)
+    draft.refresh_from_db()
+    assert draft.title == CONTACTS["title"] and draft.faculty_name == ""
+
+
 # --------------------------------------------------------------------------------------------
 # Every problem of a step at once
 
