@@ -71,7 +71,7 @@ def username_skeleton(username: str) -> str:
 def username_lookalike_exists(username: str) -> bool:
     """Whether an account's username looks like `username` (the same skeleton).
 
-    Reads every username once (a sign-up's cost grows with the accounts: about 10 ms per
+    Reads every username once (a sign-up's cost grows with the accounts: about 50 ms per
     10,000); a skeleton column would make it one indexed look-up if that ever matters."""
     skeleton = username_skeleton(username)
     names = get_user_model().objects.values_list("username", flat=True)

@@ -115,6 +115,7 @@ for _offset, _name in enumerate(_GREEK_CAPITALS.split()):
         _LETTERS[chr(0x391 + _offset)] = rf"$\{_name}$" if len(_name) > 1 else _name
 
 _ASCII_UNSAFE = re.compile(r"[\\&%$#_{}~^\[\]<>|\x00-\x1f\x7f]")
+_NON_ASCII = re.compile(r"[^\x00-\x7f]")
 _REPLACEMENT = "?"
 
 
@@ -145,9 +146,8 @@ def _other(char: str) -> str:
 
 def latex_text(text: str) -> str:
     """`text` as LaTeX sets it literally with plain pdflatex: one line, ASCII only."""
-    text = unicodedata.normalize("NFKC", text)
+    text = _ASCII_UNSAFE.sub(_ascii, unicodedata.normalize("NFKC", text))
     if text.isascii():
-        return _ASCII_UNSAFE.sub(_ascii, text)
-    return "".join(
-        _ASCII_UNSAFE.sub(_ascii, char) if char.isascii() else _other(char) for char in text
-    )
+        return text
+    # After the ASCII pass: what `_other` writes (`\'{e}`, `$\sigma$`) is not escaped again.
+    return _NON_ASCII.sub(lambda match: _other(match.group()), text)
