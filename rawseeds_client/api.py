@@ -3,7 +3,8 @@
 Every error the API returns, `{"error": {"code", "message", "field", "file", "line",
 "reason"}}`, becomes a `ClientError` with the same fields; so do network failures and
 answers that are not the API's (an HTML error page of a proxy). A 429 is retried once, after
-the `Retry-After` the server asked for.
+the `Retry-After` the server asked for, unless that is 5 minutes or more away (the daily
+submission quota resets at midnight UTC): then its message is said at once.
 
 Uploads stream from disk: `MultipartBody` writes the multipart/form-data body piece by piece
 (its length known in advance, so no chunked encoding, which WSGI servers do not read) and
@@ -216,7 +217,8 @@ class Portal:
         timeout: float = TIMEOUT_S,
         **kwargs: object,
     ) -> requests.Response:
-        """One request, retried once after a 429's Retry-After; anything unexpected raises."""
+        """One request, retried once after a 429's Retry-After (unless that is
+        MAX_RETRY_AFTER_S or more away); anything unexpected raises."""
         headers = dict(kwargs.pop("headers", None) or {})
         if self.token:
             headers["Authorization"] = f"Token {self.token}"
@@ -231,7 +233,10 @@ class Portal:
             except requests.RequestException as error:
                 raise ClientError(f"cannot reach {self.url}: {_reason(error)}") from None
             if response.status_code == 429 and attempt == 1:
-                time.sleep(retry_after_seconds(response.headers.get("Retry-After")))
+                wait = retry_after_seconds(response.headers.get("Retry-After"))
+                if wait >= MAX_RETRY_AFTER_S:  # the daily quota: hours, say so at once
+                    break
+                time.sleep(wait)
                 continue
             break
         if response.status_code not in expect and response.is_redirect:

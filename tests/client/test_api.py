@@ -232,6 +232,13 @@ def test_a_429_is_retried_once_after_its_retry_after(portal, tmp_path, no_sleep)
     assert caught.value.status == 429 and str(caught.value) == "Request was throttled."
     assert no_sleep == [7.0, 3.0]
 
+    # The daily quota's Retry-After is hours away: said at once, not slept on.
+    quota = "daily submission quota reached: 4 of 4 BSs submitted today (UTC)"
+    portal.error(429, "throttled", quota, {"Retry-After": "40000"})
+    with pytest.raises(ClientError) as caught:
+        Portal(portal.url, "k").solution_status(8)
+    assert str(caught.value) == quota and no_sleep == [7.0, 3.0] and len(portal.seen) == 5
+
 
 def test_retry_after_in_seconds_or_as_a_date():
     assert retry_after_seconds("12") == 12.0
