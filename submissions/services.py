@@ -166,10 +166,7 @@ def details_problems(details: Details) -> list[SubmissionError]:
     def problem(message: str, field: str) -> None:
         problems.append(SubmissionError(message, field=field))
 
-    for text, what, where in _texts(details):
-        why = text_problem(text, what=what)
-        if why is not None:
-            problem(why, where)
+    problems += _text_problems(details)
     if not details.title.strip():
         problem("item 1: the BS needs a title", "title")
     if not [a for a in details.authors if a.strip()]:
@@ -210,7 +207,17 @@ def details_problems(details: Details) -> list[SubmissionError]:
 CORRESPONDING = ("corresponding_name", "corresponding_email")
 
 
-def _texts(details: Details) -> list[tuple[str, str, str]]:
+def _text_problems(details: Details | Submission) -> list[SubmissionError]:
+    """The text items that hold a control or bidi character (scoring.engine.text)."""
+    problems = []
+    for text, what, where in _texts(details):
+        why = text_problem(text, what=what)
+        if why is not None:
+            problems.append(SubmissionError(why, field=where))
+    return problems
+
+
+def _texts(details: Details | Submission) -> list[tuple[str, str, str]]:
     """(text, its name in a message, its field) of every text item another person reads."""
     return [
         (details.title, "item 1: the title", "title"),
@@ -523,6 +530,10 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
         quota = quota_of(user)
         if quota.remaining <= 0:
             raise SubmissionQuotaExceeded(quota)
+        # A draft copied from a BS stored before text items were checked still holds its text.
+        unsafe = _text_problems(locked)
+        if unsafe:
+            raise SubmissionInvalid(unsafe)
         missing = missing_items(locked)
         if missing:
             item, why = missing[0]

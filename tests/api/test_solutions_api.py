@@ -866,3 +866,17 @@ def test_a_bad_table_parameter_is_a_400_naming_it(clients, query, field, seeded)
     assert response.status_code == 400
     assert error_of(response)["code"] == "invalid_parameter"
     assert error_of(response)["field"] == field
+
+
+def test_a_draft_holding_a_control_character_from_before_is_not_submitted(users, laser, capture):
+    owner = client_for(users["owner"])
+    body = multipart(laser, details_json(laser, draft=True))
+    pk = owner.post(SOLUTIONS, body, format="multipart").json()["id"]
+    # Stored before text items were checked (or copied from such a BS).
+    Submission.objects.filter(pk=pk).update(title="Benign\x1b]0;owned\x07")
+    with capture() as sent:
+        response = owner.post(f"{SOLUTIONS}{pk}/submit/")
+    assert response.status_code == 400
+    error = error_of(response)
+    assert error["field"] == "title" and "U+001B (ESC)" in error["message"]
+    assert Submission.objects.get(pk=pk).status == Status.DRAFT and not sent
