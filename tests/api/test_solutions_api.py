@@ -362,6 +362,20 @@ def test_a_bad_document_in_a_draft_request_leaves_nothing_behind(users, laser, s
             "(Multisensor SLAM combines streams)",
         ),
         ({"mapping_gt_version": 99}, "mapping_gt_version", None),
+        (
+            {"title": "A\x1b[2JB"},
+            "title",
+            "item 1: the title: holds the control character U+001B (ESC) at character 2; "
+            "control and bidirectional-override characters are not allowed",
+        ),
+        ({"title": "Benign\r=cmd"}, "title", None),
+        ({"authors": ["Ada", "\u202eAlan"]}, "authors", None),
+        (
+            {"corresponding": {"name": "Ada\x07", "email": "ada@example.org"}},
+            "corresponding.name",
+            None,
+        ),
+        ({"faculty": {"name": "Babbage\x9b", "email": "b@example.org"}}, "faculty.name", None),
     ],
 )
 def test_the_services_rules_refuse_details_with_their_texts(
@@ -876,3 +890,17 @@ def test_a_bad_table_parameter_is_a_400_naming_it(clients, query, field, seeded)
     assert response.status_code == 400
     assert error_of(response)["code"] == "invalid_parameter"
     assert error_of(response)["field"] == field
+
+
+def test_a_draft_holding_a_control_character_from_before_is_not_submitted(users, laser, capture):
+    owner = client_for(users["owner"])
+    body = multipart(laser, details_json(laser, draft=True))
+    pk = owner.post(SOLUTIONS, body, format="multipart").json()["id"]
+    # Stored before text items were checked (or copied from such a BS).
+    Submission.objects.filter(pk=pk).update(title="Benign\x1b]0;owned\x07")
+    with capture() as sent:
+        response = owner.post(f"{SOLUTIONS}{pk}/submit/")
+    assert response.status_code == 400
+    error = error_of(response)
+    assert error["field"] == "title" and "U+001B (ESC)" in error["message"]
+    assert Submission.objects.get(pk=pk).status == Status.DRAFT and not sent
