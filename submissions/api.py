@@ -22,7 +22,6 @@ message the form shows (`file:line: reason`); nothing of the request is stored.
 
 from __future__ import annotations
 
-import json
 import math
 import re
 
@@ -40,7 +39,7 @@ from drf_spectacular.utils import (
 from rest_framework import exceptions, serializers, status
 from rest_framework.generics import GenericAPIView
 from rest_framework.pagination import PageNumberPagination
-from rest_framework.parsers import FormParser, JSONParser, MultiPartParser
+from rest_framework.parsers import FormParser, MultiPartParser
 from rest_framework.permissions import IsAuthenticated
 from rest_framework.request import Request
 from rest_framework.response import Response
@@ -48,6 +47,7 @@ from rest_framework.response import Response
 from catalog.models import BPInstance, pose_source_name
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
+from portal.api.parsers import JSONError, JSONParser, json_loads
 from portal.api.throttles import SubmissionQuota, quota_of
 from portal.roles import is_reviewer
 from scoring.engine.errors import ScoringError
@@ -237,8 +237,8 @@ def _json_value(request: Request, name: str) -> object:
         value = request.data.get(name)
     if isinstance(value, str):
         try:
-            return json.loads(value)
-        except ValueError as error:
+            return json_loads(value)
+        except JSONError as error:
             raise ApiError(f"{name}: not valid JSON ({error})", field=name) from None
     return value
 

@@ -8,13 +8,14 @@ from django.contrib.auth import authenticate
 from django.shortcuts import get_object_or_404
 from drf_spectacular.utils import extend_schema
 from rest_framework import exceptions, serializers, status
-from rest_framework.parsers import FormParser, JSONParser
+from rest_framework.parsers import FormParser
 from rest_framework.permissions import AllowAny, IsAuthenticated
 from rest_framework.request import Request
 from rest_framework.response import Response
 
 from portal.api import ApiView
 from portal.api.errors import ApiError
+from portal.api.parsers import JSONParser
 from portal.api.throttles import TokenCreateThrottle
 from portal.models import ApiToken
 from portal.security import locked_message, login_locked_for

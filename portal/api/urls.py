@@ -78,6 +78,6 @@ urlpatterns = [
         name="score-arrays",
     ),
     path("quota/", submissions.QuotaView.as_view(), name="quota"),
-    # Anything else under /api/v1/: the error shape, not the HTML 404 page.
-    re_path(r"^.*$", not_found),
+    # Anything else under /api/v1/: the error shape, not the HTML 404 page (a newline too).
+    re_path(r"^[\s\S]*$", not_found),
 ]
