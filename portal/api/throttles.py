@@ -8,7 +8,10 @@
   scoring failed does not count. The views that submit (creating a complete BS, submitting a
   draft) check it before they call the services; a draft being saved is not a submission.
 
-Rates are counted in Django's cache (per process with the default local-memory cache).
+Rates are counted in Django's cache (per process with the default local-memory cache). The
+address is `portal.security.client_ip`'s, as for the login throttle: X-Forwarded-For counts
+only with NUM_PROXIES reverse proxies in front (0 in the embedded default: the header is
+whatever the client sent, and trusting it let a rotating value pass every anonymous rate).
 """
 
 from __future__ import annotations
@@ -22,10 +25,18 @@ from django.utils import timezone
 from rest_framework import throttling
 from rest_framework.request import Request
 
+from portal.security import client_ip
 from submissions.models import Status, Submission
 
 
-class UserRateThrottle(throttling.UserRateThrottle):
+class _ClientAddress:
+    """DRF's address (get_ident) is the login throttle's: one reading of NUM_PROXIES."""
+
+    def get_ident(self, request: Request) -> str:
+        return client_ip(request._request) or ""
+
+
+class UserRateThrottle(_ClientAddress, throttling.UserRateThrottle):
     """Authenticated requests, per user."""
 
     def allow_request(self, request: Request, view: object) -> bool:
@@ -34,11 +45,11 @@ class UserRateThrottle(throttling.UserRateThrottle):
         return super().allow_request(request, view)
 
 
-class AnonRateThrottle(throttling.AnonRateThrottle):
+class AnonRateThrottle(_ClientAddress, throttling.AnonRateThrottle):
     """Anonymous requests, per client address."""
 
 
-class TokenCreateThrottle(throttling.SimpleRateThrottle):
+class TokenCreateThrottle(_ClientAddress, throttling.SimpleRateThrottle):
     """Token requests (a username and a password), per client address."""
 
     scope = "token_create"

@@ -111,7 +111,9 @@ LOGIN_FAILURE_LIMIT = env.int("LOGIN_FAILURE_LIMIT", default=5)
 LOGIN_FAILURE_LIMIT_PER_IP = env.int("LOGIN_FAILURE_LIMIT_PER_IP", default=20)
 LOGIN_FAILURE_WINDOW_S = env.int("LOGIN_FAILURE_WINDOW_S", default=15 * 60)
 # Reverse proxies in front of the portal: the client's address is then read from
-# X-Forwarded-For (production: 1, the TLS-terminating proxy of docker-compose.yml).
+# X-Forwarded-For, one entry per proxy from the right (production: 1, the TLS-terminating
+# proxy docker-compose.yml asks for). 0: the header is ignored, as a client can send any. The
+# login throttle and the API's rates (REST_FRAMEWORK below) read this one value.
 NUM_PROXIES = env.int("NUM_PROXIES", default=0)
 LOGIN_URL = "login"
 LOGIN_REDIRECT_URL = "home"
@@ -248,6 +250,7 @@ REST_FRAMEWORK = {
         "rest_framework.parsers.FormParser",
     ],
     "EXCEPTION_HANDLER": "portal.api.errors.exception_handler",
+    "NUM_PROXIES": NUM_PROXIES,  # DRF's default (None) trusts any X-Forwarded-For
     # `format` is a parameter of the score table, not a renderer switch (JSON only here).
     "URL_FORMAT_OVERRIDE": None,
     "DEFAULT_SCHEMA_CLASS": "portal.api.errors.AutoSchema",

@@ -153,6 +153,48 @@ def test_the_api_token_endpoint_locks_a_username_per_guesses(limits):
     assert int(response["Retry-After"]) > 0
 
 
+def _rate(settings, scope: str) -> int:
+    """The number of requests a rate of the settings lets through (e.g. 30 of "30/min")."""
+    return int(settings.REST_FRAMEWORK["DEFAULT_THROTTLE_RATES"][scope].split("/")[0])
+
+
+def test_a_rotating_x_forwarded_for_does_not_pass_the_anonymous_api_rate(settings):
+    """With no proxy in front (the embedded default), X-Forwarded-For is what the client chose:
+    a new value per request must not make a new client."""
+    assert settings.NUM_PROXIES == 0 and settings.REST_FRAMEWORK["NUM_PROXIES"] == 0
+    limit = _rate(settings, "anon")
+    api = APIClient()
+    statuses = [
+        api.get("/api/v1/bps/", HTTP_X_FORWARDED_FOR=f"198.51.100.{number % 250}, 10.0.0.1")
+        .status_code
+        for number in range(limit + 1)
+    ]
+    assert statuses == [200] * limit + [429]
+
+
+def test_a_rotating_x_forwarded_for_does_not_pass_the_token_rate(settings):
+    limit = _rate(settings, "token_create")
+    api = APIClient()
+    statuses = [
+        api.post(TOKEN, {"username": f"nobody{number}", "password": "wrong", "name": "x"},
+                 format="json", HTTP_X_FORWARDED_FOR=f"198.51.100.{number}").status_code
+        for number in range(limit + 1)
+    ]
+    assert statuses == [400] * limit + [429]
+
+
+def test_behind_a_proxy_the_api_rate_counts_the_address_the_proxy_saw(settings):
+    """NUM_PROXIES=1: the API's rates read the address as the login throttle does."""
+    settings.NUM_PROXIES = 1
+    limit = _rate(settings, "anon")
+    api = APIClient()
+    for number in range(limit):
+        forged = f"192.0.2.{number}, 203.0.113.9"  # the proxy appends what it saw
+        assert api.get("/api/v1/bps/", HTTP_X_FORWARDED_FOR=forged).status_code == 200
+    assert api.get("/api/v1/bps/", HTTP_X_FORWARDED_FOR="203.0.113.9").status_code == 429
+    assert api.get("/api/v1/bps/", HTTP_X_FORWARDED_FOR="203.0.113.10").status_code == 200
+
+
 # --------------------------------------------------------------------------------------------
 # Passwords
 
