@@ -16,8 +16,10 @@ VAR_DIR = Path(env("VAR_DIR", default=str(BASE_DIR / "var"))).resolve()
 VAR_DIR.mkdir(parents=True, exist_ok=True)
 
 DEBUG = env.bool("DEBUG", default=True)
-# A development key: production.py requires SECRET_KEY from the environment instead.
-SECRET_KEY = env("SECRET_KEY", default="embedded-default-not-secret-" + "x" * 32)
+# A development key, public in this repository: production.py requires SECRET_KEY from the
+# environment instead, and refuses this one.
+EMBEDDED_SECRET_KEY = "embedded-default-not-secret-" + "x" * 32
+SECRET_KEY = env("SECRET_KEY", default=EMBEDDED_SECRET_KEY)
 ALLOWED_HOSTS = env.list("ALLOWED_HOSTS", default=["127.0.0.1", "localhost", "[::1]"])
 CSRF_TRUSTED_ORIGINS = env.list("CSRF_TRUSTED_ORIGINS", default=[])
 

@@ -4,11 +4,31 @@ default, so a missing one stops the process at start with the variable's name.""
 import environ
 
 from portal.settings.base import *  # noqa: F403
-from portal.settings.base import env
+from portal.settings.base import EMBEDDED_SECRET_KEY, env
 
 DEBUG = False
 SECRET_KEY = env("SECRET_KEY")
+# Refused at start, not warned about by `check --deploy` alone (which nothing runs before
+# gunicorn): the embedded default's key is in this repository, so anyone could sign sessions
+# and password-reset links with it; and Django's own rule for a weak key (check W009).
+if SECRET_KEY.startswith(EMBEDDED_SECRET_KEY[:27]):
+    raise environ.ImproperlyConfigured(
+        "SECRET_KEY is the embedded default's, which is public: set a random one of 50+ "
+        "characters (python3 -c \"import secrets; print(secrets.token_urlsafe(64))\")"
+    )
+if len(SECRET_KEY) < 50 or len(set(SECRET_KEY)) < 5 or SECRET_KEY.startswith("django-insecure-"):
+    raise environ.ImproperlyConfigured(
+        "SECRET_KEY is weak: give 50 or more random characters, not Django's django-insecure- "
+        "development key"
+    )
 ALLOWED_HOSTS = env.list("ALLOWED_HOSTS")
+# '*' would answer any Host header: password-reset links and absolute URLs could then name an
+# attacker's host. A leading dot (.example.org) still matches subdomains.
+if "*" in (host.strip() for host in ALLOWED_HOSTS):
+    raise environ.ImproperlyConfigured(
+        "ALLOWED_HOSTS may not be '*' in production: name the portal's host names "
+        "(ALLOWED_HOSTS=portal.example.org; .example.org for its subdomains)"
+    )
 DATABASES = {"default": env.db("DATABASE_URL")}
 DATABASES["default"]["CONN_MAX_AGE"] = env.int("CONN_MAX_AGE", default=60)
 # A persistent connection that a database restart broke is replaced when a request or task

@@ -68,6 +68,47 @@ def test_production_refuses_to_start_without_secret_key(tmp_path: Path) -> None:
     assert "SECRET_KEY" in result.stderr
 
 
+def test_production_refuses_the_embedded_default_s_public_secret_key(tmp_path: Path) -> None:
+    from portal.settings.base import EMBEDDED_SECRET_KEY
+
+    for key in (EMBEDDED_SECRET_KEY, EMBEDDED_SECRET_KEY + "-and-more"):
+        result = manage(production_env(tmp_path, SECRET_KEY=key), "check", "--deploy")
+        assert result.returncode != 0, (key, result.stdout)
+        assert "SECRET_KEY is the embedded default's, which is public" in result.stderr
+
+
+def test_production_refuses_a_weak_secret_key(tmp_path: Path) -> None:
+    for key in ("short-but-random-9f2c", "a" * 80, "django-insecure-" + secrets.token_urlsafe(50)):
+        result = manage(production_env(tmp_path, SECRET_KEY=key), "check", "--deploy")
+        assert result.returncode != 0, (key, result.stdout)
+        assert "SECRET_KEY is weak" in result.stderr
+
+
+def test_production_refuses_any_host(tmp_path: Path) -> None:
+    for hosts in ("*", "portal.example.org, *"):
+        result = manage(production_env(tmp_path, ALLOWED_HOSTS=hosts), "check", "--deploy")
+        assert result.returncode != 0, (hosts, result.stdout)
+        assert "ALLOWED_HOSTS may not be '*'" in result.stderr
+    # A leading dot is a domain and its subdomains, not any host: still accepted.
+    result = manage(production_env(tmp_path, ALLOWED_HOSTS=".example.org"), "check", "--deploy",
+                    "--fail-level", "WARNING")
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_production_reads_the_proxies_in_front_from_the_environment(tmp_path: Path) -> None:
+    """One value for the login throttle and the API's rates alike."""
+    code = (
+        "import django; django.setup(); from django.conf import settings;"
+        "print(settings.NUM_PROXIES, settings.REST_FRAMEWORK['NUM_PROXIES'])"
+    )
+    for value, expected in ((None, "1 1"), ("0", "0 0"), ("2", "2 2")):
+        env = production_env(tmp_path, NUM_PROXIES=value)
+        result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env,
+                                capture_output=True, text=True, timeout=120)
+        assert result.returncode == 0, result.stderr
+        assert result.stdout.split()[-2:] == expected.split()
+
+
 def test_production_refuses_a_per_process_cache(tmp_path: Path) -> None:
     """Login-failure counts and API rates must be shared by every gunicorn worker."""
     for value in ("locmemcache://", None):
