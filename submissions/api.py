@@ -239,7 +239,7 @@ def _json_value(request: Request, name: str) -> object:
         try:
             return json_loads(value)
         except JSONError as error:
-            raise ApiError(f"{name}: not valid JSON ({error})", field=name) from None
+            raise ApiError(f"{name}: not accepted as JSON ({error})", field=name) from None
     return value
 
 

@@ -165,6 +165,9 @@ STORAGES = {
 # Upload bounds: Django spills to disk above the memory limit; views refuse above the caps.
 FILE_UPLOAD_MAX_MEMORY_SIZE = 2 * 1024 * 1024
 DATA_UPLOAD_MAX_MEMORY_SIZE = 5 * 1024 * 1024
+# A JSON body of the API, or a JSON field of a multipart one (details, sle_runs): a BS's
+# details are a few kilobytes (portal/api/parsers.py also bounds the nesting).
+API_JSON_MAX_BYTES = env.int("API_JSON_MAX_BYTES", default=1024 * 1024)
 # A whole request (an API submission carries every file at once): refused with 413 before
 # its body is read, so that no upload fills the disk before the per-item caps below apply.
 REQUEST_MAX_BYTES = env.int("REQUEST_MAX_BYTES", default=2 * 1024 * 1024 * 1024)

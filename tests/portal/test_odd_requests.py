@@ -24,6 +24,7 @@ from rest_framework.parsers import JSONParser
 from rest_framework.test import APIClient
 from rest_framework.throttling import SimpleRateThrottle
 
+from portal.api.parsers import json_depth
 from portal.tokens import token_create
 from tests.factories import CuratorFactory, SubmissionFactory
 from tests.portal.test_permission_matrix import PARAMETER, _accepted, _routes
@@ -244,6 +245,29 @@ def test_a_json_body_that_is_no_object_is_a_400_on_solutions(sweep_world, body):
     assert response.status_code == 400
     assert response.json()["error"]["code"] == "parse_error"
     assert "JSON object" in response.json()["error"]["message"]
+
+
+def test_a_json_body_above_the_limit_is_a_413_before_it_is_decoded(sweep_world, settings):
+    settings.API_JSON_MAX_BYTES = 1000
+    body = b'{"username": "' + b"a" * 1000 + b'", "password": "x"}'
+    response = APIClient().post("/api/v1/auth/token/", data=body,
+                                content_type="application/json")
+    assert response.status_code == 413
+    assert response.json()["error"]["code"] == "too_large"
+    curator, _ = sweep_world
+    client = Client()
+    client.force_login(curator)
+    response = client.post("/api/v1/solutions/", {"details": body.decode()})
+    assert response.status_code == 400
+    error = response.json()["error"]
+    assert error["field"] == "details" and "above the limit of 1000 bytes" in error["message"]
+
+
+def test_json_nesting_is_counted_on_the_bytes_outside_strings():
+    for text, depth in [('[1, "a\\\\"]', 1), ('["\\"[", [[]]]', 3), ('{"a": "\\\\\\"[[["}', 1),
+                        ("[]", 1), ('"x"', 0), ('[[["]]]"]]]', 3), ('{"a": [{"b": []}]}', 4),
+                        ("[" * 40 + "]" * 40, 40)]:
+        assert json_depth(text.encode()) == depth, text
 
 
 def test_deep_json_on_the_token_endpoint_is_a_400_in_the_error_shape(sweep_world):
