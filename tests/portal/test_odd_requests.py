@@ -145,8 +145,14 @@ def test_a_nul_in_the_path_of_a_page_is_a_404_page(sweep_world):
         response = Client().get(path)
         assert response.status_code == 404, path
         assert response["Content-Type"].startswith("text/html")
+        assert "<h1>Not found</h1>" in response.content.decode()  # the site's page
     response = Client().get("/api/v1/datasets/a%00b/")
     assert response.status_code == 404 and _is_api_error(response)
+    # The admin's object pages too (not in the sweep above): a curator reaches its lookup.
+    curator, _ = sweep_world
+    client = Client()
+    client.force_login(curator)
+    assert client.get("/admin/auth/user/a%00b/change/").status_code == 404
 
 
 # --------------------------------------------------------------------------------------------
