@@ -35,7 +35,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -67,8 +69,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -124,7 +126,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -193,7 +197,9 @@ paths:
           description: No response body
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -225,8 +231,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -283,7 +289,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -357,7 +365,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -427,7 +437,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -501,7 +513,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -571,7 +585,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -645,7 +661,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -729,7 +747,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -761,8 +781,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -830,7 +850,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -897,7 +919,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -971,7 +995,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1106,7 +1132,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1182,7 +1210,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1214,8 +1244,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -1276,7 +1306,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1353,7 +1385,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1385,8 +1419,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -1441,7 +1475,9 @@ paths:
           description: No response body
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1473,8 +1509,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -1539,7 +1575,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1571,8 +1609,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -1653,7 +1691,9 @@ paths:
           description: The file, as an attachment.
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1753,7 +1793,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1785,8 +1827,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -1846,7 +1888,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1878,8 +1922,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -1939,7 +1983,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -1971,8 +2017,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -2035,7 +2081,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -2113,7 +2161,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -2145,8 +2195,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -2213,7 +2263,9 @@ paths:
           description: The file, as an attachment.
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -2298,7 +2350,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -2372,7 +2426,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -2446,7 +2502,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:
@@ -2478,8 +2536,8 @@ paths:
               schema:
                 $ref: '#/components/schemas/Error'
         '413':
-          description: 'The request is above REQUEST_MAX_BYTES (too_large): refused
-            before it was read.'
+          description: 'The request is above REQUEST_MAX_BYTES, or its JSON body above
+            API_JSON_MAX_BYTES (too_large): refused before it was read.'
           content:
             application/json:
               schema:
@@ -2611,7 +2669,9 @@ paths:
           description: ''
         '400':
           description: 'Invalid input: a refused file (bad_file, with file, line and
-            reason), a rule of the BS (its code), a bad parameter (invalid_parameter).'
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
           content:
             application/json:
               schema:

@@ -27,7 +27,9 @@ file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain'
 | NotAuthenticated / AuthenticationFailed | 401 | `not_authenticated` / `authentication_failed` |
 | PermissionDenied | 403 | `permission_denied` |
 | Throttled | 429 | `throttled`, with `Retry-After` (seconds) |
-| a request above REQUEST_MAX_BYTES (portal/uploads.py) | 413 | `too_large` |
+| a request above REQUEST_MAX_BYTES, a JSON body above API_JSON_MAX_BYTES | 413 | `too_large` |
+| a JSON body not an object, nested too deep, or not JSON (parsers.py) | 400 | `parse_error` |
+| a path holding a NUL (portal/paths.py) | 404 | `not_found` |
 | database unreachable (portal/unavailable.py) | 503 | `unavailable`, with `Retry-After` |
 | DRF ValidationError | 400 | `invalid`, with the first field |
 
@@ -259,14 +261,16 @@ class ErrorSerializer(serializers.Serializer):
 
 ERROR_DESCRIPTIONS = {
     "400": "Invalid input: a refused file (bad_file, with file, line and reason), a rule of "
-    "the BS (its code), a bad parameter (invalid_parameter).",
+    "the BS (its code), a bad parameter (invalid_parameter), a body that is not a JSON "
+    "object or is nested more than 32 levels deep (parse_error).",
     "401": "No credentials where they are needed, or a bad or revoked token.",
     "403": "Not allowed (permission_denied): another user's BS, a curator's or reviewer's "
     "endpoint.",
     "404": "No such object that you may see (not_found).",
     "409": "The BS is in the wrong state (not_draft, not_scored, not_admissible, "
     "not_copyable).",
-    "413": "The request is above REQUEST_MAX_BYTES (too_large): refused before it was read.",
+    "413": "The request is above REQUEST_MAX_BYTES, or its JSON body above "
+    "API_JSON_MAX_BYTES (too_large): refused before it was read.",
     "415": "The body's content type is not one the endpoint reads.",
     "429": "Throttled: too many requests, or the daily submission quota is used up. "
     "Retry-After says in how many seconds to try again.",
