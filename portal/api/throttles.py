@@ -9,7 +9,10 @@ The daily submission quota is no rate of requests: `submission_submit` (submissi
 enforces it under a lock of the user's row, for every path that submits
 (`submissions.selectors.quota_of` counts).
 
-Rates are counted in Django's cache (per process with the default local-memory cache).
+Rates are counted in Django's cache (per process with the default local-memory cache). The
+address is `portal.security.client_ip`'s, as for the login throttle: X-Forwarded-For counts
+only with NUM_PROXIES reverse proxies in front (0 in the embedded default: the header is
+whatever the client sent, and trusting it let a rotating value pass every anonymous rate).
 """
 
 from __future__ import annotations
@@ -17,8 +20,17 @@ from __future__ import annotations
 from rest_framework import throttling
 from rest_framework.request import Request
 
+from portal.security import client_ip
 
-class UserRateThrottle(throttling.UserRateThrottle):
+
+class _ClientAddress:
+    """DRF's address (get_ident) is the login throttle's: one reading of NUM_PROXIES."""
+
+    def get_ident(self, request: Request) -> str:
+        return client_ip(request._request) or ""
+
+
+class UserRateThrottle(_ClientAddress, throttling.UserRateThrottle):
     """Authenticated requests, per user."""
 
     def allow_request(self, request: Request, view: object) -> bool:
@@ -27,11 +39,11 @@ class UserRateThrottle(throttling.UserRateThrottle):
         return super().allow_request(request, view)
 
 
-class AnonRateThrottle(throttling.AnonRateThrottle):
+class AnonRateThrottle(_ClientAddress, throttling.AnonRateThrottle):
     """Anonymous requests, per client address."""
 
 
-class TokenCreateThrottle(throttling.SimpleRateThrottle):
+class TokenCreateThrottle(_ClientAddress, throttling.SimpleRateThrottle):
     """Token requests (a username and a password), per client address."""
 
     scope = "token_create"

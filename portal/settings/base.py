@@ -16,8 +16,10 @@ VAR_DIR = Path(env("VAR_DIR", default=str(BASE_DIR / "var"))).resolve()
 VAR_DIR.mkdir(parents=True, exist_ok=True)
 
 DEBUG = env.bool("DEBUG", default=True)
-# A development key: production.py requires SECRET_KEY from the environment instead.
-SECRET_KEY = env("SECRET_KEY", default="embedded-default-not-secret-" + "x" * 32)
+# A development key, public in this repository: production.py requires SECRET_KEY from the
+# environment instead, and refuses this one.
+EMBEDDED_SECRET_KEY = "embedded-default-not-secret-" + "x" * 32
+SECRET_KEY = env("SECRET_KEY", default=EMBEDDED_SECRET_KEY)
 ALLOWED_HOSTS = env.list("ALLOWED_HOSTS", default=["127.0.0.1", "localhost", "[::1]"])
 CSRF_TRUSTED_ORIGINS = env.list("CSRF_TRUSTED_ORIGINS", default=[])
 
@@ -48,6 +50,7 @@ MIDDLEWARE = [
     "django.middleware.common.CommonMiddleware",
     "django.middleware.csrf.CsrfViewMiddleware",
     "django.contrib.auth.middleware.AuthenticationMiddleware",
+    "portal.paths.UnstorablePathMiddleware",  # a NUL in a path: 404, not a database error
     "django.contrib.messages.middleware.MessageMiddleware",
     "django.middleware.clickjacking.XFrameOptionsMiddleware",
     "portal.unavailable.DatabaseUnavailableMiddleware",  # a lost database: 503, retry
@@ -110,7 +113,9 @@ LOGIN_FAILURE_LIMIT = env.int("LOGIN_FAILURE_LIMIT", default=5)
 LOGIN_FAILURE_LIMIT_PER_IP = env.int("LOGIN_FAILURE_LIMIT_PER_IP", default=20)
 LOGIN_FAILURE_WINDOW_S = env.int("LOGIN_FAILURE_WINDOW_S", default=15 * 60)
 # Reverse proxies in front of the portal: the client's address is then read from
-# X-Forwarded-For (production: 1, the TLS-terminating proxy of docker-compose.yml).
+# X-Forwarded-For, one entry per proxy from the right (production: 1, the TLS-terminating
+# proxy docker-compose.yml asks for). 0: the header is ignored, as a client can send any. The
+# login throttle and the API's rates (REST_FRAMEWORK below) read this one value.
 NUM_PROXIES = env.int("NUM_PROXIES", default=0)
 LOGIN_URL = "login"
 LOGIN_REDIRECT_URL = "home"
@@ -160,6 +165,9 @@ STORAGES = {
 # Upload bounds: Django spills to disk above the memory limit; views refuse above the caps.
 FILE_UPLOAD_MAX_MEMORY_SIZE = 2 * 1024 * 1024
 DATA_UPLOAD_MAX_MEMORY_SIZE = 5 * 1024 * 1024
+# A JSON body of the API, or a JSON field of a multipart one (details, sle_runs): a BS's
+# details are a few kilobytes (portal/api/parsers.py also bounds the nesting).
+API_JSON_MAX_BYTES = env.int("API_JSON_MAX_BYTES", default=1024 * 1024)
 # A whole request (an API submission carries every file at once): refused with 413 before
 # its body is read, so that no upload fills the disk before the per-item caps below apply.
 REQUEST_MAX_BYTES = env.int("REQUEST_MAX_BYTES", default=2 * 1024 * 1024 * 1024)
@@ -242,11 +250,12 @@ REST_FRAMEWORK = {
     },
     "DEFAULT_RENDERER_CLASSES": ["rest_framework.renderers.JSONRenderer"],
     "DEFAULT_PARSER_CLASSES": [
-        "rest_framework.parsers.JSONParser",
+        "portal.api.parsers.JSONParser",  # bounded depth; the body an object
         "rest_framework.parsers.MultiPartParser",
         "rest_framework.parsers.FormParser",
     ],
     "EXCEPTION_HANDLER": "portal.api.errors.exception_handler",
+    "NUM_PROXIES": NUM_PROXIES,  # DRF's default (None) trusts any X-Forwarded-For
     # `format` is a parameter of the score table, not a renderer switch (JSON only here).
     "URL_FORMAT_OVERRIDE": None,
     "DEFAULT_SCHEMA_CLASS": "portal.api.errors.AutoSchema",
