@@ -252,7 +252,7 @@ def test_a_bad_trajectory_shows_file_line_reason_next_to_the_field_and_is_not_st
 
     expect(page.locator("#refused")).to_be_visible()
     expect(page.locator("#field-trajectory #id_trajectory_error")).to_have_text(
-        "name.csv:3: field 2 is not a number: 'abc'"
+        "name.csv:3: field 2 is not a number: 'abc' (the x column)"
     )
     expect(page.locator("#field-trajectory")).to_have_class(re.compile(r"\bhas-error\b"))
     expect(page.locator("#stored-trajectory")).to_have_count(0)
