@@ -19,6 +19,7 @@ from scoring.engine import readers as r
 from scoring.engine.align import RT, ScaleMode, fit_corners
 from scoring.engine.ate import ate
 from scoring.engine.errors import ScoringError
+from scoring.engine.maps import MAX_CORNERS, MAX_SEGMENTS
 from scoring.engine.me import me
 from scoring.engine.rec import rec
 from scoring.engine.rpe import relations_from_ground_truth, rpe
@@ -170,7 +171,13 @@ def _cmd_corners(args: argparse.Namespace) -> dict[str, object]:
     from scoring.engine.maps import corners_from_segments, corners_text
 
     segments = r.read_segments(args.segments)
-    result = corners_from_segments(segments, tolerance=args.tolerance, min_angle_deg=args.min_angle)
+    result = corners_from_segments(
+        segments,
+        tolerance=args.tolerance,
+        min_angle_deg=args.min_angle,
+        max_segments=args.max_segments,
+        max_corners=args.max_corners,
+    )
     if args.out:
         Path(args.out).write_text(corners_text(result.corners))
     return result.summary()
@@ -180,6 +187,16 @@ def _positive(text: str) -> float:
     value = float(text)
     if not np.isfinite(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {text!r}")
     return value
 
 
@@ -321,6 +338,20 @@ def _parser() -> argparse.ArgumentParser:
         type=_positive,
         default=20.0,
         help="min angle (degrees) between two segments meeting at a corner",
+    )
+    p.add_argument(
+        "--max-segments",
+        type=_count,
+        default=MAX_SEGMENTS,
+        metavar="N",
+        help=f"refuse maps of more than N segments (default {MAX_SEGMENTS}, as the portal)",
+    )
+    p.add_argument(
+        "--max-corners",
+        type=_count,
+        default=MAX_CORNERS,
+        metavar="N",
+        help=f"refuse maps that make more than N corners (default {MAX_CORNERS}, as the portal)",
     )
     p.add_argument("--out", metavar="FILE", help="write the corners as `id x y`")
     p.set_defaults(handler=_cmd_corners)

@@ -36,6 +36,19 @@ PARALLEL_SIN_TOLERANCE = 1e-9
 # scatter differs along its two axes by less than this share have no dominant direction.
 _DEGENERATE_SHARE = 1e-12
 
+# The bounds of `corners_from_segments`, so that one request costs seconds and megabytes, not
+# minutes and gigabytes: pairs of ends within the tolerance grow with the square of the walls
+# (1,000 random walls at a 1,000 km tolerance are 500,000 pairs). A building's map has hundreds
+# of walls and corners, RAWSEEDS' largest mappingGT about a hundred corners.
+MAX_SEGMENTS = 10_000
+MAX_CORNERS = 10_000
+# Walls meet within centimetres to a metre (D4.1's default is 0.5 m); beyond 10 m an "adjacent"
+# pair no longer says anything about a corner.
+MAX_TOLERANCE_M = 10.0
+# Below a degree, the intersection of two near-parallel walls a metre apart lies ~60 m away:
+# no longer a corner of theirs.
+MIN_ANGLE_FLOOR_DEG = 1.0
+
 
 @dataclass(frozen=True, eq=False)
 class Line:
@@ -185,6 +198,28 @@ def _check_min_angle(min_angle_deg: float) -> float:
     return value
 
 
+def _check_candidates(
+    tree: KDTree, tolerance: float, count: int, max_corners: int, name: str
+) -> None:
+    """Refuse ends that could make more than `max_corners` corners, before listing any pair.
+
+    A dual-tree count adds up whole boxes of ends within the tolerance without listing their
+    pairs, so its cost stays near linear however many pairs there are. A pair of segments has
+    up to 4 pairs of close ends and a segment's own two ends may be close (one pair each):
+    more end pairs than 4·max_corners + count means more than max_corners segment pairs.
+    """
+    ordered = int(tree.count_neighbors(tree, tolerance))  # every end counts itself once
+    end_pairs = (ordered - tree.n) // 2
+    limit = 4 * max_corners + count
+    if end_pairs > limit:
+        raise MeasureError(
+            f"{end_pairs} pairs of segment ends lie within {tolerance:g} m of each other, "
+            f"which can make more than the limit of {max_corners} corners: "
+            "lower the tolerance",
+            file=name,
+        )
+
+
 @dataclass(frozen=True, eq=False)
 class CornersResult:
     """Corners reconstructed from a segment map.
@@ -242,7 +277,12 @@ class CornersResult:
 
 
 def corners_from_segments(
-    segments: Segments, *, tolerance: float = 0.5, min_angle_deg: float = 20.0
+    segments: Segments,
+    *,
+    tolerance: float = 0.5,
+    min_angle_deg: float = 20.0,
+    max_segments: int = MAX_SEGMENTS,
+    max_corners: int = MAX_CORNERS,
 ) -> CornersResult:
     """D4.1's corners of a 3D segment map, once projected on the floor (`read_segments`).
 
@@ -254,11 +294,31 @@ def corners_from_segments(
 
     A wall split into collinear pieces meeting another wall gives one corner per piece, all at
     the same place; they are kept, one per pair, so that every corner names its segments.
+
+    Refused (MeasureError) before any pair is built: more than `max_segments` segments, a
+    tolerance above MAX_TOLERANCE_M, a min angle below MIN_ANGLE_FLOOR_DEG, and ends so close
+    together that they could make more than `max_corners` corners; and, once the corners are
+    known, more than `max_corners` of them. The offline command line can raise both counts.
     """
     tolerance = float(tolerance)
     if not (np.isfinite(tolerance) and tolerance >= 0.0):
         raise ValueError(f"tolerance must be a finite distance ≥ 0 m, got {tolerance}")
     min_angle_deg = _check_min_angle(min_angle_deg)
+    if tolerance > MAX_TOLERANCE_M:
+        raise MeasureError(
+            f"the tolerance {tolerance:g} m is above the limit of {MAX_TOLERANCE_M:g} m",
+            file=segments.name,
+        )
+    if min_angle_deg < MIN_ANGLE_FLOOR_DEG:
+        raise MeasureError(
+            f"the min angle {min_angle_deg:g}° is below the limit of {MIN_ANGLE_FLOOR_DEG:g}°",
+            file=segments.name,
+        )
+    if len(segments.ends) > max_segments:
+        raise MeasureError(
+            f"{len(segments.ends)} segments is above the limit of {max_segments} segments",
+            file=segments.name,
+        )
     ends = segments.ends
     if ends.shape[1:] != (2, 2):
         raise ValueError(f"segment ends must have shape (N, 2, 2), got {ends.shape}")
@@ -285,7 +345,9 @@ def corners_from_segments(
     flat = ends.reshape(-1, 2)
     close = np.empty((0, 2), dtype=np.intp)
     if len(flat):
-        close = KDTree(flat).query_pairs(tolerance, output_type="ndarray").reshape(-1, 2)
+        tree = KDTree(flat)
+        _check_candidates(tree, tolerance, len(ends), max_corners, segments.name)
+        close = tree.query_pairs(tolerance, output_type="ndarray").reshape(-1, 2)
     pairs = close // 2
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]  # the two ends of one short segment
     pairs = np.sort(pairs, axis=1)
@@ -296,6 +358,12 @@ def corners_from_segments(
     angles = _undirected_angle_deg(direction[pairs[:, 0]], direction[pairs[:, 1]])
     keep = angles >= min_angle_deg
     kept = pairs[keep]
+    if len(kept) > max_corners:
+        raise MeasureError(
+            f"{len(kept)} corners is above the limit of {max_corners} corners: "
+            "lower the tolerance or raise the min angle",
+            file=segments.name,
+        )
     xy = intersect_lines(
         ends[kept[:, 0], 0], direction[kept[:, 0]], ends[kept[:, 1], 0], direction[kept[:, 1]]
     ).reshape(-1, 2)

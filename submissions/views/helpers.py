@@ -33,7 +33,13 @@ from scoring.engine import readers
 from scoring.engine.align import Fit, ScaleMode, fit_corners
 from scoring.engine.data import Associations, Landmarks
 from scoring.engine.errors import ScoringError
-from scoring.engine.maps import CornersResult, corners_from_segments, corners_text
+from scoring.engine.maps import (
+    MAX_TOLERANCE_M,
+    MIN_ANGLE_FLOOR_DEG,
+    CornersResult,
+    corners_from_segments,
+    corners_text,
+)
 from scoring.engine.uploads import safe_display_name
 from submissions.views.page import figure_html, map_figure, style_figure, value_of
 
@@ -47,12 +53,13 @@ class CornersForm(forms.Form):
         label="Adjacency tolerance (m)",
         initial=0.5,
         min_value=0.0,
+        max_value=MAX_TOLERANCE_M,
         help_text="Two walls are adjacent when an end of one is this close to an end of the other.",
     )
     min_angle_deg = forms.FloatField(
         label="Smallest corner angle (degrees)",
         initial=20.0,
-        min_value=0.1,
+        min_value=MIN_ANGLE_FLOOR_DEG,
         max_value=90.0,
         help_text="Adjacent walls closer than this to parallel make no corner.",
     )

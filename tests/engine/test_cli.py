@@ -218,3 +218,28 @@ def test_a_trajectory_with_x_first_exits_2_naming_the_columns(capsys, files):
     code, _, err = cli(capsys, "ate", "--gt", gt, "--est", est)
     assert code == 2
     assert err.startswith("est.csv:1: field 1 does not look like a timestamp")
+
+
+def _star(count: int) -> str:
+    """`count` walls radiating from one point: every pair adjacent at its inner ends."""
+    angle = np.linspace(0.0, 2 * np.pi, count, endpoint=False)
+    unit = np.column_stack([np.cos(angle), np.sin(angle)])
+    ends = np.hstack([0.5 * unit, 50.0 * unit])
+    return "".join(f"{a:.6f} {b:.6f} {c:.6f} {d:.6f}\n" for a, b, c, d in ends)
+
+
+def test_corners_refuses_too_many_corners_unless_the_bound_is_raised(capsys, files):
+    walls = files("walls.txt", _star(250))
+    options = ("corners", "--segments", walls, "--tolerance", "2", "--min-angle", "1")
+    code, _, err = cli(capsys, *options)
+    assert code == 2
+    assert err.startswith("walls.txt: ") and "corners is above the limit of 10000" in err
+    code, printed, _ = cli(capsys, *options, "--max-corners", "40000")
+    assert code == 0 and printed["n"] > 10_000
+
+
+def test_corners_refuses_a_huge_tolerance_with_the_file_and_reason(capsys, files):
+    walls = files("walls.txt", _star(4))
+    code, _, err = cli(capsys, "corners", "--segments", walls, "--tolerance", "1000000")
+    assert code == 2
+    assert err.strip() == "walls.txt: the tolerance 1e+06 m is above the limit of 10 m"

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import json
+import tracemalloc
 
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from scoring.engine.data import Landmarks, Segments
+from scoring.engine.data import Landmarks, Origin, Segments
 from scoring.engine.errors import MeasureError
 from scoring.engine.maps import (
+    MAX_CORNERS,
+    MAX_SEGMENTS,
     PARALLEL_SIN_TOLERANCE,
     corners_from_clusters,
     corners_from_segments,
@@ -301,6 +304,74 @@ def test_a_zero_length_segment_is_refused_with_its_line():
 def test_corners_from_segments_refuses_bad_options(options):
     with pytest.raises(ValueError):
         corners_from_segments(Segments(ends=ROOM), **options)
+
+
+def _random_walls(count: int, size: float, seed: int = 0) -> np.ndarray:
+    return np.random.default_rng(seed).uniform(0.0, size, (count, 2, 2))
+
+
+def _peak_bytes(call) -> int:
+    tracemalloc.start()
+    try:
+        call()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+@pytest.mark.parametrize(
+    ("options", "reason"),
+    [
+        ({"tolerance": 1e6, "min_angle_deg": 0.1}, "tolerance 1e\\+06 m is above the limit"),
+        ({"tolerance": 10.0, "min_angle_deg": 0.1}, "min angle 0.1° is below the limit"),
+        ({"tolerance": 10.0, "min_angle_deg": 1.0}, "can make more than the limit of"),
+    ],
+)
+def test_a_quadratic_corner_request_is_refused_before_its_pairs_are_built(options, reason):
+    # The request: 1,000 random walls, every end within the tolerance of every other
+    # (500,000 candidate pairs, 2 million end pairs, hundreds of MB if built).
+    segments = Segments(ends=_random_walls(1000, 10.0), origin=Origin(name="walls.txt"))
+    with pytest.raises(MeasureError, match=reason) as error:
+        corners_from_segments(segments, **options)
+    assert error.value.file == "walls.txt"
+
+    def refuse() -> None:
+        with pytest.raises(MeasureError):
+            corners_from_segments(segments, **options)
+
+    assert _peak_bytes(refuse) < 5 * 1024 * 1024
+
+
+def test_too_many_segments_are_refused_whatever_the_tolerance():
+    segments = Segments(ends=_random_walls(MAX_SEGMENTS + 1, 1e5), origin=Origin(name="walls.txt"))
+    with pytest.raises(MeasureError, match=f"{MAX_SEGMENTS + 1} segments is above the limit"):
+        corners_from_segments(segments, tolerance=0.0)
+    assert len(corners_from_segments(segments, tolerance=0.0, max_segments=MAX_SEGMENTS + 1)) == 0
+
+
+def test_more_corners_than_the_bound_are_refused_and_the_bound_can_be_raised():
+    # 250 walls radiating from one point, their far ends on a 50 m circle: 31,125 pairs of
+    # close ends (one per pair), under the candidate bound (4 × 10,000 + 250), but ~31,000
+    # corners, over the corner bound.
+    angle = np.linspace(0.0, 2 * np.pi, 250, endpoint=False)
+    unit = np.column_stack([np.cos(angle), np.sin(angle)])
+    segments = Segments(
+        ends=np.stack([0.5 * unit, 50.0 * unit], axis=1), origin=Origin(name="walls.txt")
+    )
+    with pytest.raises(MeasureError, match=f"corners is above the limit of {MAX_CORNERS}"):
+        corners_from_segments(segments, tolerance=2.0, min_angle_deg=1.0)
+    lifted = corners_from_segments(segments, tolerance=2.0, min_angle_deg=1.0, max_corners=40_000)
+    assert MAX_CORNERS < len(lifted) <= 31_125
+
+
+def test_the_largest_accepted_map_costs_megabytes():
+    # Within every bound: the most segments, spread so that the corners stay under the bound.
+    segments = Segments(ends=_random_walls(MAX_SEGMENTS, 3000.0))
+    result = []
+    peak = _peak_bytes(lambda: result.append(corners_from_segments(segments, tolerance=10.0,
+                                                                   min_angle_deg=1.0)))
+    assert 0 < len(result[0]) <= MAX_CORNERS
+    assert peak < 50 * 1024 * 1024
 
 
 # --------------------------------------------------------------------------------------------

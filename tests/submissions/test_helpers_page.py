@@ -93,6 +93,34 @@ def test_a_bad_segment_file_shows_file_line_reason_beside_the_field(user_client)
     assert "corners_result" not in response.context or not response.context["corners_result"]
 
 
+def _random_walls(count: int, size: float) -> bytes:
+    ends = np.random.default_rng(0).uniform(0.0, size, (count, 4))
+    return "".join(f"{a:.4f} {b:.4f} {c:.4f} {d:.4f}\n" for a, b, c, d in ends).encode()
+
+
+def test_the_issues_quadratic_request_is_refused_beside_its_fields(user_client):
+    response = _corners_post(
+        user_client, _random_walls(1000, 100.0), tolerance="1000000", min_angle_deg="0.1"
+    )
+    assert response.status_code == 400
+    errors = response.context["corners_form"].errors
+    assert "less than or equal to 10" in " ".join(errors["tolerance"])
+    assert "greater than or equal to 1" in " ".join(errors["min_angle_deg"])
+    assert not response.context.get("corners_result")
+
+
+def test_walls_too_close_for_the_corner_bound_are_refused_with_the_reason(user_client):
+    # Within the form's bounds, 1,000 walls in a 10 m square are 500,000 candidate pairs.
+    response = _corners_post(
+        user_client, _random_walls(1000, 10.0), tolerance="10", min_angle_deg="1"
+    )
+    assert response.status_code == 400
+    html = response.content.decode()
+    assert 'class="errorlist"' in html
+    assert "room.txt: " in html and "can make more than the limit of 10000 corners" in html
+    assert not response.context.get("corners_result")
+
+
 def test_no_corner_file_without_corners(user_client):
     response = _corners_post(user_client, b"0 0 4 0\n5 0 9 0\n", download=True)
     assert response.status_code == 400
