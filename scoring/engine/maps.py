@@ -39,9 +39,10 @@ _DEGENERATE_SHARE = 1e-12
 # The bounds of `corners_from_segments`, so that one request costs seconds and megabytes, not
 # minutes and gigabytes: pairs of ends within the tolerance grow with the square of the walls
 # (1,000 random walls at a 1,000 km tolerance are 500,000 pairs). A building's map has hundreds
-# of walls and corners, RAWSEEDS' largest mappingGT about a hundred corners.
+# of walls and corners, RAWSEEDS' largest mappingGT about a hundred corners. The page lists
+# every corner: rendering 10,000 rows took 4 s, so 5,000 keeps the worst answer near 2 s.
 MAX_SEGMENTS = 10_000
-MAX_CORNERS = 10_000
+MAX_CORNERS = 5_000
 # Walls meet within centimetres to a metre (D4.1's default is 0.5 m); beyond 10 m an "adjacent"
 # pair no longer says anything about a corner.
 MAX_TOLERANCE_M = 10.0
@@ -206,7 +207,8 @@ def _check_candidates(
     A dual-tree count adds up whole boxes of ends within the tolerance without listing their
     pairs, so its cost stays near linear however many pairs there are. A pair of segments has
     up to 4 pairs of close ends and a segment's own two ends may be close (one pair each):
-    more end pairs than 4·max_corners + count means more than max_corners segment pairs.
+    more end pairs than 4·max_corners + count means more than max_corners adjacent pairs of
+    segments, each a corner unless parallel. Past this check the pairs listed are bounded.
     """
     ordered = int(tree.count_neighbors(tree, tolerance))  # every end counts itself once
     end_pairs = (ordered - tree.n) // 2

@@ -229,13 +229,13 @@ def _star(count: int) -> str:
 
 
 def test_corners_refuses_too_many_corners_unless_the_bound_is_raised(capsys, files):
-    walls = files("walls.txt", _star(250))
+    walls = files("walls.txt", _star(150))
     options = ("corners", "--segments", walls, "--tolerance", "2", "--min-angle", "1")
     code, _, err = cli(capsys, *options)
     assert code == 2
-    assert err.startswith("walls.txt: ") and "corners is above the limit of 10000" in err
-    code, printed, _ = cli(capsys, *options, "--max-corners", "40000")
-    assert code == 0 and printed["n"] > 10_000
+    assert err.startswith("walls.txt: ") and "corners is above the limit of 5000" in err
+    code, printed, _ = cli(capsys, *options, "--max-corners", "20000")
+    assert code == 0 and printed["n"] > 5_000
 
 
 def test_corners_refuses_a_huge_tolerance_with_the_file_and_reason(capsys, files):

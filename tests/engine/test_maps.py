@@ -350,23 +350,23 @@ def test_too_many_segments_are_refused_whatever_the_tolerance():
 
 
 def test_more_corners_than_the_bound_are_refused_and_the_bound_can_be_raised():
-    # 250 walls radiating from one point, their far ends on a 50 m circle: 31,125 pairs of
-    # close ends (one per pair), under the candidate bound (4 × 10,000 + 250), but ~31,000
+    # 150 walls radiating from one point, their far ends on a 50 m circle: 11,175 pairs of
+    # close ends (one per pair), under the candidate bound (4 × 5,000 + 150), but ~11,000
     # corners, over the corner bound.
-    angle = np.linspace(0.0, 2 * np.pi, 250, endpoint=False)
+    angle = np.linspace(0.0, 2 * np.pi, 150, endpoint=False)
     unit = np.column_stack([np.cos(angle), np.sin(angle)])
     segments = Segments(
         ends=np.stack([0.5 * unit, 50.0 * unit], axis=1), origin=Origin(name="walls.txt")
     )
     with pytest.raises(MeasureError, match=f"corners is above the limit of {MAX_CORNERS}"):
         corners_from_segments(segments, tolerance=2.0, min_angle_deg=1.0)
-    lifted = corners_from_segments(segments, tolerance=2.0, min_angle_deg=1.0, max_corners=40_000)
-    assert MAX_CORNERS < len(lifted) <= 31_125
+    lifted = corners_from_segments(segments, tolerance=2.0, min_angle_deg=1.0, max_corners=20_000)
+    assert MAX_CORNERS < len(lifted) <= 11_175
 
 
 def test_the_largest_accepted_map_costs_megabytes():
     # Within every bound: the most segments, spread so that the corners stay under the bound.
-    segments = Segments(ends=_random_walls(MAX_SEGMENTS, 3000.0))
+    segments = Segments(ends=_random_walls(MAX_SEGMENTS, 4000.0))
     result = []
     peak = _peak_bytes(lambda: result.append(corners_from_segments(segments, tolerance=10.0,
                                                                    min_angle_deg=1.0)))

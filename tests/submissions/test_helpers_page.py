@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import time
+import tracemalloc
+
 import numpy as np
 import pytest
 from django.core.files.uploadedfile import SimpleUploadedFile
@@ -11,6 +14,7 @@ from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
 from portal.demo import demo_benchmark_seed
 from scoring.engine import readers
+from scoring.engine.maps import MAX_CORNERS, MAX_SEGMENTS
 from scoring.engine.se2 import rotate
 from submissions.models import Submission
 from submissions.views.page import value_of
@@ -117,7 +121,7 @@ def test_walls_too_close_for_the_corner_bound_are_refused_with_the_reason(user_c
     assert response.status_code == 400
     html = response.content.decode()
     assert 'class="errorlist"' in html
-    assert "room.txt: " in html and "can make more than the limit of 10000 corners" in html
+    assert "room.txt: " in html and "can make more than the limit of 5000 corners" in html
     assert not response.context.get("corners_result")
 
 
@@ -237,3 +241,39 @@ def test_an_unknown_mappinggt_version_is_refused(user_client):
     response = _rt_post(user_client, features, associations, version="7")
     assert response.status_code == 400
     assert "no mappingGT version 7" in response.context["rt_form"].errors["version"][0]
+
+
+def _worst_accepted_map() -> bytes:
+    """The most segments and the most corners the bounds accept: a staircase of 1 m walls,
+    alternately along x and y, each meeting the next (MAX_CORNERS corners), and lone walls
+    2 m apart up to MAX_SEGMENTS."""
+    stairs = MAX_CORNERS + 1
+    step = np.where((np.arange(stairs) % 2 == 0)[:, None], [1.0, 0.0], [0.0, 1.0])
+    start = np.vstack([[0.0, 0.0], np.cumsum(step, axis=0)[:-1]])
+    lone = np.column_stack([np.zeros(MAX_SEGMENTS - stairs), -10.0 - 2.0 * np.arange(
+        MAX_SEGMENTS - stairs)])
+    ends = np.vstack([np.hstack([start, start + step]), np.hstack([lone, lone + [1.0, 0.0]])])
+    return "".join(f"{a:g} {b:g} {c:g} {d:g}\n" for a, b, c, d in ends).encode()
+
+
+def test_the_worst_accepted_corner_request_answers_with_bounded_memory(user_client):
+    content = _worst_accepted_map()
+    # Timed once as the portal runs, then again under tracemalloc (which slows it) for memory.
+    started = time.perf_counter()
+    response = _corners_post(user_client, content)
+    elapsed = time.perf_counter() - started
+    tracemalloc.start()
+    try:
+        _corners_post(user_client, content)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert response.status_code == 200
+    assert len(response.context["corners_result"]) == MAX_CORNERS
+    # Figures for docs/reliability.md (seen with `-s`); only the memory is asserted.
+    print(
+        f"\nworst accepted corners request: {MAX_SEGMENTS} segments, {MAX_CORNERS} corners,"
+        f" {elapsed:.2f} s, peak {peak / 2**20:.0f} MiB traced,"
+        f" page {len(response.content) / 2**20:.1f} MiB"
+    )
+    assert peak < 100 * 2**20
