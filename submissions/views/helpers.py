@@ -34,6 +34,7 @@ from scoring.engine.align import Fit, ScaleMode, fit_corners
 from scoring.engine.data import Associations, Landmarks
 from scoring.engine.errors import ScoringError
 from scoring.engine.maps import (
+    MAX_CORNERS,
     MAX_TOLERANCE_M,
     MIN_ANGLE_FLOOR_DEG,
     CornersResult,
@@ -54,7 +55,8 @@ class CornersForm(forms.Form):
         initial=0.5,
         min_value=0.0,
         max_value=MAX_TOLERANCE_M,
-        help_text="Two walls are adjacent when an end of one is this close to an end of the other.",
+        help_text="Two walls are adjacent when an end of one is this close to an end of the other"
+        f" (at most {MAX_TOLERANCE_M:g} m; a map may make at most {MAX_CORNERS:,} corners).",
     )
     min_angle_deg = forms.FloatField(
         label="Smallest corner angle (degrees)",
