@@ -19,7 +19,6 @@ from scoring.engine import readers as r
 from scoring.engine.align import RT, ScaleMode, fit_corners
 from scoring.engine.ate import ate
 from scoring.engine.errors import ScoringError
-from scoring.engine.maps import MAX_CORNERS, MAX_SEGMENTS
 from scoring.engine.me import me
 from scoring.engine.rec import rec
 from scoring.engine.rpe import relations_from_ground_truth, rpe
@@ -171,12 +170,14 @@ def _cmd_corners(args: argparse.Namespace) -> dict[str, object]:
     from scoring.engine.maps import corners_from_segments, corners_text
 
     segments = r.read_segments(args.segments)
+    # Only the bounds given: the others stay the engine's (the portal's) defaults.
+    bounds = {
+        name: value
+        for name, value in (("max_segments", args.max_segments), ("max_corners", args.max_corners))
+        if value is not None
+    }
     result = corners_from_segments(
-        segments,
-        tolerance=args.tolerance,
-        min_angle_deg=args.min_angle,
-        max_segments=args.max_segments,
-        max_corners=args.max_corners,
+        segments, tolerance=args.tolerance, min_angle_deg=args.min_angle, **bounds
     )
     if args.out:
         Path(args.out).write_text(corners_text(result.corners))
@@ -342,16 +343,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--max-segments",
         type=_count,
-        default=MAX_SEGMENTS,
         metavar="N",
-        help=f"refuse maps of more than N segments (default {MAX_SEGMENTS}, as the portal)",
+        help="refuse maps of more than N segments (default 10000, as the portal)",
     )
     p.add_argument(
         "--max-corners",
         type=_count,
-        default=MAX_CORNERS,
         metavar="N",
-        help=f"refuse maps that make more than N corners (default {MAX_CORNERS}, as the portal)",
+        help="refuse maps that make more than N corners (default 5000, as the portal)",
     )
     p.add_argument("--out", metavar="FILE", help="write the corners as `id x y`")
     p.set_defaults(handler=_cmd_corners)

@@ -243,3 +243,13 @@ def test_corners_refuses_a_huge_tolerance_with_the_file_and_reason(capsys, files
     code, _, err = cli(capsys, "corners", "--segments", walls, "--tolerance", "1000000")
     assert code == 2
     assert err.strip() == "walls.txt: the tolerance 1e+06 m is above the limit of 10 m"
+
+
+def test_the_corners_help_states_the_engines_bounds(capsys):
+    from scoring.engine.maps import MAX_CORNERS, MAX_SEGMENTS
+
+    with pytest.raises(SystemExit):
+        main(["corners", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"default {MAX_SEGMENTS}, as the portal" in text
+    assert f"default {MAX_CORNERS}, as the portal" in text
