@@ -170,7 +170,15 @@ def _cmd_corners(args: argparse.Namespace) -> dict[str, object]:
     from scoring.engine.maps import corners_from_segments, corners_text
 
     segments = r.read_segments(args.segments)
-    result = corners_from_segments(segments, tolerance=args.tolerance, min_angle_deg=args.min_angle)
+    # Only the bounds given: the others stay the engine's (the portal's) defaults.
+    bounds = {
+        name: value
+        for name, value in (("max_segments", args.max_segments), ("max_corners", args.max_corners))
+        if value is not None
+    }
+    result = corners_from_segments(
+        segments, tolerance=args.tolerance, min_angle_deg=args.min_angle, **bounds
+    )
     if args.out:
         Path(args.out).write_text(corners_text(result.corners))
     return result.summary()
@@ -180,6 +188,16 @@ def _positive(text: str) -> float:
     value = float(text)
     if not np.isfinite(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {text!r}")
     return value
 
 
@@ -321,6 +339,18 @@ def _parser() -> argparse.ArgumentParser:
         type=_positive,
         default=20.0,
         help="min angle (degrees) between two segments meeting at a corner",
+    )
+    p.add_argument(
+        "--max-segments",
+        type=_count,
+        metavar="N",
+        help="refuse maps of more than N segments (default 10000, as the portal)",
+    )
+    p.add_argument(
+        "--max-corners",
+        type=_count,
+        metavar="N",
+        help="refuse maps that make more than N corners (default 5000, as the portal)",
     )
     p.add_argument("--out", metavar="FILE", help="write the corners as `id x y`")
     p.set_defaults(handler=_cmd_corners)
