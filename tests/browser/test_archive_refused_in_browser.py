@@ -11,7 +11,7 @@ from playwright.sync_api import Page, expect
 
 from submissions.models import SubmissionFile
 from submissions.services import submission_create
-from tests.browser.test_copy_and_errors_in_browser import STEP_TIMEOUT_MS, _log_in, _screenshots
+from tests.browser.journeys import STEP_TIMEOUT_MS, log_in, screenshots
 from tests.corpus.generate import tar_bomb
 from tests.factories import UserFactory
 from tests.submissions.test_form import _details
@@ -26,7 +26,7 @@ def test_a_tar_bomb_is_refused_next_to_its_field(page: Page, live_server, artifa
     draft = submission_create(owner=user, details=_details())
     bomb = tmp_path / "source.tar.bz2"
     bomb.write_bytes(tar_bomb(bz2.compress))  # 6 kB, 1 GiB unpacked
-    _log_in(page, live_server.url, user)
+    log_in(page, live_server.url, user.username)
     page.goto(f"{live_server.url}/solutions/{draft.pk}/edit/method/")
 
     page.set_input_files("#id_source_code", str(bomb))
@@ -35,5 +35,5 @@ def test_a_tar_bomb_is_refused_next_to_its_field(page: Page, live_server, artifa
     expect(page.locator("#id_source_code_error")).to_have_text(
         "source.tar.bz2:1: unpacks to more than 200× its size (a bomb?)"
     )
-    _screenshots(page, artifacts, "method-tar-bomb-refused")
+    screenshots(page, artifacts, "method-tar-bomb-refused")
     assert not SubmissionFile.objects.filter(submission=draft).exists()

@@ -14,29 +14,15 @@ from playwright.sync_api import Page, expect
 from catalog.models import BPInstance
 from portal.demo import demo_benchmark_seed, demo_solutions
 from submissions.models import FAILED_NEXT_STEP, Status, Submission
+from tests.browser.journeys import STEP_TIMEOUT_MS, log_in, screenshots
 from tests.factories import UserFactory, failed_submission
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
-STEP_TIMEOUT_MS = 20_000
 SCORED_TIMEOUT_MS = 120_000
-SIZES = {"wide": (1366, 768), "phone": (390, 844)}
 FAILURE = "ATE: fewer than 2 ground-truth timestamps fall inside the estimate's time span"
 
 
-def _log_in(page: Page, base_url: str, user) -> None:
-    page.goto(base_url + "/accounts/login/")
-    page.fill("#id_username", user.username)
-    page.fill("#id_password", "password")  # UserFactory's
-    page.get_by_role("button", name="Log in").click()
-    expect(page.locator("header .who")).to_have_text(user.username)
-
-
-def _screenshots(page: Page, artifacts, name: str) -> None:
-    for size, (width, height) in SIZES.items():
-        page.set_viewport_size({"width": width, "height": height})
-        page.screenshot(path=str(artifacts / f"{name}-{size}.png"), full_page=True)
-    page.set_viewport_size({"width": 1366, "height": 768})
 
 
 def test_copy_a_failed_bs_into_a_draft_and_submit_it_again(
@@ -54,14 +40,14 @@ def test_copy_a_failed_bs_into_a_draft_and_submit_it_again(
     failed = failed_submission(user, solution, failure=FAILURE)
     start_worker()
 
-    _log_in(page, live_server.url, user)
+    log_in(page, live_server.url, user.username)
     page.goto(live_server.url + failed.get_absolute_url())
     expect(page.locator("#bs-status .state")).to_have_text(Status.FAILED.label)
     expect(page.locator("#failure-notice")).to_have_text(
         f"Scoring failed: {FAILURE}. {FAILED_NEXT_STEP}"
     )
     expect(page.locator("#bs-status")).not_to_contain_text("attempt")
-    _screenshots(page, artifacts, "bs-failed")
+    screenshots(page, artifacts, "bs-failed")
 
     page.get_by_role("button", name="Copy into a new draft").click()
     expect(page).to_have_url(re.compile(r"/solutions/\d+/edit/review/$"))
@@ -75,7 +61,7 @@ def test_copy_a_failed_bs_into_a_draft_and_submit_it_again(
         expect(page.locator(f"#review-{item}")).to_contain_text(name)
     runs = len(solution.localization_runs)
     expect(page.locator("#review-sle_runs")).to_contain_text(f"{runs} of {runs} expected")
-    _screenshots(page, artifacts, "bs-copied-draft-review")
+    screenshots(page, artifacts, "bs-copied-draft-review")
 
     # The trajectory step shows the stored trajectory, replaceable.
     page.locator("#step-trajectory a").click()
@@ -88,7 +74,7 @@ def test_copy_a_failed_bs_into_a_draft_and_submit_it_again(
         Status.SCORED.label, timeout=SCORED_TIMEOUT_MS
     )
     expect(page.locator("#copied-from")).to_contain_text(f"copied from BS #{failed.pk}")
-    _screenshots(page, artifacts, "bs-copy-scored")
+    screenshots(page, artifacts, "bs-copy-scored")
     failed.refresh_from_db()
     assert (failed.status, failed.failure) == (Status.FAILED, FAILURE)  # left as it was
 
@@ -98,7 +84,7 @@ def test_the_details_step_shows_every_problem_of_one_save(page: Page, live_serve
     page.set_viewport_size({"width": 1366, "height": 768})
     user = UserFactory()
     instance = BPInstance.objects.get(bp__key="laser", dataset__key="Bicocca_2009-02-25b")
-    _log_in(page, live_server.url, user)
+    log_in(page, live_server.url, user.username)
     page.get_by_role("link", name="Submit a BS").click()
     page.fill("#id_title", "Two problems in one save")
     page.fill("#id_authors", "A. Researcher")
@@ -117,7 +103,7 @@ def test_the_details_step_shows_every_problem_of_one_save(page: Page, live_serve
         "(Multisensor SLAM combines streams)"
     )
     expect(page.locator(".field.has-error")).to_have_count(2)
-    _screenshots(page, artifacts, "details-every-problem")
+    screenshots(page, artifacts, "details-every-problem")
     assert not Submission.objects.filter(owner=user).exists()
 
     # Fixing both at once is enough: one more save, and the draft is made.

@@ -9,7 +9,7 @@ import re
 import pytest
 from playwright.sync_api import Page, expect
 
-from tests.browser.test_copy_and_errors_in_browser import STEP_TIMEOUT_MS, _log_in, _screenshots
+from tests.browser.journeys import STEP_TIMEOUT_MS, log_in, screenshots
 from tests.factories import UserFactory
 from tests.submissions.test_helpers_page import _random_walls
 
@@ -24,7 +24,7 @@ def test_a_too_dense_segment_map_is_refused_beside_its_field(
     user = UserFactory()
     walls = tmp_path / "walls.txt"
     walls.write_bytes(_random_walls(1000, 10.0))
-    _log_in(page, live_server.url, user)
+    log_in(page, live_server.url, user.username)
     page.goto(f"{live_server.url}/solutions/helpers/")
 
     page.set_input_files("#id_corners-segments", str(walls))
@@ -38,4 +38,4 @@ def test_a_too_dense_segment_map_is_refused_beside_its_field(
             r" make more than the limit of 5000 corners: lower the tolerance"
         )
     )
-    _screenshots(page, artifacts, "helpers-corners-refused")
+    screenshots(page, artifacts, "helpers-corners-refused")

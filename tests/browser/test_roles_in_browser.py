@@ -19,6 +19,7 @@ from portal.demo import demo_benchmark_seed, demo_solutions
 from portal.roles import is_reviewer
 from submissions.models import Status
 from tests.api.conftest import OFFICE, submitted
+from tests.browser.journeys import log_in
 from tests.factories import CuratorFactory, SubmissionFactory, UserFactory
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
@@ -39,13 +40,6 @@ def _account(factory, username: str):
 def _counts(message) -> bool:
     return message.type == "error"
 
-
-def _log_in(page: Page, base_url: str, username: str) -> None:
-    page.goto(base_url + "/accounts/login/")
-    page.fill("#id_username", username)
-    page.fill("#id_password", PASSWORD)
-    page.get_by_role("button", name="Log in").click()
-    expect(page.locator("header .who")).to_contain_text(username)
 
 
 def _keep(page: Page, artifacts, name: str) -> None:
@@ -84,7 +78,7 @@ def test_a_curator_appoints_a_reviewer_who_then_opens_a_hidden_bs_from_the_list(
         UserFactory(username=f"student{n}")
 
     # The curator appoints rita.
-    _log_in(page, live_server.url, "carla")
+    log_in(page, live_server.url, "carla", PASSWORD)
     page.get_by_role("link", name="Roles", exact=True).click()
     expect(page).to_have_url(re.compile(r"/accounts/roles/$"))
     page.fill("#roles-q", "rit")
@@ -114,7 +108,7 @@ def test_a_curator_appoints_a_reviewer_who_then_opens_a_hidden_bs_from_the_list(
     page.get_by_role("button", name="Log out").click()
 
     # The new reviewer finds bob's hidden BS on the list and opens it.
-    _log_in(page, live_server.url, "rita")
+    log_in(page, live_server.url, "rita", PASSWORD)
     expect(page.locator("header .who")).to_contain_text("reviewer")
     page.get_by_role("link", name="Review", exact=True).click()
     expect(page).to_have_url(re.compile(r"/solutions/review/$"))

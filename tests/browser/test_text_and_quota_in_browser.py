@@ -18,27 +18,13 @@ from submissions.services import (
     submission_run_attach,
 )
 from tests.api.conftest import OFFICE, service_details, submitted
+from tests.browser.journeys import STEP_TIMEOUT_MS, log_in, screenshots
 from tests.factories import UserFactory
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
-STEP_TIMEOUT_MS = 20_000
-SIZES = {"wide": (1366, 768), "phone": (390, 844)}
 
 
-def _log_in(page: Page, base_url: str, user) -> None:
-    page.goto(base_url + "/accounts/login/")
-    page.fill("#id_username", user.username)
-    page.fill("#id_password", "password")  # UserFactory's
-    page.get_by_role("button", name="Log in").click()
-    expect(page.locator("header .who")).to_have_text(user.username)
-
-
-def _screenshots(page: Page, artifacts, name: str) -> None:
-    for size, (width, height) in SIZES.items():
-        page.set_viewport_size({"width": width, "height": height})
-        page.screenshot(path=str(artifacts / f"{name}-{size}.png"), full_page=True)
-    page.set_viewport_size({"width": 1366, "height": 768})
 
 
 def test_a_look_alike_username_is_refused_at_sign_up(page: Page, live_server, artifacts):
@@ -51,7 +37,7 @@ def test_a_look_alike_username_is_refused_at_sign_up(page: Page, live_server, ar
     page.fill("#id_password2", "a-long-passphrase-42")
     page.get_by_role("button", name="Create account").click()
     expect(page.get_by_text("This username looks like one already taken")).to_be_visible()
-    _screenshots(page, artifacts, "signup-lookalike")
+    screenshots(page, artifacts, "signup-lookalike")
 
 
 def test_a_control_character_in_the_title_is_refused_next_to_it(
@@ -62,14 +48,14 @@ def test_a_control_character_in_the_title_is_refused_next_to_it(
     user = UserFactory()
     solution = demo_solutions(dataset_key=OFFICE)[1]
     draft = submission_create(owner=user, details=service_details(solution))
-    _log_in(page, live_server.url, user)
+    log_in(page, live_server.url, user.username)
     page.goto(f"{live_server.url}/solutions/{draft.pk}/edit/details/")
     page.fill("#id_title", "Benign\x1b]0;owned\x07 \u202eMALS")
     page.get_by_role("button", name="Save draft").click()
     expect(page.locator("#id_title_error")).to_contain_text(
         "item 1: the title: holds the control character U+001B (ESC) at character 7"
     )
-    _screenshots(page, artifacts, "details-control-character")
+    screenshots(page, artifacts, "details-control-character")
     draft.refresh_from_db()
     assert draft.title == "A laser SLAM"
 
@@ -88,9 +74,9 @@ def test_the_form_s_submit_past_the_quota_says_why(page: Page, live_server, arti
         upload = Upload(f"run{index}.csv", run.trajectory)
         run_upload = RunUpload(run.dataset_key, run.kidnap_timestamp, upload)
         submission_run_attach(submission=draft, user=user, run=run_upload)
-    _log_in(page, live_server.url, user)
+    log_in(page, live_server.url, user.username)
     page.goto(f"{live_server.url}/solutions/{draft.pk}/edit/review/")
     page.get_by_role("button", name="Submit").click()
     expect(page.get_by_text("daily submission quota reached: 1 of 1 BSs")).to_be_visible()
-    _screenshots(page, artifacts, "review-quota-reached")
+    screenshots(page, artifacts, "review-quota-reached")
     assert Submission.objects.get(pk=draft.pk).status == Status.DRAFT

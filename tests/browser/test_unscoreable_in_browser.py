@@ -21,24 +21,17 @@ from scoring.services import submission_score
 from submissions.models import Item, Status, Submission
 from submissions.services import Upload, submission_file_attach
 from tests.bicocca import BICOCCA, T0, counted_from_zero, store_pose_ground_truth
+from tests.browser.journeys import STEP_TIMEOUT_MS, screenshots
 from tests.uploads import tar_gz
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
 PASSWORD = "Corridor-Kidnap-2026!"
-STEP_TIMEOUT_MS = 20_000
 DOC = b"# A document\n\nEnough to replicate the BS.\n"
-SIZES = {"desktop": (1366, 768), "phone": (390, 844)}
 # A REC log in the dataset's Unix time, as researchers' logs carry it: 0.5 s of running time
 # per second of data, once a second for 20 s.
 REC_UNIX = b"".join(f"{T0 + k:.6f} {0.5 * k:.6f}\n".encode() for k in range(1, 21))
 
-
-def _screenshots(page: Page, artifacts, name: str) -> None:
-    for label, (width, height) in SIZES.items():
-        page.set_viewport_size({"width": width, "height": height})
-        page.screenshot(path=str(artifacts / f"{name}-{label}.png"), full_page=True)
-    page.set_viewport_size({"width": 1366, "height": 768})
 
 
 def test_a_trajectory_counted_from_zero_is_refused_before_submit_with_both_spans(
@@ -105,7 +98,7 @@ def test_a_trajectory_counted_from_zero_is_refused_before_submit_with_both_spans
     expect(page.locator("#complete")).to_have_count(0)
     expect(page.get_by_role("button", name="Submit")).to_be_disabled()
     expect(page.locator("#step-review .state")).to_have_text("cannot be scored")
-    _screenshots(page, artifacts, "review-cannot-be-scored")
+    screenshots(page, artifacts, "review-cannot-be-scored")
     assert Submission.objects.get(pk=submission.pk).status == Status.DRAFT
 
     # The real file, in the dataset's Unix time, clears it: the BS can be submitted.
@@ -128,8 +121,8 @@ def test_a_trajectory_counted_from_zero_is_refused_before_submit_with_both_spans
         timeout=60_000,
     )
     expect(page.locator("main")).to_contain_text("1235603336.014442")
-    _screenshots(page, artifacts, "bs-page-rec-converted")
+    screenshots(page, artifacts, "bs-page-rec-converted")
     version = GroundTruthVersion.objects.get(series__source="extended")
     page.goto(live_server.url + version.get_absolute_url())
     expect(page.locator("main")).not_to_contain_text("segments")
-    _screenshots(page, artifacts, "gt-version-pose")
+    screenshots(page, artifacts, "gt-version-pose")
