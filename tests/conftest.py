@@ -28,3 +28,21 @@ def _fresh_cache() -> None:
     """Login-failure counts and API request rates live in the cache (per process): every test
     starts with none, so one test's failed log-ins never lock another's."""
     cache.clear()
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """A transactional test must restore the migrations' rows (the role groups, the catalog):
+    its flush empties them, and the post_migrate handler that re-creates the curators group
+    would then clash with the next test's restore. Refused at collection, not found later as
+    errors in whichever tests happen to run after it."""
+    careless = []
+    for item in items:
+        marker = item.get_closest_marker("django_db")
+        if marker and marker.kwargs.get("transaction") and not marker.kwargs.get(
+            "serialized_rollback"
+        ):
+            careless.append(item.nodeid)
+    if careless:
+        raise pytest.UsageError(
+            "transactional tests without serialized_rollback=True: " + ", ".join(careless)
+        )

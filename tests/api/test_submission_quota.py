@@ -39,7 +39,9 @@ def _race(calls: list) -> list[int]:
     return codes
 
 
-@pytest.mark.django_db(transaction=True)
+# Transactional (each thread its own connection) and, like every such test here, restoring the
+# migrations' rows (groups, catalog) that a flush empties: the tests after it need them.
+@pytest.mark.django_db(transaction=True, serialized_rollback=True)
 def test_concurrent_submissions_through_the_api_and_the_form_pass_exactly_the_quota(
     users, laser, settings
 ):
