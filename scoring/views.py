@@ -643,9 +643,7 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
             "error_traces": error_traces,
             "side_by_side": side_by_side(compared, source),
             "source": "" if source == instance.dataset.headline_source else source,
-            "source_choices": [("", f"{HEADLINE_SOURCE_LABEL} ({_headline_name(instance)})")]
-            + [(key, POSE_SOURCE_NAMES[key]) for key in instance.dataset.pose_sources
-               if key in ATE_SOURCES and key != instance.dataset.headline_source],
+            "source_choices": _compare_source_choices(instance, source),
             "plotly_version": plotly.__version__,
             "max_compare": MAX_COMPARE,
             "table_url": reverse("scoring:table")
@@ -655,6 +653,22 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
             ).query(),
         },
     )
+
+
+def _compare_source_choices(instance, source: str) -> list[tuple[str, str]]:
+    """The compare page's poseGT choices: the headline, the dataset's other sources, and the
+    one asked for in the URL even when the dataset has none of it, so that the form shows the
+    source the page is drawn against."""
+    dataset = instance.dataset
+    choices = [("", f"{HEADLINE_SOURCE_LABEL} ({_headline_name(instance)})")]
+    choices += [
+        (key, POSE_SOURCE_NAMES[key])
+        for key in dataset.pose_sources
+        if key in ATE_SOURCES and key != dataset.headline_source
+    ]
+    if source and source != dataset.headline_source and source not in dict(choices):
+        choices.append((source, f"{POSE_SOURCE_NAMES[source]} (none on this dataset)"))
+    return choices
 
 
 def _headline_name(instance: BPInstance) -> str:

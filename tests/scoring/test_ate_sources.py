@@ -217,6 +217,18 @@ def test_the_compare_page_follows_the_source(client, three):
     assert client.get(url, [*ids, ("source", "sonar")]).status_code == 400
 
 
+def test_the_compare_page_shows_the_source_it_is_drawn_against_even_one_the_dataset_lacks(
+    client,
+):
+    outdoor = "Bovisa_2008-10-04"  # GPS only: no GT-extended
+    bs = scored_bs(title="outdoor", dataset=outdoor, ate_mean=2.0).submission_id
+    url = reverse("scoring:compare", args=["laser", outdoor])
+    html = client.get(url, {"bs": bs, "source": "extended"}).content.decode()
+    assert "ATE mean vs GT-extended" in html
+    assert '<option value="extended" selected>GT-extended (none on this dataset)</option>' in html
+    assert " selected>" not in html.replace('value="extended" selected>', "")
+
+
 # --------------------------------------------------------------------------------------------
 # The real BS
 
