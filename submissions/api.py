@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 import re
 
+from django.conf import settings
 from django.db import transaction
 from django.http import FileResponse, Http404
 from django.template.defaultfilters import pluralize
@@ -48,7 +49,7 @@ from catalog.models import BPInstance, PoseSource, pose_source_name
 from groundtruth.models import GroundTruthKind
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError
-from portal.api.parsers import JSONError, JSONParser, json_loads
+from portal.api.parsers import JSONError, JSONParser, JSONTooLarge, json_loads
 from portal.roles import is_reviewer
 from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
@@ -232,14 +233,23 @@ NewSolutionSerializer = type(
 
 def _json_value(request: Request, name: str) -> object:
     """A JSON field of the request: parsed already (a JSON body), or text (multipart; a file
-    part is read too, for `-F details=@details.json`)."""
+    part is read too, for `-F details=@details.json`, never more than one byte past
+    API_JSON_MAX_BYTES: 413 above)."""
     if name in request.FILES:
-        value = request.FILES[name].read().decode("utf-8", errors="replace")
+        limit = settings.API_JSON_MAX_BYTES
+        value = request.FILES[name].read(limit + 1).decode("utf-8", errors="replace")
     else:
         value = request.data.get(name)
     if isinstance(value, str):
         try:
             return json_loads(value)
+        except JSONTooLarge:
+            raise ApiError(
+                f"{name}: above the limit of {settings.API_JSON_MAX_BYTES} bytes of JSON",
+                field=name,
+                code="too_large",
+                status_code=413,
+            ) from None
         except JSONError as error:
             raise ApiError(f"{name}: not accepted as JSON ({error})", field=name) from None
     return value
@@ -303,13 +313,14 @@ def details_json(submission: Submission) -> dict[str, object]:
     }
 
 
-def _read_upload(upload: object, item: str, field: str) -> Upload:
-    """The upload's bytes, refused by its size before it is read (as the form does)."""
+def _sized_upload(upload: object, item: str, field: str) -> Upload:
+    """The upload as Django spooled it (to disk past 2 MB), refused by its size before any of
+    it is read (as the form does); the services read it a chunk at a time."""
     try:
         check_size(item, upload.size, safe_display_name(upload.name))
     except ScoringError as error:
         raise ApiError.from_scoring_error(error, field=field) from error
-    return Upload(name=upload.name, content=upload.read())
+    return Upload(name=upload.name, content=upload)
 
 
 def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload], dict[str, str]]:
@@ -334,7 +345,7 @@ def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload
         if match:
             run_files[int(match.group(1))] = uploads[0]
         elif name in Item.values:
-            files[name] = _read_upload(uploads[0], name, name)
+            files[name] = _sized_upload(uploads[0], name, name)
             fields.setdefault(safe_display_name(uploads[0].name), name)
         else:
             raise ApiError(
@@ -359,7 +370,7 @@ def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload
     runs = []
     for index, spec in enumerate(given.validated_data):
         name = f"sle_run_{index}"
-        upload = _read_upload(run_files[index], Item.TRAJECTORY, name)
+        upload = _sized_upload(run_files[index], Item.TRAJECTORY, name)
         fields.setdefault(safe_display_name(run_files[index].name), name)
         runs.append(RunUpload(dataset=spec["dataset"], kidnap=spec["kidnap"], upload=upload))
     return files, runs, fields
@@ -1006,7 +1017,7 @@ class SolutionFileView(_Download, ApiView):
                 submission=submission,
                 user=request.user,
                 item=item,
-                upload=_read_upload(upload, item, item),
+                upload=_sized_upload(upload, item, item),
             )
         except ScoringError as error:
             raise ApiError.from_scoring_error(error, field=item) from error
@@ -1031,7 +1042,7 @@ class SolutionRunsView(ApiView):
     def post(self, request: Request, pk: int) -> Response:
         submission = _solution(request, pk)
         data = _validated(RunUploadSerializer(data=request.data))
-        upload = _read_upload(data["file"], Item.TRAJECTORY, "file")
+        upload = _sized_upload(data["file"], Item.TRAJECTORY, "file")
         try:
             run = submission_run_attach(
                 submission=submission,

@@ -24,13 +24,15 @@ from __future__ import annotations
 
 import io
 import re
+import shutil
+import tempfile
 import zipfile
 import zlib
 from dataclasses import dataclass, field
 from pathlib import PurePosixPath
+from typing import BinaryIO
 
 from django import forms
-from django.conf import settings
 from django.template.defaultfilters import filesizeformat
 
 from catalog.models import BPInstance, Dataset, SensorStream
@@ -48,9 +50,17 @@ from submissions.models import (
 )
 from submissions.scoreability import instance_ground_truth_notes
 from submissions.services import KIDNAP_TOLERANCE_S, RunUpload, Upload
-from submissions.validation import check_archive, check_localization_run, check_size
+from submissions.validation import (
+    check_archive,
+    check_localization_run,
+    check_size,
+    item_limit,
+    size_of,
+)
 
 SLE_ARCHIVE_LAYOUT = "<dataset key>/<kidnap timestamp>.csv"
+# A run unpacked from the SLE archive stays in memory up to this size, then goes to disk.
+SPOOL_IN_MEMORY_BYTES = 2 * 1024 * 1024
 _MEMBER = re.compile(r"(?P<dataset>[^/\\]+)/(?P<kidnap>[0-9]+(?:\.[0-9]+)?)\.csv")
 
 _DATA_HELP = {
@@ -71,17 +81,15 @@ _DATA_HELP = {
 
 
 def _item_help(item: str) -> str:
+    limit = item_limit(item)
     if item in DOCUMENT_ITEMS:
-        limit = settings.SUBMISSION_DOCUMENT_MAX_BYTES
         text = "A PDF, or plain UTF-8 text / Markdown (no HTML, no scripts)."
     elif item in ARCHIVE_ITEMS:
-        limit = settings.SUBMISSION_ARCHIVE_MAX_BYTES
         text = (
             "A zip or tar archive (.zip, .tar, .tar.gz, .tar.bz2, .tar.xz): no links, no "
             "absolute or ../ paths, no archives inside."
         )
     else:
-        limit = settings.SUBMISSION_DATA_MAX_BYTES
         text = _DATA_HELP[Item(item)]
     return f"{text} At most {filesizeformat(limit)}."
 
@@ -493,28 +501,34 @@ def _layout_error(archive: str, reason: str) -> FormatError:
     return FormatError(reason, file=archive)
 
 
-def read_sle_archive(data: bytes, name: str, slots: list[RunSlot]) -> list[RunUpload]:
+def read_sle_archive(
+    data: bytes | BinaryIO, name: str, slots: list[RunSlot]
+) -> list[RunUpload]:
     """The SLE runs of a zip archive laid out as `<dataset key>/<kidnap timestamp>.csv`.
 
-    Nothing is extracted to disk: the archive is read from bytes with zipfile, after
+    The archive (bytes, or a seekable file) is read with zipfile after
     `submissions.validation.check_archive` has inspected it (size, bombs, paths, links, nested
-    archives). Every member must follow the layout, name a localization dataset of the BS's
+    archives); each run is copied a chunk at a time into a temporary file of its own (kept in
+    memory up to 2 MiB, on disk past that), so that no run is ever held whole in memory.
+    Every member must follow the layout, name a localization dataset of the BS's
     location and one of its kidnap timestamps (within a microsecond; the run is then filed
     under the kidnap timestamp exactly as the ground truth has it), and hold a valid
     trajectory: otherwise the whole archive is refused with a FormatError (file, and line for
     a member's content) and no run is returned.
     """
-    check_size(Item.FULL_OUTPUT, len(data), name)  # the archive limit
-    if not data.startswith((b"PK\x03\x04", b"PK\x05\x06")):
+    source = io.BytesIO(data) if isinstance(data, bytes) else data
+    check_size(Item.FULL_OUTPUT, size_of(source), name)  # the archive limit
+    if not source.read(4).startswith((b"PK\x03\x04", b"PK\x05\x06")):
         raise _layout_error(name, f"the SLE runs archive must be a zip ({SLE_ARCHIVE_LAYOUT})")
-    check_archive(data, name)
+    check_archive(source, name)
+    source.seek(0)
     by_dataset: dict[str, list[RunSlot]] = {}
     for slot in slots:
         by_dataset.setdefault(slot.dataset.key, []).append(slot)
     expected = ", ".join(sorted(by_dataset)) or "none"
     runs: list[RunUpload] = []
     seen: dict[tuple[str, float], str] = {}
-    with zipfile.ZipFile(io.BytesIO(data)) as archive:
+    with zipfile.ZipFile(source) as archive:
         for info in archive.infolist():
             member = info.filename
             if info.is_dir() and len(PurePosixPath(member).parts) == 1:
@@ -548,9 +562,11 @@ def read_sle_archive(data: bytes, name: str, slots: list[RunSlot]) -> list[RunUp
                 )
             seen[key, slot.kidnap] = member
             shown = f"{name}/{member}"
-            check_size(Item.TRAJECTORY, info.file_size, shown)  # before reading it into memory
+            check_size(Item.TRAJECTORY, info.file_size, shown)  # before reading any of it
+            content = tempfile.SpooledTemporaryFile(max_size=SPOOL_IN_MEMORY_BYTES)
             try:
-                content = archive.read(info)
+                with archive.open(info) as member_file:
+                    shutil.copyfileobj(member_file, content, length=1024 * 1024)
             except (
                 zipfile.BadZipFile,
                 zlib.error,

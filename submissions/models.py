@@ -184,6 +184,9 @@ class SubmissionFile(models.Model):
     content_type = models.CharField(max_length=100, help_text="As detected from the content.")
     sha256 = models.CharField(max_length=64)
     size = models.PositiveBigIntegerField()
+    # What the content check found (`records`; a trajectory's `time_span`, Unix s), so that
+    # the review page and submit need not read a file of up to 256 MB again.
+    summary = models.JSONField(default=dict, blank=True)
     uploaded_at = models.DateTimeField(auto_now_add=True)
 
     class Meta:

@@ -40,6 +40,20 @@ class Unscoreable:
     message: str
 
 
+def _trajectory_span(record: SubmissionFile) -> Span | None:
+    """The trajectory's time span, as its upload's check stored it; a file stored before
+    that is checked again, a block at a time (None: the engine refuses it)."""
+    stored = record.summary.get("time_span")
+    if stored is not None:
+        return Span(float(stored[0]), float(stored[1]))
+    try:
+        with record.file.storage.open(record.file.name, "rb") as handle:
+            checked = readers.check_estimate_file(handle, name=record.original_name)
+    except ScoringError:
+        return None
+    return Span(checked.t_first, checked.t_last)
+
+
 def _read(record: SubmissionFile) -> bytes:
     with record.file.storage.open(record.file.name, "rb") as stored:
         return stored.read()
@@ -103,8 +117,9 @@ def instance_problems(instance: BPInstance) -> list[str]:
 def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
     """Every reason the draft could never be scored, in the order the form asks for them.
 
-    Reads the BS's own trajectory and REC files (small, and only here and at submit); a file
-    the engine refuses is left to the item checks, which already name it.
+    Reads the BS's REC file (a small table, and only here and at submit) and the time span its
+    trajectory's check stored; a file the engine refuses is left to the item checks, which
+    already name it.
     """
     instance = submission.bp_instance
     problems = [Unscoreable("bp_instance", m) for m in instance_problems(instance)]
@@ -113,16 +128,13 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
     dataset_span = Span.union([cover.span for cover in covers])
     trajectory = files.get(Item.TRAJECTORY)
     if trajectory is not None:
-        try:
-            estimate = readers.read_estimate(_read(trajectory), name=trajectory.original_name)
-        except ScoringError:
-            estimate = None
-        if estimate is not None:
+        span = _trajectory_span(trajectory)
+        if span is not None:
             minimum = ate_min_ground_truth_poses(EngineRTSource(submission.rt_source))
             problems += [
                 Unscoreable(Item.TRAJECTORY, f"{trajectory.original_name}: {reason}")
                 for reason in estimate_time_problems(
-                    estimate=Span.of(estimate.t),
+                    estimate=span,
                     dataset=instance.dataset.key,
                     dataset_span=dataset_span,
                     headline=covers[0] if covers else None,

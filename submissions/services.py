@@ -8,12 +8,14 @@ so that the form, the API and the command line show the same texts.
 from __future__ import annotations
 
 import hashlib
+import io
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import BinaryIO
 
 from django.contrib.auth import get_user_model
 from django.contrib.auth.models import AbstractBaseUser
-from django.core.files.base import ContentFile, File
+from django.core.files.base import File
 from django.db import transaction
 from django.utils import timezone
 
@@ -59,10 +61,30 @@ class SubmissionPermissionError(SubmissionError):
 
 @dataclass(frozen=True)
 class Upload:
-    """A file as it arrived: its bytes and the name the submitter gave it."""
+    """A file as it arrived: the name the submitter gave it, and its content as bytes or as a
+    seekable binary file (a form's or the API's upload, which Django spools to disk past
+    FILE_UPLOAD_MAX_MEMORY_SIZE). A file is checked, hashed and stored a chunk at a time,
+    never read whole, so that an upload of any size costs a request a few MB."""
 
     name: str
-    content: bytes
+    content: bytes | BinaryIO
+
+    def open(self) -> BinaryIO:
+        """The content from its start."""
+        if isinstance(self.content, bytes):
+            return io.BytesIO(self.content)
+        self.content.seek(0)
+        return self.content
+
+    def sha256(self) -> str:
+        digest = hashlib.sha256()
+        stream = self.open()
+        while chunk := stream.read(1024 * 1024):
+            digest.update(chunk)
+        return digest.hexdigest()
+
+    def size(self) -> int:
+        return self.open().seek(0, io.SEEK_END)
 
 
 @dataclass(frozen=True)
@@ -342,17 +364,17 @@ def _store_file(
     can delete it if the transaction does not commit (files are not transactional)."""
     name = safe_display_name(upload.name)
     span = dataset_time_span(submission.bp_instance.dataset) if item == Item.REC else None
-    checked = check_item(item, upload.content, name, dataset_span=span)
-    sha256 = hashlib.sha256(upload.content).hexdigest()
+    checked = check_item(item, upload.open(), name, dataset_span=span)
     record = SubmissionFile(
         submission=submission,
         item=item,
         original_name=name,
         content_type=checked.content_type,
-        sha256=sha256,
-        size=len(upload.content),
+        sha256=upload.sha256(),
+        size=upload.size(),
+        summary=checked.detail,
     )
-    record.file.save(name, ContentFile(upload.content), save=False)
+    record.file.save(name, File(upload.open()), save=False)
     stored.append((record.file.storage, record.file.name))
     return record
 
@@ -418,16 +440,16 @@ def _store_run(
         )
     kidnap = matches[0]  # filed under the ground truth's own value, so replacing finds it
     name = safe_display_name(run.upload.name)
-    check_localization_run(run.upload.content, name)
+    check_localization_run(run.upload.open(), name)
     record = LocalizationRun(
         submission=submission,
         dataset=dataset,
         kidnap=kidnap,
         original_name=name,
-        sha256=hashlib.sha256(run.upload.content).hexdigest(),
-        size=len(run.upload.content),
+        sha256=run.upload.sha256(),
+        size=run.upload.size(),
     )
-    record.file.save(name, ContentFile(run.upload.content), save=False)
+    record.file.save(name, File(run.upload.open()), save=False)
     stored.append((record.file.storage, record.file.name))
     return record
 

@@ -1,6 +1,8 @@
 """Content checks of every uploaded item, before anything is stored.
 
-Data items are read by the scoring engine's readers (their errors name file, line, reason).
+Data items are read by the scoring engine's readers (their errors name file, line, reason): a
+trajectory (or an SLE run) a block at a time, so that a request holds a few MB of it whatever
+its size; the small tables (features, associations, REC) whole, within their own cap.
 Documents and archives are judged by `scoring.engine.uploads`, the same pure checks the
 command-line client runs before an upload: PDF or plain UTF-8 text/Markdown by their bytes,
 never by their name or the browser's content type; archives (items 6 and 7) inspected without
@@ -8,6 +10,9 @@ extracting anything. Here they get the portal's limits from its settings.
 """
 
 from __future__ import annotations
+
+import io
+from typing import BinaryIO
 
 from django.conf import settings
 
@@ -22,23 +27,37 @@ def _refuse(name: str, reason: str, line: int = 1) -> UploadRefused:
     return UploadRefused(reason, file=name, line=line)
 
 
-def _limit(item: str) -> int:
+def item_limit(item: str) -> int:
+    """The most bytes a file of `item` may hold (settings: SUBMISSION_*_MAX_BYTES)."""
     if item in ARCHIVE_ITEMS:
         return settings.SUBMISSION_ARCHIVE_MAX_BYTES
     if item in DOCUMENT_ITEMS:
         return settings.SUBMISSION_DOCUMENT_MAX_BYTES
-    return settings.SUBMISSION_DATA_MAX_BYTES
+    if item == Item.TRAJECTORY:
+        return settings.SUBMISSION_DATA_MAX_BYTES
+    return settings.SUBMISSION_TABLE_MAX_BYTES
 
 
 def check_size(item: str, size: int, name: str) -> None:
-    limit = _limit(item)
+    limit = item_limit(item)
     if size > limit:
         raise _refuse(name, f"{size} bytes is above the limit of {limit} bytes for this item")
     if size == 0:
         raise _refuse(name, "the file is empty")
 
 
-def check_archive(data: bytes, name: str) -> Checked:
+def size_of(stream: BinaryIO) -> int:
+    """The bytes of a seekable file (its position is left at its start)."""
+    size = stream.seek(0, io.SEEK_END)
+    stream.seek(0)
+    return size
+
+
+def _stream(source: bytes | BinaryIO) -> BinaryIO:
+    return io.BytesIO(source) if isinstance(source, bytes) else source
+
+
+def check_archive(data: bytes | BinaryIO, name: str) -> Checked:
     """A zip or a (compressed) tar, judged by its magic bytes, never extracted."""
     return uploads.check_archive(
         data, name, max_unpacked=settings.SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES
@@ -48,7 +67,6 @@ def check_archive(data: bytes, name: str) -> Checked:
 _DATA_READERS = {
     Item.FEATURES: readers.read_landmarks,
     Item.ASSOCIATIONS: readers.read_associations,
-    Item.TRAJECTORY: readers.read_estimate,
 }
 
 
@@ -63,16 +81,25 @@ def read_rec(data: bytes, *, name: str, dataset_span: Span | None) -> RecLog:
     )
 
 
-def check_item(item: str, data: bytes, name: str, *, dataset_span: Span | None = None) -> Checked:
+def check_item(
+    item: str, source: bytes | BinaryIO, name: str, *, dataset_span: Span | None = None
+) -> Checked:
     """Check one uploaded item by its content; raises FormatError (file, line, reason).
 
-    dataset_span: the BP instance's dataset's time span (Unix s), which a REC log may use.
+    source: the bytes, or a seekable binary file (an upload spooled to disk), refused by its
+    size before any of it is read. dataset_span: the BP instance's dataset's time span (Unix
+    s), which a REC log may use. A trajectory's Checked.detail holds its `time_span`.
     """
-    check_size(item, len(data), name)
+    stream = _stream(source)
+    check_size(item, size_of(stream), name)
+    if item in ARCHIVE_ITEMS:
+        return check_archive(stream, name)
+    if item == Item.TRAJECTORY:
+        return check_localization_run(stream, name)
+    data = stream.read()  # a document or a small table: within its cap
+    stream.seek(0)
     if item in DOCUMENT_ITEMS:
         return uploads.check_document(data, name)
-    if item in ARCHIVE_ITEMS:
-        return check_archive(data, name)
     if item == Item.REC:
         parsed = read_rec(data, name=name, dataset_span=dataset_span)
         return Checked("text/plain; charset=utf-8", {"records": len(parsed)})
@@ -80,7 +107,14 @@ def check_item(item: str, data: bytes, name: str, *, dataset_span: Span | None =
     return Checked("text/plain; charset=utf-8", {"records": len(parsed)})
 
 
-def check_localization_run(data: bytes, name: str) -> Checked:
-    check_size(Item.TRAJECTORY, len(data), name)
-    trajectory = readers.read_estimate(data, name=name)
-    return Checked("text/plain; charset=utf-8", {"records": len(trajectory)})
+def check_localization_run(source: bytes | BinaryIO, name: str) -> Checked:
+    """A trajectory (item 13 or an SLE run), read a block at a time; its detail holds the
+    poses it has and its `time_span` [first, last] (Unix s)."""
+    stream = _stream(source)
+    check_size(Item.TRAJECTORY, size_of(stream), name)
+    checked = readers.check_estimate_file(stream, name=name)
+    stream.seek(0)
+    return Checked(
+        "text/plain; charset=utf-8",
+        {"records": checked.records, "time_span": [checked.t_first, checked.t_last]},
+    )

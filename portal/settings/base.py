@@ -172,7 +172,13 @@ API_JSON_MAX_BYTES = env.int("API_JSON_MAX_BYTES", default=1024 * 1024)
 # its body is read, so that no upload fills the disk before the per-item caps below apply.
 REQUEST_MAX_BYTES = env.int("REQUEST_MAX_BYTES", default=2 * 1024 * 1024 * 1024)
 GROUND_TRUTH_MAX_BYTES = env.int("GROUND_TRUTH_MAX_BYTES", default=200 * 1024 * 1024)
+# A trajectory (item 13) or an SLE run: checked a block at a time, so its size costs time
+# (about 11 s for 225 MB), never memory.
 SUBMISSION_DATA_MAX_BYTES = env.int("SUBMISSION_DATA_MAX_BYTES", default=256 * 1024 * 1024)
+# The small tables, read whole: map features (item 10), associations (item 11), REC, and the
+# helpers' segments, features and associations. A map holds thousands of features and REC a
+# line a second (8 MiB is 300,000 lines); reading 8 MiB costs about 50 MB at its peak.
+SUBMISSION_TABLE_MAX_BYTES = env.int("SUBMISSION_TABLE_MAX_BYTES", default=8 * 1024 * 1024)
 SUBMISSION_DOCUMENT_MAX_BYTES = env.int("SUBMISSION_DOCUMENT_MAX_BYTES", default=20 * 1024 * 1024)
 SUBMISSION_ARCHIVE_MAX_BYTES = env.int("SUBMISSION_ARCHIVE_MAX_BYTES", default=512 * 1024 * 1024)
 SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES = env.int(

@@ -366,16 +366,17 @@ def _render_step(
 # Saving a step: its plain fields through submission_update, each file through its service
 
 
-def _read_upload(upload: object, limit_item: str) -> Upload:
-    """The upload's bytes, refused by its size before it is read into memory."""
+def _sized_upload(upload: object, limit_item: str) -> Upload:
+    """The upload as Django spooled it (to disk past 2 MB), refused by its size before any of
+    it is read; the services read it a chunk at a time."""
     check_size(limit_item, upload.size, safe_display_name(upload.name))
-    return Upload(name=upload.name, content=upload.read())
+    return Upload(name=upload.name, content=upload)
 
 
 def _attach_archive(request: HttpRequest, submission: Submission, form: SLEForm, upload) -> int:
     """All runs of an SLE zip, or none: checked first, then stored in one transaction."""
-    data = _read_upload(upload, Item.FULL_OUTPUT)  # the archive size limit
-    runs: list[RunUpload] = read_sle_archive(data.content, safe_display_name(data.name), form.slots)
+    data = _sized_upload(upload, Item.FULL_OUTPUT)  # the archive size limit
+    runs: list[RunUpload] = read_sle_archive(data.open(), safe_display_name(data.name), form.slots)
     created: list[LocalizationRun] = []
     try:
         with transaction.atomic():
@@ -420,7 +421,7 @@ def _save_step(
                     submission=submission,
                     user=request.user,
                     item=form_field.item,
-                    upload=_read_upload(upload, form_field.item),
+                    upload=_sized_upload(upload, form_field.item),
                 )
                 saved.append(f"{Item(form_field.item).label} ({record.original_name})")
             elif isinstance(form_field, RunFileField):
@@ -431,7 +432,7 @@ def _save_step(
                     run=RunUpload(
                         dataset=slot.dataset.key,
                         kidnap=slot.kidnap,  # the ground truth's own value
-                        upload=_read_upload(upload, Item.TRAJECTORY),
+                        upload=_sized_upload(upload, Item.TRAJECTORY),
                     ),
                 )
                 saved.append(f"SLE run {slot.dataset.key} at {slot.kidnap_text}")

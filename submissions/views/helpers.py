@@ -97,7 +97,7 @@ class RTForm(forms.Form):
 def _content(form: forms.Form, name: str) -> bytes | None:
     """The bytes of an uploaded field, or None with an error on the field when too large."""
     upload: UploadedFile = form.cleaned_data[name]
-    limit = settings.SUBMISSION_DATA_MAX_BYTES
+    limit = settings.SUBMISSION_TABLE_MAX_BYTES  # read whole: small tables only
     if upload.size > limit:
         form.add_error(name, f"{upload.size} bytes is above the limit of {limit} bytes")
         return None

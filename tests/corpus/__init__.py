@@ -254,10 +254,10 @@ ENTRIES: tuple[Entry, ...] = (
     ),
     _e("f-empty", F, "the file is empty", path="features/empty.txt", line=1),
     _e(
-        "f-100mb-single-line",
+        "f-7mb-single-line",
         F,
         TOO_LONG,
-        generator="features_100mb_single_line",
+        generator="features_7mb_single_line",
         name="features.txt",
         line=1,
     ),
@@ -317,12 +317,12 @@ ENTRIES: tuple[Entry, ...] = (
     ),
     _e("r-words", R, "field 2 is not a number: 'fast'", path="rec/words.txt", line=1),
     _e(
-        "r-10-million-rows",
+        "r-700k-rows",
         R,
         "running time 0.500000 decreases",
-        generator="rec_ten_million_rows",
+        generator="rec_700k_rows",
         name="rec.txt",
-        line=10_000_000,
+        line=700_000,
     ),
     # ---- SLE localization runs
     _e(

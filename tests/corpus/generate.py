@@ -18,7 +18,9 @@ from pathlib import Path
 from django.conf import settings
 
 MB = 1024 * 1024
-TEN_MILLION = 10_000_000
+# The small tables (features, associations, REC) are capped at SUBMISSION_TABLE_MAX_BYTES
+# (8 MiB): their big entries stay below it, so that their content is what is refused.
+REC_ROWS = 700_000
 
 
 # --------------------------------------------------------------------------------------------
@@ -31,16 +33,17 @@ def trajectory_100mb_single_line() -> bytes:
     return pose * (100 * MB // len(pose))
 
 
-def features_100mb_single_line() -> bytes:
-    """The same for features, which are read without format detection (straight to numpy)."""
+def features_7mb_single_line() -> bytes:
+    """The same for features (below their 8 MiB cap), read without format detection."""
     feature = b"1 0.5 0.5 "
-    return feature * (100 * MB // len(feature))
+    return feature * (7 * MB // len(feature))
 
 
-def rec_ten_million_rows() -> bytes:
-    """10 million REC lines (115 days at one a second), the very last one going back in time."""
-    body = " 1\n".join(map(str, range(TEN_MILLION - 1))) + " 1\n"
-    return body.encode() + f"{TEN_MILLION - 1} 0.5\n".encode()
+def rec_700k_rows() -> bytes:
+    """700,000 REC lines (8 days at one a second, just below the 8 MiB cap), the very last one
+    going back in time."""
+    body = " 1\n".join(map(str, range(REC_ROWS - 1))) + " 1\n"
+    return body.encode() + f"{REC_ROWS - 1} 0.5\n".encode()
 
 
 def document_over_the_size_cap() -> bytes:
