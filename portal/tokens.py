@@ -3,6 +3,10 @@
 The key is `secrets.token_urlsafe(32)` (43 characters, 256 bits): unguessable, so an unsalted
 sha256 is enough to find the token without ever storing the key (it cannot be recovered from
 the database). A revoked token, or one whose user is inactive, authenticates nobody.
+
+A revoked token is kept API_TOKEN_REVOKED_RETENTION_DAYS (its owner sees when it was
+revoked), then deleted (`tokens_prune_revoked`): daily for everyone (portal.tasks), and for
+its owner whenever they make a new token, so that a list never fills with old revocations.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ import hashlib
 import secrets
 from datetime import timedelta
 
+from django.conf import settings
 from django.contrib.auth.models import AbstractBaseUser
 from django.db.models import QuerySet
 from django.utils import timezone
@@ -50,6 +55,7 @@ def token_create(*, user: AbstractBaseUser, name: str) -> tuple[ApiToken, str]:
         raise TokenError(f"a token name has at most {NAME_MAX_LENGTH} characters", field="name")
     if "\x00" in name:
         raise TokenError("a token name cannot contain NUL characters", field="name")
+    tokens_prune_revoked(user=user)
     active = tokens_of(user).filter(revoked_at__isnull=True).count()
     if active >= MAX_ACTIVE_TOKENS:
         raise TokenError(
@@ -72,6 +78,17 @@ def token_revoke(*, token: ApiToken, user: AbstractBaseUser) -> ApiToken:
             revoked_at=token.revoked_at
         )
     return token
+
+
+def tokens_prune_revoked(*, user: AbstractBaseUser | None = None) -> int:
+    """Delete the tokens revoked more than API_TOKEN_REVOKED_RETENTION_DAYS ago (of `user`
+    only, or of everyone); the number deleted. Active tokens are never touched."""
+    cutoff = timezone.now() - timedelta(days=settings.API_TOKEN_REVOKED_RETENTION_DAYS)
+    old = ApiToken.objects.filter(revoked_at__isnull=False, revoked_at__lt=cutoff)
+    if user is not None:
+        old = old.filter(user=user.pk)
+    deleted, _ = old.delete()
+    return deleted
 
 
 def token_authenticate(key: str) -> ApiToken | None:

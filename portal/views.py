@@ -16,6 +16,7 @@ from django.views.decorators.http import require_http_methods, require_safe
 
 from catalog.selectors import catalog_overview
 from portal.models import Role, RoleChange
+from portal.ratelimits import rate_limit_hit
 from portal.roles import (
     RoleError,
     is_curator,
@@ -78,15 +79,21 @@ def profile(request: HttpRequest) -> HttpResponse:
     new_key = None
     new_token = None
     error = ""
+    wait = 0
     if request.method == "POST":
         action = request.POST.get("action")
         if action == "create":
-            try:
-                new_token, new_key = token_create(
-                    user=request.user, name=request.POST.get("name", "")
-                )
-            except TokenError as refused:
-                error = refused.message
+            # As the API's token endpoint: a brake on a script minting keys in a loop.
+            wait = rate_limit_hit(request=request, scope="token_create")
+            if wait:
+                error = f"You made too many tokens just now: try again in {wait} seconds."
+            else:
+                try:
+                    new_token, new_key = token_create(
+                        user=request.user, name=request.POST.get("name", "")
+                    )
+                except TokenError as refused:
+                    error = refused.message
         elif action == "revoke":
             token = tokens_of(request.user).filter(pk=_int(request.POST.get("token"))).first()
             if token is None:
@@ -103,7 +110,12 @@ def profile(request: HttpRequest) -> HttpResponse:
         "name_max_length": NAME_MAX_LENGTH,
         "quota": quota_of(request.user),
     }
-    return render(request, "registration/profile.html", context, status=400 if error else 200)
+    response = render(
+        request, "registration/profile.html", context, status=429 if wait else 400 if error else 200
+    )
+    if wait:
+        response["Retry-After"] = str(wait)
+    return response
 
 
 ROLES_PAGE_SIZE = 50

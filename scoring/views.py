@@ -29,9 +29,11 @@ from django.views.decorators.http import require_safe
 
 from catalog.models import POSE_SOURCE_NAMES, BPInstance, pose_source_name
 from groundtruth.models import GroundTruthKind
+from portal.ratelimits import rate_limit_hit, too_many_requests
 from scoring.leaderboard import (
     ATE_SOURCES,
     COLUMNS,
+    DEFAULT_PAGE_SIZE,
     EXPORT_MAX_ROWS,
     FIGURE_COLUMNS,
     GROUP_FIELDS,
@@ -333,9 +335,25 @@ def _bad_request(request: HttpRequest, error: TableParamError) -> HttpResponse:
     )
 
 
-def _export(table: ScoreTable, export: str) -> HttpResponse:
-    content_type, extension, render_export = EXPORTS[export]
-    response = HttpResponse(render_export(table), content_type=content_type)
+def _export(request: HttpRequest, params: TableParams, common: dict) -> HttpResponse:
+    """The whole view as a file. Anonymous visitors' exports are cached as their table is
+    (the key holds the table's version, so a cached export is never stale); a signed-in
+    user's is made afresh."""
+    content_type, extension, render_export = EXPORTS[params.format]
+
+    def body() -> str:
+        return render_export(score_table(**common, page=1, page_size=EXPORT_MAX_ROWS))
+
+    if request.user.is_authenticated:
+        text = body()
+    else:
+        # Paging does not change an export: one entry whatever page the link came from.
+        key = _public_cache_key("export", replace(params, page=1, page_size=DEFAULT_PAGE_SIZE))
+        text = cache.get(key)
+        if text is None:
+            text = body()
+            cache.set(key, text, TABLE_CACHE_S)
+    response = HttpResponse(text, content_type=content_type)
     response["Content-Disposition"] = f'attachment; filename="rawseeds-score-table.{extension}"'
     response["X-Content-Type-Options"] = "nosniff"
     return response
@@ -358,7 +376,11 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
         "source": params.source,
     }
     if params.format:
-        return _export(score_table(**common, page=1, page_size=EXPORT_MAX_ROWS), params.format)
+        # Up to EXPORT_MAX_ROWS rows each, cached or not (another view is another export).
+        wait = rate_limit_hit(request=request, scope="export")
+        if wait:
+            return too_many_requests(request, scope="export", wait_s=wait)
+        return _export(request, params, common)
     # Rendering the rows is most of the page's time, and every anonymous visitor of a view
     # gets the same table: theirs is kept in the (shared) cache under the view and the
     # table's version. A signed-in user's table (their hidden BSs, a reviewer's every one)
@@ -366,7 +388,7 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
     if request.user.is_authenticated:
         table_html = _table_html(params, common)
     else:
-        key = _public_table_cache_key(params)
+        key = _public_cache_key("table", params)
         table_html = cache.get(key)
         if table_html is None:
             table_html = _table_html(params, common)
@@ -386,9 +408,11 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
     return render(request, "scoring/table.html", context)
 
 
-def _public_table_cache_key(params: TableParams) -> str:
+def _public_cache_key(what: str, params: TableParams) -> str:
+    """The cache key of the anonymous `what` (the table's HTML, an export) of a view: a new
+    one as soon as any row changes (scoring.table.table_version)."""
     view = hashlib.sha256(f"{table_version()}|{params.query()}".encode()).hexdigest()
-    return f"score-table:public:{view}"
+    return f"score-table:public:{what}:{view}"
 
 
 def _table_html(params: TableParams, common: dict) -> str:

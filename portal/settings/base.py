@@ -185,6 +185,11 @@ SCORING_LEASE_S = env.int("SCORING_LEASE_S", default=660)  # above the hard time
 SCORING_QUEUE_LEASE_S = env.int("SCORING_QUEUE_LEASE_S", default=900)
 SCORING_SWEEP_INTERVAL_S = env.int("SCORING_SWEEP_INTERVAL_S", default=60)
 
+# A revoked API token is kept this long (its owner sees when it was revoked), then deleted:
+# by a daily task (CELERY_BEAT_SCHEDULE) and whenever its owner makes a new token
+# (portal/tokens.py).
+API_TOKEN_REVOKED_RETENTION_DAYS = env.int("API_TOKEN_REVOKED_RETENTION_DAYS", default=30)
+
 EMAIL_BACKEND = env("EMAIL_BACKEND", default="django.core.mail.backends.console.EmailBackend")
 DEFAULT_FROM_EMAIL = env("DEFAULT_FROM_EMAIL", default="portal@rawseeds.invalid")
 
@@ -226,6 +231,10 @@ CELERY_BEAT_SCHEDULE: dict[str, dict[str, object]] = {
         "task": "scoring.tasks.sweep_stuck_submissions",
         "schedule": SCORING_SWEEP_INTERVAL_S,
     },
+    "prune-revoked-tokens": {
+        "task": "portal.tasks.prune_revoked_tokens",
+        "schedule": 24 * 3600,
+    },
 }
 
 # --- API (/api/v1/, portal/api/) -------------------------------------------------------------
@@ -259,6 +268,31 @@ REST_FRAMEWORK = {
     # `format` is a parameter of the score table, not a renderer switch (JSON only here).
     "URL_FORMAT_OVERRIDE": None,
     "DEFAULT_SCHEMA_CLASS": "portal.api.errors.AutoSchema",
+}
+# Pages that cost the most, rated as the API is (portal/ratelimits.py): per user when signed
+# in, per address when anonymous, past the rate 429 with Retry-After. A person never reaches
+# these; a script looping over them does within a minute. The helpers page and making a
+# token on the profile page are sign-in only: they have no anonymous rate.
+PAGE_THROTTLE_RATES = {
+    # ?format=csv|json|latex of the score table: up to EXPORT_MAX_ROWS rows each.
+    "export": {
+        "user": env("PAGE_THROTTLE_EXPORT_USER", default="20/min"),
+        "anon": env("PAGE_THROTTLE_EXPORT_ANON", default="10/min"),
+    },
+    # A BS page, with its plots (its polled status block is not counted).
+    "solution_page": {
+        "user": env("PAGE_THROTTLE_SOLUTION_USER", default="60/min"),
+        "anon": env("PAGE_THROTTLE_SOLUTION_ANON", default="30/min"),
+    },
+    # The helpers page, GET and POST (corners from segments, RT from associations).
+    "helpers": {"user": env("PAGE_THROTTLE_HELPERS_USER", default="20/min")},
+    # Making a token on the profile page: the API's token rate unless set apart.
+    "token_create": {
+        "user": env(
+            "PAGE_THROTTLE_TOKEN_CREATE",
+            default=REST_FRAMEWORK["DEFAULT_THROTTLE_RATES"]["token_create"],
+        )
+    },
 }
 SPECTACULAR_SETTINGS = {
     "TITLE": "RAWSEEDS Benchmark Portal API",

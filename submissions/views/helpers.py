@@ -29,6 +29,7 @@ from django.views.decorators.http import require_http_methods
 from catalog.models import Location
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
+from portal.ratelimits import rate_limited
 from scoring.engine import readers
 from scoring.engine.align import Fit, ScaleMode, fit_corners
 from scoring.engine.data import Associations, Landmarks
@@ -262,6 +263,7 @@ def _corners_context(result: CornersResult) -> dict[str, object]:
 
 @login_required
 @require_http_methods(["GET", "POST"])
+@rate_limited("helpers")
 def helpers_page(request: HttpRequest) -> HttpResponse:
     corners_form = CornersForm(prefix="corners")
     rt_form = RTForm(prefix="rt")

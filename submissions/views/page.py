@@ -40,6 +40,7 @@ from django.views.decorators.http import require_POST, require_safe
 from catalog.models import Measure, PoseSource, pose_source_name
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
+from portal.ratelimits import rate_limited
 from scoring.engine import readers
 from scoring.engine.align import RT, ScaleMode, associated_points, fit_corners
 from scoring.engine.data import Associations, Landmarks, Trajectory, id_array
@@ -148,6 +149,7 @@ def _visible_submission(request: HttpRequest, pk: int) -> Submission:
 
 
 @require_safe
+@rate_limited("solution_page")  # its plots cost; the status block it polls is not counted
 def submission_detail(request: HttpRequest, pk: int) -> HttpResponse:
     submission = _visible_submission(request, pk)
     return render(request, "submissions/detail.html", _page_context(request, submission))

@@ -13,7 +13,7 @@ from rest_framework.test import APIClient
 from rest_framework.throttling import SimpleRateThrottle
 
 from portal.models import ApiToken
-from portal.tokens import token_authenticate, token_create
+from portal.tokens import token_authenticate, token_create, tokens_prune_revoked
 from submissions.models import Status, Submission
 from submissions.selectors import quota_of
 from tests.api.conftest import client_for, details_json, error_of, multipart
@@ -192,6 +192,32 @@ def test_the_profile_page_makes_names_shows_once_and_revokes_tokens(client, user
     assert token_authenticate(key) is None
 
 
+def test_making_tokens_on_the_profile_page_is_throttled_per_user(client, users, settings):
+    rate = settings.PAGE_THROTTLE_RATES["token_create"]["user"]
+    assert rate == settings.REST_FRAMEWORK["DEFAULT_THROTTLE_RATES"]["token_create"]  # as the API
+    limit = int(rate.split("/")[0])
+    client.force_login(users["owner"])
+    for number in range(limit):
+        made = client.post(reverse("profile"), {"action": "create", "name": f"job {number}"})
+        assert made.status_code == 200
+    refused = client.post(reverse("profile"), {"action": "create", "name": "one more"})
+    assert refused.status_code == 429
+    wait = int(refused["Retry-After"])
+    assert 1 <= wait <= 60
+    assert f"You made too many tokens just now: try again in {wait} seconds." in (
+        refused.content.decode()
+    )
+    assert refused.context["new_key"] is None
+    assert ApiToken.objects.filter(user=users["owner"]).count() == limit
+    # Revoking and reading the page are not held back, nor is another user.
+    token = ApiToken.objects.filter(user=users["owner"]).first()
+    revoked = client.post(reverse("profile"), {"action": "revoke", "token": str(token.pk)})
+    assert revoked.status_code == 302
+    assert client.get(reverse("profile")).status_code == 200
+    client.force_login(users["other"])
+    assert client.post(reverse("profile"), {"action": "create", "name": "x"}).status_code == 200
+
+
 def test_the_profile_page_shows_the_remaining_quota(client, users, laser, settings, capture):
     settings.SUBMISSION_QUOTA_PER_DAY = 5
     with capture():
@@ -203,6 +229,58 @@ def test_the_profile_page_shows_the_remaining_quota(client, users, laser, settin
     content = client.get(reverse("profile")).content.decode()
     assert "You can submit <strong>4</strong> more BSs today" in content
     assert "1 of 5 submitted since midnight UTC" in content
+
+
+# --------------------------------------------------------------------------------------------
+# Pruning revoked tokens
+
+
+def _tokens(*owners) -> list[ApiToken]:
+    return [token_create(user=owner, name=f"token {n}")[0] for n, owner in enumerate(owners)]
+
+
+def _revoked_ago(token: ApiToken, *, days: float) -> ApiToken:
+    ApiToken.objects.filter(pk=token.pk).update(
+        revoked_at=timezone.now() - timedelta(days=days),
+        created_at=timezone.now() - timedelta(days=days + 100),
+    )
+    return token
+
+
+def test_revoked_tokens_past_the_retention_are_pruned_and_active_ones_never(users, settings):
+    settings.API_TOKEN_REVOKED_RETENTION_DAYS = 30
+    old, others_old, recent, active = _tokens(
+        users["owner"], users["other"], users["owner"], users["owner"]
+    )
+    _revoked_ago(old, days=31)
+    _revoked_ago(others_old, days=400)
+    _revoked_ago(recent, days=29)
+    ApiToken.objects.filter(pk=active.pk).update(created_at=timezone.now() - timedelta(days=900))
+    assert tokens_prune_revoked() == 2
+    assert set(ApiToken.objects.values_list("pk", flat=True)) == {recent.pk, active.pk}
+    assert tokens_prune_revoked() == 0
+
+
+def test_making_a_token_prunes_its_owners_old_revoked_ones(users, settings):
+    settings.API_TOKEN_REVOKED_RETENTION_DAYS = 30
+    old, others_old, recent = _tokens(users["owner"], users["other"], users["owner"])
+    _revoked_ago(old, days=31)
+    _revoked_ago(others_old, days=31)
+    _revoked_ago(recent, days=1)
+    new, _ = token_create(user=users["owner"], name="new one")
+    # Another user's wait for the daily task.
+    assert set(ApiToken.objects.values_list("pk", flat=True)) == {others_old.pk, recent.pk, new.pk}
+
+
+def test_the_daily_task_prunes_revoked_tokens(users, settings):
+    from portal.tasks import prune_revoked_tokens
+
+    entry = settings.CELERY_BEAT_SCHEDULE["prune-revoked-tokens"]
+    assert entry["task"] == prune_revoked_tokens.name and entry["schedule"] == 24 * 3600
+    [old] = _tokens(users["owner"])
+    _revoked_ago(old, days=settings.API_TOKEN_REVOKED_RETENTION_DAYS + 1)
+    assert prune_revoked_tokens() == 1
+    assert not ApiToken.objects.filter(pk=old.pk).exists()
 
 
 # --------------------------------------------------------------------------------------------

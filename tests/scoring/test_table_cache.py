@@ -1,10 +1,12 @@
-"""The anonymous score table comes from the cache, and any change of its rows shows at once:
-every write of scoring/table.py changes the table's version, so a cached table never
-outlives the rows it shows; signed-in users' tables are never cached."""
+"""The anonymous score table and its exports come from the cache, and any change of its rows
+shows at once: every write of scoring/table.py changes the table's version, so a cached table
+never outlives the rows it shows; signed-in users' tables and exports are never cached."""
 
 from __future__ import annotations
 
 import pytest
+from django.db import connection
+from django.test.utils import CaptureQueriesContext
 
 from scoring.models import TableEntry
 from scoring.table import table_entry_mark_rescoring, table_entry_publish, table_entry_refresh
@@ -89,3 +91,54 @@ def test_signed_in_users_never_get_a_cached_table(client):
     client.logout()
     page = _page(client)
     assert "public one" in page and "hidden, renamed" not in page and "hidden one" not in page
+
+
+# --------------------------------------------------------------------------------------------
+# Exports
+
+
+def _export(client, query: str = "?format=csv") -> tuple[str, list[str]]:
+    """The export's text and the SQL it cost."""
+    with CaptureQueriesContext(connection) as queries:
+        response = client.get(TABLE + query)
+    assert response.status_code == 200
+    return response.content.decode(), [q["sql"] for q in queries.captured_queries]
+
+
+def _reads_rows(sql: list[str]) -> bool:
+    return any('FROM "scoring_tableentry"' in q and "COUNT(" not in q for q in sql)
+
+
+def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client):
+    entry = scored_bs(title="first title")
+    text, sql = _export(client)
+    assert "first title" in text and _reads_rows(sql)
+    _rename_behind_the_tables_back(entry, "second title")
+    again, sql_again = _export(client)
+    assert again == text  # the cached file
+    assert not _reads_rows(sql_again) and len(sql_again) < len(sql)
+    # Paging does not change an export; another format or view is another export.
+    assert _export(client, "?format=csv&page=2&size=25")[0] == text
+    assert "second title" in _export(client, "?format=json")[0]
+    assert "second title" in _export(client, "?format=csv&sort=-ate_mean")[0]
+    # The BS changes (its row is written anew): the next export is fresh.
+    table_entry_refresh(submission=entry.submission)
+    fresh, sql_fresh = _export(client)
+    assert "first title" in fresh and _reads_rows(sql_fresh)  # the row rewritten from its BS
+    _rename_behind_the_tables_back(entry, "third title")
+    table_entry_publish(submission=entry.submission)
+    assert "third title" in _export(client)[0]
+
+
+def test_signed_in_users_never_get_a_cached_export(client):
+    hidden = scored_bs(title="hidden one", published=False)
+    scored_bs(title="public one")
+    anonymous, _ = _export(client)
+    assert "public one" in anonymous and "hidden one" not in anonymous
+    client.force_login(hidden.submission.owner)
+    own, sql = _export(client)
+    assert "hidden one" in own and _reads_rows(sql)
+    _rename_behind_the_tables_back(hidden, "hidden, renamed")
+    assert "hidden, renamed" in _export(client)[0]
+    client.logout()
+    assert _export(client)[0] == anonymous
