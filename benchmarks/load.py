@@ -20,9 +20,10 @@ and the CPU time of each part (gunicorn, the workers, locust) beside the machine
 shared machine, what other processes took makes the figures pessimistic. Printed, never
 asserted: the exit status is 0 when the run completed, errors or not.
 
-The API's rate limits and the daily submission quota are raised for the run (a few accounts
-submit one BS after another, every request from one address): API_THROTTLE_USER,
-API_THROTTLE_ANON, SUBMISSION_QUOTA_PER_DAY in the environment of the server.
+The API's rate limits, the pages' (portal/ratelimits.py) and the daily submission quota are
+raised for the run (a few accounts submit one BS after another, every request from one
+address): API_THROTTLE_USER, API_THROTTLE_ANON, PAGE_THROTTLE_*, SUBMISSION_QUOTA_PER_DAY in
+the environment of the server.
 
 `.venv/bin/python benchmarks/load.py [--users 20,50] [--duration 60] [--bs 3000]`
 (`make bench-load`).
@@ -158,6 +159,12 @@ def environment(database: str, folder: Path) -> dict[str, str]:
         "LOG_LEVEL": "WARNING",
         "API_THROTTLE_USER": "100000/min",
         "API_THROTTLE_ANON": "100000/min",
+        # Every simulated visitor browses from one address: the page rates would stop them.
+        "PAGE_THROTTLE_EXPORT_USER": "100000/min",
+        "PAGE_THROTTLE_EXPORT_ANON": "100000/min",
+        "PAGE_THROTTLE_SOLUTION_USER": "100000/min",
+        "PAGE_THROTTLE_SOLUTION_ANON": "100000/min",
+        "PAGE_THROTTLE_HELPERS_USER": "100000/min",
         "SUBMISSION_QUOTA_PER_DAY": "100000",
         "DEBUG": "0",
     }

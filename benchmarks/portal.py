@@ -8,8 +8,9 @@ some are being re-scored, and measures are missing at realistic rates (SLE most 
 
 Then it requests the score table through Django's test client (the whole middleware stack,
 in this process) and prints, per view, the median and the fastest server time of N runs after
-a warm-up, the time spent in SQL, the number of SQL queries and the response size. The target
-is the table page under 300 ms.
+a warm-up, the time spent in SQL, the number of SQL queries, the response size and the peak of
+Python allocations; the anonymous exports also as served from the cache. The target is the
+table page under 300 ms.
 
 Figures only: nothing here passes or fails. Run it with `.venv/bin/python benchmarks/portal.py`
 (`--runs`, `--bs`; PostgreSQL from BENCH_DATABASE_URL, default postgres@127.0.0.1:5432).
@@ -23,6 +24,7 @@ import random
 import statistics
 import sys
 import time
+import tracemalloc
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -74,6 +76,11 @@ def django_setup() -> None:
     from django.conf import settings
 
     settings.ALLOWED_HOSTS = [*settings.ALLOWED_HOSTS, "testserver"]
+    # Speed, not the pages' rates (portal/ratelimits.py): one client asks every view often.
+    settings.PAGE_THROTTLE_RATES = {
+        scope: {kind: "1000000/min" for kind in rates}
+        for scope, rates in settings.PAGE_THROTTLE_RATES.items()
+    }
 
 
 def populate(count: int, seed: int = 2009) -> dict[str, int]:
@@ -208,32 +215,44 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
     }
 
 
-def measure(client, url: str, runs: int) -> dict[str, float]:
+def measure(client, url: str, runs: int, *, cached: bool = False) -> dict[str, float]:
+    """Server time of `url`: rendered afresh each time, or (`cached`) served from the cache
+    the view fills for anonymous visitors; SQL and the peak of Python allocations (MiB, by
+    tracemalloc, one more request) beside it."""
     from django.core.cache import cache
     from django.db import connection
     from django.test.utils import CaptureQueriesContext
 
     response = client.get(url)  # warm-up: templates compiled, caches filled
     assert response.status_code == 200, (url, response.status_code)
-    cache.clear()
+    if not cached:
+        cache.clear()
     with CaptureQueriesContext(connection) as captured:
         response = client.get(url)
     queries = list(captured.captured_queries)  # a view of the log, which the next request resets
     sql_ms = sum(float(q["time"]) for q in queries) * 1000.0
     times = []
     for _ in range(runs):
-        # The whole render each time: the view keeps an anonymous table in the cache
-        # (scoring.views), which would otherwise time a cache lookup (load.py sees those).
-        cache.clear()
+        # The whole render each time unless `cached`: the view keeps an anonymous table and
+        # export in the cache (scoring.views), which would otherwise time a cache lookup.
+        if not cached:
+            cache.clear()
         started = time.perf_counter()
         response = client.get(url)
         times.append((time.perf_counter() - started) * 1000.0)
+    if not cached:
+        cache.clear()
+    tracemalloc.start()
+    client.get(url)
+    peak_mib = tracemalloc.get_traced_memory()[1] / 2**20
+    tracemalloc.stop()
     return {
         "median_ms": statistics.median(times),
         "min_ms": min(times),
         "sql_ms": sql_ms,
         "queries": len(queries),
         "kib": len(response.content) / 1024.0,
+        "peak_mib": peak_mib,
     }
 
 
@@ -281,19 +300,30 @@ def main() -> None:
             ("export JSON, grouped", anonymous, "/table/?group=dataset&group=bp&format=json"),
             ("export CSV (whole view)", anonymous, "/table/?format=csv"),
             ("export LaTeX, grouped", anonymous, "/table/?group=dataset&group=bp&format=latex"),
+            ("export JSON, reviewer (10,000 rows)", reviewer, "/table/?format=json"),
             ("compare page, choices only", anonymous, "/table/compare/laser/Bicocca_2009-02-25a/"),
+        ]
+        # Anonymous exports as a second visitor gets them: from the cache.
+        cached_views = [
+            ("export JSON, anonymous, cached", anonymous, "/table/?format=json"),
+            ("export CSV, anonymous, cached", anonymous, "/table/?format=csv"),
         ]
         print()
         print(
-            f"{'view':<40} {'median ms':>10} {'min ms':>8} {'SQL ms':>8} {'queries':>8} {'KiB':>8}"
+            f"{'view':<40} {'median ms':>10} {'min ms':>8} {'SQL ms':>8} {'queries':>8} "
+            f"{'KiB':>8} {'peak MiB':>9}"
         )
         results = {}
-        for label, client, url in views:
-            figures = measure(client, url, args.runs)
+        for (label, client, url), cached in [
+            *((view, False) for view in views),
+            *((view, True) for view in cached_views),
+        ]:
+            figures = measure(client, url, args.runs, cached=cached)
             results[label] = figures
             print(
                 f"{label:<40} {figures['median_ms']:>10.1f} {figures['min_ms']:>8.1f} "
-                f"{figures['sql_ms']:>8.1f} {figures['queries']:>8d} {figures['kib']:>8.0f}"
+                f"{figures['sql_ms']:>8.1f} {figures['queries']:>8d} {figures['kib']:>8.0f} "
+                f"{figures['peak_mib']:>9.1f}"
             )
         print()
         for label in ("table, flat (50 rows, ATE ascending)", "table, grouped: BP within dataset"):

@@ -30,6 +30,16 @@ def _fresh_cache() -> None:
     cache.clear()
 
 
+@pytest.fixture
+def page_rates_lifted(settings) -> None:
+    """For a test that walks many pages from one address within a minute (every table view's
+    exports, say): the pages' rates (portal/ratelimits.py) are not what it is about."""
+    settings.PAGE_THROTTLE_RATES = {
+        scope: {kind: "1000000/min" for kind in rates}
+        for scope, rates in settings.PAGE_THROTTLE_RATES.items()
+    }
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """A transactional test must restore the migrations' rows (the role groups, the catalog):
     its flush empties them, and the post_migrate handler that re-creates the curators group

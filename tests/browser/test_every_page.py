@@ -410,7 +410,7 @@ def _session_cookie(user, base: str) -> dict[str, object]:
 
 
 def test_every_page_at_both_widths_for_every_role(browser: Browser, live_server, settings,
-                                                  tmp_path):
+                                                  tmp_path, page_rates_lifted):
     settings.MEDIA_ROOT = tmp_path / "media"
     world = _world()
     base = live_server.url
