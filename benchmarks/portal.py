@@ -13,7 +13,8 @@ Python allocations; the anonymous exports also as served from the cache. The tar
 table page under 300 ms.
 
 Figures only: nothing here passes or fails. Run it with `.venv/bin/python benchmarks/portal.py`
-(`--runs`, `--bs`; PostgreSQL from BENCH_DATABASE_URL, default postgres@127.0.0.1:5432).
+(`--runs`, `--bs`; PostgreSQL from BENCH_DATABASE_URL, default postgres@127.0.0.1:5432, the
+database's name from BENCH_DATABASE).
 """
 
 from __future__ import annotations
@@ -33,7 +34,8 @@ import psycopg
 from psycopg import sql
 
 ROOT = Path(__file__).resolve().parents[1]
-DATABASE = "rawseeds_bench"
+# Another name (BENCH_DATABASE) lets two checkouts on one server run it at once.
+DATABASE = os.environ.get("BENCH_DATABASE", "rawseeds_bench")
 TARGET_MS = 300.0
 SERVER = os.environ.get("BENCH_DATABASE_URL", "postgres://postgres@127.0.0.1:5432")
 

@@ -87,8 +87,9 @@ if DATABASES["default"]["ENGINE"] == "django.db.backends.sqlite3":
     }
     DATABASES["default"]["TEST"] = {"NAME": str(VAR_DIR / "test-portal.sqlite3")}
 DATABASES["default"]["ATOMIC_REQUESTS"] = False
-# The API's rate limits count in the cache: per process in memory by default; production
-# sets CACHE_URL (redis://...) so that every gunicorn worker counts in one place.
+# The API's and the pages' rate limits count in the cache, and it keeps the anonymous score
+# table and exports: per process in memory by default; production sets CACHE_URL
+# (redis://...) so that every gunicorn worker counts in one place.
 CACHES = {"default": env.cache("CACHE_URL", default="locmemcache://")}
 DEFAULT_AUTO_FIELD = "django.db.models.BigAutoField"
 
@@ -274,10 +275,11 @@ REST_FRAMEWORK = {
 # these; a script looping over them does within a minute. The helpers page and making a
 # token on the profile page are sign-in only: they have no anonymous rate.
 PAGE_THROTTLE_RATES = {
-    # ?format=csv|json|latex of the score table: up to EXPORT_MAX_ROWS rows each.
+    # ?format=csv|json|latex of the score table: up to EXPORT_MAX_ROWS rows, about 2 s and
+    # 80 MiB each when not cached (docs/reliability.md).
     "export": {
-        "user": env("PAGE_THROTTLE_EXPORT_USER", default="20/min"),
-        "anon": env("PAGE_THROTTLE_EXPORT_ANON", default="10/min"),
+        "user": env("PAGE_THROTTLE_EXPORT_USER", default="10/min"),
+        "anon": env("PAGE_THROTTLE_EXPORT_ANON", default="5/min"),
     },
     # A BS page, with its plots (its polled status block is not counted).
     "solution_page": {

@@ -109,7 +109,8 @@ def _reads_rows(sql: list[str]) -> bool:
     return any('FROM "scoring_tableentry"' in q and "COUNT(" not in q for q in sql)
 
 
-def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client):
+def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client,
+                                                                         page_rates_lifted):
     entry = scored_bs(title="first title")
     text, sql = _export(client)
     assert "first title" in text and _reads_rows(sql)
@@ -130,7 +131,7 @@ def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client)
     assert "third title" in _export(client)[0]
 
 
-def test_signed_in_users_never_get_a_cached_export(client):
+def test_signed_in_users_never_get_a_cached_export(client, page_rates_lifted):
     hidden = scored_bs(title="hidden one", published=False)
     scored_bs(title="public one")
     anonymous, _ = _export(client)
