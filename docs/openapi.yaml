@@ -1189,7 +1189,17 @@ paths:
         Multipart fields: `details` (JSON, see SolutionDetails, plus `draft`), one file field per item named by the item (`algorithm`, `source_code`, `full_output`, `output_format`, `features`, `associations`, `feature_procedure`, `trajectory`, `interpolation`, `rt_explanation`, `rec`, `sle_algorithm`), and SLE runs as file fields `sle_run_0`, `sle_run_1`, … described by the JSON field `sle_runs` = `[{"dataset", "kidnap"}, ...]` in the same order.
 
         With `draft` false the BS is stored and queued for scoring in one transaction, or nothing is stored (a missing item: 400 `incomplete`); this counts against the daily submission quota (429 once it is used up). With `draft` true a private draft is stored with the files given; add files with PUT .../files/{item}/, runs with POST .../runs/, then POST .../submit/.
+
+        Send an `Idempotency-Key` (a uuid4, one per submission) and retry with the same key after a 503 or a lost connection: a key this user sent before with the same request answers that request's 201 again (the same BS, `Idempotent-Replayed: true`) and stores nothing, for SUBMISSION_REQUEST_KEY_RETENTION_S (a day).
       summary: 'Create a BS from one multipart request: submitted at once, or a draft'
+      parameters:
+      - in: header
+        name: Idempotency-Key
+        schema:
+          type: string
+        description: 1 to 255 printable ASCII characters (400 otherwise), e.g. a uuid4.
+          Each user's keys are their own. The same key with other details or files
+          is refused (422 idempotency_key_reused).
       tags:
       - solutions
       requestBody:
@@ -1256,6 +1266,13 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Error'
+        '422':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          description: 'The Idempotency-Key came with another request before (idempotency_key_reused):
+            nothing was stored.'
         '429':
           description: 'Throttled: too many requests, or the daily submission quota
             is used up. Retry-After says in how many seconds to try again.'

@@ -22,8 +22,11 @@ message the form shows (`file:line: reason`); nothing of the request is stored.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import re
+from collections.abc import Mapping
 
 from django.db import transaction
 from django.http import FileResponse, Http404
@@ -47,7 +50,7 @@ from rest_framework.response import Response
 from catalog.models import BPInstance, PoseSource, pose_source_name
 from groundtruth.models import GroundTruthKind
 from portal.api import ApiView, NoNulMixin
-from portal.api.errors import ApiError
+from portal.api.errors import ApiError, ErrorSerializer
 from portal.api.parsers import JSONError, JSONParser, json_loads
 from portal.roles import is_reviewer
 from scoring.engine.errors import ScoringError
@@ -76,9 +79,13 @@ from submissions.selectors import (
 )
 from submissions.services import (
     Details,
+    IdempotencyKey,
+    RequestAnswered,
     RunUpload,
     Upload,
     missing_items,
+    request_key_answer,
+    request_key_claim,
     submission_copy,
     submission_create,
     submission_create_complete,
@@ -245,6 +252,11 @@ def _json_value(request: Request, name: str) -> object:
     return value
 
 
+def _sle_runs_value(request: Request) -> object:
+    """The sle_runs field's JSON (read once: a file part cannot be read again)."""
+    return _json_value(request, "sle_runs") if "sle_runs" in request.data else []
+
+
 def _validated(serializer: serializers.Serializer) -> dict[str, object]:
     serializer.is_valid(raise_exception=True)
     return serializer.validated_data
@@ -312,8 +324,11 @@ def _read_upload(upload: object, item: str, field: str) -> Upload:
     return Upload(name=upload.name, content=upload.read())
 
 
-def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload], dict[str, str]]:
-    """The item files and SLE runs of a new BS, and which field each file name came from."""
+def _create_uploads(
+    request: Request, specs: object
+) -> tuple[dict[str, Upload], list[RunUpload], dict[str, str]]:
+    """The item files and SLE runs (`specs`: the sle_runs field's JSON) of a new BS, and
+    which field each file name came from."""
     for name in request.data:
         if name not in TEXT_FIELDS and name not in request.FILES:
             raise ApiError(
@@ -342,7 +357,6 @@ def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload
                 "sle_run_0, sle_run_1, …",
                 field=name,
             )
-    specs = _json_value(request, "sle_runs") if "sle_runs" in request.data else []
     if not isinstance(specs, list):
         raise ApiError("sle_runs: a JSON list of {dataset, kidnap}", field="sle_runs")
     given = RunSpecSerializer(data=specs, many=True)
@@ -363,6 +377,67 @@ def _create_uploads(request: Request) -> tuple[dict[str, Upload], list[RunUpload
         fields.setdefault(safe_display_name(run_files[index].name), name)
         runs.append(RunUpload(dataset=spec["dataset"], kidnap=spec["kidnap"], upload=upload))
     return files, runs, fields
+
+
+IDEMPOTENCY_HEADER = "Idempotency-Key"
+IDEMPOTENCY_KEY_MAX_CHARS = 255
+PRINTABLE_ASCII = re.compile(r"[\x20-\x7e]*")
+
+
+def _idempotency_key(request: Request) -> str | None:
+    """The request's Idempotency-Key (None without one); a malformed one is a 400."""
+    key = request.headers.get(IDEMPOTENCY_HEADER)
+    if key is None:
+        return None
+    problem = None
+    if not key:
+        problem = "empty"
+    elif len(key) > IDEMPOTENCY_KEY_MAX_CHARS:
+        problem = f"{len(key)} characters, above the limit of {IDEMPOTENCY_KEY_MAX_CHARS}"
+    else:
+        odd = PRINTABLE_ASCII.match(key).end()
+        if odd < len(key):
+            problem = f"character {odd + 1} is U+{ord(key[odd]):04X}, not printable ASCII"
+    if problem:
+        raise ApiError(
+            f"{IDEMPOTENCY_HEADER}: {problem}; send printable ASCII of at most "
+            f"{IDEMPOTENCY_KEY_MAX_CHARS} characters, e.g. a uuid4, one per submission",
+            field=IDEMPOTENCY_HEADER,
+        )
+    return key
+
+
+def _fingerprint(details: object, specs: object, sha256s: Mapping[str, str]) -> str:
+    """What makes a creating request the same request: its details and SLE runs (as
+    parsed JSON, so spacing and key order do not count) and each file field's sha256."""
+    canonical = json.dumps(
+        {"details": details, "sle_runs": specs, "files": dict(sha256s)},
+        sort_keys=True,
+        separators=(",", ":"),
+    )
+    return hashlib.sha256(canonical.encode()).hexdigest()
+
+
+def _received_sha256s(request: Request) -> dict[str, str]:
+    """Each file field's sha256, streamed from the received upload (nothing else read)."""
+    sha256s = {}
+    for name in request.FILES:
+        if name in TEXT_FIELDS:
+            continue
+        digest = hashlib.sha256()
+        for upload in request.FILES.getlist(name):
+            for chunk in upload.chunks():
+                digest.update(chunk)
+        sha256s[name] = digest.hexdigest()
+    return sha256s
+
+
+def _read_sha256s(files: Mapping[str, Upload], runs: list[RunUpload]) -> dict[str, str]:
+    """Each file field's sha256, from the bytes `_create_uploads` read (as _received_sha256s)."""
+    sha256s = {item: hashlib.sha256(upload.content).hexdigest() for item, upload in files.items()}
+    for index, run in enumerate(runs):
+        sha256s[f"sle_run_{index}"] = hashlib.sha256(run.upload.content).hexdigest()
+    return sha256s
 
 
 # --------------------------------------------------------------------------------------------
@@ -843,43 +918,103 @@ class SolutionListView(NoNulMixin, GenericAPIView):
             "or nothing is stored (a missing item: 400 `incomplete`); this counts against the "
             "daily submission quota (429 once it is used up). With `draft` true a private "
             "draft is stored with the files given; add files with PUT .../files/{item}/, runs "
-            "with POST .../runs/, then POST .../submit/."
+            "with POST .../runs/, then POST .../submit/.\n\n"
+            "Send an `Idempotency-Key` (a uuid4, one per submission) and retry with the same "
+            "key after a 503 or a lost connection: a key this user sent before with the same "
+            "request answers that request's 201 again (the same BS, `Idempotent-Replayed: "
+            "true`) and stores nothing, for SUBMISSION_REQUEST_KEY_RETENTION_S (a day)."
         ),
+        parameters=[
+            OpenApiParameter(
+                IDEMPOTENCY_HEADER,
+                OpenApiTypes.STR,
+                OpenApiParameter.HEADER,
+                description=(
+                    f"1 to {IDEMPOTENCY_KEY_MAX_CHARS} printable ASCII characters (400 "
+                    "otherwise), e.g. a uuid4. Each user's keys are their own. The same key "
+                    "with other details or files is refused (422 idempotency_key_reused)."
+                ),
+            )
+        ],
         request={"multipart/form-data": NewSolutionSerializer},
-        responses={201: SolutionSerializer},
+        responses={
+            201: SolutionSerializer,
+            422: OpenApiResponse(
+                ErrorSerializer,
+                description="The Idempotency-Key came with another request before "
+                "(idempotency_key_reused): nothing was stored.",
+            ),
+        },
     )
     def post(self, request: Request) -> Response:
         if not request.user.is_authenticated:
             raise exceptions.NotAuthenticated()
+        key = _idempotency_key(request)
         if "details" not in request.data and "details" not in request.FILES:
             raise ApiError("details: the BS's details (JSON) are required", field="details")
-        data = _validated(NewSolutionDetailsSerializer(data=_json_value(request, "details")))
+        given = _json_value(request, "details")
+        if key is not None:
+            # A retry of a request whose answer was lost: the first answer, nothing new (and
+            # before the quota, which the first request may have used up).
+            first = request_key_answer(
+                owner=request.user,
+                key=key,
+                fingerprint=lambda: _fingerprint(
+                    given, _sle_runs_value(request), _received_sha256s(request)
+                ),
+            )
+            if first is not None:
+                return _created_response(request, first, replayed=True)
+        data = _validated(NewSolutionDetailsSerializer(data=given))
         if not data["draft"]:
             submission_quota_check(user=request.user)  # before any file is read
-        files, runs, fields = _create_uploads(request)
+        specs = _sle_runs_value(request)
+        files, runs, fields = _create_uploads(request, specs)
         details = _details_of(data)
-        if data["draft"]:
-            submission = _create_draft(request, details, files, runs)
-        else:
-            try:
+        idempotency_key = None
+        if key is not None:
+            fingerprint = _fingerprint(given, specs, _read_sha256s(files, runs))
+            idempotency_key = IdempotencyKey(key=key, fingerprint=fingerprint)
+        try:
+            if data["draft"]:
+                submission = _create_draft(request, details, files, runs, idempotency_key)
+            else:
                 submission = submission_create_complete(
-                    owner=request.user, details=details, files=files, runs=runs
+                    owner=request.user,
+                    details=details,
+                    files=files,
+                    runs=runs,
+                    idempotency_key=idempotency_key,
                 )
-            except ScoringError as error:
-                raise ApiError.from_scoring_error(error, field=fields.get(error.file)) from error
-        response = _solution_response(request, submission.pk, status.HTTP_201_CREATED)
-        response["Location"] = reverse("api:solution", args=[submission.pk])
-        return response
+        except RequestAnswered as answered:  # a concurrent request with the key came first
+            return _created_response(request, answered.submission, replayed=True)
+        except ScoringError as error:
+            raise ApiError.from_scoring_error(error, field=fields.get(error.file)) from error
+        return _created_response(request, submission)
+
+
+def _created_response(request: Request, submission: Submission, *, replayed: bool = False):
+    response = _solution_response(request, submission.pk, status.HTTP_201_CREATED)
+    response["Location"] = reverse("api:solution", args=[submission.pk])
+    if replayed:
+        response["Idempotent-Replayed"] = "true"
+    return response
 
 
 def _create_draft(
-    request: Request, details: Details, files: dict[str, Upload], runs: list[RunUpload]
+    request: Request,
+    details: Details,
+    files: dict[str, Upload],
+    runs: list[RunUpload],
+    idempotency_key: IdempotencyKey | None,
 ) -> Submission:
     """A draft with the files given, all or nothing (the files of a refused request go)."""
     stored: list[SubmissionFile | LocalizationRun] = []
     try:
         with transaction.atomic():
             submission = submission_create(owner=request.user, details=details)
+            if idempotency_key is not None:
+                request_key_claim(submission=submission, idempotency_key=idempotency_key)
             for item, upload in files.items():
                 try:
                     stored.append(

@@ -223,3 +223,28 @@ class LocalizationRun(models.Model):
 
     def __str__(self) -> str:
         return f"SLE run {self.dataset.key}@{self.kidnap}"
+
+
+class RequestKey(models.Model):
+    """An `Idempotency-Key` of the API request that created `submission`, with a fingerprint
+    of that request, so that its retries get the same BS instead of a second one.
+
+    Written in the transaction that creates the BS: a COMMIT lost on the way loses both, and
+    a concurrent duplicate waits on the unique constraint until the first request ends.
+    """
+
+    owner = models.ForeignKey(settings.AUTH_USER_MODEL, on_delete=models.CASCADE, related_name="+")
+    key = models.CharField(max_length=255)
+    fingerprint = models.CharField(
+        max_length=64, help_text="sha256 of the request's details, SLE runs and files' sha256s."
+    )
+    submission = models.ForeignKey(Submission, on_delete=models.CASCADE, related_name="+")
+    created_at = models.DateTimeField(auto_now_add=True, db_index=True)
+
+    class Meta:
+        constraints = [
+            models.UniqueConstraint(fields=["owner", "key"], name="one_request_per_key")
+        ]
+
+    def __str__(self) -> str:
+        return f"request key {self.key!r} of {self.submission}"

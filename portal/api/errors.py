@@ -19,7 +19,7 @@ file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain'
 | scoring.engine FormatError (a refused file) | 400 | `bad_file` |
 | any other engine error (files that cannot be scored together) | 400 | `invalid` |
 | SubmissionQuotaExceeded (the daily quota) | 429 | `throttled`, with `Retry-After` |
-| SubmissionError | 400 (403: permission_denied; 409: not_draft, not_copyable, ...) | `.code` |
+| SubmissionError | 400 (403: permission_denied; 409: not_draft, ...; 422: see below) | `.code` |
 | SubmissionNotFound, Http404 | 404 | `not_found` |
 | GroundTruthError | 400 | `ground_truth_refused` |
 | TableParamError | 400 | `invalid_parameter` (field: the parameter) |
@@ -30,6 +30,7 @@ file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain'
 | Throttled | 429 | `throttled`, with `Retry-After` (seconds) |
 | a request above REQUEST_MAX_BYTES, a JSON body above API_JSON_MAX_BYTES | 413 | `too_large` |
 | a JSON body not an object, nested too deep, or not JSON (parsers.py) | 400 | `parse_error` |
+| an Idempotency-Key sent before with another request | 422 | `idempotency_key_reused` |
 | a path holding a NUL (portal/paths.py) | 404 | `not_found` |
 | database unreachable (portal/unavailable.py) | 503 | `unavailable`, with `Retry-After` |
 | DRF ValidationError | 400 | `invalid`, with the first field |
@@ -61,6 +62,8 @@ from submissions.selectors import SubmissionNotFound
 from submissions.services import SubmissionError, SubmissionInvalid, SubmissionQuotaExceeded
 
 CONFLICT_CODES = frozenset({"not_draft", "not_scored", "not_admissible", "not_copyable"})
+# The request is well formed, but its Idempotency-Key came with another request before.
+UNPROCESSABLE_CODES = frozenset({"idempotency_key_reused"})
 # SubmissionError.field (the services' and the form's names) → the API's input names.
 SUBMISSION_FIELDS = {
     "bp_instance": "bp",
@@ -165,6 +168,8 @@ def _response_for(exc: Exception) -> tuple[int, dict[str, Any], dict[str, str]] 
             code = 403
         elif exc.code in CONFLICT_CODES:
             code = 409
+        elif exc.code in UNPROCESSABLE_CODES:
+            code = 422
         else:
             code = 400
         body = error_body(exc.code, exc.message, field=_submission_field(exc))

@@ -184,6 +184,9 @@ SCORING_MAX_ATTEMPTS = env.int("SCORING_MAX_ATTEMPTS", default=3)
 SCORING_LEASE_S = env.int("SCORING_LEASE_S", default=660)  # above the hard time limit
 SCORING_QUEUE_LEASE_S = env.int("SCORING_QUEUE_LEASE_S", default=900)
 SCORING_SWEEP_INTERVAL_S = env.int("SCORING_SWEEP_INTERVAL_S", default=60)
+# An Idempotency-Key of POST /api/v1/solutions/ answers its retries with the same BS for this
+# long (a client retries within minutes; a day covers one left running overnight).
+SUBMISSION_REQUEST_KEY_RETENTION_S = env.int("SUBMISSION_REQUEST_KEY_RETENTION_S", default=86400)
 
 EMAIL_BACKEND = env("EMAIL_BACKEND", default="django.core.mail.backends.console.EmailBackend")
 DEFAULT_FROM_EMAIL = env("DEFAULT_FROM_EMAIL", default="portal@rawseeds.invalid")
@@ -225,6 +228,10 @@ CELERY_BEAT_SCHEDULE: dict[str, dict[str, object]] = {
     "sweep-stuck-submissions": {
         "task": "scoring.tasks.sweep_stuck_submissions",
         "schedule": SCORING_SWEEP_INTERVAL_S,
+    },
+    "prune-request-keys": {
+        "task": "submissions.tasks.prune_request_keys",
+        "schedule": 3600,
     },
 }
 
