@@ -6,6 +6,10 @@ answers that are not the API's (an HTML error page of a proxy). A 429 is retried
 the `Retry-After` the server asked for, unless that is 5 minutes or more away (the daily
 submission quota resets at midnight UTC): then its message is said at once.
 
+A submission carries an `Idempotency-Key` (a uuid4 of its own) and is retried with it after a
+503 (its `Retry-After`) or a lost connection, up to UNAVAILABLE_RETRIES times: the portal
+answers a key it has seen with the BS it made then, so a retry never stores a BS twice.
+
 Uploads stream from disk: `MultipartBody` writes the multipart/form-data body piece by piece
 (its length known in advance, so no chunked encoding, which WSGI servers do not read) and
 reports every piece it sent, for a progress bar.
@@ -18,6 +22,7 @@ import json
 import secrets
 import time
 import urllib.parse
+import uuid
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
@@ -28,6 +33,8 @@ API = "/api/v1"
 TIMEOUT_S = 60.0
 UPLOAD_TIMEOUT_S = 600.0  # a slow line sending a few hundred MB of full output
 MAX_RETRY_AFTER_S = 300.0
+UNAVAILABLE_RETRIES = 3  # of a request with an Idempotency-Key, after a 503 or a lost link
+IDEMPOTENCY_HEADER = "Idempotency-Key"
 CHUNK_BYTES = 64 * 1024
 # Refused input, the user's to fix: exit 2 (everything else from the server is exit 1).
 BAD_INPUT_STATUSES = frozenset({400, 409, 413, 415, 422})
@@ -231,10 +238,13 @@ class Portal:
         **kwargs: object,
     ) -> requests.Response:
         """One request, retried once after a 429's Retry-After (unless that is
-        MAX_RETRY_AFTER_S or more away); anything unexpected raises."""
+        MAX_RETRY_AFTER_S or more away) and, when it carries an Idempotency-Key (so that the
+        portal answers a repeat with the first answer), after a 503 or a lost connection;
+        anything unexpected raises."""
         headers = dict(kwargs.pop("headers", None) or {})
         url = path if path.startswith(("http://", "https://")) else self.url + path
         throttled = False
+        retries = UNAVAILABLE_RETRIES if IDEMPOTENCY_HEADER in headers else 0
         while True:
             if self.token:
                 headers["Authorization"] = f"Token {self.token}"
@@ -246,8 +256,18 @@ class Portal:
                 response = self.session.request(
                     method, url, headers=headers, timeout=timeout, allow_redirects=False, **kwargs
                 )
+            except requests.ConnectionError as error:
+                if retries <= 0:
+                    raise ClientError(f"cannot reach {self.url}: {_reason(error)}") from None
+                retries -= 1
+                time.sleep(1.0)
+                continue
             except requests.RequestException as error:
                 raise ClientError(f"cannot reach {self.url}: {_reason(error)}") from None
+            if response.status_code == 503 and retries > 0:
+                retries -= 1
+                time.sleep(retry_after_seconds(response.headers.get("Retry-After")))
+                continue
             if response.status_code == 429 and not throttled:
                 throttled = True
                 wait = retry_after_seconds(response.headers.get("Retry-After"))
@@ -307,11 +327,13 @@ class Portal:
         if sle_runs:
             fields.append(("sle_runs", json.dumps(list(sle_runs))))
         body = MultipartBody(fields, files, progress)
+        # One key per submission, the same on each retry of it (see `request`).
+        key = str(uuid.uuid4())
         return self.json(
             "POST",
             f"{API}/solutions/",
             data=body,
-            headers={"Content-Type": body.content_type},
+            headers={"Content-Type": body.content_type, IDEMPOTENCY_HEADER: key},
             expect=(201,),
             timeout=UPLOAD_TIMEOUT_S,
         )

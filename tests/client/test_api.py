@@ -11,6 +11,7 @@ import json
 import os
 import stat
 import threading
+import uuid
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
@@ -35,6 +36,7 @@ from rawseeds_client.config import (
 from tests.client.conftest import ROOT
 
 EXAMPLE = ROOT / "examples" / "demo-submission"
+DROP = 0  # a scripted "status" that closes the connection without answering
 
 
 @dataclass
@@ -73,6 +75,9 @@ def portal() -> Iterator[FakePortal]:
             body = self.rfile.read(length) if length else b""
             fake.seen.append(Seen(self.command, self.path, dict(self.headers), body))
             status, headers, payload = fake.answers.pop(0)
+            if status == DROP:  # the link breaks before any answer
+                self.close_connection = True
+                return
             data = payload if isinstance(payload, bytes) else json.dumps(payload).encode()
             self.send_response(status)
             headers = {name.replace("_", "-"): value for name, value in headers.items()}
@@ -238,6 +243,39 @@ def test_a_429_is_retried_once_after_its_retry_after(portal, tmp_path, no_sleep)
     with pytest.raises(ClientError) as caught:
         Portal(portal.url, "k").solution_status(8)
     assert str(caught.value) == quota and no_sleep == [7.0, 3.0] and len(portal.seen) == 5
+
+
+def test_a_submission_is_retried_with_its_key_after_a_503_or_a_lost_connection(
+    portal, tmp_path, no_sleep
+):
+    path = tmp_path / "rec.csv"
+    path.write_bytes(b"1.0 0.5\n")
+    client = Portal(portal.url, "k")
+    portal.error(503, "unavailable", "the database is unavailable", {"Retry-After": "5"})
+    portal.answer(DROP)
+    portal.answer(201, {"id": 9})
+    assert client.solution_create(details={}, files=[("rec", path)]) == {"id": 9}
+    assert no_sleep == [5.0, 1.0]
+    keys = {seen.headers["Idempotency-Key"] for seen in portal.seen}
+    (key,) = keys  # one key, sent again on each retry
+    assert uuid.UUID(key).version == 4
+    assert len({seen.body for seen in portal.seen}) == 1  # sent whole again
+
+    portal.answer(201, {"id": 10})
+    client.solution_create(details={}, files=[("rec", path)])
+    assert portal.seen[-1].headers["Idempotency-Key"] != key  # a new submission, a new key
+
+    for _ in range(client_api.UNAVAILABLE_RETRIES + 1):
+        portal.error(503, "unavailable", "the database is unavailable", {"Retry-After": "5"})
+    with pytest.raises(ClientError) as caught:
+        client.solution_create(details={}, files=[("rec", path)])
+    assert caught.value.status == 503 and len(portal.seen) == 4 + 1 + client_api.UNAVAILABLE_RETRIES
+
+    # Without a key nothing is sent twice: a read says the 503 at once.
+    portal.error(503, "unavailable", "the database is unavailable", {"Retry-After": "5"})
+    with pytest.raises(ClientError):
+        client.solution_status(9)
+    assert "Idempotency-Key" not in portal.seen[-1].headers and not portal.answers
 
 
 def test_retry_after_in_seconds_or_as_a_date():
