@@ -21,3 +21,7 @@ urlpatterns = [
     path("admin/login/", security.admin_login),
     path("admin/", admin.site.urls),
 ]
+
+# A database error outside any view (a middleware's, the session's save) reaches only these.
+handler400 = "portal.unavailable.bad_request"
+handler500 = "portal.unavailable.server_error"
