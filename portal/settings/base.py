@@ -191,6 +191,9 @@ SCORING_MAX_ATTEMPTS = env.int("SCORING_MAX_ATTEMPTS", default=3)
 SCORING_LEASE_S = env.int("SCORING_LEASE_S", default=660)  # above the hard time limit
 SCORING_QUEUE_LEASE_S = env.int("SCORING_QUEUE_LEASE_S", default=900)
 SCORING_SWEEP_INTERVAL_S = env.int("SCORING_SWEEP_INTERVAL_S", default=60)
+# An Idempotency-Key of POST /api/v1/solutions/ answers its retries with the same BS for this
+# long (a client retries within minutes; a day covers one left running overnight).
+SUBMISSION_REQUEST_KEY_RETENTION_S = env.int("SUBMISSION_REQUEST_KEY_RETENTION_S", default=86400)
 
 # A revoked API token is kept this long (its owner sees when it was revoked), then deleted:
 # by a daily task (CELERY_BEAT_SCHEDULE) and whenever its owner makes a new token
@@ -241,6 +244,10 @@ CELERY_BEAT_SCHEDULE: dict[str, dict[str, object]] = {
     "prune-revoked-tokens": {
         "task": "portal.tasks.prune_revoked_tokens",
         "schedule": 24 * 3600,
+    },
+    "prune-request-keys": {
+        "task": "submissions.tasks.prune_request_keys",
+        "schedule": 3600,
     },
 }
 
