@@ -263,10 +263,12 @@ def test_a_json_body_above_the_limit_is_a_413_before_it_is_decoded(sweep_world, 
     curator, _ = sweep_world
     client = Client()
     client.force_login(curator)
+    # A multipart field above the limit is refused as a JSON body is (issue #12, item 4).
     response = client.post("/api/v1/solutions/", {"details": body.decode()})
-    assert response.status_code == 400
+    assert response.status_code == 413
     error = response.json()["error"]
-    assert error["field"] == "details" and "above the limit of 1000 bytes" in error["message"]
+    assert error["code"] == "too_large" and error["field"] == "details"
+    assert "above the limit of 1000 bytes" in error["message"]
 
 
 def test_json_nesting_is_counted_on_the_bytes_outside_strings():
