@@ -9,17 +9,20 @@ import re
 import numpy as np
 import pytest
 from django.urls import reverse
+from django.utils.html import escape
 
 from catalog.models import BPInstance
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
 from portal.demo import demo_benchmark_seed, demo_solutions
+from scoring.charts import MAX_POINTS, break_gaps, every
 from scoring.engine import readers
 from scoring.engine.align import fit_corners
 from scoring.models import Score
 from scoring.selectors import score_arrays
 from scoring.services import submission_score
 from submissions.models import DATA_ITEMS, Item, Status, Submission
+from submissions.presenters.values import value_of
 from submissions.services import (
     Details,
     RunUpload,
@@ -27,7 +30,6 @@ from submissions.services import (
     submission_create,
     submission_create_complete,
 )
-from submissions.views.page import MAX_POINTS, break_gaps, every, value_of
 from tests.factories import ReviewerFactory, UserFactory
 from tests.uploads import tar_gz
 
@@ -146,7 +148,11 @@ def test_the_page_shows_the_15_items(client, scored, laser):
     assert "RT source: submitted value" in html
     assert f"x = {laser.rt.x:.6g} m" in html
     assert "scale known" in html
-    assert "laser scanners" in html.lower() or "laser" in html  # sensor streams
+    # Item 4's sensor streams: the row names each stream the BS used, and only those.
+    used = list(scored.sensor_streams.all())
+    assert {stream.key for stream in used} == set(laser.sensor_streams) != set()
+    shown = re.search(r"<td>Sensor streams used</td><td>(.*?)</td>", html).group(1)
+    assert shown == ", ".join(escape(stream.name) for stream in used)
     for run in scored.localization_runs.all():
         assert reverse("submissions:run_download", args=[scored.pk, run.pk]) in html
         assert run.original_name in html
