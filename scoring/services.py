@@ -27,9 +27,8 @@ from django.utils import timezone
 from catalog.models import Measure
 from groundtruth.models import GroundTruthVersion
 from scoring.engine import ENGINE_VERSION
-from scoring.engine.align import RT, ScaleMode, fit_corners
+from scoring.engine.align import RT, ScaleMode, fit_corners, usable_associations
 from scoring.engine.ate import ate
-from scoring.engine.data import Associations, Landmarks
 from scoring.engine.errors import ScoringError
 from scoring.engine.me import me
 from scoring.engine.rec import rec
@@ -209,27 +208,6 @@ def _rt_of(submission: Submission) -> RT | None:
     return None
 
 
-def _usable_associations(
-    associations: Associations, corners: Landmarks
-) -> tuple[Associations, list[str]]:
-    """Drop associations to corners the current mappingGT no longer has (and say which)."""
-    known = np.isin(associations.gt_ids, corners.ids)
-    dropped = [str(i) for i in np.asarray(associations.gt_ids)[~known]]
-    if not dropped:
-        return associations, []
-    rows = np.flatnonzero(known)
-    return (
-        Associations(
-            gt_ids=np.asarray(associations.gt_ids)[rows],
-            rec_ids=np.asarray(associations.rec_ids)[rows],
-            origin=type(associations.origin)(
-                associations.name, lambda row: associations.origin.line_of(int(rows[row]))
-            ),
-        ),
-        dropped,
-    )
-
-
 def score_measures(
     submission: Submission,
     material: Material,
@@ -253,7 +231,7 @@ def score_measures(
 
     def corner_fit():
         if "fit" not in corner_fit_cache:
-            usable, dropped = _usable_associations(material.associations, truth.corners())
+            usable, dropped = usable_associations(material.associations, truth.corners())
             try:
                 fit = fit_corners(material.features, truth.corners(), usable, scale=scale)
             except ScoringError as error:
@@ -351,7 +329,7 @@ def score_measures(
 
             def compute_me():
                 corners = truth.corners()
-                usable, dropped_me = _usable_associations(material.associations, corners)
+                usable, dropped_me = usable_associations(material.associations, corners)
                 result = me(material.features, corners, usable, scale=scale)
                 summary = result.summary()
                 summary["dropped_associations"] = dropped_me

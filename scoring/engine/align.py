@@ -195,6 +195,28 @@ def associated_points(
     return features.xy[feature_rows], corners.xy[corner_rows]
 
 
+def usable_associations(
+    associations: Associations, corners: Landmarks
+) -> tuple[Associations, list[str]]:
+    """The associations naming corners the mappingGT version has, and the gt_ids of those
+    dropped (a corner an amendment removed); line numbers still name the file's lines."""
+    known = np.isin(associations.gt_ids, corners.ids)
+    dropped = [str(i) for i in np.asarray(associations.gt_ids)[~known]]
+    if not dropped:
+        return associations, []
+    rows = np.flatnonzero(known)
+    return (
+        Associations(
+            gt_ids=np.asarray(associations.gt_ids)[rows],
+            rec_ids=np.asarray(associations.rec_ids)[rows],
+            origin=type(associations.origin)(
+                associations.name, lambda row: associations.origin.line_of(int(rows[row]))
+            ),
+        ),
+        dropped,
+    )
+
+
 def _rows_of(
     landmarks: Landmarks, ids: np.ndarray, associations: Associations, what: str
 ) -> np.ndarray:
