@@ -15,8 +15,8 @@ production refuses to start without a shared cache (CACHE_URL, see settings/prod
 The Content-Security-Policy (CSP_DIRECTIVES) is sent on every answer, in every setting, so the
 browser tests run the pages under it. Scripts are static files; an inline one would need the
 request's nonce (`{{ csp_nonce }}` in templates, from the `csp_nonce` context processor).
-Plotly charts are JSON data blocks drawn by static/js/charts.js (submissions.views.page.
-figure_html); Swagger UI's start-up script is served by its view (the split view).
+Plotly charts are JSON data blocks drawn by static/js/charts.js (scoring.charts.figure_html);
+Swagger UI's start-up script is served by its view (the split view).
 """
 
 from __future__ import annotations

@@ -4,21 +4,19 @@ Views stay thin: what a user may see and how rows are grouped, sorted and filter
 `scoring.leaderboard`'s answers; a bad parameter (`TableParamError`) becomes a 400 here. What is
 left in this module is presentation: the cells as shown (4 significant digits, the exact value
 and the whole D4.1 vector in the `title` attribute and in an expandable <details>), the header
-links that keep the view's other parameters, and the comparison's plots, drawn server-side
-with plotly's Python API (plotly.js comes from `submissions:plotly_js`).
+links that keep the view's other parameters, and what the comparison plots (its figures are
+`scoring.charts`'; plotly.js comes from `submissions:plotly_js`).
 """
 
 from __future__ import annotations
 
 import hashlib
 import html
-import math
 from dataclasses import dataclass, field, replace
 from urllib.parse import urlencode
 
 import numpy as np
 import plotly
-import plotly.graph_objects as go
 from django.core.cache import cache
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import get_object_or_404, render
@@ -30,6 +28,7 @@ from django.views.decorators.http import require_safe
 from catalog.models import POSE_SOURCE_NAMES, BPInstance, pose_source_name
 from groundtruth.models import GroundTruthKind
 from portal.ratelimits import rate_limit_hit, too_many_requests
+from scoring.charts import error_figure, figure_html, trajectory_figure
 from scoring.leaderboard import (
     ATE_SOURCES,
     COLUMNS,
@@ -65,13 +64,11 @@ from scoring.leaderboard import (
 from scoring.numbers import figure_text
 from scoring.selectors import score_arrays
 from scoring.table import table_version
-from submissions.views.page import break_gaps, figure_html, style_figure
 
 # The table of a view is kept this long in the cache at most; a change of any row makes a
 # new key at once (scoring.table.table_version): the limit only bounds what a catalog edit
 # (a dataset's name) leaves stale.
 TABLE_CACHE_S = 300
-MAX_LINE_POINTS = 3_000  # per plotted line on the comparison page (numpy slicing)
 # One colour per compared BS (MAX_COMPARE of them), the poseGT in grey beneath.
 PALETTE = (
     "#0b5cad",
@@ -455,11 +452,6 @@ def _table_html(params: TableParams, common: dict) -> str:
 # The comparison per BP instance
 
 
-def thin(n: int, limit: int = MAX_LINE_POINTS) -> slice:
-    """A stride keeping at most `limit` of n points."""
-    return slice(None, None, max(1, math.ceil(n / limit)))
-
-
 @dataclass
 class Compared:
     """One chosen BS on the comparison page."""
@@ -470,90 +462,27 @@ class Compared:
     pose_version: object | None
     note: str = ""
 
+    @property
+    def name(self) -> str:
+        return trace_name(self.row.row)
+
+    @property
+    def pose_key(self) -> object:
+        return getattr(self.pose_version, "pk", None)
+
+    @property
+    def pose_label(self) -> str:
+        version = self.pose_version
+        if version is None:
+            return "poseGT"
+        return f"poseGT {source_name(version.series.source)} v{version.number}"
+
 
 def trace_name(row: TableRow) -> str:
     """A BS's legend entry; plotly.js reads a few HTML tags in names, so the title is escaped.
     Only &, < and >: plotly.js turns `&amp;`, `&lt;` and `&gt;` back into characters but not
     `&quot;`, which a title's quote would otherwise show as, literally, in the legend."""
     return html.escape(f"#{row.submission_id} {row.title}", quote=False)
-
-
-def trajectory_figure(compared: list[Compared]) -> go.Figure:
-    """The chosen BSs' trajectories (after RT, at the poseGT instants they were scored at)
-    over the poseGT: one line per poseGT version involved, then one per BS."""
-    fig = go.Figure()
-    drawn: set[object] = set()
-    with_arrays = [c for c in compared if "estimate_xy" in c.arrays]
-    # The poseGT line: from the BS scored over most of it, per poseGT version.
-    for item in sorted(with_arrays, key=lambda c: -len(c.arrays["t"])):
-        version = item.pose_version
-        key = getattr(version, "pk", None)
-        if key in drawn or "ground_truth_xy" not in item.arrays:
-            continue
-        drawn.add(key)
-        t, gt = item.arrays["t"], item.arrays["ground_truth_xy"]
-        keep = thin(len(t))
-        _, x, y = break_gaps(t[keep], gt[keep, 0], gt[keep, 1])
-        label = (
-            f"poseGT {source_name(version.series.source)} v{version.number}"
-            if version is not None
-            else "poseGT"
-        )
-        fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=y,
-                mode="lines",
-                name=label,
-                line={"color": "#adb5bd", "width": 4},
-                meta="poseGT",
-            )
-        )
-    for item in with_arrays:
-        t, xy = item.arrays["t"], item.arrays["estimate_xy"]
-        keep = thin(len(t))
-        _, x, y = break_gaps(t[keep], xy[keep, 0], xy[keep, 1])
-        fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=y,
-                mode="lines",
-                name=trace_name(item.row.row),
-                line={"color": item.color, "width": 1.5},
-                meta="bs",
-            )
-        )
-    style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
-    fig.update_yaxes(scaleanchor="x", scaleratio=1)
-    return fig
-
-
-def error_figure(compared: list[Compared]) -> go.Figure:
-    """ATE d_j over time of each chosen BS, on a common time axis."""
-    fig = go.Figure()
-    with_arrays = [c for c in compared if "errors" in c.arrays and len(c.arrays["t"])]
-    origin = min((float(c.arrays["t"][0]) for c in with_arrays), default=0.0)
-    for item in with_arrays:
-        t, errors = item.arrays["t"], item.arrays["errors"]
-        keep = thin(len(t))
-        x, y = break_gaps(t[keep] - origin, errors[keep])
-        fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=y,
-                mode="lines",
-                name=trace_name(item.row.row),
-                line={"color": item.color, "width": 1.2},
-                meta="bs",
-            )
-        )
-    style_figure(
-        fig,
-        xaxis_title=f"time (s after {origin:.6f})",
-        yaxis_title="ATE translation error d_j (m)",
-        yaxis_rangemode="tozero",
-    )
-    return fig
 
 
 @dataclass(frozen=True)

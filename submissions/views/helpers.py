@@ -16,7 +16,6 @@ import math
 
 import numpy as np
 import plotly
-import plotly.graph_objects as go
 from django import forms
 from django.conf import settings
 from django.contrib.auth.decorators import login_required
@@ -30,6 +29,7 @@ from catalog.models import Location
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
 from portal.ratelimits import rate_limited
+from scoring.charts import map_figure, segments_chart
 from scoring.engine import readers
 from scoring.engine.align import Fit, ScaleMode, fit_corners
 from scoring.engine.data import Associations, Landmarks
@@ -43,7 +43,7 @@ from scoring.engine.maps import (
     corners_text,
 )
 from scoring.engine.uploads import safe_display_name
-from submissions.views.page import figure_html, map_figure, style_figure, value_of
+from submissions.presenters.values import value_of
 
 
 class CornersForm(forms.Form):
@@ -209,30 +209,6 @@ def _rt_rows(fit: Fit) -> list[tuple[str, object, str]]:
     ]
 
 
-def _segments_chart(result: CornersResult) -> str:
-    ends = result.segments.ends
-    gap = np.full(len(ends), np.nan)
-    x = np.column_stack([ends[:, 0, 0], ends[:, 1, 0], gap]).ravel()
-    y = np.column_stack([ends[:, 0, 1], ends[:, 1, 1], gap]).ravel()
-    corners = result.corners
-    fig = go.Figure()
-    fig.add_trace(go.Scatter(x=x, y=y, mode="lines", name="segments", line={"color": "#868e96"}))
-    fig.add_trace(
-        go.Scatter(
-            x=corners.xy[:, 0],
-            y=corners.xy[:, 1],
-            mode="markers+text",
-            text=corners.ids,
-            textposition="top right",
-            name="derived corners",
-            marker={"color": "#d9480f", "size": 8},
-        )
-    )
-    style_figure(fig, xaxis_title="x (m)", yaxis_title="y (m)")
-    fig.update_yaxes(scaleanchor="x", scaleratio=1)
-    return figure_html(fig, "helper-segments", height=460)
-
-
 def _corner_file(result: CornersResult, upload_name: str) -> HttpResponse:
     stem = safe_display_name(upload_name).rsplit(".", 1)[0] or "segments"
     response = HttpResponse(corners_text(result.corners), content_type="text/plain; charset=utf-8")
@@ -257,7 +233,7 @@ def _corners_context(result: CornersResult) -> dict[str, object]:
         "corners_result": result,
         "corners_rows": rows,
         "corners_text": corners_text(result.corners),
-        "corners_chart": _segments_chart(result) if len(result) else "",
+        "corners_chart": segments_chart(result, div_id="helper-segments") if len(result) else "",
     }
 
 

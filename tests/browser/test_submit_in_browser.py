@@ -28,7 +28,7 @@ from groundtruth.selectors import series_current_version, version_content
 from portal.demo import demo_benchmark_seed, demo_solutions
 from scoring.models import Score
 from submissions.models import Item, RTSource, Status, Submission, SubmissionFile
-from submissions.views.page import value_of
+from submissions.presenters.values import value_of
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 

@@ -14,6 +14,7 @@ from django.db import connection
 from django.test.utils import CaptureQueriesContext
 from django.urls import reverse
 
+from scoring.charts import MAX_COMPARE_POINTS, error_figure, trajectory_figure
 from scoring.latex import latex_text
 from scoring.leaderboard import (
     COLUMNS,
@@ -31,7 +32,7 @@ from scoring.leaderboard import (
     table_params_from_query,
 )
 from scoring.models import TableEntry
-from scoring.views import MAX_LINE_POINTS, Compared, error_figure, row_view, trajectory_figure
+from scoring.views import Compared, row_view
 from tests.factories import CuratorFactory, ReviewerFactory, UserFactory
 from tests.scoring.factories_table import many_scored, scored_bs
 
@@ -829,7 +830,7 @@ def test_compare_lines_are_downsampled_to_the_bound():
     assert [trace.meta for trace in trajectory.data] == ["poseGT", "bs", "bs", "bs"]
     assert len(errors.data) == 3
     for trace in (*trajectory.data, *errors.data):
-        assert len(trace.x) <= MAX_LINE_POINTS
+        assert len(trace.x) <= MAX_COMPARE_POINTS
 
 
 def test_the_home_page_and_the_nav_link_to_the_table(client):

@@ -17,7 +17,7 @@ from scoring.engine import readers
 from scoring.engine.maps import MAX_CORNERS, MAX_SEGMENTS
 from scoring.engine.se2 import rotate
 from submissions.models import Submission
-from submissions.views.page import value_of
+from submissions.presenters.values import value_of
 from tests.factories import UserFactory
 
 pytestmark = pytest.mark.django_db
