@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 from datetime import timedelta
+from functools import partial
 
 from django.conf import settings
 from django.core.mail import send_mail
@@ -19,13 +20,18 @@ from django.db.models import Q, QuerySet
 from django.utils import timezone
 
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from scoring.lease import Lease, TakenOver, lease_claim, lease_end, lease_sweep
 from scoring.material import current_ground_truth, submission_material
+from scoring.measuring import MANDATORY, Outcome, score_measures
 from scoring.models import Rescoring, RescoringEntry, RescoringStatus, TableEntry
-from scoring.services import MANDATORY, Outcome, TakenOver, score_measures
 from scoring.table import table_entry_mark_rescoring, table_entry_refresh
 from submissions.models import Item, RTSource, Status, Submission
 
 logger = logging.getLogger(__name__)
+
+RESCORING = Lease(
+    model=RescoringEntry, waiting=RescoringStatus.PENDING, running=RescoringStatus.RUNNING
+)
 
 FIGURES = (
     "ate_mean",
@@ -114,85 +120,53 @@ def _enqueue(entry_ids: list[int]) -> None:
         rescore_entry.delay(entry_id)
 
 
-def _claim(entry_id: int) -> RescoringEntry | None:
-    now = timezone.now()
-    with transaction.atomic():
-        # Lock the entry only: `of` keeps the shared Rescoring row (joined here) unlocked, or
-        # every worker would queue behind the others on it.
-        entry = (
-            RescoringEntry.objects.select_for_update(of=("self",))
-            .select_related("submission", "rescoring__version")
-            .filter(pk=entry_id)
-            .first()
-        )
-        if entry is None or entry.status in (RescoringStatus.DONE, RescoringStatus.FAILED):
-            return None
-        if (
-            entry.status == RescoringStatus.RUNNING
-            and entry.lease_until
-            and entry.lease_until > now
-        ):
-            return None  # another worker holds it
-        if entry.attempts >= settings.SCORING_MAX_ATTEMPTS:
-            _finish(
-                entry, failed=True, message=f"re-scoring stopped after {entry.attempts} attempts"
-            )
-            return None
-        entry.status = RescoringStatus.RUNNING
-        entry.attempts += 1
-        entry.lease_until = now + timedelta(seconds=settings.SCORING_LEASE_S)
-        entry.save(update_fields=["status", "attempts", "lease_until"])
-        return entry
+def _out_of_attempts(entry: RescoringEntry) -> None:
+    _finish(entry, failed=True, message=f"re-scoring stopped after {entry.attempts} attempts")
 
 
 def rescoring_run_entry(*, entry_id: int) -> RescoringEntry | None:
     """Re-score one affected BS against the current ground truth (the task's body)."""
-    entry = _claim(entry_id)
-    if entry is None:
+    hold = lease_claim(
+        lease=RESCORING,
+        pk=entry_id,
+        exhausted=_out_of_attempts,
+        related=("submission", "rescoring__version"),
+    )
+    if hold is None:
         return None
-    attempt = entry.attempts
-    submission = entry.submission
-
-    def step(measure: str) -> None:
-        lease = timezone.now() + timedelta(seconds=settings.SCORING_LEASE_S)
-        held = RescoringEntry.objects.filter(
-            pk=entry.pk, status=RescoringStatus.RUNNING, attempts=attempt
-        ).update(lease_until=lease)
-        if not held:
-            raise TakenOver()
-
+    submission = hold.row.submission
     outcome = Outcome()
     try:
         material = submission_material(submission)
         truth = current_ground_truth(submission.bp_instance.dataset)
-        score_measures(submission, material, truth, outcome, step)
+        score_measures(
+            submission=submission, material=material, truth=truth, outcome=outcome, step=hold.renew
+        )
     except TakenOver:
         return None
     except Exception:
-        RescoringEntry.objects.filter(pk=entry.pk, attempts=attempt).update(
-            status=RescoringStatus.PENDING,
-            lease_until=timezone.now() + timedelta(seconds=settings.SCORING_QUEUE_LEASE_S),
-        )
+        hold.release()
         raise
-    with transaction.atomic():
-        locked = RescoringEntry.objects.select_for_update().get(pk=entry.pk)
-        if locked.status != RescoringStatus.RUNNING or locked.attempts != attempt:
-            return None
-        problems = {m: e for m, e in outcome.errors.items() if m in MANDATORY}
-        message = "\n".join(f"{m.upper()}: {e}" for m, e in outcome.errors.items())
-        table_entry_refresh(submission=submission)
-        _finish(locked, failed=bool(problems), message=message)
+    return hold.finish(partial(_end, submission=submission, outcome=outcome))
+
+
+def _end(locked: RescoringEntry, *, submission: Submission, outcome: Outcome) -> RescoringEntry:
+    problems = {m: e for m, e in outcome.errors.items() if m in MANDATORY}
+    table_entry_refresh(submission=submission)
+    _finish(locked, failed=bool(problems), message=outcome.message())
     return locked
 
 
 def _finish(entry: RescoringEntry, *, failed: bool, message: str) -> None:
     table = TableEntry.objects.filter(pk=entry.submission_id).first()
-    entry.after = _snapshot(table)
-    entry.status = RescoringStatus.FAILED if failed else RescoringStatus.DONE
-    entry.message = message
-    entry.lease_until = None
-    entry.finished_at = timezone.now()
-    entry.save(update_fields=["after", "status", "message", "lease_until", "finished_at"])
+    lease_end(
+        lease=RESCORING,
+        row=entry,
+        status=RescoringStatus.FAILED if failed else RescoringStatus.DONE,
+        after=_snapshot(table),
+        message=message,
+        finished_at=timezone.now(),
+    )
     still_running = RescoringEntry.objects.filter(
         submission_id=entry.submission_id,
         status__in=[RescoringStatus.PENDING, RescoringStatus.RUNNING],
@@ -250,18 +224,8 @@ def rescoring_progress(rescoring: Rescoring) -> dict[str, int]:
 
 def rescoring_sweep(*, now=None) -> list[int]:
     """Re-enqueue re-scoring entries whose lease ran out (their worker died)."""
-    now = now or timezone.now()
-    stale = list(
-        RescoringEntry.objects.filter(status__in=[RescoringStatus.PENDING, RescoringStatus.RUNNING])
-        .filter(Q(lease_until__lt=now) | Q(lease_until__isnull=True))
-        .values_list("pk", flat=True)
-    )
+    stale = lease_sweep(lease=RESCORING, exhausted=_out_of_attempts, send=_enqueue, now=now)
     if stale:
-        lease = now + timedelta(seconds=settings.SCORING_QUEUE_LEASE_S)
-        RescoringEntry.objects.filter(pk__in=stale, status=RescoringStatus.PENDING).update(
-            lease_until=lease
-        )
-        transaction.on_commit(lambda: _enqueue(stale), robust=True)
         logger.info("swept %d re-scoring entries", len(stale))
     return stale
 
