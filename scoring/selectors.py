@@ -14,10 +14,18 @@ from scoring.models import Score
 from submissions.models import Submission
 
 
-def headline_scores(submission: Submission) -> dict[str, Score]:
-    """The newest headline score of each measure of a BS."""
+def headline_scores(submission: Submission, *, with_versions: bool = False) -> dict[str, Score]:
+    """The current headline score of each measure of a BS: the newest (the newest is against
+    the newest GT), the last stored on a tie of `created_at`. The one reading of it that the
+    publication rule and the score table's row share, so that both judge the same score.
+    `with_versions` prefetches each score's GT versions with their series."""
+    queryset = Score.objects.filter(submission=submission, headline=True)
+    if with_versions:
+        queryset = queryset.prefetch_related(
+            "gt_versions__series__dataset", "gt_versions__series__location"
+        )
     scores: dict[str, Score] = {}
-    for score in submission.scores.filter(headline=True).order_by("measure", "-created_at"):
+    for score in queryset.order_by("measure", "-created_at", "-pk"):
         scores.setdefault(score.measure, score)
     return scores
 

@@ -13,6 +13,7 @@ from django.utils import timezone
 
 from catalog.models import Measure, PoseSource
 from scoring.models import Score, TableEntry
+from scoring.selectors import headline_scores
 from submissions.models import Status, Submission
 
 # Table columns that sort with lower is better, and what each is computed from.
@@ -20,19 +21,6 @@ LOWER_IS_BETTER = (
     "ate_mean", "rpe_translation", "rpe_rotation", "me_abs_mean", "sle_mean",
     "rec_realtime_factor", "ate_groundtruth", "ate_gps", "ate_extended",
 )
-
-
-def _current_headline(submission: Submission) -> dict[str, Score]:
-    """The newest headline score of each measure (the newest is against the newest GT)."""
-    scores: dict[str, Score] = {}
-    queryset = (
-        Score.objects.filter(submission=submission, headline=True)
-        .prefetch_related("gt_versions__series__dataset", "gt_versions__series__location")
-        .order_by("measure", "-created_at", "-pk")
-    )
-    for score in queryset:
-        scores.setdefault(score.measure, score)
-    return scores
 
 
 def _current_ate_by_source(submission: Submission) -> dict[str, Score]:
@@ -118,7 +106,7 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
         TableEntry.objects.filter(submission=submission).delete()
         return None
     dataset = submission.bp_instance.dataset
-    headline = _current_headline(submission)
+    headline = headline_scores(submission, with_versions=True)
     values = figures_of(headline)
     ate_by_source = _current_ate_by_source(submission)
     by_source = ate_source_figures(ate_by_source)
