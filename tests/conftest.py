@@ -1,12 +1,14 @@
-"""Fixtures shared by the whole suite."""
+"""Fixtures shared by the whole suite.
+
+Nothing here imports Django: the engine's tests run without it (`pytest tests/engine -p
+no:django`). The fixtures that need Django (tests/django_fixtures.py) are added only when
+pytest-django is loaded.
+"""
 
 import os
 from pathlib import Path
 
 import pytest
-from django.core.cache import cache
-
-from tests.workers import shared_media, start_worker  # noqa: F401 - fixtures for every test
 
 # The real RAWSEEDS files live beside the repository (../shared/data/rawseeds), never in it;
 # RAWSEEDS_DATA names another folder (a clone that is not beside them, e.g. a git worktree).
@@ -23,21 +25,9 @@ def rawseeds() -> Path:
     return RAWSEEDS
 
 
-@pytest.fixture(autouse=True)
-def _fresh_cache() -> None:
-    """Login-failure counts and API request rates live in the cache (per process): every test
-    starts with none, so one test's failed log-ins never lock another's."""
-    cache.clear()
-
-
-@pytest.fixture
-def page_rates_lifted(settings) -> None:
-    """For a test that walks many pages from one address within a minute (every table view's
-    exports, say): the pages' rates (portal/ratelimits.py) are not what it is about."""
-    settings.PAGE_THROTTLE_RATES = {
-        scope: {kind: "1000000/min" for kind in rates}
-        for scope, rates in settings.PAGE_THROTTLE_RATES.items()
-    }
+def pytest_configure(config: pytest.Config) -> None:
+    if config.pluginmanager.has_plugin("django"):
+        config.pluginmanager.import_plugin("tests.django_fixtures")
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
