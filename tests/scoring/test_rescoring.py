@@ -256,3 +256,26 @@ def test_the_progress_page_shows_counts_and_before_after_for_curators_only(
     changed = rescoring.entries.get(submission=using[0])
     assert f"{changed.after['me_mean']:.6f}" in page
     assert url in client.get(amendment.version.get_absolute_url()).content.decode()
+
+
+@pytest.mark.django_db
+def test_rescoring_one_bs_costs_a_bounded_number_of_queries(
+    settings, tmp_path, django_capture_on_commit_callbacks, django_assert_max_num_queries
+):
+    settings.MEDIA_ROOT = tmp_path / "media"
+    demo_benchmark_seed()
+    demo_solutions_seed()
+    series = _corner_series()
+    corner, using, _ = _pick_corner(_office_bss())
+    with django_capture_on_commit_callbacks(execute=False):
+        _, rescoring = ground_truth_amend_and_rescore(
+            series=series,
+            content=_moved(version_content(series.versions.get(number=1)), corner, 1.0),
+            file_name="v2.txt", author=None, justification="moved",
+        )
+    entry = rescoring.entries.get(submission=using[0])
+    # 68 when measured (its ME against the new corners; its ATE, RPE and REC found stored).
+    with django_assert_max_num_queries(80):
+        rescoring_run_entry(entry_id=entry.pk)
+    entry.refresh_from_db()
+    assert entry.status == RescoringStatus.DONE

@@ -171,3 +171,10 @@ def test_the_sweep_requeues_expired_leases_and_fails_bs_out_of_attempts(
     assert stuck.status == Status.QUEUED and stuck.lease_until > timezone.now()
     assert spent.status == Status.FAILED and "after 3 attempts" in spent.failure
     assert fresh.status == Status.QUEUED  # its queue lease has not run out
+
+
+def test_scoring_one_bs_costs_a_bounded_number_of_queries(demo, django_assert_max_num_queries):
+    submission = _submit(UserFactory(), demo["laser-slam"])
+    # 65 when measured (ATE, RPE, ME, REC, their GT versions, the table row, savepoints).
+    with django_assert_max_num_queries(75):
+        submission_score(submission_id=submission.pk)
