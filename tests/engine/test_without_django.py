@@ -25,8 +25,18 @@ def test_the_engine_tests_pass_without_django():
     if "pytest_django" not in sys.modules:
         pytest.skip("this is the run without Django")
     run = subprocess.run(
-        [sys.executable, "-m", "pytest", *SUBSET, "-p", "no:django", "-p", "no:cacheprovider",
-         "-q", "-rA"],
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            *SUBSET,
+            "-p",
+            "no:django",
+            "-p",
+            "no:cacheprovider",
+            "-q",
+            "-rA",
+        ],
         cwd=ROOT,
         capture_output=True,
         text=True,

@@ -126,9 +126,7 @@ def test_the_sweep_puts_an_expired_row_back_and_sends_it_after_the_commit(
     row = _row(kind, settings, tmp_path)
     held = lease_claim(lease=lease, pk=row.pk, exhausted=_nothing)
     assert lease_sweep(lease=lease, exhausted=_nothing, send=_nothing) == []  # lease running
-    lease.model.objects.filter(pk=row.pk).update(
-        lease_until=timezone.now() - timedelta(seconds=1)
-    )
+    lease.model.objects.filter(pk=row.pk).update(lease_until=timezone.now() - timedelta(seconds=1))
     sent = []
     with django_capture_on_commit_callbacks(execute=True):
         assert lease_sweep(lease=lease, exhausted=_nothing, send=sent.append) == [row.pk]

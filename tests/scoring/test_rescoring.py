@@ -271,7 +271,9 @@ def test_rescoring_one_bs_costs_a_bounded_number_of_queries(
         _, rescoring = ground_truth_amend_and_rescore(
             series=series,
             content=_moved(version_content(series.versions.get(number=1)), corner, 1.0),
-            file_name="v2.txt", author=None, justification="moved",
+            file_name="v2.txt",
+            author=None,
+            justification="moved",
         )
     entry = rescoring.entries.get(submission=using[0])
     # 68 when measured (its ME against the new corners; its ATE, RPE and REC found stored).
