@@ -121,10 +121,11 @@ def _amend(delta: float) -> object:
     from catalog.models import Location
     from groundtruth.models import GroundTruthKind, GroundTruthSeries
     from groundtruth.selectors import series_current_version, version_content
+    from groundtruth.services import ground_truth_amend
     from scoring.engine import readers
     from scoring.engine.data import Landmarks
     from scoring.engine.maps import corners_text
-    from scoring.rescoring import ground_truth_amend_and_rescore
+    from scoring.selectors import version_rescoring
 
     series = GroundTruthSeries.objects.get(
         kind=GroundTruthKind.CORNERS, location=Location.objects.get(key="demo-office")
@@ -134,11 +135,11 @@ def _amend(delta: float) -> object:
     xy = np.array(corners.xy)
     xy[0, 0] += delta
     moved = corners_text(Landmarks(ids=corners.ids, xy=xy))
-    _, rescoring = ground_truth_amend_and_rescore(
+    amendment = ground_truth_amend(
         series=series, content=moved.encode(), file_name="bench.txt", author=None,
         justification=f"benchmark: corner moved by {delta} m",
     )
-    return rescoring
+    return version_rescoring(version=amendment.version)
 
 
 def _start_workers(count: int, media: Path, logs: Path) -> list[subprocess.Popen]:

@@ -15,13 +15,14 @@ from rest_framework.response import Response
 
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
 from groundtruth.selectors import series_list, series_versions
-from groundtruth.services import ground_truth_check_size
+from groundtruth.services import ground_truth_amend, ground_truth_check_size
 from portal.api import ApiView
 from portal.api.errors import ApiError
 from portal.roles import is_curator, is_reviewer
 from scoring.engine.errors import ScoringError
 from scoring.models import Rescoring
-from scoring.rescoring import ground_truth_amend_and_rescore, rescoring_progress, rescoring_rows
+from scoring.rescoring import rescoring_progress, rescoring_rows
+from scoring.selectors import version_rescoring
 
 TAG = "ground truth"
 SERIES_ORDER = ("kind", "location__key", "dataset__key", "source", "pk")
@@ -267,7 +268,7 @@ class SeriesVersionCreateView(ApiView):
         upload = given.validated_data["file"]
         ground_truth_check_size(size=upload.size, file_name=upload.name)
         try:
-            amendment, rescoring = ground_truth_amend_and_rescore(
+            amendment = ground_truth_amend(
                 series=series,
                 content=upload.read(),
                 file_name=upload.name,
@@ -276,6 +277,7 @@ class SeriesVersionCreateView(ApiView):
             )
         except ScoringError as error:
             raise ApiError.from_scoring_error(error, field="file") from error
+        rescoring = version_rescoring(version=amendment.version)
         body = {
             "version": VersionSerializer(amendment.version, context={"request": request}).data,
             "diff": amendment.diff,

@@ -15,11 +15,15 @@ from groundtruth import diff as gt_diff
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import parse, summarize
 from groundtruth.selectors import version_parse
+from groundtruth.signals import version_stored
+from portal.errors import DomainError
 from scoring.engine.uploads import safe_display_name
 
 
-class GroundTruthError(Exception):
+class GroundTruthError(DomainError):
     """An amendment that cannot be stored (the reason is for the curator to read)."""
+
+    code = "ground_truth_refused"
 
 
 @dataclass(frozen=True)
@@ -68,7 +72,8 @@ def ground_truth_amend(
     justification: str = "",
     author_name: str = "",
 ) -> Amendment:
-    """Store `content` as the next version of `series` and return it with its diff.
+    """Store `content` as the next version of `series` and return it with its diff; the BSs
+    it affects are re-scored (`groundtruth.signals.version_stored`, which scoring receives).
 
     The file is read with the engine first (a bad file raises FormatError naming file and
     line, and nothing is stored). Every version after the first needs a justification; a
@@ -110,6 +115,10 @@ def ground_truth_amend(
             version.file.save(file_name, ContentFile(content), save=False)
             stored_name = version.file.name
             version.save()
+            # Scoring re-scores what the version affects, in this transaction.
+            version_stored.send(
+                sender=GroundTruthVersion, version=version, author=author, author_name=author_name
+            )
     except BaseException:
         if stored_name is not None:
             # The row was not committed: do not leave its file behind.

@@ -12,12 +12,16 @@ from catalog.models import Dataset, Location
 from groundtruth.forms import AmendForm
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
 from groundtruth.selectors import series_list, series_versions
-from groundtruth.services import GroundTruthError, ground_truth_series_get_or_create
+from groundtruth.services import (
+    GroundTruthError,
+    ground_truth_amend,
+    ground_truth_series_get_or_create,
+)
 from portal.downloads import attachment
 from portal.roles import is_curator, is_reviewer
 from scoring.engine.errors import FormatError
 from scoring.models import Rescoring
-from scoring.rescoring import ground_truth_amend_and_rescore, rescoring_progress, rescoring_rows
+from scoring.rescoring import rescoring_progress, rescoring_rows
 
 
 @require_safe
@@ -58,7 +62,7 @@ def version_download(request: HttpRequest, pk: int, number: int) -> FileResponse
 def _store_upload(series: GroundTruthSeries, form: AmendForm, request: HttpRequest) -> object:
     """The curator's upload as the series' next version; re-scoring starts with it."""
     upload = form.cleaned_data["file"]
-    amendment, _ = ground_truth_amend_and_rescore(
+    amendment = ground_truth_amend(
         series=series,
         content=upload.read(),
         file_name=upload.name,

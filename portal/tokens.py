@@ -20,6 +20,7 @@ from django.contrib.auth.models import AbstractBaseUser
 from django.db.models import QuerySet
 from django.utils import timezone
 
+from portal.errors import DomainError
 from portal.models import ApiToken
 
 PREFIX_LENGTH = 8
@@ -29,7 +30,7 @@ MAX_ACTIVE_TOKENS = 50  # per user: enough for every machine, not a way to fill 
 LAST_USED_RESOLUTION = timedelta(minutes=1)
 
 
-class TokenError(Exception):
+class TokenError(DomainError):
     """A token that cannot be made or revoked; `field` names the input concerned."""
 
     def __init__(self, message: str, *, field: str | None = None):

@@ -9,3 +9,7 @@ class ScoringConfig(AppConfig):
 
     name = "scoring"
     verbose_name = "Scoring"
+
+    def ready(self) -> None:
+        # The apps below scoring tell it of their changes by signals (scoring/receivers.py).
+        from scoring import receivers  # noqa: F401 - connects them

@@ -51,6 +51,7 @@ from catalog.models import (
     PoseSource,
     SensorStream,
 )
+from portal.errors import DomainError
 from portal.roles import is_reviewer
 from scoring.latex import latex_text
 from scoring.models import Score, TableEntry
@@ -71,12 +72,15 @@ MAX_COMPARE = 8  # BSs overlaid on one comparison page
 COMPARE_CANDIDATES = 200  # BSs of an instance offered to choose from (best ATE first)
 
 
-class TableParamError(Exception):
+class TableParamError(DomainError):
     """A parameter of the score table's URL (or of `score_table`) is not one it knows."""
+
+    code = "invalid_parameter"
 
     def __init__(self, param: str, message: str) -> None:
         super().__init__(f"{param}: {message}")
         self.param = param
+        self.field = param
         self.message = message
 
 

@@ -266,21 +266,6 @@ def rescoring_sweep(*, now=None) -> list[int]:
     return stale
 
 
-def ground_truth_amend_and_rescore(**amend: object) -> tuple[object, Rescoring | None]:
-    """Store a ground-truth version (groundtruth.services.ground_truth_amend, same keywords)
-    and start re-scoring what it affects, in one transaction: either both or neither."""
-    from groundtruth.services import ground_truth_amend
-
-    with transaction.atomic():
-        amendment = ground_truth_amend(**amend)
-        author = amend.get("author")
-        started_by = (
-            author.get_username() if author is not None else str(amend.get("author_name", ""))
-        )
-        rescoring = rescoring_start(version=amendment.version, started_by=started_by)
-    return amendment, rescoring
-
-
 def rescoring_rows(rescoring: Rescoring) -> list[dict[str, object]]:
     """Per affected BS: each headline figure before and after, and the rank change."""
     rows = []

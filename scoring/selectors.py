@@ -10,7 +10,7 @@ from django.db.models import Max
 
 from catalog.models import POSE_SOURCE_PRIORITY
 from groundtruth.models import GroundTruthVersion
-from scoring.models import Score
+from scoring.models import Rescoring, Score
 from submissions.models import Submission
 
 
@@ -20,6 +20,11 @@ def headline_scores(submission: Submission) -> dict[str, Score]:
     for score in submission.scores.filter(headline=True).order_by("measure", "-created_at"):
         scores.setdefault(score.measure, score)
     return scores
+
+
+def version_rescoring(*, version: GroundTruthVersion) -> Rescoring | None:
+    """The re-scoring that storing `version` started; None when it affected no BS."""
+    return Rescoring.objects.filter(version=version).first()
 
 
 def submission_scores(submission: Submission) -> list[Score]:

@@ -19,6 +19,7 @@ from django.db import models
 from django.db.models import F, Q, QuerySet
 from django.utils import timezone
 
+from portal.errors import DomainError
 from portal.roles import is_reviewer
 from submissions.models import Status, Submission
 
@@ -51,8 +52,15 @@ def quota_of(user: AbstractBaseUser, *, now: datetime | None = None) -> Quota:
     )
 
 
-class SubmissionNotFound(Exception):
+class SubmissionNotFound(DomainError):
     """No BS with that id that this user may see (the same answer whether it exists or not)."""
+
+    code = "not_found"
+    status = 404
+
+    def __init__(self, pk: object) -> None:
+        super().__init__("no such Benchmark Solution")
+        self.pk = pk
 
 
 class NotAReviewer(Exception):

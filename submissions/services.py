@@ -25,6 +25,7 @@ from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
+from portal.errors import DomainError
 from scoring.engine import readers
 from scoring.engine.errors import ScoringError
 from scoring.engine.text import text_problem
@@ -47,7 +48,7 @@ from submissions.validation import check_item, check_localization_run
 KIDNAP_TOLERANCE_S = 1e-6
 
 
-class SubmissionError(Exception):
+class SubmissionError(DomainError):
     """A change of a BS that cannot be made; `field` names the form field or item concerned."""
 
     def __init__(self, message: str, *, field: str | None = None, code: str = "invalid"):

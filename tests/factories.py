@@ -6,8 +6,18 @@ from django.contrib.auth.models import Group
 from django.utils import timezone
 
 from catalog.models import BPInstance
+from groundtruth.services import Amendment, ground_truth_amend
 from portal.roles import CURATORS_GROUP, REVIEWERS_GROUP
+from scoring.models import Rescoring
+from scoring.selectors import version_rescoring
 from submissions.models import Status, Submission
+
+
+def ground_truth_amend_and_rescore(**amend: object) -> tuple[Amendment, Rescoring | None]:
+    """A ground-truth version stored as every path stores it (`ground_truth_amend`, same
+    keywords), and the re-scoring that storing it started (None when it affected no BS)."""
+    amendment = ground_truth_amend(**amend)
+    return amendment, version_rescoring(version=amendment.version)
 
 
 class UserFactory(factory.django.DjangoModelFactory):

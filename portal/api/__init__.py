@@ -12,14 +12,14 @@ from __future__ import annotations
 from rest_framework.request import Request
 from rest_framework.views import APIView
 
+from portal.api.errors import ApiError
+
 
 class NoNulMixin:
     """Refuse a NUL character in the path or the query string before anything reads them:
     PostgreSQL text cannot hold one, so it could only end as a server error."""
 
     def initial(self, request: Request, *args: object, **kwargs: object) -> None:
-        from portal.api.errors import ApiError
-
         for name, value in kwargs.items():
             if "\x00" in str(value):
                 raise ApiError(

@@ -12,18 +12,21 @@ every one of them (the form shows the same list, each beside its field).
 (a refused file: `file:line: reason`, exactly as the form prints it), `field` names the input
 concerned (a details key such as `title` or `rt.x`, an item such as `trajectory`, `sle_runs`,
 `sle_run_2`, a query parameter of the score table), and `file`, `line`, `reason` are set when a
-file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain's exceptions:
+file was refused. `exception_handler` (DRF's EXCEPTION_HANDLER) maps the domain's exceptions,
+every app's a `portal.errors.DomainError` (so this module imports no app):
 
 | exception | status | code |
 |---|---|---|
 | scoring.engine FormatError (a refused file) | 400 | `bad_file` |
 | any other engine error (files that cannot be scored together) | 400 | `invalid` |
-| SubmissionQuotaExceeded (the daily quota) | 429 | `throttled`, with `Retry-After` |
-| SubmissionError | 400 (403: permission_denied; 409: not_draft, ...; 422: see below) | `.code` |
-| SubmissionNotFound, Http404 | 404 | `not_found` |
-| GroundTruthError | 400 | `ground_truth_refused` |
-| TableParamError | 400 | `invalid_parameter` (field: the parameter) |
-| TokenError (a token name) | 400 | `invalid` |
+| DomainError with `retry_after` (SubmissionQuotaExceeded) | 429 | `throttled`, `Retry-After` |
+| any other DomainError | STATUS_OF_CODE[.code], else `.status` | `.code` |
+| - SubmissionError | 400 (403: permission_denied; 409: not_draft, ...; 422: see below) | `.code` |
+| - SubmissionNotFound | 404 | `not_found` |
+| - GroundTruthError | 400 | `ground_truth_refused` |
+| - TableParamError | 400 | `invalid_parameter` (field: the parameter) |
+| - TokenError (a token name) | 400 | `invalid` |
+| Http404 | 404 | `not_found` |
 | wrong username or password (POST auth/token/) | 400 | `invalid_credentials` |
 | NotAuthenticated / AuthenticationFailed | 401 | `not_authenticated` / `authentication_failed` |
 | PermissionDenied | 403 | `permission_denied` |
@@ -54,17 +57,19 @@ from rest_framework import exceptions, serializers, status
 from rest_framework.response import Response
 from rest_framework.views import set_rollback
 
-from groundtruth.services import GroundTruthError
-from portal.tokens import TokenError
+from portal.errors import DomainError
 from scoring.engine.errors import FormatError, ScoringError
-from scoring.leaderboard import TableParamError
-from submissions.selectors import SubmissionNotFound
-from submissions.services import SubmissionError, SubmissionInvalid, SubmissionQuotaExceeded
 
 CONFLICT_CODES = frozenset({"not_draft", "not_scored", "not_admissible", "not_copyable"})
 # The request is well formed, but its Idempotency-Key came with another request before.
 UNPROCESSABLE_CODES = frozenset({"idempotency_key_reused"})
-# SubmissionError.field (the services' and the form's names) → the API's input names.
+# The codes whose status is the same whichever domain error carries them.
+STATUS_OF_CODE = {
+    "permission_denied": status.HTTP_403_FORBIDDEN,
+    **dict.fromkeys(CONFLICT_CODES, status.HTTP_409_CONFLICT),
+    **dict.fromkeys(UNPROCESSABLE_CODES, status.HTTP_422_UNPROCESSABLE_ENTITY),
+}
+# DomainError.field (the services' and the form's names) → the API's input names.
 SUBMISSION_FIELDS = {
     "bp_instance": "bp",
     "sensor_streams": "sensors",
@@ -151,8 +156,18 @@ def _field_name(path: tuple[str, ...]) -> str | None:
     return ".".join(parts) or None
 
 
-def _submission_field(error: SubmissionError) -> str | None:
+def _api_field(error: DomainError) -> str | None:
     return SUBMISSION_FIELDS.get(error.field, error.field) if error.field else None
+
+
+def _domain_response(error: DomainError) -> tuple[int, dict[str, Any]]:
+    body = error_body(error.code, str(error), field=_api_field(error))
+    if len(error.problems) > 1:
+        # Every problem at once, as the form shows them; `message` joins them all.
+        body["error"]["errors"] = [
+            {"field": _api_field(problem), "message": str(problem)} for problem in error.problems
+        ]
+    return STATUS_OF_CODE.get(error.code, error.status), body
 
 
 def _response_for(exc: Exception) -> tuple[int, dict[str, Any], dict[str, str]] | None:
@@ -161,35 +176,14 @@ def _response_for(exc: Exception) -> tuple[int, dict[str, Any], dict[str, str]] 
         return exc.status_code, exc.body, headers
     if isinstance(exc, ScoringError):
         return 400, ApiError.from_scoring_error(exc).body, headers
-    if isinstance(exc, SubmissionQuotaExceeded):  # a throttle to clients: wait and retry
-        exc = exceptions.Throttled(wait=exc.retry_after, detail=exc.message)
-    if isinstance(exc, SubmissionError):
-        if exc.code == "permission_denied":
-            code = 403
-        elif exc.code in CONFLICT_CODES:
-            code = 409
-        elif exc.code in UNPROCESSABLE_CODES:
-            code = 422
-        else:
-            code = 400
-        body = error_body(exc.code, exc.message, field=_submission_field(exc))
-        if isinstance(exc, SubmissionInvalid) and len(exc.problems) > 1:
-            # Every problem at once, as the form shows them; `message` joins them all.
-            body["error"]["errors"] = [
-                {"field": _submission_field(problem), "message": problem.message}
-                for problem in exc.problems
-            ]
+    if isinstance(exc, DomainError) and exc.retry_after is not None:
+        # A throttle to clients (the daily quota): wait and retry.
+        exc = exceptions.Throttled(wait=exc.retry_after, detail=str(exc))
+    if isinstance(exc, DomainError):
+        code, body = _domain_response(exc)
         return code, body, headers
-    if isinstance(exc, SubmissionNotFound):
-        return 404, error_body("not_found", "no such Benchmark Solution"), headers
     if isinstance(exc, Http404):
         return 404, error_body("not_found", str(exc) or "not found"), headers
-    if isinstance(exc, GroundTruthError):
-        return 400, error_body("ground_truth_refused", str(exc)), headers
-    if isinstance(exc, TableParamError):
-        return 400, error_body("invalid_parameter", str(exc), field=exc.param), headers
-    if isinstance(exc, TokenError):
-        return 400, error_body("invalid", exc.message, field=exc.field), headers
     if isinstance(exc, DjangoPermissionDenied):
         message = str(exc) or "you may not do this"
         return 403, error_body("permission_denied", message), headers

@@ -97,6 +97,8 @@ class JSONParser(parsers.JSONParser):
         self, stream: IO[bytes], media_type: str | None = None,
         parser_context: Mapping[str, Any] | None = None,
     ) -> Any:
+        # Not at module level: DRF reads its settings, and so imports this module, while
+        # errors.py's own imports of DRF run.
         from portal.api.errors import ApiError
 
         encoding = (parser_context or {}).get("encoding") or "utf-8"

@@ -28,10 +28,9 @@ from groundtruth.models import GroundTruthKind, GroundTruthSeries
 from groundtruth.selectors import series_current_version, version_content
 from portal.demo import demo_benchmark_seed, demo_solutions, demo_solutions_seed
 from portal.tokens import token_create
-from scoring.rescoring import ground_truth_amend_and_rescore
 from submissions.services import submission_create
 from tests.api.conftest import OFFICE, service_details, submitted
-from tests.factories import CuratorFactory, UserFactory
+from tests.factories import CuratorFactory, UserFactory, ground_truth_amend_and_rescore
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMATHESIS = Path(sys.executable).with_name("schemathesis")

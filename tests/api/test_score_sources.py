@@ -9,10 +9,10 @@ import pytest
 from groundtruth.models import GroundTruthKind, GroundTruthSeries
 from groundtruth.selectors import series_current_version, version_content
 from scoring.models import RescoringEntry
-from scoring.rescoring import ground_truth_amend_and_rescore, rescoring_run_entry
+from scoring.rescoring import rescoring_run_entry
 from tests.api.conftest import client_for
 from tests.bicocca import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, BICOCCA, graphslam_scored
-from tests.factories import CuratorFactory, UserFactory
+from tests.factories import CuratorFactory, UserFactory, ground_truth_amend_and_rescore
 
 pytestmark = pytest.mark.django_db
 

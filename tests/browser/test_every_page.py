@@ -44,12 +44,17 @@ from groundtruth.selectors import series_current_version, version_content
 from portal.demo import demo_benchmark_seed, demo_solutions, demo_solutions_seed
 from scoring.engine import readers
 from scoring.leaderboard import GROUP_FIELDS
-from scoring.rescoring import ground_truth_amend_and_rescore, rescoring_run_entry
+from scoring.rescoring import rescoring_run_entry
 from submissions.models import Status, Submission
 from submissions.services import submission_create
 from tests.api.conftest import OFFICE, service_details, submitted
 from tests.browser.conftest import screenshots_folder
-from tests.factories import CuratorFactory, ReviewerFactory, UserFactory
+from tests.factories import (
+    CuratorFactory,
+    ReviewerFactory,
+    UserFactory,
+    ground_truth_amend_and_rescore,
+)
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 

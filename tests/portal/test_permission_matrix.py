@@ -45,10 +45,14 @@ from portal.tokens import token_create
 from scoring.engine import readers
 from scoring.engine.data import Landmarks
 from scoring.engine.maps import corners_text
-from scoring.rescoring import ground_truth_amend_and_rescore
 from submissions.services import submission_create
 from tests.api.conftest import OFFICE, details_json, service_details, submitted
-from tests.factories import CuratorFactory, ReviewerFactory, UserFactory
+from tests.factories import (
+    CuratorFactory,
+    ReviewerFactory,
+    UserFactory,
+    ground_truth_amend_and_rescore,
+)
 
 pytestmark = pytest.mark.django_db
 

@@ -20,11 +20,11 @@ from scoring.engine.maps import corners_text
 from scoring.models import RescoringStatus, Score, TableEntry
 from scoring.rescoring import (
     affected_submissions,
-    ground_truth_amend_and_rescore,
     rescoring_progress,
     rescoring_run_entry,
 )
 from submissions.models import Item, Submission
+from tests.factories import ground_truth_amend_and_rescore
 from tests.workers import ROOT, wait_for
 
 OFFICE = "demo-office"

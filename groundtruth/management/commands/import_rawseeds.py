@@ -20,9 +20,13 @@ from catalog.models import Dataset, PoseSource
 from groundtruth.models import GroundTruthKind
 from groundtruth.parsing import parse
 from groundtruth.selectors import series_current_version
-from groundtruth.services import GroundTruthError, ground_truth_series_get_or_create
+from groundtruth.services import (
+    GroundTruthError,
+    ground_truth_amend,
+    ground_truth_series_get_or_create,
+)
 from scoring.engine.errors import FormatError
-from scoring.rescoring import ground_truth_amend_and_rescore
+from scoring.selectors import version_rescoring
 
 
 def rawseeds_files(session: str) -> dict[str, tuple[str, str]]:
@@ -90,7 +94,7 @@ class Command(BaseCommand):
             self.stdout.write(f"skipped {path.name}: already {series} v{current.number}")
             return
         try:
-            amendment, rescoring = ground_truth_amend_and_rescore(
+            amendment = ground_truth_amend(
                 series=series,
                 content=content,
                 file_name=path.name,
@@ -104,6 +108,7 @@ class Command(BaseCommand):
             dataset.pose_sources = [*dataset.pose_sources, source]
             dataset.save(update_fields=["pose_sources"])
         version = amendment.version
+        rescoring = version_rescoring(version=version)
         rescored = (
             f"; re-scoring {rescoring.total} BS{pluralize(rescoring.total)}" if rescoring else ""
         )
