@@ -63,6 +63,15 @@ from scoring.engine.synthetic import (
     write_relations,
     write_trajectory,
 )
+from scoring.services import submission_score
+from submissions.models import Status, Submission
+from submissions.services import (
+    Details,
+    RunUpload,
+    Upload,
+    submission_create_complete,
+    submission_publish,
+)
 
 # The author of every demo ground-truth version; a version by anyone else is a curator's
 # amendment, which a later seed leaves in place.
@@ -915,17 +924,6 @@ def demo_solutions_seed(*, stdout: TextIO | None = None) -> list[int]:
     rather than by a worker, so that the first look at the portal already shows numbers.
     """
     from django.contrib.auth import get_user_model
-
-    from catalog.models import BPInstance
-    from scoring.services import submission_score
-    from submissions.models import Status, Submission
-    from submissions.services import (
-        Details,
-        RunUpload,
-        Upload,
-        submission_create_complete,
-        submission_publish,
-    )
 
     report = _Report(stdout)
     user_model = get_user_model()

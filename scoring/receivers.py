@@ -8,7 +8,15 @@ from django.dispatch import receiver
 
 from groundtruth.models import GroundTruthVersion
 from groundtruth.signals import version_stored
-from scoring import rescoring
+from scoring import rescoring, services
+from scoring.selectors import headline_scores
+from scoring.table import table_entry_publish
+from submissions.models import Submission
+from submissions.signals import (
+    submission_publication_changed,
+    submission_publishing,
+    submission_queued,
+)
 
 
 @receiver(version_stored, dispatch_uid="scoring-rescore-new-version")
@@ -24,3 +32,26 @@ def rescore_on_version_stored(
     the workers' tasks sent on its commit."""
     started_by = author.get_username() if author is not None else author_name
     rescoring.rescoring_start(version=version, started_by=started_by)
+
+
+@receiver(submission_queued, dispatch_uid="scoring-enqueue-submitted")
+def score_on_submission_queued(*, submission: Submission, **kwargs: object) -> None:
+    services.scoring_enqueue(submission=submission)
+
+
+@receiver(submission_publishing, dispatch_uid="scoring-mandatory-measures")
+def mandatory_measures_problem(*, submission: Submission, **kwargs: object) -> str | None:
+    """Why `submission` may not be published: a mandatory measure (D4.1: ATE, REC) without
+    a good headline score; None when it may."""
+    scores = headline_scores(submission)
+    for measure in ("ate", "rec"):
+        score = scores.get(measure)
+        if score is None or not score.ok:
+            why = score.error if score is not None and score.error else "it has no score"
+            return f"{measure.upper()} is mandatory (D4.1) and {why}"
+    return None
+
+
+@receiver(submission_publication_changed, dispatch_uid="scoring-table-publication")
+def table_follows_publication(*, submission: Submission, **kwargs: object) -> None:
+    table_entry_publish(submission=submission)

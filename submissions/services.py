@@ -27,6 +27,7 @@ from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
 from portal.errors import DomainError
 from scoring.engine import readers
+from scoring.engine.align import associated_points
 from scoring.engine.errors import ScoringError
 from scoring.engine.text import text_problem
 from scoring.engine.uploads import safe_display_name
@@ -42,6 +43,11 @@ from submissions.models import (
 )
 from submissions.scoreability import submission_scoring_problems
 from submissions.selectors import Quota, quota_of
+from submissions.signals import (
+    submission_publication_changed,
+    submission_publishing,
+    submission_queued,
+)
 from submissions.validation import check_item, check_localization_run
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
@@ -523,8 +529,6 @@ def _check_map_material(submission: Submission) -> None:
             "item 9: name the mappingGT version the associations refer to",
             field="mapping_gt_version",
         )
-    from scoring.engine.align import associated_points  # the engine's own id check
-
     features = readers.read_landmarks(
         _read(files[Item.FEATURES]), name=files[Item.FEATURES].original_name
     )
@@ -532,7 +536,7 @@ def _check_map_material(submission: Submission) -> None:
         _read(files[Item.ASSOCIATIONS]), name=files[Item.ASSOCIATIONS].original_name
     )
     corners = version_parse(submission.mapping_gt_version)
-    associated_points(features, corners, associations)
+    associated_points(features, corners, associations)  # the engine's own id check
 
 
 def _read(record: SubmissionFile | LocalizationRun) -> bytes:
@@ -548,8 +552,6 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
     the commit: concurrent submissions of one user pass one at a time and each counts the
     ones committed before it (SubmissionQuotaExceeded past the quota).
     """
-    from scoring.services import scoring_enqueue  # scoring depends on submissions, not back
-
     with transaction.atomic():
         _lock_user(user)  # before the BS's row: always the same order, no deadlock
         locked = _locked_own(submission, user, draft=True)
@@ -579,7 +581,7 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
         locked.attempts = 0
         locked.failure = ""
         locked.save()
-        scoring_enqueue(submission=locked)
+        submission_queued.send(sender=Submission, submission=locked)  # scoring enqueues it
     return locked
 
 
@@ -703,15 +705,9 @@ def request_keys_prune(*, now: datetime | None = None) -> int:
 
 
 def _admissibility_problem(submission: Submission) -> str | None:
-    from scoring.selectors import headline_scores
-
-    scores = headline_scores(submission)
-    for measure in ("ate", "rec"):
-        score = scores.get(measure)
-        if score is None or not score.ok:
-            why = score.error if score is not None and score.error else "it has no score"
-            return f"{measure.upper()} is mandatory (D4.1) and {why}"
-    return None
+    """The first reason a receiver of submission_publishing gives (scoring's: ATE and REC)."""
+    answers = submission_publishing.send(sender=Submission, submission=submission)
+    return next((problem for _, problem in answers if problem), None)
 
 
 @transaction.atomic
@@ -733,9 +729,8 @@ def submission_publish(*, submission: Submission, user: AbstractBaseUser) -> Sub
 
 
 def _table_publish(submission: Submission) -> None:
-    from scoring.table import table_entry_publish  # the table is scoring's read model
-
-    table_entry_publish(submission=submission)
+    # The table is scoring's read model: it follows.
+    submission_publication_changed.send(sender=Submission, submission=submission)
 
 
 @transaction.atomic
