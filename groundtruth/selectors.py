@@ -7,6 +7,7 @@ from django.db.models import Count, Max, QuerySet
 from catalog.models import POSE_SOURCE_PRIORITY, Dataset, Location
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import Parsed, parse
+from portal.stored import stored_bytes
 from scoring.engine.timespan import PoseCover, Span
 
 # How messages name a poseGT source (PoseSource's labels are sentences).
@@ -14,8 +15,7 @@ POSE_SOURCE_NAMES = {"groundtruth": "GROUNDTRUTH", "gps": "RTK-GPS", "extended":
 
 
 def version_content(version: GroundTruthVersion) -> bytes:
-    with version.file.storage.open(version.file.name, "rb") as stored:
-        return stored.read()
+    return stored_bytes(version.file)
 
 
 def version_parse(version: GroundTruthVersion) -> Parsed:

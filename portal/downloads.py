@@ -9,6 +9,8 @@ from __future__ import annotations
 from django.db.models.fields.files import FieldFile
 from django.http import FileResponse
 
+from portal.stored import stored_open
+
 TEXT = "text/plain; charset=utf-8"
 # What a stored file may be served as; anything else (text/html, image/svg+xml, whatever a
 # record says) goes out as bytes to save.
@@ -33,7 +35,7 @@ def safe_content_type(content_type: str) -> str:
 
 def attachment(file: FieldFile, *, filename: str, content_type: str = TEXT) -> FileResponse:
     response = FileResponse(
-        file.storage.open(file.name, "rb"),
+        stored_open(file),
         as_attachment=True,
         filename=filename,
         content_type=safe_content_type(content_type),

@@ -9,15 +9,11 @@ from catalog.models import POSE_SOURCE_PRIORITY, Dataset
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
+from portal.stored import stored_bytes
 from scoring.engine import readers
 from scoring.engine.data import Associations, Landmarks, RecLog, Relations, Trajectory
-from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
+from submissions.models import Item, LocalizationRun, Submission
 from submissions.validation import read_rec
-
-
-def read_stored(record: SubmissionFile | LocalizationRun) -> bytes:
-    with record.file.storage.open(record.file.name, "rb") as stored:
-        return stored.read()
 
 
 class GroundTruth:
@@ -86,7 +82,7 @@ class Material:
 
     def _read(self, item: str, reader: Callable[..., object]) -> object:
         record = self._files[item]
-        return reader(read_stored(record), name=record.original_name)
+        return reader(stored_bytes(record.file), name=record.original_name)
 
     @cached_property
     def trajectory(self) -> Trajectory:
@@ -111,7 +107,7 @@ class Material:
         return list(self._submission.localization_runs.select_related("dataset__location"))
 
     def run_trajectory(self, run: LocalizationRun) -> Trajectory:
-        return readers.read_estimate(read_stored(run), name=run.original_name)
+        return readers.read_estimate(stored_bytes(run.file), name=run.original_name)
 
 
 def submission_material(submission: Submission) -> Material:

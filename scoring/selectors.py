@@ -10,6 +10,7 @@ from django.db.models import Max
 
 from catalog.models import POSE_SOURCE_PRIORITY
 from groundtruth.models import GroundTruthVersion
+from portal.stored import stored_bytes
 from scoring.models import Score
 from submissions.models import Submission
 
@@ -64,7 +65,6 @@ def score_arrays(score: Score) -> dict[str, np.ndarray]:
     """The per-item arrays stored with a score (empty when it has none)."""
     if not score.arrays:
         return {}
-    with score.arrays.storage.open(score.arrays.name, "rb") as stored:
-        data = io.BytesIO(stored.read())
+    data = io.BytesIO(stored_bytes(score.arrays))
     with np.load(data, allow_pickle=False) as arrays:
         return {key: arrays[key] for key in arrays.files}

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from catalog.models import BPInstance, Measure
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import dataset_pose_covers
+from portal.stored import stored_bytes, stored_open
 from scoring.engine import readers
 from scoring.engine.align import RTSource as EngineRTSource
 from scoring.engine.ate import ate_min_ground_truth_poses
@@ -47,16 +48,11 @@ def _trajectory_span(record: SubmissionFile) -> Span | None:
     if stored is not None:
         return Span(float(stored[0]), float(stored[1]))
     try:
-        with record.file.storage.open(record.file.name, "rb") as handle:
+        with stored_open(record.file) as handle:
             checked = readers.check_estimate_file(handle, name=record.original_name)
     except ScoringError:
         return None
     return Span(checked.t_first, checked.t_last)
-
-
-def _read(record: SubmissionFile) -> bytes:
-    with record.file.storage.open(record.file.name, "rb") as stored:
-        return stored.read()
 
 
 def _needs(instance: BPInstance) -> tuple[bool, bool]:
@@ -145,7 +141,7 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
     if rec is not None:
         # Checked on upload against the BP instance's dataset then; the choice may have changed.
         try:
-            read_rec(_read(rec), name=rec.original_name, dataset_span=dataset_span)
+            read_rec(stored_bytes(rec.file), name=rec.original_name, dataset_span=dataset_span)
         except ScoringError as error:
             problems.append(Unscoreable(Item.REC, str(error)))
     return problems
