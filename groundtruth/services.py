@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from django.conf import settings
@@ -116,3 +117,35 @@ def ground_truth_amend(
             version.file.storage.delete(stored_name)
         raise
     return Amendment(version=version, diff=changes)
+
+
+def ground_truth_series_store(
+    *,
+    kind: str,
+    location: Location | None = None,
+    dataset: Dataset | None = None,
+    source: str = "",
+    content: bytes,
+    file_name: str,
+    author: AbstractBaseUser | None,
+    justification: str = "",
+    amend: Callable[..., Amendment] = ground_truth_amend,
+) -> Amendment:
+    """Store `content` as the next version of the `kind` series of a location (corners) or a
+    dataset (and `source`, for a poseGT), creating the series if it is new, in one
+    transaction: a refused file (FormatError, GroundTruthError) leaves no empty series behind.
+
+    `amend` stores the version, with ground_truth_amend's keywords: the scoring app's
+    `ground_truth_amend_and_rescore` also starts re-scoring what the version affects.
+    """
+    with transaction.atomic():
+        series = ground_truth_series_get_or_create(
+            kind=kind, location=location, dataset=dataset, source=source
+        )
+        return amend(
+            series=series,
+            content=content,
+            file_name=file_name,
+            author=author,
+            justification=justification,
+        )

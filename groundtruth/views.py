@@ -3,7 +3,6 @@
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
 from django.core.exceptions import PermissionDenied
-from django.db import transaction
 from django.http import FileResponse, HttpRequest, HttpResponse
 from django.shortcuts import get_object_or_404, redirect, render
 from django.views.decorators.http import require_http_methods, require_safe
@@ -12,7 +11,7 @@ from catalog.models import Dataset, Location
 from groundtruth.forms import AmendForm
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
 from groundtruth.selectors import series_list, series_versions
-from groundtruth.services import GroundTruthError, ground_truth_series_get_or_create
+from groundtruth.services import Amendment, GroundTruthError, ground_truth_series_store
 from portal.downloads import attachment
 from portal.roles import is_curator, is_reviewer
 from scoring.engine.errors import FormatError
@@ -55,17 +54,22 @@ def version_download(request: HttpRequest, pk: int, number: int) -> FileResponse
     return attachment(version.file, filename=f"{stem}_v{version.number}.txt")
 
 
-def _store_upload(series: GroundTruthSeries, form: AmendForm, request: HttpRequest) -> object:
+def _amend_and_rescore(**amend: object) -> Amendment:
+    """A new version (ground_truth_amend's keywords); re-scoring starts with it."""
+    amendment, _ = ground_truth_amend_and_rescore(**amend)
+    return amendment
+
+
+def _store_upload(series: GroundTruthSeries, form: AmendForm, request: HttpRequest) -> Amendment:
     """The curator's upload as the series' next version; re-scoring starts with it."""
     upload = form.cleaned_data["file"]
-    amendment, _ = ground_truth_amend_and_rescore(
+    return _amend_and_rescore(
         series=series,
         content=upload.read(),
         file_name=upload.name,
         author=request.user,
         justification=form.cleaned_data["justification"],
     )
-    return amendment
 
 
 @login_required
@@ -105,16 +109,19 @@ def series_create(request: HttpRequest) -> HttpResponse:
     if not form.is_valid():
         messages.error(request, "; ".join(e for errors in form.errors.values() for e in errors))
         return redirect(back)
+    upload = form.cleaned_data["file"]
     try:
-        # One transaction: a refused file leaves no empty series behind.
-        with transaction.atomic():
-            series = ground_truth_series_get_or_create(
-                kind=request.POST.get("kind", ""),
-                location=location,
-                dataset=dataset,
-                source=request.POST.get("source", ""),
-            )
-            amendment = _store_upload(series, form, request)
+        amendment = ground_truth_series_store(
+            kind=request.POST.get("kind", ""),
+            location=location,
+            dataset=dataset,
+            source=request.POST.get("source", ""),
+            content=upload.read(),
+            file_name=upload.name,
+            author=request.user,
+            justification=form.cleaned_data["justification"],
+            amend=_amend_and_rescore,
+        )
     except (FormatError, GroundTruthError) as error:
         messages.error(request, str(error))
         return redirect(back)

@@ -1,4 +1,5 @@
-"""ground_truth_amend: versions are numbered, immutable, justified, and diffed."""
+"""ground_truth_amend: versions are numbered, immutable, justified, and diffed; a new series
+is stored with its first version (ground_truth_series_store)."""
 
 import hashlib
 
@@ -11,6 +12,7 @@ from groundtruth.services import (
     GroundTruthError,
     ground_truth_amend,
     ground_truth_series_get_or_create,
+    ground_truth_series_store,
 )
 from scoring.engine.errors import FormatError
 from tests.factories import CuratorFactory
@@ -181,3 +183,59 @@ def test_series_subject_must_match_its_kind():
         ground_truth_series_get_or_create(kind=GroundTruthKind.CORNERS, dataset=dataset)
     with pytest.raises(GroundTruthError):
         ground_truth_series_get_or_create(kind=GroundTruthKind.POSE, dataset=dataset, source="x")
+
+
+# --------------------------------------------------------------------------------------------
+# ground_truth_series_store: a new series with its first version
+
+
+KIDNAPS = b"1223134400.0\n1223134500.0\n"
+
+
+def _kidnap_series(dataset: Dataset):
+    return dataset.gt_series.filter(kind=GroundTruthKind.KIDNAPS)
+
+
+def test_a_new_series_is_stored_with_its_first_version():
+    dataset = Dataset.objects.get(key="Bovisa_2008-10-06")
+    assert not _kidnap_series(dataset).exists()
+
+    amendment = ground_truth_series_store(
+        kind=GroundTruthKind.KIDNAPS,
+        dataset=dataset,
+        content=KIDNAPS,
+        file_name="kidnaps.txt",
+        author=CuratorFactory(),
+    )
+
+    version = amendment.version
+    assert (version.series, version.number, version.rows) == (_kidnap_series(dataset).get(), 1, 2)
+    assert version_content(version) == KIDNAPS
+
+
+def test_a_refused_first_file_leaves_no_series_and_no_file(media_root):
+    dataset = Dataset.objects.get(key="Bovisa_2008-10-06")
+    before = _stored_files(media_root)
+
+    with pytest.raises(FormatError):
+        ground_truth_series_store(
+            kind=GroundTruthKind.KIDNAPS,
+            dataset=dataset,
+            content=b"1223134400.0\nsoon\n",
+            file_name="kidnaps.txt",
+            author=CuratorFactory(),
+        )
+
+    assert not _kidnap_series(dataset).exists()
+    assert _stored_files(media_root) == before
+
+
+def test_a_series_of_the_wrong_subject_is_refused():
+    with pytest.raises(GroundTruthError, match="belongs to a location"):
+        ground_truth_series_store(
+            kind=GroundTruthKind.CORNERS,
+            dataset=Dataset.objects.get(key="Bovisa_2008-10-06"),
+            content=b"",
+            file_name="corners.txt",
+            author=CuratorFactory(),
+        )
