@@ -10,7 +10,8 @@ Creating a BS (`POST /api/v1/solutions/`) takes one multipart request:
 
 - `details`: a JSON object (items 1–4, 9, 15 and the choices; see `SolutionDetailsSerializer`), with
   `"draft": false` (the default) to submit at once, all or nothing
-  (`submission_create_complete`), or `"draft": true` for a private draft to fill file by file;
+  (`submission_create_complete`), or `"draft": true` for a private draft to fill file by file
+  (`submission_create_draft`, all or nothing too);
 - one file field per item, named by the item (`trajectory`, `rec`, `algorithm`, ...);
 - SLE localization runs as file fields `sle_run_0`, `sle_run_1`, … with a JSON field
   `sle_runs` = `[{"dataset": "...", "kidnap": 1235676452.20854}, ...]` in the same order:
@@ -29,7 +30,7 @@ import re
 from collections.abc import Mapping
 
 from django.conf import settings
-from django.db import transaction
+from django.core.files.uploadedfile import UploadedFile
 from django.http import FileResponse, Http404
 from django.template.defaultfilters import pluralize
 from django.urls import reverse
@@ -86,10 +87,9 @@ from submissions.services import (
     Upload,
     missing_items,
     request_key_answer,
-    request_key_claim,
     submission_copy,
-    submission_create,
     submission_create_complete,
+    submission_create_draft,
     submission_delete_draft,
     submission_file_attach,
     submission_hide,
@@ -99,7 +99,6 @@ from submissions.services import (
     submission_submit,
     submission_update,
 )
-from submissions.validation import check_size
 
 TAG = "solutions"
 RUN_FIELD = re.compile(r"sle_run_(0|[1-9][0-9]{0,3})")
@@ -325,14 +324,12 @@ def details_json(submission: Submission) -> dict[str, object]:
     }
 
 
-def _sized_upload(upload: object, item: str, field: str) -> Upload:
-    """The upload as Django spooled it (to disk past 2 MB), refused by its size before any of
-    it is read (as the form does); the services read it a chunk at a time."""
+def _received(upload: UploadedFile, item: str, field: str) -> Upload:
+    """Upload.received, a refusal answered naming the request's field."""
     try:
-        check_size(item, upload.size, safe_display_name(upload.name))
+        return Upload.received(upload, limit_item=item)
     except ScoringError as error:
         raise ApiError.from_scoring_error(error, field=field) from error
-    return Upload(name=upload.name, content=upload)
 
 
 def _create_uploads(
@@ -360,7 +357,7 @@ def _create_uploads(
         if match:
             run_files[int(match.group(1))] = uploads[0]
         elif name in Item.values:
-            files[name] = _sized_upload(uploads[0], name, name)
+            files[name] = _received(uploads[0], name, name)
             fields.setdefault(safe_display_name(uploads[0].name), name)
         else:
             raise ApiError(
@@ -384,7 +381,7 @@ def _create_uploads(
     runs = []
     for index, spec in enumerate(given.validated_data):
         name = f"sle_run_{index}"
-        upload = _sized_upload(run_files[index], Item.TRAJECTORY, name)
+        upload = _received(run_files[index], Item.TRAJECTORY, name)
         fields.setdefault(safe_display_name(run_files[index].name), name)
         runs.append(RunUpload(dataset=spec["dataset"], kidnap=spec["kidnap"], upload=upload))
     return files, runs, fields
@@ -987,16 +984,14 @@ class SolutionListView(NoNulMixin, GenericAPIView):
             fingerprint = _fingerprint(given, specs, _read_sha256s(files, runs))
             idempotency_key = IdempotencyKey(key=key, fingerprint=fingerprint)
         try:
-            if data["draft"]:
-                submission = _create_draft(request, details, files, runs, idempotency_key)
-            else:
-                submission = submission_create_complete(
-                    owner=request.user,
-                    details=details,
-                    files=files,
-                    runs=runs,
-                    idempotency_key=idempotency_key,
-                )
+            create = submission_create_draft if data["draft"] else submission_create_complete
+            submission = create(
+                owner=request.user,
+                details=details,
+                files=files,
+                runs=runs,
+                idempotency_key=idempotency_key,
+            )
         except RequestAnswered as answered:  # a concurrent request with the key came first
             return _created_response(request, answered.submission, replayed=True)
         except ScoringError as error:
@@ -1010,43 +1005,6 @@ def _created_response(request: Request, submission: Submission, *, replayed: boo
     if replayed:
         response["Idempotent-Replayed"] = "true"
     return response
-
-
-def _create_draft(
-    request: Request,
-    details: Details,
-    files: dict[str, Upload],
-    runs: list[RunUpload],
-    idempotency_key: IdempotencyKey | None,
-) -> Submission:
-    """A draft with the files given, all or nothing (the files of a refused request go)."""
-    stored: list[SubmissionFile | LocalizationRun] = []
-    try:
-        with transaction.atomic():
-            submission = submission_create(owner=request.user, details=details)
-            if idempotency_key is not None:
-                request_key_claim(submission=submission, idempotency_key=idempotency_key)
-            for item, upload in files.items():
-                try:
-                    stored.append(
-                        submission_file_attach(
-                            submission=submission, user=request.user, item=item, upload=upload
-                        )
-                    )
-                except ScoringError as error:
-                    raise ApiError.from_scoring_error(error, field=item) from error
-            for index, run in enumerate(runs):
-                try:
-                    stored.append(
-                        submission_run_attach(submission=submission, user=request.user, run=run)
-                    )
-                except ScoringError as error:
-                    raise ApiError.from_scoring_error(error, field=f"sle_run_{index}") from error
-    except BaseException:
-        for record in stored:  # rows rolled back; their files are not transactional
-            record.file.storage.delete(record.file.name)
-        raise
-    return submission
 
 
 class SolutionDetailView(ApiView):
@@ -1152,7 +1110,7 @@ class SolutionFileView(_Download, ApiView):
                 submission=submission,
                 user=request.user,
                 item=item,
-                upload=_sized_upload(upload, item, item),
+                upload=_received(upload, item, item),
             )
         except ScoringError as error:
             raise ApiError.from_scoring_error(error, field=item) from error
@@ -1177,7 +1135,7 @@ class SolutionRunsView(ApiView):
     def post(self, request: Request, pk: int) -> Response:
         submission = _solution(request, pk)
         data = _validated(RunUploadSerializer(data=request.data))
-        upload = _sized_upload(data["file"], Item.TRAJECTORY, "file")
+        upload = _received(data["file"], Item.TRAJECTORY, "file")
         try:
             run = submission_run_attach(
                 submission=submission,

@@ -9,15 +9,18 @@ from __future__ import annotations
 
 import hashlib
 import io
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
+from types import MappingProxyType
 from typing import BinaryIO
 
 from django.conf import settings
 from django.contrib.auth import get_user_model
 from django.contrib.auth.models import AbstractBaseUser
 from django.core.files.base import File
+from django.core.files.uploadedfile import UploadedFile
 from django.db import IntegrityError, transaction
 from django.utils import timezone
 
@@ -25,6 +28,7 @@ from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
+from portal.stored import stored_bytes, stored_open
 from scoring.engine import readers
 from scoring.engine.errors import ScoringError
 from scoring.engine.text import text_problem
@@ -41,7 +45,7 @@ from submissions.models import (
 )
 from submissions.scoreability import submission_scoring_problems
 from submissions.selectors import Quota, quota_of
-from submissions.validation import check_item, check_localization_run
+from submissions.validation import check_item, check_localization_run, check_size
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
 KIDNAP_TOLERANCE_S = 1e-6
@@ -71,6 +75,13 @@ class Upload:
 
     name: str
     content: bytes | BinaryIO
+
+    @classmethod
+    def received(cls, upload: UploadedFile, *, limit_item: str) -> Upload:
+        """A form's or the API's upload as Django spooled it (to disk past 2 MB), refused by
+        its size against `limit_item`'s limit before any of it is read (FormatError)."""
+        check_size(limit_item, upload.size, safe_display_name(upload.name))
+        return cls(name=upload.name, content=upload)
 
     def open(self) -> BinaryIO:
         """The content from its start."""
@@ -387,28 +398,94 @@ def _discard(stored: list[tuple[object, str]]) -> None:
         storage.delete(name)
 
 
+@contextmanager
+def _all_or_nothing() -> Iterator[list[tuple[object, str]]]:
+    """One transaction, and the list of the files stored in it (storage, name): files are not
+    transactional, so the ones of a transaction that does not commit are deleted."""
+    stored: list[tuple[object, str]] = []
+    try:
+        with transaction.atomic():
+            yield stored
+    except BaseException:
+        _discard(stored)
+        raise
+
+
+def _delete_on_commit(record: SubmissionFile | LocalizationRun) -> None:
+    """The row goes now, its file once the transaction commits (a rollback keeps both)."""
+    storage, name = record.file.storage, record.file.name
+    record.delete()
+    transaction.on_commit(lambda: storage.delete(name))
+
+
+@dataclass(frozen=True)
+class Attached:
+    """What one attach stored: the item files in the order given, and the SLE runs."""
+
+    files: list[SubmissionFile]
+    runs: list[LocalizationRun]
+
+
+NO_FILES: Mapping[str, Upload] = MappingProxyType({})
+
+
+def _attach(
+    submission: Submission,
+    files: Mapping[str, Upload],
+    runs: Iterable[RunUpload],
+    stored: list[tuple[object, str]],
+) -> Attached:
+    """Check and store every file and run in `submission` (locked by the caller, or new in
+    its transaction), each replacing the one of its item or kidnap; the storage names join
+    `stored`. The first refused one raises (FormatError, SubmissionError)."""
+    for item in files:
+        if item not in Item.values:
+            raise SubmissionError(f"unknown item {item!r}", field=item)
+    attached = Attached(files=[], runs=[])
+    for item, upload in files.items():
+        old = submission.files.filter(item=item).first()
+        record = _store_file(submission, item, upload, stored)
+        if old is not None:
+            _delete_on_commit(old)
+        record.save()
+        attached.files.append(record)
+    if attached.files:
+        Submission.objects.filter(pk=submission.pk).update(updated_at=timezone.now())
+    for run in runs:
+        record = _store_run(submission, run, stored)
+        old = submission.localization_runs.filter(dataset=record.dataset, kidnap=record.kidnap)
+        for previous in old:
+            _delete_on_commit(previous)
+        record.save()
+        attached.runs.append(record)
+    return attached
+
+
+def submission_uploads_attach(
+    *,
+    submission: Submission,
+    user: AbstractBaseUser,
+    files: Mapping[str, Upload] = NO_FILES,
+    runs: Iterable[RunUpload] = (),
+) -> Attached:
+    """Check and store several item files (item → upload) and SLE runs in the owner's draft,
+    all or nothing: one refused file stores none of them, and the files already stored for
+    the others are deleted. Each replaces the draft's file of its item, or its run of the same
+    dataset and kidnap timestamp (those go once it commits).
+
+    Call it outside a transaction: inside one that later rolls back, its files would stay.
+    """
+    with _all_or_nothing() as stored:
+        locked = _locked_own(submission, user, draft=True)
+        return _attach(locked, files, runs, stored)
+
+
 def submission_file_attach(
     *, submission: Submission, user: AbstractBaseUser, item: str, upload: Upload
 ) -> SubmissionFile:
     """Check one item's file and store it in the draft, replacing a previous one."""
-    if item not in Item.values:
-        raise SubmissionError(f"unknown item {item!r}", field=item)
-    stored: list[tuple[object, str]] = []
-    try:
-        with transaction.atomic():
-            locked = _locked_own(submission, user, draft=True)
-            old = locked.files.filter(item=item).first()
-            record = _store_file(locked, item, upload, stored)
-            if old is not None:
-                old_name = old.file.name
-                old.delete()
-                transaction.on_commit(lambda: old.file.storage.delete(old_name))
-            record.save()
-            Submission.objects.filter(pk=locked.pk).update(updated_at=timezone.now())
-    except BaseException:
-        _discard(stored)
-        raise
-    return record
+    attached = submission_uploads_attach(submission=submission, user=user, files={item: upload})
+    return attached.files[0]
 
 
 def _kidnap_set(dataset: Dataset) -> KidnapSet | None:
@@ -461,21 +538,7 @@ def submission_run_attach(
     *, submission: Submission, user: AbstractBaseUser, run: RunUpload
 ) -> LocalizationRun:
     """Check and store one SLE localization run in the draft (replacing the same kidnap's)."""
-    stored: list[tuple[object, str]] = []
-    try:
-        with transaction.atomic():
-            locked = _locked_own(submission, user, draft=True)
-            record = _store_run(locked, run, stored)
-            old = locked.localization_runs.filter(dataset=record.dataset, kidnap=record.kidnap)
-            for previous in old:
-                name = previous.file.name
-                previous.delete()
-                transaction.on_commit(lambda name=name: record.file.storage.delete(name))
-            record.save()
-    except BaseException:
-        _discard(stored)
-        raise
-    return record
+    return submission_uploads_attach(submission=submission, user=user, runs=[run]).runs[0]
 
 
 def missing_items(submission: Submission) -> list[tuple[str, str]]:
@@ -525,18 +588,13 @@ def _check_map_material(submission: Submission) -> None:
     from scoring.engine.align import associated_points  # the engine's own id check
 
     features = readers.read_landmarks(
-        _read(files[Item.FEATURES]), name=files[Item.FEATURES].original_name
+        stored_bytes(files[Item.FEATURES].file), name=files[Item.FEATURES].original_name
     )
     associations = readers.read_associations(
-        _read(files[Item.ASSOCIATIONS]), name=files[Item.ASSOCIATIONS].original_name
+        stored_bytes(files[Item.ASSOCIATIONS].file), name=files[Item.ASSOCIATIONS].original_name
     )
     corners = version_parse(submission.mapping_gt_version)
     associated_points(features, corners, associations)
-
-
-def _read(record: SubmissionFile | LocalizationRun) -> bytes:
-    with record.file.storage.open(record.file.name, "rb") as stored:
-        return stored.read()
 
 
 def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Submission:
@@ -582,6 +640,46 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
     return locked
 
 
+def _create_with_uploads(
+    *,
+    owner: AbstractBaseUser,
+    details: Details,
+    files: Mapping[str, Upload],
+    runs: Iterable[RunUpload],
+    idempotency_key: IdempotencyKey | None,
+    stored: list[tuple[object, str]],
+) -> Submission:
+    submission = submission_create(owner=owner, details=details)
+    if idempotency_key is not None:  # before the files: a duplicate waits, unread
+        request_key_claim(submission=submission, idempotency_key=idempotency_key)
+    _attach(submission, files, runs, stored)
+    return submission
+
+
+def submission_create_draft(
+    *,
+    owner: AbstractBaseUser,
+    details: Details,
+    files: Mapping[str, Upload] = NO_FILES,
+    runs: Iterable[RunUpload] = (),
+    idempotency_key: IdempotencyKey | None = None,
+) -> Submission:
+    """A new draft with the files (item → upload) and SLE runs given, in one transaction: all
+    of it is stored, or nothing (a refused file leaves no row and no stored file).
+
+    With `idempotency_key`, RequestAnswered if the key's first request already made a BS
+    (this one then stores nothing)."""
+    with _all_or_nothing() as stored:
+        return _create_with_uploads(
+            owner=owner,
+            details=details,
+            files=files,
+            runs=runs,
+            idempotency_key=idempotency_key,
+            stored=stored,
+        )
+
+
 def submission_create_complete(
     *,
     owner: AbstractBaseUser,
@@ -594,22 +692,16 @@ def submission_create_complete(
 
     With `idempotency_key`, RequestAnswered if the key's first request already made a BS
     (this one then stores nothing)."""
-    stored: list[tuple[object, str]] = []
-    try:
-        with transaction.atomic():
-            submission = submission_create(owner=owner, details=details)
-            if idempotency_key is not None:  # before the files: a duplicate waits, unread
-                request_key_claim(submission=submission, idempotency_key=idempotency_key)
-            for item, upload in files.items():
-                if item not in Item.values:
-                    raise SubmissionError(f"unknown item {item!r}", field=item)
-                _store_file(submission, item, upload, stored).save()
-            for run in runs:
-                _store_run(submission, run, stored).save()
-            return submission_submit(submission=submission, user=owner)
-    except BaseException:
-        _discard(stored)
-        raise
+    with _all_or_nothing() as stored:
+        submission = _create_with_uploads(
+            owner=owner,
+            details=details,
+            files=files,
+            runs=runs,
+            idempotency_key=idempotency_key,
+            stored=stored,
+        )
+        return submission_submit(submission=submission, user=owner)
 
 
 @dataclass(frozen=True)
@@ -792,7 +884,7 @@ def _copy_record(
         if f.name not in own
     }
     new = model(submission=submission, **values)
-    with record.file.storage.open(record.file.name, "rb") as handle:
+    with stored_open(record.file) as handle:
         new.file.save(record.original_name, File(handle), save=False)
     stored.append((new.file.storage, new.file.name))
     new.save()
@@ -802,29 +894,24 @@ def submission_copy(*, user: AbstractBaseUser, submission: Submission) -> Submis
     """A new draft of `user`'s with every detail, item file and SLE run of their failed or
     scored `submission`, which stays as it is. Only the owner copies a BS: a copy is submitted
     under the owner's name and contacts, which nobody else may reuse (curators neither)."""
-    stored: list[tuple[object, str]] = []
-    try:
-        with transaction.atomic():
-            original = _locked_own(submission, user, draft=False)
-            if original.status not in COPYABLE:
-                what = (
-                    "a draft is changed, not copied"
-                    if original.status == Status.DRAFT
-                    else "wait until its scoring has ended"
-                )
-                raise SubmissionError(f"the BS is {original.status}: {what}", code="not_copyable")
-            copy = Submission.objects.get(pk=original.pk)
-            copy.pk = None
-            copy._state.adding = True
-            for name, value in _FRESH_DRAFT.items():
-                setattr(copy, name, value)
-            copy.owner = user
-            copy.copied_from = original
-            copy.save()
-            copy.sensor_streams.set(original.sensor_streams.all())
-            for record in [*original.files.all(), *original.localization_runs.all()]:
-                _copy_record(record, copy, stored)
-    except BaseException:
-        _discard(stored)
-        raise
-    return copy
+    with _all_or_nothing() as stored:
+        original = _locked_own(submission, user, draft=False)
+        if original.status not in COPYABLE:
+            what = (
+                "a draft is changed, not copied"
+                if original.status == Status.DRAFT
+                else "wait until its scoring has ended"
+            )
+            raise SubmissionError(f"the BS is {original.status}: {what}", code="not_copyable")
+        copy = Submission.objects.get(pk=original.pk)
+        copy.pk = None
+        copy._state.adding = True
+        for name, value in _FRESH_DRAFT.items():
+            setattr(copy, name, value)
+        copy.owner = user
+        copy.copied_from = original
+        copy.save()
+        copy.sensor_streams.set(original.sensor_streams.all())
+        for record in [*original.files.all(), *original.localization_runs.all()]:
+            _copy_record(record, copy, stored)
+        return copy

@@ -28,7 +28,6 @@ from dataclasses import dataclass
 from django import forms
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
-from django.db import transaction
 from django.http import Http404, HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
 from django.urls import reverse
@@ -68,8 +67,8 @@ from submissions.services import (
     submission_run_attach,
     submission_submit,
     submission_update,
+    submission_uploads_attach,
 )
-from submissions.validation import check_size
 
 
 @dataclass(frozen=True)
@@ -366,30 +365,12 @@ def _render_step(
 # Saving a step: its plain fields through submission_update, each file through its service
 
 
-def _sized_upload(upload: object, limit_item: str) -> Upload:
-    """The upload as Django spooled it (to disk past 2 MB), refused by its size before any of
-    it is read; the services read it a chunk at a time."""
-    check_size(limit_item, upload.size, safe_display_name(upload.name))
-    return Upload(name=upload.name, content=upload)
-
-
 def _attach_archive(request: HttpRequest, submission: Submission, form: SLEForm, upload) -> int:
-    """All runs of an SLE zip, or none: checked first, then stored in one transaction."""
-    data = _sized_upload(upload, Item.FULL_OUTPUT)  # the archive size limit
+    """All runs of an SLE zip, or none: read from the zip first, then stored all or nothing."""
+    data = Upload.received(upload, limit_item=Item.FULL_OUTPUT)  # the archive size limit
     runs: list[RunUpload] = read_sle_archive(data.open(), safe_display_name(data.name), form.slots)
-    created: list[LocalizationRun] = []
-    try:
-        with transaction.atomic():
-            for run in runs:
-                created.append(
-                    submission_run_attach(submission=submission, user=request.user, run=run)
-                )
-    except BaseException:
-        # The rows are rolled back; the files the service stored for them go too.
-        for record in created:
-            record.file.storage.delete(record.file.name)
-        raise
-    return len(created)
+    attached = submission_uploads_attach(submission=submission, user=request.user, runs=runs)
+    return len(attached.runs)
 
 
 def _save_step(
@@ -421,7 +402,7 @@ def _save_step(
                     submission=submission,
                     user=request.user,
                     item=form_field.item,
-                    upload=_sized_upload(upload, form_field.item),
+                    upload=Upload.received(upload, limit_item=form_field.item),
                 )
                 saved.append(f"{Item(form_field.item).label} ({record.original_name})")
             elif isinstance(form_field, RunFileField):
@@ -432,7 +413,7 @@ def _save_step(
                     run=RunUpload(
                         dataset=slot.dataset.key,
                         kidnap=slot.kidnap,  # the ground truth's own value
-                        upload=_sized_upload(upload, Item.TRAJECTORY),
+                        upload=Upload.received(upload, limit_item=Item.TRAJECTORY),
                     ),
                 )
                 saved.append(f"SLE run {slot.dataset.key} at {slot.kidnap_text}")
