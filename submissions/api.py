@@ -54,7 +54,6 @@ from groundtruth.models import GroundTruthKind
 from portal.api import ApiView, NoNulMixin
 from portal.api.errors import ApiError, ErrorSerializer
 from portal.api.parsers import JSONError, JSONParser, JSONTooLarge, json_loads
-from portal.roles import is_reviewer
 from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
 from scoring.models import Score
@@ -72,12 +71,10 @@ from submissions.selectors import (
     ListedStatus,
     SubmissionFilters,
     SubmittedOrder,
+    SubmitterNotPublic,
     quota_of,
     submission_get,
-    submissions_filter,
-    submissions_of,
-    submissions_order,
-    submissions_visible_to,
+    submissions_list,
 )
 from submissions.services import (
     Details,
@@ -829,16 +826,12 @@ class SolutionListView(NoNulMixin, GenericAPIView):
     parser_classes = (MultiPartParser, FormParser, JSONParser)
 
     def get_queryset(self) -> object:
-        """The BSs the user may see (the selectors' object permissions), filtered as the
-        reviewer's list filters (`submissions_filter`)."""
+        """`submissions_list` for the query string: the reviewer's list's filters."""
         request = self.request
-        if request.query_params.get("mine") in ("1", "true"):
-            if not request.user.is_authenticated:
-                raise exceptions.NotAuthenticated("?mine=1 lists your BSs: authenticate")
-            queryset = submissions_of(request.user)
-        else:
-            queryset = submissions_visible_to(request.user)
         params = request.query_params
+        mine = params.get("mine") in ("1", "true")
+        if mine and not request.user.is_authenticated:
+            raise exceptions.NotAuthenticated("?mine=1 lists your BSs: authenticate")
         for name, known in (("status", ListedStatus.values), ("order", SubmittedOrder.values)):
             wanted = params.get(name, "")
             if wanted and wanted not in known:
@@ -847,26 +840,22 @@ class SolutionListView(NoNulMixin, GenericAPIView):
                     code="invalid_parameter",
                     field=name,
                 )
-        if params.get("submitter") and not is_reviewer(request.user):
-            # Who submitted a BS is not public: nobody else may ask by username.
-            raise ApiError(
-                "submitter: only reviewers and curators list BSs by submitter",
-                code="invalid_parameter",
-                field="submitter",
-            )
         filters = SubmissionFilters(
             status=params.get("status", ""),
             bp=params.get("bp", ""),
             dataset=params.get("dataset", ""),
-            submitter=params.get("submitter", "").strip(),
+            submitter=params.get("submitter", ""),
             text=params.get("q", ""),
         )
-        queryset = submissions_filter(queryset, filters=filters).select_related(
-            "bp_instance__dataset__location"
-        )
-        if params.get("order"):
-            return submissions_order(queryset, order=SubmittedOrder(params["order"]))
-        return queryset.order_by("-created_at", "-pk")
+        order = SubmittedOrder(params["order"]) if params.get("order") else None
+        try:
+            return submissions_list(user=request.user, filters=filters, order=order, mine=mine)
+        except SubmitterNotPublic as refused:
+            raise ApiError(
+                "submitter: only reviewers and curators list BSs by submitter",
+                code="invalid_parameter",
+                field="submitter",
+            ) from refused
 
     @extend_schema(
         tags=[TAG],

@@ -59,6 +59,10 @@ class NotAReviewer(Exception):
     """The reviewer's list is for reviewers and curators only."""
 
 
+class SubmitterNotPublic(Exception):
+    """Who submitted a BS is not public: only reviewers and curators list BSs by submitter."""
+
+
 class ListedStatus(models.TextChoices):
     """A BS's state as lists show it: its Status, with a scored BS told apart by whether its
     owner published it (hidden BSs are the ones only reviewers, curators and the owner see)."""
@@ -107,8 +111,9 @@ def submissions_filter(
         queryset = queryset.filter(bp_instance__bp__key=filters.bp)
     if filters.dataset:
         queryset = queryset.filter(bp_instance__dataset__key=filters.dataset)
-    if filters.submitter:
-        queryset = queryset.filter(owner__username__iexact=filters.submitter)
+    submitter = filters.submitter.strip()
+    if submitter:
+        queryset = queryset.filter(owner__username__iexact=submitter)
     text = filters.text.strip()
     if text:
         # authors is a JSON list: its icontains looks into the list's text, every name at once.
@@ -125,6 +130,30 @@ def submissions_order(
     return queryset.order_by(submitted.desc(nulls_last=True), "-pk")
 
 
+def submissions_list(
+    *,
+    user: AbstractBaseUser | AnonymousUser,
+    filters: SubmissionFilters,
+    order: SubmittedOrder | None = None,
+    mine: bool = False,
+) -> QuerySet[Submission]:
+    """The BSs `user` may see (with `mine`, only their own, drafts included), narrowed by
+    `filters`, by `order` or else newest created first; each with what a list row shows (its
+    owner, BP, dataset and location) in the same query.
+
+    SubmitterNotPublic if a user who is no reviewer asks by submitter, whatever the answer.
+    """
+    if filters.submitter and not is_reviewer(user):
+        raise SubmitterNotPublic()
+    queryset = submissions_of(user) if mine else submissions_visible_to(user)
+    queryset = submissions_filter(queryset, filters=filters).select_related(
+        "owner", "bp_instance__bp", "bp_instance__dataset__location"
+    )
+    if order is None:
+        return queryset.order_by("-created_at", "-pk")
+    return submissions_order(queryset, order=order)
+
+
 def submissions_for_review(
     *,
     user: AbstractBaseUser | AnonymousUser,
@@ -132,12 +161,12 @@ def submissions_for_review(
     order: SubmittedOrder = SubmittedOrder.NEWEST,
 ) -> QuerySet[Submission]:
     """Every submitted BS (queued, scoring, scored hidden or published, failed) of every
-    submitter, filtered: the reviewer's list. Drafts are their owners' alone, a reviewer's
-    own included (those are on their own list)."""
+    submitter, filtered: the reviewer's list, `submissions_list` without drafts. Drafts are
+    their owners' alone, a reviewer's own included (those are on their own list)."""
     if not is_reviewer(user):
         raise NotAReviewer()
-    queryset = submissions_visible_to(user).exclude(status=Status.DRAFT)
-    return submissions_order(submissions_filter(queryset, filters=filters), order=order)
+    listed = submissions_list(user=user, filters=filters, order=order)
+    return listed.exclude(status=Status.DRAFT)
 
 
 def listed_status_of(submission: Submission) -> ListedStatus:

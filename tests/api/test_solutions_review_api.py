@@ -1,6 +1,7 @@
 """GET /api/v1/solutions/ for a reviewer: every submitted BS of every submitter, with the
 reviewer's list's filters (status hidden / published, submitter, text, order)."""
 
+import re
 from datetime import timedelta
 
 import pytest
@@ -89,3 +90,43 @@ def test_an_unknown_status_or_order_is_named(bss):
         error = error_of(response)
         assert error["field"] == name and repr(value) in error["message"]
         assert "hidden" in error["message"] or "submitted" in error["message"]
+
+
+REVIEW_PAGE = reverse("submissions:review")
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        {},
+        {"status": "hidden"},
+        {"status": "scored", "order": "submitted"},
+        {"submitter": "bob"},
+        {"q": "grace"},
+    ],
+)
+def test_the_api_lists_what_the_reviewers_page_lists(bss, client, params):
+    reviewer = ReviewerFactory()
+    client.force_login(reviewer)
+    page = client.get(REVIEW_PAGE, params).content.decode()
+    listed = [int(pk) for pk in re.findall(r'<tr id="bs-(\d+)"', page)]
+
+    # The page's default order is the newest submitted first; a reviewer without drafts.
+    got = _ids(client_for(reviewer).get(URL, {"order": "-submitted", **params}))
+
+    assert got == listed and listed
+
+
+@pytest.mark.parametrize("who", ["anonymous", "submitter", "reviewer", "mine"])
+def test_the_list_takes_a_bounded_number_of_queries(who, django_assert_max_num_queries):
+    owners = UserFactory.create_batch(3)
+    for i in range(60):
+        SubmissionFactory(owner=owners[i % 3], status=Status.SCORED, published=i % 2 == 0)
+    user = {"anonymous": None, "reviewer": ReviewerFactory()}.get(who, owners[0])
+    api = client_for(user)
+    query = {"mine": "1"} if who == "mine" else {}
+
+    with django_assert_max_num_queries(6):
+        response = api.get(URL, {"size": 200, **query})
+
+    assert response.status_code == 200 and response.json()["count"] >= 20
