@@ -125,3 +125,32 @@ def ground_truth_amend(
             version.file.storage.delete(stored_name)
         raise
     return Amendment(version=version, diff=changes)
+
+
+def ground_truth_series_store(
+    *,
+    kind: str,
+    location: Location | None = None,
+    dataset: Dataset | None = None,
+    source: str = "",
+    content: bytes,
+    file_name: str,
+    author: AbstractBaseUser | None,
+    justification: str = "",
+) -> Amendment:
+    """Store `content` as the next version of the `kind` series of a location (corners) or a
+    dataset (and `source`, for a poseGT), creating the series if it is new, in one
+    transaction: a refused file (FormatError, GroundTruthError) leaves no empty series behind.
+    The version is stored by `ground_truth_amend`, so re-scoring starts with it (its signal).
+    """
+    with transaction.atomic():
+        series = ground_truth_series_get_or_create(
+            kind=kind, location=location, dataset=dataset, source=source
+        )
+        return ground_truth_amend(
+            series=series,
+            content=content,
+            file_name=file_name,
+            author=author,
+            justification=justification,
+        )
