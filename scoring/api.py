@@ -15,7 +15,7 @@ from rest_framework.request import Request
 from rest_framework.response import Response
 
 from portal.api import ApiView
-from scoring.leaderboard import (
+from scoring.score_table import (
     ATE_SOURCES,
     DEFAULT_PAGE_SIZE,
     DEFAULT_SORT,
@@ -35,7 +35,7 @@ TAG = "scores"
 
 
 # --------------------------------------------------------------------------------------------
-# The table's JSON (scoring.leaderboard.table_json), described for the schema
+# The table's JSON (scoring.score_table.table_json), described for the schema
 
 
 class TableViewSerializer(serializers.Serializer):

@@ -1,7 +1,7 @@
 """The score table's pages: the table itself (with its exports) and the comparison per BP instance.
 
 Views stay thin: what a user may see and how rows are grouped, sorted and filtered are
-`scoring.leaderboard`'s answers; a bad parameter (`TableParamError`) becomes a 400 here. What is
+`scoring.score_table`'s answers; a bad parameter (`TableParamError`) becomes a 400 here. What is
 left in this module is presentation: the cells as shown (4 significant digits, the exact value
 and the whole D4.1 vector in the `title` attribute and in an expandable <details>), the header
 links that keep the view's other parameters, and the comparison's plots, drawn server-side
@@ -30,7 +30,8 @@ from django.views.decorators.http import require_safe
 from catalog.models import POSE_SOURCE_NAMES, BPInstance, pose_source_name
 from groundtruth.models import GroundTruthKind
 from portal.ratelimits import rate_limit_hit, too_many_requests
-from scoring.leaderboard import (
+from scoring.numbers import figure_text
+from scoring.score_table import (
     ATE_SOURCES,
     COLUMNS,
     DEFAULT_PAGE_SIZE,
@@ -62,7 +63,6 @@ from scoring.leaderboard import (
     table_params_from_query,
     table_sensor_options,
 )
-from scoring.numbers import figure_text
 from scoring.selectors import score_arrays
 from scoring.table import table_version
 from submissions.views.page import break_gaps, figure_html, style_figure

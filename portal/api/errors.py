@@ -57,7 +57,7 @@ from rest_framework.views import set_rollback
 from groundtruth.services import GroundTruthError
 from portal.tokens import TokenError
 from scoring.engine.errors import FormatError, ScoringError
-from scoring.leaderboard import TableParamError
+from scoring.score_table import TableParamError
 from submissions.selectors import SubmissionNotFound
 from submissions.services import SubmissionError, SubmissionInvalid, SubmissionQuotaExceeded
 

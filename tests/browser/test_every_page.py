@@ -43,8 +43,8 @@ from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVe
 from groundtruth.selectors import series_current_version, version_content
 from portal.demo import demo_benchmark_seed, demo_solutions, demo_solutions_seed
 from scoring.engine import readers
-from scoring.leaderboard import GROUP_FIELDS
 from scoring.rescoring import ground_truth_amend_and_rescore, rescoring_run_entry
+from scoring.score_table import GROUP_FIELDS
 from submissions.models import Status, Submission
 from submissions.services import submission_create
 from tests.api.conftest import OFFICE, service_details, submitted

@@ -13,7 +13,8 @@ import re
 import pytest
 from django.urls import reverse
 
-from scoring.leaderboard import (
+from scoring.numbers import figure_latex, figure_text
+from scoring.score_table import (
     CSV_COLUMNS,
     EXPORT_MAX_ROWS,
     TableParamError,
@@ -22,7 +23,6 @@ from scoring.leaderboard import (
     table_latex,
     table_params_from_query,
 )
-from scoring.numbers import figure_latex, figure_text
 from tests.bicocca import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, BICOCCA, graphslam_scored
 from tests.factories import UserFactory
 from tests.scoring.factories_table import scored_bs

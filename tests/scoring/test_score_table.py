@@ -15,7 +15,8 @@ from django.test.utils import CaptureQueriesContext
 from django.urls import reverse
 
 from scoring.latex import latex_text
-from scoring.leaderboard import (
+from scoring.models import TableEntry
+from scoring.score_table import (
     COLUMNS,
     CSV_COLUMNS,
     EXPORT_MAX_ROWS,
@@ -30,7 +31,6 @@ from scoring.leaderboard import (
     table_latex,
     table_params_from_query,
 )
-from scoring.models import TableEntry
 from scoring.views import MAX_LINE_POINTS, Compared, error_figure, row_view, trajectory_figure
 from tests.factories import CuratorFactory, ReviewerFactory, UserFactory
 from tests.scoring.factories_table import many_scored, scored_bs

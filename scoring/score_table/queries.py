@@ -1,0 +1,486 @@
+"""The score table as a read: visibility, filters, groups with their bests, the page's rows."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from datetime import datetime
+from itertools import groupby
+
+from django.db.models import Count, F, Min, Q, QuerySet, Window
+from django.db.models.expressions import OrderBy
+from django.db.models.functions import FirstValue
+
+from scoring.models import TableEntry
+from scoring.score_table.columns import (
+    _FILTER_LOOKUPS,
+    ATE_SOURCES,
+    FIGURE_COLUMNS,
+    FILTER_FIELDS,
+    GROUP_FIELDS,
+    Column,
+    GroupField,
+    ate_source_field,
+    columns_for,
+    figure_columns_for,
+    source_validate,
+)
+from scoring.score_table.params import (
+    DEFAULT_PAGE_SIZE,
+    DEFAULT_SORT,
+    EXPORT_MAX_ROWS,
+    TableParamError,
+    groups_validate,
+    sort_validate,
+)
+from scoring.score_table.visibility import User, table_entries_visible_to
+
+# --------------------------------------------------------------------------------------------
+# The table
+
+
+@dataclass(frozen=True)
+class Best:
+    """A group's best entry for one measure."""
+
+    column: str
+    value: float  # the figure shown (ME: the signed mean)
+    rank: float  # what was minimized (ME: |mean|)
+    submission_id: int
+    title: str
+
+
+@dataclass
+class Group:
+    """A group of the whole filtered view (not just the page)."""
+
+    field: str  # a GROUP_FIELDS key
+    label: str
+    key: str  # the public value (catalog key, sensors, environment)
+    path: tuple[object, ...]  # identities from the outermost level down to this one
+    count: int
+    best: dict[str, Best]
+    children: list[Group] = field(default_factory=list)
+
+    @property
+    def field_label(self) -> str:
+        return GROUP_FIELDS[self.field].label
+
+
+@dataclass(frozen=True)
+class TableRow:
+    submission_id: int
+    title: str
+    authors: str
+    bp: str
+    bp_name: str
+    dataset: str
+    location: str
+    location_name: str
+    environment: str
+    sensors: str
+    figures: dict[str, float | None]  # FIGURE_COLUMNS keys (ATE: against the view's source)
+    rec_shape: str
+    admissible: bool
+    submitted_at: datetime | None
+    gt_versions: list[str]
+    vectors: dict[str, list[object]]
+    hidden: bool
+    rescoring: bool
+    group_path: tuple[object, ...]
+    ate_source: str = ""  # the poseGT source of figures["ate_mean"]
+    ate_by_source: dict[str, float | None] = field(default_factory=dict)
+
+    def value(self, key: str) -> object:
+        """The value of a column (None for a missing one)."""
+        if key in self.figures:
+            return self.figures[key]
+        if key == "bp":
+            return self.bp_name
+        if key == "location":
+            return self.location_name
+        if key == "rec_shape":
+            return self.rec_shape or None
+        return getattr(self, key)
+
+
+@dataclass(frozen=True)
+class PageGroup:
+    """The rows of one group on the page (children instead of rows for an outer group)."""
+
+    group: Group
+    rows: list[TableRow] = field(default_factory=list)
+    children: list[PageGroup] = field(default_factory=list)
+
+
+@dataclass
+class ScoreTable:
+    group_by: tuple[str, ...]
+    sort: str
+    filters: dict[str, str]
+    page: int
+    page_size: int
+    num_pages: int
+    total: int  # rows in the whole filtered view
+    rows: list[TableRow]  # this page's
+    groups: list[Group]  # the whole view's, nested for two levels
+    overall: Group  # the whole view as one group: its count and bests
+    page_groups: list[PageGroup]  # this page's rows under their groups
+    source: str = ""  # the ATE column's poseGT source ("" each row's headline)
+
+    @property
+    def columns(self) -> tuple[Column, ...]:
+        return columns_for(self.source)
+
+    @property
+    def figure_columns(self) -> tuple[Column, ...]:
+        return figure_columns_for(self.source)
+
+    @property
+    def sort_column(self) -> Column:
+        return sort_validate(self.sort)[0]
+
+    @property
+    def descending(self) -> bool:
+        return self.sort.startswith("-")
+
+    @property
+    def has_previous(self) -> bool:
+        return self.page > 1
+
+    @property
+    def has_next(self) -> bool:
+        return self.page < self.num_pages
+
+    @property
+    def first_index(self) -> int:
+        return (self.page - 1) * self.page_size + 1 if self.rows else 0
+
+    @property
+    def last_index(self) -> int:
+        return self.first_index + len(self.rows) - 1 if self.rows else 0
+
+    @property
+    def truncated(self) -> bool:
+        """The rows are not the whole view (a page, or an export capped at EXPORT_MAX_ROWS)."""
+        return self.total > len(self.rows)
+
+
+def _filtered(queryset: QuerySet[TableEntry], filters: Mapping[str, str]) -> QuerySet[TableEntry]:
+    unknown = sorted(set(filters) - set(FILTER_FIELDS))
+    if unknown:
+        raise TableParamError(unknown[0], f"cannot filter by it; known: {', '.join(FILTER_FIELDS)}")
+    for name, lookup in _FILTER_LOOKUPS.items():
+        value = filters.get(name)
+        if value:
+            queryset = queryset.filter(**{lookup: value})
+    text = filters.get("text")
+    if text:
+        queryset = queryset.filter(Q(title__icontains=text) | Q(authors__icontains=text))
+    return queryset
+
+
+def _ordering(levels: list[GroupField], column: Column, descending: bool) -> list[OrderBy]:
+    ordering = [
+        F(name).asc(nulls_last=True) for level in levels for name in (*level.order, level.column)
+    ]
+    for expression in column.order:
+        made = expression()
+        ordering.append(made.desc(nulls_last=True) if descending else made.asc(nulls_last=True))
+    ordering.append(F("submission_id").asc())
+    return ordering
+
+
+def _best_of(candidates: Iterable[Best]) -> Best | None:
+    return min(candidates, key=lambda b: (b.rank, b.submission_id), default=None)
+
+
+def _rollup(
+    field_key: str,
+    label: str,
+    key: str,
+    path: tuple,
+    children: list[Group],
+    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+) -> Group:
+    best = {}
+    for column in figures:
+        chosen = _best_of(c.best[column.key] for c in children if column.key in c.best)
+        if chosen is not None:
+            best[column.key] = chosen
+    return Group(
+        field=field_key,
+        label=label,
+        key=key,
+        path=path,
+        count=sum(c.count for c in children),
+        best=best,
+        children=children,
+    )
+
+
+def _group_label(level: GroupField, value: object) -> str:
+    text = "" if value is None else str(value)
+    if level.key == "sensors":
+        return " + ".join(text.split("+")) if text else "none named"
+    return text
+
+
+def _leaf_groups(
+    queryset: QuerySet[TableEntry],
+    levels: list[GroupField],
+    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+) -> list[tuple[Group, dict[str, object]]]:
+    """The innermost groups (or the whole view when ungrouped), with counts and bests, each
+    with its aggregate row (which also carries the outer levels' labels, for the roll-up)."""
+    identity = [level.column for level in levels]
+    names = list(
+        dict.fromkeys(
+            [
+                *identity,
+                *(lv.public for lv in levels),
+                *(lv.display for lv in levels),
+                *(name for lv in levels for name in lv.order),
+            ]
+        )
+    )
+    minima = {f"min_{c.key}": Min(c.best_by) for c in figures}
+    # 1. Counts and minima per group, over the whole filtered view.
+    if levels:
+        order = [name for level in levels for name in (*level.order, level.column)]
+        aggregates = list(
+            queryset.values(*names).annotate(count=Count("pk"), **minima).order_by(*order)
+        )
+    else:
+        aggregates = [queryset.aggregate(count=Count("pk"), **minima)]
+    if not aggregates or not aggregates[0]["count"]:
+        return []
+    # 2. Which entry is each group's best: among the rows whose figure equals some group's
+    # minimum (an indexed IN per measure: a few rows, not the view), the first of its group
+    # ordered by the measure, then by id. A group's minimum rows are all among them and
+    # nothing of the group is lower, so the first is its best; the window sorts a handful.
+    candidates = Q()
+    for column in figures:
+        minima_of_column = {a[f"min_{column.key}"] for a in aggregates} - {None}
+        if minima_of_column:
+            candidates |= Q(**{f"{column.best_by}__in": sorted(minima_of_column)})
+    partition = [F(name) for name in identity] or None
+    windows: dict[str, Window] = {}
+    for column in figures:
+        order = [F(column.best_by).asc(nulls_last=True), F("submission_id").asc()]
+        picked = (("id", "submission_id"), ("title", "title"), ("value", column.value_field))
+        for suffix, source in picked:
+            windows[f"best_{column.key}_{suffix}"] = Window(
+                FirstValue(source), partition_by=partition, order_by=order
+            )
+    best_rows = (
+        {
+            tuple(row[name] for name in identity): row
+            for row in queryset.filter(candidates)
+            .order_by()
+            .annotate(**windows)
+            .values(*identity, *windows)
+            .distinct()
+        }
+        if candidates
+        else {}
+    )
+    groups = []
+    for aggregate in aggregates:
+        path = tuple(aggregate[name] for name in identity)
+        picks = best_rows.get(path, {})
+        best = {}
+        for column in figures:
+            rank = aggregate[f"min_{column.key}"]
+            value = picks.get(f"best_{column.key}_value")
+            if rank is None or value is None:
+                continue
+            best[column.key] = Best(
+                column=column.key,
+                value=value,
+                rank=rank,
+                submission_id=picks[f"best_{column.key}_id"],
+                title=picks[f"best_{column.key}_title"],
+            )
+        inner = levels[-1] if levels else None
+        group = Group(
+            field=inner.key if inner else "",
+            label=_group_label(inner, aggregate[inner.display]) if inner else "all",
+            key=str(aggregate[inner.public]) if inner else "",
+            path=path,
+            count=aggregate["count"],
+            best=best,
+        )
+        groups.append((group, aggregate))
+    return groups
+
+
+def _nest(
+    leaves: list[tuple[Group, dict[str, object]]],
+    levels: list[GroupField],
+    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+) -> list[Group]:
+    """The top level of the groups: the leaves, or for two levels their roll-ups."""
+    if len(levels) < 2:
+        return [group for group, _ in leaves]
+    outer = levels[0]
+    nested = []
+    for identity, members in groupby(leaves, key=lambda pair: pair[0].path[0]):
+        members = list(members)
+        first = members[0][1]
+        nested.append(
+            _rollup(
+                outer.key,
+                _group_label(outer, first[outer.display]),
+                str(first[outer.public]),
+                (identity,),
+                [group for group, _ in members],
+                figures,
+            )
+        )
+    return nested
+
+
+_ROW_FIELDS = (
+    "submission_id",
+    "title",
+    "authors",
+    "bp__key",
+    "bp__name",
+    "dataset__key",
+    "location__key",
+    "location__name",
+    "environment",
+    "sensors",
+    "rec_shape",
+    "admissible",
+    "submitted_at",
+    "gt_versions",
+    "vectors",
+    "published",
+    "rescoring",
+    "bp_id",
+    "dataset_id",
+    "location_id",
+    *(column.key for column in FIGURE_COLUMNS),
+    "ate_source",
+    *(ate_source_field(source) for source in ATE_SOURCES),
+)
+
+
+def _row(
+    values: dict[str, object],
+    identity: list[str],
+    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+) -> TableRow:
+    return TableRow(
+        submission_id=values["submission_id"],
+        title=values["title"],
+        authors=values["authors"],
+        bp=values["bp__key"],
+        bp_name=values["bp__name"],
+        dataset=values["dataset__key"],
+        location=values["location__key"],
+        location_name=values["location__name"],
+        environment=values["environment"],
+        sensors=values["sensors"],
+        figures={column.key: values[column.value_field] for column in figures},
+        rec_shape=values["rec_shape"],
+        admissible=values["admissible"],
+        submitted_at=values["submitted_at"],
+        gt_versions=list(values["gt_versions"] or []),
+        vectors=dict(values["vectors"] or {}),
+        hidden=not values["published"],
+        rescoring=values["rescoring"],
+        group_path=tuple(values[name] for name in identity),
+        ate_source=next((c.source for c in figures if c.key == "ate_mean" and c.source), "")
+        or values["ate_source"],
+        ate_by_source={s: values[ate_source_field(s)] for s in ATE_SOURCES},
+    )
+
+
+def _page_groups(rows: list[TableRow], groups: list[Group], depth: int) -> list[PageGroup]:
+    if depth == 0:
+        return []
+    by_path: dict[tuple, Group] = {}
+    for group in groups:
+        by_path[group.path] = group
+        for child in group.children:
+            by_path[child.path] = child
+    result: list[PageGroup] = []
+    for outer_key, outer_rows in groupby(rows, key=lambda r: r.group_path[:1]):
+        outer_rows = list(outer_rows)
+        if depth == 1:
+            result.append(PageGroup(by_path[outer_key], rows=outer_rows))
+            continue
+        children = [
+            PageGroup(by_path[inner_key], rows=list(inner_rows))
+            for inner_key, inner_rows in groupby(outer_rows, key=lambda r: r.group_path)
+        ]
+        result.append(PageGroup(by_path[outer_key], children=children))
+    return result
+
+
+def score_table(
+    *,
+    user: User | None,
+    group_by: list[str] | tuple[str, ...] = (),
+    sort: str = DEFAULT_SORT,
+    filters: Mapping[str, str] | None = None,
+    page: int = 1,
+    page_size: int = DEFAULT_PAGE_SIZE,
+    source: str = "",
+) -> ScoreTable:
+    """One page of the score table as `user` may see it, its ATE against `source` (each
+    dataset's headline poseGT source when empty).
+
+    Rows are ordered by the group keys, then by `sort` (missing values last in both
+    directions), then by BS id. Groups (and the overall count and bests) are the whole
+    filtered view's. A page past the last is the last. The SQL queries are the same few
+    whatever the number of rows (see the module's docstring).
+    """
+    levels = [GROUP_FIELDS[key] for key in groups_validate(group_by)]
+    column, descending = sort_validate(sort)
+    filters = dict(filters or {})
+    if not 1 <= page_size <= EXPORT_MAX_ROWS:
+        raise TableParamError("size", f"{page_size} is outside 1–{EXPORT_MAX_ROWS}")
+    if page < 1:
+        raise TableParamError("page", f"{page} is below 1")
+    figures = figure_columns_for(source_validate(source))
+    column = next((c for c in figures if c.key == column.key), column)
+    queryset = _filtered(table_entries_visible_to(user), filters)
+
+    leaves = _leaf_groups(queryset, levels, figures)
+    if levels:
+        groups = _nest(leaves, levels, figures)
+        overall = _rollup("", "all", "", (), [group for group, _ in leaves], figures)
+        overall.children = groups
+    else:
+        groups = []
+        overall = leaves[0][0] if leaves else Group("", "all", "", (), 0, {})
+    total = overall.count
+    num_pages = max(1, math.ceil(total / page_size))
+    page = min(page, num_pages)
+    identity = [level.column for level in levels]
+    rows: list[TableRow] = []
+    if total:
+        start = (page - 1) * page_size
+        values = queryset.order_by(*_ordering(levels, column, descending)).values(*_ROW_FIELDS)[
+            start : start + page_size
+        ]
+        rows = [_row(item, identity, figures) for item in values]
+    return ScoreTable(
+        group_by=tuple(level.key for level in levels),
+        sort=sort,
+        filters=filters,
+        page=page,
+        page_size=page_size,
+        num_pages=num_pages,
+        total=total,
+        rows=rows,
+        groups=groups,
+        overall=overall,
+        page_groups=_page_groups(rows, groups, len(levels)),
+        source=source,
+    )

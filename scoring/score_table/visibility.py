@@ -1,0 +1,22 @@
+"""Who sees which rows of the score table (as `submissions.selectors` for BSs)."""
+
+from __future__ import annotations
+
+from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
+from django.db.models import Q, QuerySet
+
+from portal.roles import is_reviewer
+from scoring.models import TableEntry
+
+User = AbstractBaseUser | AnonymousUser
+
+
+def table_entries_visible_to(user: User | None) -> QuerySet[TableEntry]:
+    """The rows a user may see: published ones; their own hidden ones; for reviewers and
+    curators every hidden one. (A row exists only for a scored BS: never a draft.)"""
+    queryset = TableEntry.objects.all()
+    if user is None or not user.is_authenticated:
+        return queryset.filter(published=True)
+    if is_reviewer(user):
+        return queryset
+    return queryset.filter(Q(published=True) | Q(owner_id_copy=user.pk))
