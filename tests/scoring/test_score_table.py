@@ -16,7 +16,8 @@ from django.urls import reverse
 
 from scoring.charts import MAX_COMPARE_POINTS, error_figure, trajectory_figure
 from scoring.latex import latex_text
-from scoring.leaderboard import (
+from scoring.models import TableEntry
+from scoring.score_table import (
     COLUMNS,
     CSV_COLUMNS,
     EXPORT_MAX_ROWS,
@@ -31,7 +32,6 @@ from scoring.leaderboard import (
     table_latex,
     table_params_from_query,
 )
-from scoring.models import TableEntry
 from scoring.views import Compared, row_view
 from tests.factories import CuratorFactory, ReviewerFactory, UserFactory
 from tests.scoring.factories_table import many_scored, scored_bs
