@@ -5,9 +5,9 @@ The parts: the engine (`scoring.engine`, with `scoring`'s own `__init__` and `__
 `python -m scoring` and the client run without Django), the client, the portal's base layer
 (what every app may use: roles, the API's base view and error shape, the domain-error base,
 request guards, downloads), each app's domain (models, services, selectors, tasks, ...), each
-app's interface (views, api, urls, admin, forms, management commands: they translate HTTP and
-the command line, and may show what apps above theirs hold), and the portal's wiring (the URL
-maps, the home page, the demo), above all of them.
+app's interface (views, api, urls, admin, forms, presenters, management commands: they
+translate HTTP and the command line, and may show what apps above theirs hold), and the
+portal's wiring (the URL maps, the home page, the demo), above all of them.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ WIRING_MODULES = (
     "portal.management.commands.seed_demo",
 )
 # An app's modules that translate HTTP or the command line (its interface).
-INTERFACE_MODULES = ("views", "api", "urls", "admin", "forms", "management")
+INTERFACE_MODULES = ("views", "api", "urls", "admin", "forms", "presenters", "management")
 
 
 @dataclass(frozen=True)
