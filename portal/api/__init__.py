@@ -2,7 +2,8 @@
 
 Views stay thin: they parse the input, call the same services and selectors as the pages, and
 serialize. They live beside the code they call: catalog/api.py, groundtruth/api.py,
-submissions/api.py, scoring/api.py and portal/api/tokens.py; portal/api/urls.py routes them.
+submissions/api/ (views.py), scoring/api.py and portal/api/tokens.py; portal/api/urls.py
+routes them.
 Authentication (auth.py), the error shape (errors.py) and the throttles (throttles.py) are
 shared by all of them, as is `ApiView` below.
 """

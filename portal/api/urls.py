@@ -8,7 +8,7 @@ from groundtruth import api as groundtruth
 from portal.api import tokens
 from portal.api.errors import not_found
 from scoring import api as scoring
-from submissions import api as submissions
+from submissions.api import views as submissions
 
 app_name = "api"
 urlpatterns = [

@@ -1,0 +1,378 @@
+"""What the solutions API answers: a BS, its files, runs, scores and history, its status and
+the quota, as serializers and JSON."""
+
+from __future__ import annotations
+
+from django.urls import reverse
+from drf_spectacular.utils import (
+    extend_schema_field,
+)
+from rest_framework import serializers
+from rest_framework.request import Request
+
+from catalog.models import PoseSource, pose_source_name
+from groundtruth.models import GroundTruthKind
+from scoring.models import Score
+from scoring.selectors import current_scores, headline_scores, source_rank, submission_scores
+from submissions.api.inputs import MEASURE_ORDER, SolutionDetailsSerializer, details_json
+from submissions.models import (
+    Item,
+    LocalizationRun,
+    Status,
+    Submission,
+    SubmissionFile,
+)
+from submissions.services import (
+    missing_items,
+)
+
+# --------------------------------------------------------------------------------------------
+# Output
+
+
+class ItemFileSerializer(serializers.Serializer):
+    name = serializers.CharField(help_text="The file name the submitter gave.")
+    size = serializers.IntegerField()
+    sha256 = serializers.CharField()
+    content_type = serializers.CharField(help_text="As detected from the content.")
+    uploaded_at = serializers.DateTimeField()
+    download_url = serializers.URLField()
+
+
+class RunSerializer(serializers.Serializer):
+    id = serializers.IntegerField()
+    dataset = serializers.CharField()
+    kidnap = serializers.FloatField()
+    name = serializers.CharField()
+    size = serializers.IntegerField()
+    sha256 = serializers.CharField()
+    download_url = serializers.URLField()
+
+
+class MissingSerializer(serializers.Serializer):
+    item = serializers.CharField()
+    reason = serializers.CharField()
+
+
+class GTVersionRefSerializer(serializers.Serializer):
+    series = serializers.IntegerField()
+    number = serializers.IntegerField()
+    id = serializers.IntegerField()
+    kind = serializers.CharField(help_text="corners, pose, relations or kidnaps.")
+    source = serializers.CharField(help_text="The poseGT source (pose only, else empty).")
+    subject = serializers.CharField(help_text="The dataset (or, for corners, the location).")
+    label = serializers.CharField(
+        help_text="The version named for people: `Bicocca_2009-02-25b GT-extended poseGT v1`."
+    )
+
+
+SCORE_SCHEMA = {
+    "type": "object",
+    "description": "The engine's summary exactly as `python -m scoring` prints it, with "
+    "what the score was computed against. `error` says why a measure could not be computed "
+    "(its summary keys are then absent).",
+    "properties": {
+        "gt_source": {"type": "string", "nullable": True},
+        "gt_source_name": {
+            "type": "string",
+            "nullable": True,
+            "description": "The source as RAWSEEDS names it: GROUNDTRUTH, GT-extended, RTK-GPS.",
+        },
+        "gt_versions": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {
+                    "series": {"type": "integer"},
+                    "number": {"type": "integer"},
+                    "id": {"type": "integer"},
+                    "kind": {"type": "string"},
+                    "source": {"type": "string"},
+                    "subject": {"type": "string"},
+                    "label": {"type": "string"},
+                },
+                "required": ["series", "number", "id", "kind", "source", "subject", "label"],
+            },
+        },
+        "engine_version": {"type": "string"},
+        "score_id": {"type": "integer"},
+        "error": {"type": "string", "nullable": True},
+        "arrays_url": {"type": "string", "format": "uri"},
+    },
+    "required": ["gt_versions", "engine_version", "score_id", "error", "arrays_url"],
+    "additionalProperties": True,
+}
+
+
+class ScoreHistorySerializer(serializers.Serializer):
+    score_id = serializers.IntegerField()
+    measure = serializers.CharField()
+    gt_source = serializers.CharField(allow_blank=True)
+    gt_versions = GTVersionRefSerializer(many=True)
+    engine_version = serializers.CharField()
+    headline = serializers.BooleanField()
+    current = serializers.BooleanField(
+        help_text="Against the current version of every GT series it used: the score "
+        "`scores_by_source` shows for its measure and poseGT source (any source)."
+    )
+    ok = serializers.BooleanField()
+    created_at = serializers.DateTimeField()
+    arrays_url = serializers.URLField()
+
+
+def _absolute(request: Request | None, url: str) -> str:
+    return request.build_absolute_uri(url) if request is not None else url
+
+
+# How people name a poseGT source (the RAWSEEDS file it comes from).
+_SOURCE_NAMES = {
+    PoseSource.GROUNDTRUTH: "GROUNDTRUTH",
+    PoseSource.GPS: "RTK-GPS",
+    PoseSource.EXTENDED: "GT-extended",
+}
+_KIND_NAMES = {
+    GroundTruthKind.CORNERS: "mappingGT corners",
+    GroundTruthKind.POSE: "poseGT",
+    GroundTruthKind.RELATIONS: "RPE relations",
+    GroundTruthKind.KIDNAPS: "SLE kidnap timestamps",
+}
+
+
+def _versions(score: object) -> list[dict[str, object]]:
+    """The GT versions a score was computed against: ids, and what each is in words."""
+    refs = []
+    for version in sorted(score.gt_versions.all(), key=lambda v: (v.series.kind, v.pk)):
+        series = version.series
+        subject = series.subject.key if series.subject is not None else ""
+        what = " ".join(
+            part for part in (subject, _SOURCE_NAMES.get(series.source, series.source)) if part
+        )
+        refs.append(
+            {
+                "series": version.series_id,
+                "number": version.number,
+                "id": version.pk,
+                "kind": series.kind,
+                "source": series.source,
+                "subject": subject,
+                "label": f"{what} {_KIND_NAMES.get(series.kind, series.kind)} v{version.number}",
+            }
+        )
+    return refs
+
+
+def _arrays_url(request: Request | None, score: object) -> str:
+    url = reverse("api:score-arrays", args=[score.submission_id, score.pk])
+    return _absolute(request, url)
+
+
+class SolutionSummarySerializer(serializers.Serializer):
+    id = serializers.IntegerField()
+    title = serializers.CharField()
+    authors = serializers.ListField(child=serializers.CharField())
+    status = serializers.ChoiceField(choices=Status.values)
+    published = serializers.BooleanField()
+    bp = serializers.CharField(source="bp_instance.bp.key")
+    dataset = serializers.CharField(source="bp_instance.dataset.key")
+    location = serializers.CharField(source="bp_instance.dataset.location.key")
+    created_at = serializers.DateTimeField()
+    updated_at = serializers.DateTimeField()
+    submitted_at = serializers.DateTimeField(allow_null=True)
+    scored_at = serializers.DateTimeField(allow_null=True)
+    is_owner = serializers.SerializerMethodField()
+    url = serializers.SerializerMethodField(help_text="This BS in the API.")
+    page_url = serializers.SerializerMethodField(help_text="Its page in the portal.")
+
+    def get_is_owner(self, submission: Submission) -> bool:
+        request = self.context.get("request")
+        user = getattr(request, "user", None)
+        return bool(user is not None and user.is_authenticated and submission.owner_id == user.pk)
+
+    def get_url(self, submission: Submission) -> str:
+        url = reverse("api:solution", args=[submission.pk])
+        return _absolute(self.context.get("request"), url)
+
+    def get_page_url(self, submission: Submission) -> str:
+        return _absolute(self.context.get("request"), submission.get_absolute_url())
+
+
+class SolutionSerializer(SolutionSummarySerializer):
+    failure = serializers.CharField(allow_blank=True, help_text="Why scoring failed.")
+    failure_notice = serializers.CharField(
+        allow_blank=True,
+        help_text="A failed BS: the reason, and that it will not be retried (copy it).",
+    )
+    copied_from = serializers.IntegerField(
+        source="copied_from_id", allow_null=True, help_text="The BS this one was copied from."
+    )
+    current_measure = serializers.CharField(allow_blank=True)
+    attempts = serializers.IntegerField()
+    details = serializers.SerializerMethodField()
+    items = serializers.SerializerMethodField()
+    runs = serializers.SerializerMethodField()
+    missing = serializers.SerializerMethodField()
+    scores = serializers.SerializerMethodField()
+    scores_by_source = serializers.SerializerMethodField()
+    score_history = serializers.SerializerMethodField()
+
+    @extend_schema_field(SolutionDetailsSerializer)
+    def get_details(self, submission: Submission) -> dict[str, object]:
+        return details_json(submission)
+
+    @extend_schema_field(serializers.DictField(child=ItemFileSerializer()))
+    def get_items(self, submission: Submission) -> dict[str, dict[str, object]]:
+        request = self.context.get("request")
+        items = {}
+        for record in submission.files.all():
+            url = reverse("api:solution-file", args=[submission.pk, record.item])
+            items[record.item] = ItemFileSerializer(
+                {
+                    "name": record.original_name,
+                    "size": record.size,
+                    "sha256": record.sha256,
+                    "content_type": record.content_type,
+                    "uploaded_at": record.uploaded_at,
+                    "download_url": _absolute(request, url),
+                }
+            ).data
+        return {item: items[item] for item in Item.values if item in items}
+
+    @extend_schema_field(RunSerializer(many=True))
+    def get_runs(self, submission: Submission) -> list[dict[str, object]]:
+        return [
+            run_json(run, self.context.get("request"))
+            for run in submission.localization_runs.select_related("dataset")
+        ]
+
+    @extend_schema_field(MissingSerializer(many=True))
+    def get_missing(self, submission: Submission) -> list[dict[str, str]]:
+        """What a draft still lacks to be submitted, and why (empty once submitted)."""
+        if submission.status != Status.DRAFT:
+            return []
+        return [{"item": item, "reason": why} for item, why in missing_items(submission)]
+
+    @extend_schema_field({"type": "object", "additionalProperties": SCORE_SCHEMA})
+    def get_scores(self, submission: Submission) -> dict[str, dict[str, object]]:
+        """The headline score of each measure (the score table's default figures)."""
+        request = self.context.get("request")
+        scores = {
+            measure: score_json(score, request)
+            for measure, score in headline_scores(submission).items()
+        }
+        return {m: scores[m] for m in sorted(scores, key=_measure_rank)}
+
+    @extend_schema_field(
+        {
+            "type": "object",
+            "description": "The current score of each measure against each poseGT source "
+            "(ATE against GROUNDTRUTH and GT-extended, ...), by measure then source; ME and "
+            'REC, which need no poseGT, under the source "".',
+            "additionalProperties": {"type": "object", "additionalProperties": SCORE_SCHEMA},
+        }
+    )
+    def get_scores_by_source(self, submission: Submission) -> dict[str, dict[str, object]]:
+        request = self.context.get("request")
+        current = sorted(
+            current_scores(submission_scores(submission)).items(),
+            key=lambda item: (_measure_rank(item[0][0]), source_rank(item[0][1])),
+        )
+        scores: dict[str, dict[str, object]] = {}
+        for (measure, source), score in current:
+            scores.setdefault(measure, {})[source] = score_json(score, request)
+        return scores
+
+    @extend_schema_field(ScoreHistorySerializer(many=True))
+    def get_score_history(self, submission: Submission) -> list[dict[str, object]]:
+        """Every score of the BS (old ones stay as history after a re-scoring)."""
+        request = self.context.get("request")
+        history = submission_scores(submission)
+        current = {score.pk for score in current_scores(history).values()}
+        return ScoreHistorySerializer(
+            [
+                {
+                    "score_id": score.pk,
+                    "measure": score.measure,
+                    "gt_source": score.gt_source,
+                    "gt_versions": _versions(score),
+                    "engine_version": score.engine_version,
+                    "headline": score.headline,
+                    "current": score.pk in current,
+                    "ok": score.ok,
+                    "created_at": score.created_at,
+                    "arrays_url": _arrays_url(request, score),
+                }
+                for score in history
+            ],
+            many=True,
+        ).data
+
+
+def score_json(score: Score, request: Request | None) -> dict[str, object]:
+    """A score as the API shows it: the engine's summary and what it was computed against."""
+    body = dict(score.summary) if isinstance(score.summary, dict) else {}
+    body.update(
+        gt_source=score.gt_source or body.get("gt_source") or None,
+        gt_source_name=pose_source_name(score.gt_source) or None,
+        gt_versions=_versions(score),
+        engine_version=score.engine_version,
+        score_id=score.pk,
+        error=score.error or None,
+        arrays_url=_arrays_url(request, score),
+    )
+    return body
+
+
+def _measure_rank(measure: str) -> int:
+    return MEASURE_ORDER.index(measure) if measure in MEASURE_ORDER else len(MEASURE_ORDER)
+
+
+def run_json(run: LocalizationRun, request: Request | None) -> dict[str, object]:
+    url = reverse("api:solution-run", args=[run.submission_id, run.pk])
+    return RunSerializer(
+        {
+            "id": run.pk,
+            "dataset": run.dataset.key,
+            "kidnap": run.kidnap,
+            "name": run.original_name,
+            "size": run.size,
+            "sha256": run.sha256,
+            "download_url": _absolute(request, url),
+        }
+    ).data
+
+
+def file_json(record: SubmissionFile, request: Request | None) -> dict[str, object]:
+    url = reverse("api:solution-file", args=[record.submission_id, record.item])
+    return {
+        "item": record.item,
+        "name": record.original_name,
+        "size": record.size,
+        "sha256": record.sha256,
+        "content_type": record.content_type,
+        "uploaded_at": record.uploaded_at,
+        "download_url": _absolute(request, url),
+    }
+
+
+class StoredFileSerializer(ItemFileSerializer):
+    item = serializers.ChoiceField(choices=Item.values)
+
+
+class StatusSerializer(serializers.Serializer):
+    id = serializers.IntegerField()
+    status = serializers.ChoiceField(choices=Status.values)
+    current_measure = serializers.CharField(allow_blank=True, help_text="While scoring.")
+    attempts = serializers.IntegerField()
+    failure = serializers.CharField(allow_blank=True)
+    message = serializers.CharField(
+        allow_blank=True,
+        help_text="The state in words; for a failed BS the reason, and that no retry is "
+        "coming: copy it into a new draft (POST .../copy/), fix it and submit again.",
+    )
+
+
+class QuotaSerializer(serializers.Serializer):
+    limit = serializers.IntegerField(help_text="BSs a user may submit per UTC day.")
+    used = serializers.IntegerField(help_text="Submitted today, not failed.")
+    remaining = serializers.IntegerField()
+    resets_at = serializers.DateTimeField(help_text="The next UTC midnight.")
