@@ -106,6 +106,7 @@ def too_many_requests(request: HttpRequest, *, scope: str, wait_s: int) -> HttpR
     """The 429 page: what was asked too often, the rate, and when to try again."""
     context = {
         "what": SCOPE_NAMES[scope],
+        "export": scope == "export",  # the page then says how a script reads the table
         "rate": rate_of(request=request, scope=scope),
         "wait_s": wait_s,
     }
