@@ -11,21 +11,27 @@ from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVe
 from groundtruth.selectors import series_current_version, version_content
 from groundtruth.services import GroundTruthError, ground_truth_amend
 from groundtruth.signals import version_stored
-from portal import demo
+from portal.demo import demo_benchmark_seed, demo_solutions
+from portal.demo.benchmark import _Report, _store
 from scoring.engine import readers
 from scoring.engine.data import Landmarks
 from scoring.engine.maps import corners_text
 from scoring.models import Rescoring, RescoringStatus, TableEntry
 from scoring.rescoring import affected_submissions
+from tests.api.conftest import OFFICE as OFFICE_DATASET
+from tests.api.conftest import submitted
+from tests.factories import UserFactory
 
 OFFICE = "demo-office"
 
 
 @pytest.fixture
 def scored_office(db) -> GroundTruthSeries:
-    """The demo benchmark with its BSs scored; the office's corner list."""
-    demo.demo_benchmark_seed()
-    demo.demo_solutions_seed()
+    """The demo benchmark with one scored BS mapping the office (the laser SLAM, scored in
+    process: one BS is enough to be affected, and the demo's nine cost half a minute); the
+    office's corner list."""
+    demo_benchmark_seed()
+    submitted(UserFactory(), demo_solutions(dataset_key=OFFICE_DATASET)[1], title="Laser SLAM")
     return GroundTruthSeries.objects.get(
         kind=GroundTruthKind.CORNERS, location=Location.objects.get(key=OFFICE)
     )
@@ -77,11 +83,11 @@ def test_the_demo_regenerating_its_ground_truth_queues_the_rescoring(
     scored_office, enqueued, django_capture_on_commit_callbacks
 ):
     with django_capture_on_commit_callbacks(execute=True):
-        demo._store(
+        _store(
             scored_office,
             content=_moved(scored_office),
             file_name="office-corners.txt",
-            report=demo._Report(None),
+            report=_Report(None),
         )
     version = series_current_version(scored_office)
     assert version.number == 2
