@@ -392,6 +392,13 @@ class ComparedLine(Protocol):
     pose_label: str  # that line's legend entry
 
 
+def _compared_xy(t: np.ndarray, xy: np.ndarray, **trace: object) -> go.Scatter:
+    """A path of the comparison page: (N,) s and (N, 2) m, thinned, broken at time gaps."""
+    keep = every(len(t), MAX_COMPARE_POINTS)
+    _, x, y = break_gaps(t[keep], xy[keep, 0], xy[keep, 1])
+    return go.Scatter(x=x, y=y, mode="lines", **trace)
+
+
 def trajectory_figure(compared: Sequence[ComparedLine]) -> go.Figure:
     """The chosen BSs' trajectories (after RT, at the poseGT instants they were scored at)
     over the poseGT: one line per poseGT version involved, then one per BS."""
@@ -404,33 +411,17 @@ def trajectory_figure(compared: Sequence[ComparedLine]) -> go.Figure:
         if key in drawn or "ground_truth_xy" not in item.arrays:
             continue
         drawn.add(key)
-        t, gt = item.arrays["t"], item.arrays["ground_truth_xy"]
-        keep = every(len(t), MAX_COMPARE_POINTS)
-        _, x, y = break_gaps(t[keep], gt[keep, 0], gt[keep, 1])
+        line = {"color": "#adb5bd", "width": 4}
         fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=y,
-                mode="lines",
-                name=item.pose_label,
-                line={"color": "#adb5bd", "width": 4},
-                meta="poseGT",
-            )
-        )
+            _compared_xy(item.arrays["t"], item.arrays["ground_truth_xy"],
+                         name=item.pose_label, line=line, meta="poseGT")
+        )  # fmt: skip
     for item in with_arrays:
-        t, xy = item.arrays["t"], item.arrays["estimate_xy"]
-        keep = every(len(t), MAX_COMPARE_POINTS)
-        _, x, y = break_gaps(t[keep], xy[keep, 0], xy[keep, 1])
+        line = {"color": item.color, "width": 1.5}
         fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=y,
-                mode="lines",
-                name=item.name,
-                line={"color": item.color, "width": 1.5},
-                meta="bs",
-            )
-        )
+            _compared_xy(item.arrays["t"], item.arrays["estimate_xy"],
+                         name=item.name, line=line, meta="bs")
+        )  # fmt: skip
     style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
     fig.update_yaxes(scaleanchor="x", scaleratio=1)
     return fig

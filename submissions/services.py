@@ -7,6 +7,7 @@ so that the form, the API and the command line show the same texts.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 from collections.abc import Callable, Iterable, Iterator, Mapping
@@ -52,7 +53,7 @@ from submissions.signals import (
     submission_publishing,
     submission_queued,
 )
-from submissions.validation import check_item, check_localization_run, check_size
+from submissions.validation import check_item, check_localization_run, check_size, size_of
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
 KIDNAP_TOLERANCE_S = 1e-6
@@ -98,6 +99,11 @@ class Upload:
         return self.content
 
     def sha256(self) -> str:
+        """Hashed once: a submission with an Idempotency-Key needs it before storing too."""
+        return self._sha256
+
+    @functools.cached_property
+    def _sha256(self) -> str:
         digest = hashlib.sha256()
         stream = self.open()
         while chunk := stream.read(1024 * 1024):
@@ -105,7 +111,7 @@ class Upload:
         return digest.hexdigest()
 
     def size(self) -> int:
-        return self.open().seek(0, io.SEEK_END)
+        return size_of(self.open())
 
 
 @dataclass(frozen=True)

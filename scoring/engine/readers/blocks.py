@@ -68,10 +68,12 @@ def check_estimate_file(
 ) -> CheckedTrajectory:
     """Check a trajectory file as `read_estimate` does, holding one block of it at a time.
 
-    The same errors, on the same lines, as reading it whole: each block after the first is
-    read behind the last data line of the block before (so columns, increasing timestamps and
-    the format carry across blocks), and a message's line is the file's. Memory is bounded by
-    `block_bytes` whatever the file's size; the poses are not kept.
+    Each block after the first is read behind the last data line of the block before (so
+    columns, increasing timestamps and the format carry across blocks), and a message's line
+    is the file's: a file with one defect gets the error a whole read gives, on the same line;
+    with several, the first of the earliest bad block. A start of more than two blocks without
+    a data line (only a header and comments) is refused. Memory is bounded by `block_bytes`
+    whatever the file's size; the poses are not kept.
 
     source: a path, or a seekable binary file (read from its start).
     """
