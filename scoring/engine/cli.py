@@ -18,6 +18,7 @@ from scoring.engine import ENGINE_VERSION
 from scoring.engine import readers as r
 from scoring.engine.align import RT, ScaleMode, fit_corners
 from scoring.engine.ate import ate
+from scoring.engine.cli_consistency import add_consistency_command
 from scoring.engine.errors import ScoringError
 from scoring.engine.me import me
 from scoring.engine.rec import rec
@@ -354,6 +355,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", metavar="FILE", help="write the corners as `id x y`")
     p.set_defaults(handler=_cmd_corners)
+
+    add_consistency_command(commands, positive=_positive)
     return parser
 
 
