@@ -20,6 +20,7 @@ from django.utils.html import format_html
 from django.utils.safestring import mark_safe
 
 from scoring.engine.align import RT, associated_points
+from scoring.engine.consistency import ConsistencyChart
 from scoring.engine.data import Associations, Landmarks
 from scoring.engine.maps import CornersResult
 
@@ -453,3 +454,54 @@ def error_figure(compared: Sequence[ComparedLine]) -> go.Figure:
         yaxis_rangemode="tozero",
     )
     return fig
+
+
+# --------------------------------------------------------------------------------------------
+# The curator's multi-robot dataset: D4.1's consistency check
+
+
+def consistency_chart(chart: ConsistencyChart, *, div_id: str) -> Chart:
+    """Each component's path in the GT frame (its time on hover), its stretches in conflict
+    marked, and a cross at each conflict's place."""
+    fig = go.Figure()
+    for path in chart.paths:
+        hover = f"{path.name}<br>t %{{customdata:.1f}} s<extra></extra>"
+        fig.add_trace(
+            go.Scatter(
+                x=path.xy[:, 0],
+                y=path.xy[:, 1],
+                customdata=path.t,
+                mode="lines",
+                name=path.name,
+                hovertemplate=hover,
+                line={"width": 1.5},
+            )
+        )
+        mark = path.in_conflict
+        fig.add_trace(
+            go.Scatter(
+                x=path.xy[mark, 0],
+                y=path.xy[mark, 1],
+                customdata=path.t[mark],
+                mode="markers",
+                name=f"{path.name} in conflict",
+                hovertemplate=hover,
+                marker={"size": 4},
+            )
+        )
+    conflicts = chart.conflicts
+    fig.add_trace(
+        go.Scatter(
+            x=[c.x for c in conflicts],
+            y=[c.y for c in conflicts],
+            text=[f"{' / '.join(c.components)}: {c.t0:.1f}–{c.t1:.1f} s" for c in conflicts],
+            mode="markers",
+            name="conflict",
+            hovertemplate="%{text}<extra></extra>",
+            marker={"symbol": "x", "size": 11, "color": "#c92a2a"},
+        )
+    )
+    style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
+    fig.update_yaxes(scaleanchor="x", scaleratio=1)
+    note = f"{len(conflicts)} conflicts" if conflicts else "no conflict: consistent"
+    return Chart("Components on the common timeline", figure_html(fig, div_id, height=520), note)

@@ -377,7 +377,8 @@ def _merge(
     episode's atoms form one conflict while their places stay within the range of the
     conflict's first place; a robot standing still beside the other is then one conflict
     however long, two robots moving together one conflict per range of way. The conflict's
-    place is its closest atom's (the smallest distance, then the earliest, then x, then y).
+    place is its closest pair's: the smallest distance between the cells, then the shortest
+    time apart, then the earliest, then the smallest x, then y.
     """
     if len(pairs.t_lo) == 0:
         return []
@@ -392,7 +393,8 @@ def _merge(
     new_atom[1:] = (episode[1:] != episode[:-1]) | (atom_bin[1:] != atom_bin[:-1])
     atom = np.cumsum(new_atom) - 1
     atom_starts = np.flatnonzero(new_atom)
-    closest = np.lexsort((y2, x2, t_lo, d2, atom))
+    gap = t_hi - t_lo
+    closest = np.lexsort((y2, x2, t_lo, gap, d2, atom))
     closest = closest[np.flatnonzero(np.diff(atom[closest], prepend=-1))]
     atoms = zip(
         episode[atom_starts].tolist(),
@@ -400,21 +402,95 @@ def _merge(
         np.maximum.reduceat(t_hi, atom_starts).tolist(),
         (x2[closest] * (cell_m / 2)).tolist(),
         (y2[closest] * (cell_m / 2)).tolist(),
-        d2[closest].tolist(),
+        zip(d2[closest].tolist(), gap[closest].tolist(), strict=True),
         strict=True,
     )
     conflicts: list[Conflict] = []
-    current: list[float] | None = None  # episode, t0, t1, anchor x, y, best d2, best x, y
-    for ep, t0, t1, x, y, dist in atoms:
-        near = current is not None and math.hypot(x - current[3], y - current[4]) <= range_m
-        if current is not None and ep == current[0] and near:
-            current[2] = max(current[2], t1)
-            if dist < current[5]:
-                current[5:8] = [dist, x, y]
+    current: _Encounter | None = None
+    for ep, t0, t1, x, y, closeness in atoms:
+        if (
+            current is not None
+            and ep == current.episode
+            and math.hypot(x - current.anchor[0], y - current.anchor[1]) <= range_m
+        ):
+            current.t1 = max(current.t1, t1)
+            if closeness < current.closeness:  # an earlier atom wins a tie
+                current.closeness, current.place = closeness, (x, y)
             continue
         if current is not None:
-            conflicts.append(Conflict(names, current[1], current[2], current[6], current[7]))
-        current = [ep, t0, t1, x, y, dist, x, y]
-    assert current is not None
-    conflicts.append(Conflict(names, current[1], current[2], current[6], current[7]))
+            conflicts.append(current.conflict(names))
+        current = _Encounter(ep, t0, t1, (x, y), closeness, (x, y))
+    if current is not None:
+        conflicts.append(current.conflict(names))
     return conflicts
+
+
+@dataclass
+class _Encounter:
+    """A conflict being merged: its first place (`anchor`) and its closest atom's."""
+
+    episode: int
+    t0: float
+    t1: float
+    anchor: tuple[float, float]
+    closeness: tuple[int, float]  # squared distance in cells, time apart (s)
+    place: tuple[float, float]
+
+    def conflict(self, names: tuple[str, str]) -> Conflict:
+        return Conflict(names, self.t0, self.t1, self.place[0], self.place[1])
+
+
+# --------------------------------------------------------------------------------------------
+# What to draw
+
+
+@dataclass(frozen=True, eq=False)
+class ChartPath:
+    """One component's path on the common timeline, thinned for drawing.
+
+    t: (N,) seconds on the common timeline; xy: (N, 2) metres, GT frame; in_conflict: (N,)
+    bool, whether a conflict of this component spans the point's time (or, thinned, the time
+    of a pose the point stands for).
+    """
+
+    name: str
+    t: np.ndarray
+    xy: np.ndarray
+    in_conflict: np.ndarray
+
+
+@dataclass(frozen=True)
+class ConsistencyChart:
+    """Both (every) paths over time with the conflicts, arrays only: the portal draws it."""
+
+    paths: tuple[ChartPath, ...]
+    conflicts: tuple[Conflict, ...]
+
+
+def consistency_chart(
+    components: Sequence[Component], result: ConsistencyResult, *, max_points: int = 5_000
+) -> ConsistencyChart:
+    """The chart of `result`, which `check_consistency(components, ...)` returned."""
+    starts = shifted_starts(components)
+    paths = []
+    for component, start in zip(components, starts, strict=True):
+        gt = component.ground_truth
+        order = np.argsort(gt.t, kind="stable")
+        t = (gt.t[order] - gt.t.min()) + start
+        marked = np.zeros(len(t) + 1, dtype=np.int64)
+        for conflict in result.conflicts:
+            if component.name in conflict.components:
+                marked[np.searchsorted(t, conflict.t0, side="left")] += 1
+                marked[np.searchsorted(t, conflict.t1, side="right")] -= 1
+        in_conflict = np.cumsum(marked)[:-1] > 0
+        stride = max(1, math.ceil(len(t) / max_points))
+        kept = np.arange(0, len(t), stride)
+        paths.append(
+            ChartPath(
+                name=component.name,
+                t=frozen_array(t[kept]),
+                xy=frozen_array(gt.xy[order][kept]),
+                in_conflict=frozen_array(np.maximum.reduceat(in_conflict, kept), dtype=bool),
+            )
+        )
+    return ConsistencyChart(paths=tuple(paths), conflicts=result.conflicts)
