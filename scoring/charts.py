@@ -503,5 +503,5 @@ def consistency_chart(chart: ConsistencyChart, *, div_id: str) -> Chart:
     )
     style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
     fig.update_yaxes(scaleanchor="x", scaleratio=1)
-    note = f"{len(conflicts)} conflicts" if conflicts else "no conflict: consistent"
+    note = f"{len(conflicts)} conflict(s)" if conflicts else "no conflict: consistent"
     return Chart("Components on the common timeline", figure_html(fig, div_id, height=520), note)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import ast
+import base64
+import json
 from pathlib import Path
 
 import numpy as np
@@ -62,3 +64,46 @@ def test_one_stride_thins_every_plotted_line():
     t = np.arange(10_000.0)
     lines = [charts.every(len(t)), charts.every(len(t), charts.MAX_COMPARE_POINTS)]
     assert [len(t[keep]) for keep in lines] == [5_000, 2_500]
+
+
+def _figure_of(html: str) -> dict:
+    spec = html.split('data-plotly-for="', 1)[1].split(">", 1)[1].rsplit("</script>", 1)[0]
+    return json.loads(spec)
+
+
+def _values(column: object) -> list:
+    """A trace's column: a list, or plotly's typed array (`{"dtype", "bdata"}`)."""
+    if isinstance(column, dict):
+        return np.frombuffer(base64.b64decode(column["bdata"]), dtype=column["dtype"]).tolist()
+    return list(column)
+
+
+def test_the_consistency_chart_draws_each_path_its_conflicts_and_their_places():
+    from scoring.engine.consistency import Component, check_consistency, consistency_chart
+    from scoring.engine.data import Trajectory
+
+    t = np.arange(101.0)
+    a = Component("A", Trajectory(t=t, xy=np.column_stack([t + 0.5, np.full(101, 0.5)])))
+    b = Component("B", Trajectory(t=t, xy=np.column_stack([100.5 - t, np.full(101, 0.5)])))
+    result = check_consistency([a, b], range_m=10.0, window_s=10.0)
+    chart = charts.consistency_chart(consistency_chart([a, b], result), div_id="mr")
+    traces = _figure_of(chart.html)["data"]
+    assert [trace["name"] for trace in traces] == [
+        "A",
+        "A in conflict",
+        "B",
+        "B in conflict",
+        "conflict",
+    ]
+    assert len(_values(traces[0]["x"])) == 101
+    assert _values(traces[1]["customdata"]) == list(np.arange(40.0, 61.0))  # 40 s to 60 s
+    assert (_values(traces[4]["x"]), _values(traces[4]["y"]), traces[4]["text"]) == (
+        [50.5],
+        [0.5],
+        ["A / B: 40.0–60.0 s"],
+    )
+    assert chart.note == "1 conflict(s)"
+    clear = check_consistency([a, Component("B", b.ground_truth, 200.0)])
+    assert charts.consistency_chart(consistency_chart([a, b], clear), div_id="x").note == (
+        "no conflict: consistent"
+    )
