@@ -72,21 +72,24 @@ def add_consistency_command(
         type=positive,
         default=DEFAULT_RANGE_M,
         metavar="M",
-        help=f"sensing range in metres (default {DEFAULT_RANGE_M:g}: the laser's)",
+        help="sensing range in metres: robots closer than this see each other "
+        f"(default {DEFAULT_RANGE_M:g}, the laser's)",
     )
     p.add_argument(
         "--window",
         type=positive,
         default=DEFAULT_WINDOW_S,
         metavar="S",
-        help=f"window in seconds (default {DEFAULT_WINDOW_S:g})",
+        help="window in seconds: passages less than this apart count as simultaneous "
+        f"(default {DEFAULT_WINDOW_S:g})",
     )
     p.add_argument(
         "--cell",
         type=positive,
         default=DEFAULT_CELL_M,
         metavar="M",
-        help=f"grid cell in metres (default {DEFAULT_CELL_M:g})",
+        help=f"grid cell in metres (default {DEFAULT_CELL_M:g}; the range errs by at most two "
+        "cell diagonals)",
     )
     p.add_argument(
         "--suggest-shifts",

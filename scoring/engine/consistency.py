@@ -380,6 +380,33 @@ def _merge(
     place is its closest pair's: the smallest distance between the cells, then the shortest
     time apart, then the earliest, then the smallest x, then y.
     """
+    conflicts: list[Conflict] = []
+    current: _Encounter | None = None
+    for ep, t0, t1, x, y, closeness in _atoms(
+        pairs, start_s=start_s, window_s=window_s, cell_m=cell_m
+    ):
+        if (
+            current is not None
+            and ep == current.episode
+            and math.hypot(x - current.anchor[0], y - current.anchor[1]) <= range_m
+        ):
+            current.t1 = max(current.t1, t1)
+            if closeness < current.closeness:  # an earlier atom wins a tie
+                current.closeness, current.place = closeness, (x, y)
+            continue
+        if current is not None:
+            conflicts.append(current.conflict(names))
+        current = _Encounter(ep, t0, t1, (x, y), closeness, (x, y))
+    if current is not None:
+        conflicts.append(current.conflict(names))
+    return conflicts
+
+
+def _atoms(
+    pairs: _Pairs, *, start_s: float, window_s: float, cell_m: float
+) -> list[tuple[int, float, float, float, float, tuple[int, float]]]:
+    """The pairs summed up per episode and window of the common timeline (see `_merge`), in
+    time order: (episode, t0, t1, x, y, (squared distance in cells, time apart))."""
     if len(pairs.t_lo) == 0:
         return []
     t_lo, t_hi = pairs.t_lo + start_s, pairs.t_hi + start_s
@@ -396,33 +423,17 @@ def _merge(
     gap = t_hi - t_lo
     closest = np.lexsort((y2, x2, t_lo, gap, d2, atom))
     closest = closest[np.flatnonzero(np.diff(atom[closest], prepend=-1))]
-    atoms = zip(
-        episode[atom_starts].tolist(),
-        t_lo[atom_starts].tolist(),
-        np.maximum.reduceat(t_hi, atom_starts).tolist(),
-        (x2[closest] * (cell_m / 2)).tolist(),
-        (y2[closest] * (cell_m / 2)).tolist(),
-        zip(d2[closest].tolist(), gap[closest].tolist(), strict=True),
-        strict=True,
+    return list(
+        zip(
+            episode[atom_starts].tolist(),
+            t_lo[atom_starts].tolist(),
+            np.maximum.reduceat(t_hi, atom_starts).tolist(),
+            (x2[closest] * (cell_m / 2)).tolist(),
+            (y2[closest] * (cell_m / 2)).tolist(),
+            zip(d2[closest].tolist(), gap[closest].tolist(), strict=True),
+            strict=True,
+        )
     )
-    conflicts: list[Conflict] = []
-    current: _Encounter | None = None
-    for ep, t0, t1, x, y, closeness in atoms:
-        if (
-            current is not None
-            and ep == current.episode
-            and math.hypot(x - current.anchor[0], y - current.anchor[1]) <= range_m
-        ):
-            current.t1 = max(current.t1, t1)
-            if closeness < current.closeness:  # an earlier atom wins a tie
-                current.closeness, current.place = closeness, (x, y)
-            continue
-        if current is not None:
-            conflicts.append(current.conflict(names))
-        current = _Encounter(ep, t0, t1, (x, y), closeness, (x, y))
-    if current is not None:
-        conflicts.append(current.conflict(names))
-    return conflicts
 
 
 @dataclass
