@@ -80,7 +80,7 @@ def add_consistency_command(
         type=positive,
         default=DEFAULT_WINDOW_S,
         metavar="S",
-        help="window in seconds: passages less than this apart count as simultaneous "
+        help="window in seconds: passages at most this far apart count as simultaneous "
         f"(default {DEFAULT_WINDOW_S:g})",
     )
     p.add_argument(

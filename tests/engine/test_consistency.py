@@ -28,6 +28,7 @@ from scoring.engine.consistency import (
 from scoring.engine.consistency_shifts import suggest_shifts
 from scoring.engine.data import Origin, Trajectory
 from scoring.engine.errors import MeasureError
+from scoring.engine.synthetic import write_groundtruth_csv, write_trajectory, write_tum
 
 BICOCCA = "Bicocca_2009-02-25b"
 START = 1_235_603_336.0  # a Unix time like the RAWSEEDS sessions'
@@ -201,6 +202,15 @@ def test_a_session_with_itself_shifted_past_its_length_is_consistent(source, req
     suggested = suggest_shifts([Component("a", gt), Component("b", gt)])
     assert 0 < abs(suggested["b"]) <= shift
     assert check_consistency([Component("a", gt), Component("b", gt, suggested["b"])]).consistent
+
+
+def test_an_rtk_gps_pose_gt_is_checked_alike(capsys, rawseeds):
+    path_ = rawseeds / "Bovisa_2008-10-04" / "Bovisa_2008-10-04-GPS.csv"
+    code, printed, _ = run(capsys, "--component", f"a={path_}", "--component", f"b={path_}@0")
+    assert code == 0 and not printed["consistent"]
+    gps = readers.read_ground_truth(path_)
+    later = Component("b", gps, float(np.ptp(gps.t)) + 10.001)
+    assert check_consistency([Component("a", gps), later]).consistent
 
 
 # --------------------------------------------------------------------------------------------
@@ -397,3 +407,22 @@ def test_a_file_name_with_an_at_sign_takes_its_shift(tmp_path):
     assert component_argument("a=x@y.csv@1.5") == ComponentArgument("a", "x@y.csv", 1.5)
     assert component_argument("a = b.csv") == ComponentArgument("a", " b.csv", 0.0)
     assert component_argument("robot 2=b.csv@-3e2") == ComponentArgument("robot 2", "b.csv", -300.0)
+
+
+@pytest.mark.parametrize("writer", [write_trajectory, write_tum, write_groundtruth_csv])
+def test_every_pose_gt_format_gives_the_same_verdict(capsys, tmp_path, writer):
+    a, b = crossing_pair()
+    theta = np.zeros(101)
+    files = []
+    for component in (a, b):
+        gt = component.ground_truth
+        posed = Trajectory(t=gt.t, xy=gt.xy, theta=theta)
+        files.append(writer(tmp_path / f"{component.name}.txt", posed))
+    code, printed, _ = run(
+        capsys, "--component", f"A={files[0]}", "--component", f"B={files[1]}",
+        "--range", "10", "--window", "10",
+    )  # fmt: skip
+    assert code == 0
+    assert printed["conflicts"] == [
+        c.to_dict() for c in check_consistency([a, b], **CROSSING).conflicts
+    ]
