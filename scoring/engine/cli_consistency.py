@@ -64,8 +64,9 @@ def add_consistency_command(
         action="append",
         type=component_argument,
         metavar="NAME=GT_FILE[@SHIFT_S]",
-        help="a component dataset: its poseGT in any supported format and its time shift "
-        "(seconds, default 0); repeat, two or more",
+        help="a component dataset: its poseGT in any supported format and where its first "
+        "pose falls on the common timeline (seconds, default 0: all start together); repeat, "
+        "two or more",
     )
     p.add_argument(
         "--range",

@@ -16,9 +16,11 @@ null". The check makes that computable on the components' poseGT (docs/consisten
   another's observed region: poses a, b of two components with |t_a - t_b| <= window_s and
   cells within the larger of the two ranges (either robot would see the other).
 
-Times are on the common timeline: a component's Unix time plus its shift, minus the earliest
-shifted start (the timeline's zero). The place is in the GT frame the components share (one
-location's frame).
+Times are on the common timeline: D4.1 takes the components "like if they were collected
+starting at the same time", then shifted. A component's time is the time since its first pose
+plus its shift, less the smallest shift, so the timeline's zero is the earliest shifted start
+and components of shift 0 start together, whenever they were recorded. The place is in the GT
+frame the components share (one location's frame).
 
 The conflicting pairs are merged so that the list reads as encounters (`_merge`); the shift
 search is in `scoring.engine.consistency_shifts`.
@@ -69,7 +71,8 @@ _CHUNK_PAIRS = 2_000_000
 
 @dataclass(frozen=True)
 class Component:
-    """A component dataset: its poseGT (Unix seconds, GT frame) and its time shift (seconds).
+    """A component dataset: its poseGT (Unix seconds, GT frame) and its time shift: seconds
+    from the common start to its first pose (module docstring).
 
     `range_m`: this component's sensing range (None: the check's `range_m`).
     """
@@ -109,8 +112,8 @@ class Conflict:
 class ConsistencyResult:
     """The verdict and every conflict, in time order, with the parameters used.
 
-    origin_unix_s: the common timeline's zero (the earliest shifted start), Unix seconds.
-    shifts_s and ranges_m: per component name, as used.
+    offsets_s: per component name, what to add to its Unix times for times on the common
+    timeline. shifts_s and ranges_m: per component name, as used.
     """
 
     consistent: bool
@@ -118,7 +121,7 @@ class ConsistencyResult:
     range_m: float
     window_s: float
     cell_m: float
-    origin_unix_s: float
+    offsets_s: Mapping[str, float] = field(default_factory=dict)
     shifts_s: Mapping[str, float] = field(default_factory=dict)
     ranges_m: Mapping[str, float] = field(default_factory=dict)
 
@@ -229,15 +232,9 @@ def check_components(components: Sequence[Component]) -> None:
 
 
 def shifted_starts(components: Sequence[Component]) -> np.ndarray:
-    """(n,) each component's first pose on the common timeline, seconds (the earliest is 0).
-
-    Differences of first poses and of shifts are taken apart, so that Unix times of 1e9 s do
-    not eat the shifts' decimals.
-    """
-    first = np.array([component.ground_truth.t.min() for component in components])
+    """(n,) each component's first pose on the common timeline, seconds (the earliest is 0)."""
     shifts = np.array([component.shift_s for component in components], dtype=np.float64)
-    ref = int(np.argmin((first - first[0]) + (shifts - shifts[0])))
-    return (first - first[ref]) + (shifts - shifts[ref])
+    return shifts - shifts.min()
 
 
 # --------------------------------------------------------------------------------------------
@@ -280,14 +277,16 @@ def check_consistency(
                 )
             )
     conflicts.sort(key=lambda c: (c.t0, c.t1, c.x, c.y))
-    first = min((c.ground_truth.t.min() + c.shift_s, index) for index, c in enumerate(components))
     return ConsistencyResult(
         consistent=not conflicts,
         conflicts=tuple(conflicts),
         range_m=float(range_m),
         window_s=float(window_s),
         cell_m=float(cell_m),
-        origin_unix_s=float(first[0]),
+        offsets_s={
+            c.name: float(start - c.ground_truth.t.min())
+            for c, start in zip(components, starts, strict=True)
+        },
         shifts_s={c.name: float(c.shift_s) for c in components},
         ranges_m={c.name: float(r) for c, r in zip(components, ranges, strict=True)},
     )

@@ -6,7 +6,7 @@ The condition is the one `scoring.engine.consistency` checks, evaluated for ever
 grid at once: for two components, each cell of one with the times the other is within range
 of it gives an interval of shifts in conflict (the shifts that bring the two sets of times
 within a window of each other), and the intervals are marked on the grid with one cumulative
-sum. The components are placed in order of their shifted starts: the earliest keeps its shift,
+sum. The components are placed in order of their shifts: the earliest keeps its shift,
 each next one takes the smallest change that clears it of every component placed before it.
 For two components that is the smallest change there is; for more, the smallest given the
 choices before it.
@@ -73,7 +73,6 @@ def suggest_shifts(
     # The closest first; between two equally close, the later.
     preference = np.lexsort((-grid, np.abs(grid)))
     stays = [presence(c.ground_truth, cell_m=cell_m, window_s=window_s) for c in components]
-    firsts = [float(c.ground_truth.t.min()) for c in components]
     ranges = [c.range_m if c.range_m is not None else range_m for c in components]
     starts = shifted_starts(components)
     order = sorted(range(len(components)), key=lambda k: (starts[k], k))
@@ -88,7 +87,7 @@ def suggest_shifts(
                 window_s=window_s,
                 reach_cells=max(ranges[j], ranges[k]) / cell_m,
             )
-            offset = (firsts[j] - firsts[k]) + (shift_j - components[k].shift_s)
+            offset = shift_j - components[k].shift_s
             blocked |= _on_grid(lo + offset, hi + offset, steps=steps, step_s=step_s)
         free = preference[~blocked[preference]]
         if len(free):
@@ -118,8 +117,8 @@ def forbidden_shifts(
     a: Presence, b: Presence, *, window_s: float, reach_cells: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi) of the intervals of d (seconds) for which B's times moved by d conflict with
-    A's, both counted from their own first pose: a stay of A at [a0, a1] and a time span at
-    [m0, m1] when B is within reach of that cell conflict for d in
+    A's, both counted from their own first pose (equal shifts): a stay of A at [a0, a1] and a
+    time span at [m0, m1] when B is within reach of that cell conflict for d in
     [a0 - m1 - window, a1 - m0 + window]."""
     cells_a, starts_a = _cells(a)
     cells_b, starts_b = _cells(b)

@@ -60,7 +60,19 @@ def test_robots_crossing_one_corridor_at_the_same_time_conflict_where_they_meet(
     # meet in cell 50 at 50 s, whose centre is (50.5, 0.5).
     assert result.conflicts == (Conflict(("A", "B"), 40.0, 60.0, 50.5, 0.5),)
     assert not result.consistent
-    assert result.origin_unix_s == START
+    assert dict(result.offsets_s) == {"A": -START, "B": -START}
+
+
+def test_components_of_shift_0_start_together_whenever_they_were_recorded():
+    a, b = crossing_pair()
+    day_later = Trajectory(t=b.ground_truth.t + 86_400.0, xy=b.ground_truth.xy)
+    result = check_consistency([a, Component("B", day_later)], **CROSSING)
+    assert result.conflicts == check_consistency([a, b], **CROSSING).conflicts
+    assert dict(result.offsets_s) == {"A": -START, "B": -START - 86_400.0}
+    # The offsets put each component's first pose at its shift from the earliest.
+    shifted = check_consistency([Component("A", a.ground_truth, 7.5), b], **CROSSING)
+    assert shifted.offsets_s["A"] + a.ground_truth.t[0] == 7.5
+    assert shifted.offsets_s["B"] + b.ground_truth.t[0] == 0.0
 
 
 def crossing_a_minute_apart(window_s: float) -> list[Conflict]:
@@ -249,7 +261,7 @@ def test_shifting_every_component_alike_changes_nothing(made, parameters, common
     after = check_consistency(moved, **parameters)
     assert after.consistent == before.consistent
     assert after.conflicts == before.conflicts
-    assert after.origin_unix_s == pytest.approx(before.origin_unix_s + common, abs=1e-6)
+    assert after.offsets_s == before.offsets_s
 
 
 @settings(max_examples=60, deadline=None)
@@ -269,7 +281,7 @@ def test_the_suggested_shifts_make_the_dataset_consistent(made, parameters):
         return  # none within the search for some component: nothing to check
     placed = [Component(c.name, c.ground_truth, suggested[c.name]) for c in made]
     assert check_consistency(placed, **parameters).consistent
-    earliest = min(made, key=lambda c: c.ground_truth.t.min() + c.shift_s)
+    earliest = min(made, key=lambda c: c.shift_s)
     assert suggested[earliest.name] == earliest.shift_s
 
 
@@ -277,7 +289,7 @@ def test_the_suggested_shifts_make_the_dataset_consistent(made, parameters):
 @given(components(), PARAMETERS)
 def test_the_suggested_shift_is_the_first_one_check_per_shift_finds(made, parameters):
     # The search moves the later-starting component: the brute force moves the last one.
-    made = sorted(made, key=lambda c: (c.ground_truth.t.min() + c.shift_s, c.name))
+    made = sorted(made, key=lambda c: (c.shift_s, c.name))
     suggested = suggest_shifts(made, search_s=20.0, step_s=0.5, **parameters)
     expected = brute_force_shift(made, search_s=20.0, step_s=0.5, **parameters)
     assert suggested[made[-1].name] == expected
