@@ -14,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from scoring.engine import readers
+from scoring.engine import consistency, consistency_shifts, readers
 from scoring.engine.cli import main
 from scoring.engine.cli_consistency import ComponentArgument, component_argument
 from scoring.engine.consistency import (
@@ -171,6 +171,17 @@ def test_three_components_are_placed_one_after_the_other():
     assert check_consistency(placed, **CROSSING).consistent
     # C drives behind A (1 m beside it): it must clear A's window and range, and B's crossing.
     assert suggested["C"] != 5.0
+
+
+def test_working_in_small_chunks_changes_nothing(monkeypatch, extended):
+    made = [Component("a", extended), Component("b", extended, 100.0)]
+    expected = check_consistency(made, range_m=10.0)
+    shifts = suggest_shifts(made, range_m=10.0, search_s=600.0)
+    monkeypatch.setattr(consistency, "_CHUNK_PAIRS", 7)
+    monkeypatch.setattr(consistency_shifts, "_CHUNK_ROWS", 5)
+    assert check_consistency(made, range_m=10.0) == expected
+    assert suggest_shifts(made, range_m=10.0, search_s=600.0) == shifts
+    assert not expected.consistent and shifts["b"] != 100.0
 
 
 # --------------------------------------------------------------------------------------------
