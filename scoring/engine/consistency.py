@@ -145,7 +145,7 @@ class Presence:
 
     i, j: (K,) int64 cell indices (cell (i, j) spans [i*C, (i+1)*C) x [j*C, (j+1)*C));
     t0, t1: (K,) float64 seconds from the component's first pose, the interval of one stay.
-    A cell's poses less than two windows apart are one stay: the stays' times widened by a
+    A cell's poses at most two windows apart are one stay: the stays' times widened by a
     window are then exactly the poses' times widened by a window, which is all the condition
     reads. Sorted by cell, then time.
     """

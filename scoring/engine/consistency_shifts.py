@@ -181,7 +181,7 @@ def _times_near(
     b: Presence, starts_b: np.ndarray, near_a: np.ndarray, near_b: np.ndarray, *, join_s: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per cell of A (`near_a`, sorted), the time spans when B is within reach of it: B's
-    stays in every near cell, joined where less than `join_s` apart (which changes nothing the
+    stays in every near cell, joined where at most `join_s` apart (which changes nothing the
     condition reads, as for stays). Returns cell (sorted), m0, m1."""
     owner, rows = range_rows(starts_b[near_b], starts_b[near_b + 1] - starts_b[near_b])
     cell = near_a[owner]
