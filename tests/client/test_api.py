@@ -23,7 +23,7 @@ from django.core.files.uploadhandler import MemoryFileUploadHandler
 from django.http.multipartparser import MultiPartParser
 
 from rawseeds_client import api as client_api
-from rawseeds_client import cli
+from rawseeds_client import cli, commands, output
 from rawseeds_client.api import ClientError, MultipartBody, Portal, retry_after_seconds
 from rawseeds_client.config import (
     CONFIG_ENV,
@@ -452,13 +452,13 @@ def test_scores_name_their_ground_truth_series():
         ],
         "engine_version": "1.0.0",
     }
-    assert cli.scores_text({"ate": score}).splitlines()[0] == (
+    assert output.scores_text({"ate": score}).splitlines()[0] == (
         "ATE  against extended; GT Bicocca_2009-02-25b GT-extended poseGT v1; engine 1.0.0"
     )
 
 
 def test_submit_wait_follows_the_scoring(portal, logged_in, capsys, no_sleep, monkeypatch):
-    monkeypatch.setattr(cli.time, "sleep", no_sleep.append)
+    monkeypatch.setattr(commands.time, "sleep", no_sleep.append)
     scores = {
         "ate": {
             "translation": {"n": 3, "mean": 0.5, "std": 0.1, "ci3_low": 0.2, "ci3_high": 0.8},
@@ -567,12 +567,12 @@ def test_the_progress_bar(monkeypatch):
             return True
 
     log = io.StringIO()
-    bar = cli.ProgressBar(log)
+    bar = output.ProgressBar(log)
     for sent in (0, 500, 1000):
         bar(sent, 1000)
     assert log.getvalue() == "uploading [##############################] 100%  1.0 kB / 1.0 kB\n"
     terminal = Terminal()
-    bar = cli.ProgressBar(terminal)
+    bar = output.ProgressBar(terminal)
     bar(250, 1000)
     bar(1000, 1000)
     assert terminal.getvalue().split("\r")[1:] == [
@@ -605,7 +605,7 @@ def test_a_failed_upload_ends_its_progress_line():
             return True
 
     terminal = Terminal()
-    bar = cli.ProgressBar(terminal)
+    bar = output.ProgressBar(terminal)
     bar(100, 1000)
     bar.close()
     bar.close()

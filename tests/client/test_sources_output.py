@@ -15,7 +15,7 @@ import pytest
 from rest_framework.test import APIClient
 
 from portal.tokens import token_create
-from rawseeds_client.cli import scores_text
+from rawseeds_client.output import scores_text
 from tests.bicocca import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, graphslam_scored
 from tests.client.conftest import ROOT
 from tests.factories import UserFactory
