@@ -5,9 +5,9 @@
 - `TokenCreateThrottle`: making a token from a password, per address (env
   API_THROTTLE_TOKEN_CREATE): a brake on password guessing.
 
-The daily submission quota is no rate of requests: `submission_submit` (submissions/services.py)
-enforces it under a lock of the user's row, for every path that submits
-(`submissions.selectors.quota_of` counts).
+The daily submission quota is no rate of requests: `submission_submit`
+(submissions/services/submit.py) enforces it under a lock of the user's row, for every path
+that submits (`submissions.selectors.quota_of` counts).
 
 Rates are counted in Django's cache (per process with the default local-memory cache). The
 address is `portal.security.client_ip`'s, as for the login throttle: X-Forwarded-For counts

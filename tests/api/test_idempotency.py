@@ -12,8 +12,8 @@ from django.core.files.uploadedfile import SimpleUploadedFile
 from django.db import connection
 from django.utils import timezone
 
-from submissions import services
 from submissions.models import RequestKey, Status, Submission
+from submissions.services import files as service_files
 from submissions.services import request_keys_prune
 from tests.api.conftest import client_for, details_json, error_of, multipart
 
@@ -36,13 +36,13 @@ def _stored_files(media_root: Path) -> list[Path]:
 def check_item_calls(monkeypatch) -> list[str]:
     """The items whose files the services check (and parse): the costly part of a request."""
     calls: list[str] = []
-    real = services.check_item
+    real = service_files.check_item
 
     def spy(item, *args, **kwargs):
         calls.append(item)
         return real(item, *args, **kwargs)
 
-    monkeypatch.setattr(services, "check_item", spy)
+    monkeypatch.setattr(service_files, "check_item", spy)
     return calls
 
 

@@ -1,0 +1,33 @@
+"""Who may change a BS, and in which state: the owner's row lock that every change takes."""
+
+from __future__ import annotations
+
+from django.contrib.auth.models import AbstractBaseUser
+
+from submissions.models import (
+    Status,
+    Submission,
+)
+from submissions.services.errors import SubmissionError, SubmissionPermissionError
+
+
+def _check_owner(submission: Submission, user: AbstractBaseUser) -> None:
+    if submission.owner_id != user.pk:
+        raise SubmissionPermissionError()
+
+
+def _check_draft(submission: Submission) -> None:
+    if submission.status != Status.DRAFT:
+        raise SubmissionError(
+            f"the BS is {submission.status}: only a draft can be changed", code="not_draft"
+        )
+
+
+def locked_own(submission: Submission, user: AbstractBaseUser, *, draft: bool) -> Submission:
+    """The BS's row under a lock (inside the caller's transaction), if `user` owns it and,
+    with `draft`, it is still a draft."""
+    locked = Submission.objects.select_for_update().get(pk=submission.pk)
+    _check_owner(locked, user)
+    if draft:
+        _check_draft(locked)
+    return locked

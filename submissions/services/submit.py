@@ -1,0 +1,152 @@
+"""Submitting a draft: the daily quota, the items D4.1 requires, and the state `queued`."""
+
+from __future__ import annotations
+
+from django.contrib.auth import get_user_model
+from django.contrib.auth.models import AbstractBaseUser
+from django.db import transaction
+from django.utils import timezone
+
+from groundtruth.selectors import version_parse
+from portal.stored import stored_bytes
+from scoring.engine import readers
+from scoring.engine.align import associated_points
+from scoring.engine.errors import ScoringError
+from submissions.models import (
+    DATA_ITEMS,
+    Item,
+    RTSource,
+    Status,
+    Submission,
+)
+from submissions.scoreability import submission_scoring_problems
+from submissions.selectors import Quota, quota_of
+from submissions.services.details import text_problems
+from submissions.services.errors import SubmissionError, SubmissionInvalid
+from submissions.services.ownership import locked_own
+from submissions.signals import (
+    submission_queued,
+)
+
+
+class SubmissionQuotaExceeded(SubmissionError):
+    """The user's daily submission quota is used up; `retry_after` is in seconds (from now
+    to the next UTC midnight, when it resets)."""
+
+    def __init__(self, quota: Quota):
+        super().__init__(
+            f"daily submission quota reached: {quota.used} of {quota.limit} BSs submitted "
+            "today (UTC); it resets at 00:00 UTC, and BSs whose scoring failed do not count.",
+            code="quota_exceeded",
+        )
+        self.quota = quota
+        self.retry_after = max(1.0, (quota.resets_at - timezone.now()).total_seconds())
+
+
+def submission_quota_check(*, user: AbstractBaseUser) -> None:
+    """Refuse at once if the user's quota is used up (no lock: a cheap early answer before
+    a request's files are read; `submission_submit` decides under its lock)."""
+    quota = quota_of(user)
+    if quota.remaining <= 0:
+        raise SubmissionQuotaExceeded(quota)
+
+
+def _lock_user(user: AbstractBaseUser) -> None:
+    """Serialise the submissions of one user until the transaction ends, so that two
+    concurrent ones cannot both see the last place of the quota free."""
+    get_user_model().objects.select_for_update().only("pk").get(pk=user.pk)
+
+
+def missing_items(submission: Submission) -> list[tuple[str, str]]:
+    """(item, why) for every item D4.1 requires that the draft lacks, in item order."""
+    present = set(submission.files.values_list("item", flat=True))
+    required: list[tuple[str, str]] = [
+        (Item.ALGORITHM, "item 5 is required"),
+        (Item.FULL_OUTPUT, "item 7 is required"),
+        (Item.OUTPUT_FORMAT, "item 8 is required"),
+        (Item.TRAJECTORY, "item 13 is required: ATE is mandatory"),
+        (Item.RT_EXPLANATION, "item 15 is required"),
+        (Item.REC, "the REC file is required: REC is mandatory"),
+    ]
+    if Item.FEATURES in present or Item.ASSOCIATIONS in present:
+        required.append((Item.FEATURES, "item 10 goes with the associations (item 11)"))
+        required.append((Item.ASSOCIATIONS, "item 11 goes with the features (item 10)"))
+    if submission.features_derived:
+        required.append((Item.FEATURE_PROCEDURE, "item 12 is required: the features were derived"))
+    if submission.trajectory_interpolated:
+        required.append(
+            (Item.INTERPOLATION, "item 14 is required: the trajectory was interpolated")
+        )
+    if submission.localization_runs.exists():
+        required.append((Item.SLE_ALGORITHM, "SLE runs need the localization algorithm's document"))
+    if submission.rt_source == RTSource.FIT_CORNERS:
+        required.append((Item.FEATURES, "an RT fitted to the corners needs the features"))
+        required.append((Item.ASSOCIATIONS, "an RT fitted to the corners needs the associations"))
+    seen: set[str] = set()
+    missing = []
+    for item, why in required:
+        if item not in present and item not in seen:
+            seen.add(item)
+            missing.append((item, why))
+    return missing
+
+
+def _check_map_material(submission: Submission) -> None:
+    """Associations must name known corners and features (D4.1: "each id known")."""
+    files = {f.item: f for f in submission.files.filter(item__in=DATA_ITEMS)}
+    if Item.ASSOCIATIONS not in files:
+        return
+    if submission.mapping_gt_version is None:
+        raise SubmissionError(
+            "item 9: name the mappingGT version the associations refer to",
+            field="mapping_gt_version",
+        )
+    features = readers.read_landmarks(
+        stored_bytes(files[Item.FEATURES].file), name=files[Item.FEATURES].original_name
+    )
+    associations = readers.read_associations(
+        stored_bytes(files[Item.ASSOCIATIONS].file), name=files[Item.ASSOCIATIONS].original_name
+    )
+    corners = version_parse(submission.mapping_gt_version)
+    associated_points(features, corners, associations)  # the engine's own id check
+
+
+def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Submission:
+    """Commit the BS and its state `queued` in one transaction; scoring is enqueued on commit.
+
+    Every path that submits (the form, the API's create and submit, the client) comes here,
+    so the daily quota is checked here, under a lock of the user's row that is held until
+    the commit: concurrent submissions of one user pass one at a time and each counts the
+    ones committed before it (SubmissionQuotaExceeded past the quota).
+    """
+    with transaction.atomic():
+        _lock_user(user)  # before the BS's row: always the same order, no deadlock
+        locked = locked_own(submission, user, draft=True)
+        quota = quota_of(user)
+        if quota.remaining <= 0:
+            raise SubmissionQuotaExceeded(quota)
+        # A draft copied from a BS stored before text items were checked still holds its text.
+        unsafe = text_problems(locked)
+        if unsafe:
+            raise SubmissionInvalid(unsafe)
+        missing = missing_items(locked)
+        if missing:
+            item, why = missing[0]
+            raise SubmissionError(why, field=item, code="incomplete")
+        try:
+            _check_map_material(locked)
+        except ScoringError as error:  # a bad file, or an association naming an unknown id
+            raise SubmissionError(str(error), field=Item.ASSOCIATIONS) from error
+        # What would only fail on the worker, frozen: refused here, as the review page shows.
+        unscoreable = submission_scoring_problems(locked)
+        if unscoreable:
+            first = unscoreable[0]
+            raise SubmissionError(first.message, field=first.field, code="not_scoreable")
+        now = timezone.now()
+        locked.status = Status.QUEUED
+        locked.submitted_at = now
+        locked.attempts = 0
+        locked.failure = ""
+        locked.save()
+        submission_queued.send(sender=Submission, submission=locked)  # scoring enqueues it
+    return locked
