@@ -22,7 +22,7 @@ from scoring.engine.uploads import safe_display_name
 from submissions.forms import MapForm, MethodForm
 from submissions.models import Item
 from submissions.services import submission_create
-from submissions.views.form import FIELD_STEP
+from submissions.views.form_layout import FIELD_STEP
 from tests.api.conftest import client_for, details_json, error_of, multipart, service_details
 from tests.corpus import SUBMISSION_ENTRIES, Entry, content_of
 from tests.factories import UserFactory
