@@ -32,7 +32,8 @@ from scoring.score_table import (
     table_latex,
     table_params_from_query,
 )
-from scoring.views import Compared, row_view
+from scoring.views.cells import row_view
+from scoring.views.compare import Compared
 from tests.factories import CuratorFactory, ReviewerFactory, UserFactory
 from tests.scoring.factories_table import many_scored, scored_bs
 
@@ -894,7 +895,7 @@ def test_long_headers_are_compact_with_the_whole_label_as_their_title(client):
 
 
 def test_the_compare_legend_shows_a_title_as_typed():
-    from scoring.views import trace_name
+    from scoring.views.compare import trace_name
 
     entry = scored_bs(title='Laser "GraphSLAM" & <b>friends</b>')
     row = row_view(whole().rows[0]).row

@@ -1,0 +1,127 @@
+"""The score table's page (`?format=csv|json|latex` hands over to the exports)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from django.core.cache import cache
+from django.http import HttpRequest, HttpResponse
+from django.shortcuts import render
+from django.template.loader import render_to_string
+from django.urls import reverse
+from django.utils.safestring import mark_safe
+from django.views.decorators.http import require_safe
+
+from catalog.models import POSE_SOURCE_NAMES
+from portal.ratelimits import rate_limit_hit, too_many_requests
+from scoring.score_table import (
+    ATE_SOURCES,
+    COLUMNS,
+    EXPORT_MAX_ROWS,
+    FIGURE_COLUMNS,
+    GROUP_FIELDS,
+    HEADLINE_SOURCE_LABEL,
+    TableParamError,
+    TableParams,
+    score_table,
+    table_choices,
+    table_params_from_query,
+    table_sensor_options,
+)
+from scoring.views.caching import TABLE_CACHE_S, public_cache_key
+from scoring.views.cells import best_cells, group_views, headers, row_view
+from scoring.views.exports import export_response
+
+
+def bad_params_response(request: HttpRequest, error: TableParamError) -> HttpResponse:
+    return render(
+        request,
+        "scoring/bad_params.html",
+        {"error": error, "table_url": reverse("scoring:table")},
+        status=400,
+    )
+
+
+@require_safe
+def score_table_view(request: HttpRequest) -> HttpResponse:
+    """The score table; its state is the query string (see table_params_from_query), and
+    `format=csv|json|latex` exports the whole view (up to EXPORT_MAX_ROWS rows)."""
+    choices = table_choices()
+    try:
+        params = table_params_from_query(request.GET, choices=choices)
+    except TableParamError as error:
+        return bad_params_response(request, error)
+    common = {
+        "user": request.user,
+        "group_by": list(params.group_by),
+        "sort": params.sort,
+        "filters": dict(params.filters),
+        "source": params.source,
+    }
+    if params.format:
+        # Up to EXPORT_MAX_ROWS rows each, cached or not (another view is another export).
+        wait = rate_limit_hit(request=request, scope="export")
+        if wait:
+            return too_many_requests(request, scope="export", wait_s=wait)
+        return export_response(request, params, common)
+    # Rendering the rows is most of the page's time, and every anonymous visitor of a view
+    # gets the same table: theirs is kept in the (shared) cache under the view and the
+    # table's version. A signed-in user's table (their hidden BSs, a reviewer's every one)
+    # is rendered afresh: no role change or hidden row can leak through a cached copy.
+    if request.user.is_authenticated:
+        table_html = _table_html(params, common)
+    else:
+        key = public_cache_key("table", params)
+        table_html = cache.get(key)
+        if table_html is None:
+            table_html = _table_html(params, common)
+            cache.set(key, table_html, TABLE_CACHE_S)
+    context = {
+        "table_html": mark_safe(table_html),  # our own template's output, escaped there
+        "params": params,
+        "choices": choices,
+        "group_fields": [(key, level.label) for key, level in GROUP_FIELDS.items()],
+        "group_first": params.group_by[0] if params.group_by else "",
+        "group_second": params.group_by[1] if len(params.group_by) > 1 else "",
+        "sensor_options": table_sensor_options(user=request.user),
+        "source_choices": [("", f"{HEADLINE_SOURCE_LABEL} (each dataset's own)")]
+        + [(source, POSE_SOURCE_NAMES[source]) for source in ATE_SOURCES],
+        "page_sizes": (25, 50, 100, 200, 500),
+    }
+    return render(request, "scoring/table.html", context)
+
+
+def _table_html(params: TableParams, common: dict) -> str:
+    table = score_table(**common, page=params.page, page_size=params.page_size)
+    if table.page != params.page:  # past the last page: the links say which page it is
+        params = replace(params, page=table.page)
+    flat_rows = (
+        [row_view(row, table.overall.best, source=table.source) for row in table.rows]
+        if not table.group_by
+        else []
+    )
+    # Inside a group every row has the group's value: its column is left out.
+    grouped = set(table.group_by)
+    context = {
+        "table": table,
+        "params": params,
+        "grouped": grouped,
+        "headers": [h for h in headers(params, table.rows) if h.column.key not in grouped],
+        "figure_columns": table.figure_columns,
+        # The best-of-group row spans the columns before and after the figures.
+        "leading_columns": len(
+            [c for c in COLUMNS[: COLUMNS.index(FIGURE_COLUMNS[0])] if c.key not in grouped]
+        ),
+        "trailing_columns": len(COLUMNS) - COLUMNS.index(FIGURE_COLUMNS[-1]) - 1,
+        "flat_rows": flat_rows,
+        "groups": group_views(table, params),
+        "overall_bests": best_cells(table.overall, table.source),
+        "export_links": [
+            (label, "?" + params.query(format=export, page=1))
+            for export, label in (("csv", "CSV"), ("json", "JSON"), ("latex", "LaTeX"))
+        ],
+        "previous_url": "?" + params.query(page=table.page - 1) if table.has_previous else "",
+        "next_url": "?" + params.query(page=table.page + 1) if table.has_next else "",
+        "export_max": EXPORT_MAX_ROWS,
+    }
+    return render_to_string("scoring/_table.html", context)  # no request: the same for all
