@@ -246,24 +246,13 @@ class Portal:
         throttled = False
         retries = UNAVAILABLE_RETRIES if IDEMPOTENCY_HEADER in headers else 0
         while True:
-            if self.token:
-                headers["Authorization"] = f"Token {self.token}"
-            else:
-                headers.pop("Authorization", None)
-            try:
-                # Never followed: a redirected POST would turn into a GET, and the token
-                # would go wherever the redirect points.
-                response = self.session.request(
-                    method, url, headers=headers, timeout=timeout, allow_redirects=False, **kwargs
-                )
-            except requests.ConnectionError as error:
-                if retries <= 0:
-                    raise ClientError(f"cannot reach {self.url}: {_reason(error)}") from None
+            response = self._attempt(
+                method, url, headers, retry_connection=retries > 0, timeout=timeout, **kwargs
+            )
+            if response is None:  # the connection was lost, and the request may go again
                 retries -= 1
                 time.sleep(1.0)
                 continue
-            except requests.RequestException as error:
-                raise ClientError(f"cannot reach {self.url}: {_reason(error)}") from None
             if response.status_code == 503 and retries > 0:
                 retries -= 1
                 time.sleep(retry_after_seconds(response.headers.get("Retry-After")))
@@ -276,13 +265,7 @@ class Portal:
                 time.sleep(wait)
                 continue
             if response.status_code == 401 and self.token and self.public:
-                if self.warn is not None:
-                    reason = ClientError.from_response(response)
-                    self.warn(
-                        f"the stored token was refused ({reason}); reading anonymously: run "
-                        "`rawseeds-portal login` again to act as yourself"
-                    )
-                self.token = None
+                self._drop_refused_token(response)
                 continue
             break
         if response.status_code not in expect and response.is_redirect:
@@ -294,6 +277,45 @@ class Portal:
         if response.status_code not in expect:
             raise ClientError.from_response(response)
         return response
+
+    def _attempt(
+        self,
+        method: str,
+        url: str,
+        headers: dict,
+        *,
+        retry_connection: bool,
+        timeout: float,
+        **kwargs: object,
+    ) -> requests.Response | None:
+        """One try, with the token as it is now; None for a lost connection that may be
+        retried (else it raises, as any other failure to reach the portal does)."""
+        if self.token:
+            headers["Authorization"] = f"Token {self.token}"
+        else:
+            headers.pop("Authorization", None)
+        try:
+            # Never followed: a redirected POST would turn into a GET, and the token
+            # would go wherever the redirect points.
+            return self.session.request(
+                method, url, headers=headers, timeout=timeout, allow_redirects=False, **kwargs
+            )
+        except requests.ConnectionError as error:
+            if not retry_connection:
+                raise ClientError(f"cannot reach {self.url}: {_reason(error)}") from None
+            return None
+        except requests.RequestException as error:
+            raise ClientError(f"cannot reach {self.url}: {_reason(error)}") from None
+
+    def _drop_refused_token(self, response: requests.Response) -> None:
+        """A public read whose token the portal refused goes on anonymously; `warn` hears why."""
+        if self.warn is not None:
+            reason = ClientError.from_response(response)
+            self.warn(
+                f"the stored token was refused ({reason}); reading anonymously: run "
+                "`rawseeds-portal login` again to act as yourself"
+            )
+        self.token = None
 
     def json(self, method: str, path: str, **kwargs: object) -> object:
         response = self.request(method, path, **kwargs)
