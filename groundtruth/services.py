@@ -90,14 +90,8 @@ def ground_truth_amend(
         with transaction.atomic():
             locked = GroundTruthSeries.objects.select_for_update().get(pk=series.pk)
             previous = locked.versions.order_by("-number").first()
-            if previous is not None and not justification:
-                raise GroundTruthError(
-                    f"version {previous.number + 1} of {locked} needs a written justification"
-                )
-            if previous is not None and previous.sha256 == sha256:
-                raise GroundTruthError(
-                    f"{file_name} is identical to version {previous.number}: nothing to amend"
-                )
+            if previous is not None:
+                _check_amends(locked, previous, justification, sha256, file_name)
             changes = gt_diff.diff(version_parse(previous), parsed) if previous else None
             version = GroundTruthVersion(
                 series=locked,
@@ -125,6 +119,24 @@ def ground_truth_amend(
             version.file.storage.delete(stored_name)
         raise
     return Amendment(version=version, diff=changes)
+
+
+def _check_amends(
+    series: GroundTruthSeries,
+    previous: GroundTruthVersion,
+    justification: str,
+    sha256: str,
+    file_name: str,
+) -> None:
+    """A version after the first says why, and changes something."""
+    if not justification:
+        raise GroundTruthError(
+            f"version {previous.number + 1} of {series} needs a written justification"
+        )
+    if previous.sha256 == sha256:
+        raise GroundTruthError(
+            f"{file_name} is identical to version {previous.number}: nothing to amend"
+        )
 
 
 def ground_truth_series_store(
