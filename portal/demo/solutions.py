@@ -10,12 +10,13 @@ from types import MappingProxyType
 from typing import TextIO
 
 import numpy as np
+from django.contrib.auth.models import AbstractBaseUser
 
 from catalog.models import (
     BPInstance,
     Location,
 )
-from groundtruth.models import GroundTruthKind, GroundTruthSeries
+from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from portal.demo.benchmark import _Report
 from portal.demo.data import (
     _corners,
@@ -39,7 +40,7 @@ from portal.demo.specs import (
     _DatasetSpec,
 )
 from scoring.engine.align import RT, RTSource
-from scoring.engine.data import Trajectory
+from scoring.engine.data import Landmarks, Trajectory
 from scoring.engine.se2 import rotate, wrap
 from scoring.engine.synthetic import (
     ESTIMATE_NOISE,
@@ -210,58 +211,69 @@ def _solutions(dataset_key: str) -> tuple[DemoSolution, ...]:
         if other.location == spec.location and other.key != dataset_key
     ]
     localization_key = others[0] if others else None
-    solutions = []
-    for algorithm in _ALGORITHMS:
-        seed = spec.seed + algorithm.seed_offset
-        scale = MONOCULAR_SCALE if algorithm.kind is EstimateKind.MONOCULAR_SLAM else None
-        estimate = simulated_estimate(
-            data.path, rate_hz=algorithm.rate_hz, kind=algorithm.kind, seed=seed, scale=scale
+    return tuple(
+        _solution(algorithm, spec, data.path, corners, localization_key)
+        for algorithm in _ALGORITHMS
+    )
+
+
+def _solution(
+    algorithm: _AlgorithmSpec,
+    spec: _DatasetSpec,
+    path: Trajectory,
+    corners: Landmarks,
+    localization_key: str | None,
+) -> DemoSolution:
+    """One demo BS: `algorithm` simulated along `path` (the dataset's gapless generated path),
+    with a map of the location's `corners` and runs in the localization dataset if any."""
+    dataset_key = spec.key
+    seed = spec.seed + algorithm.seed_offset
+    scale = MONOCULAR_SCALE if algorithm.kind is EstimateKind.MONOCULAR_SLAM else None
+    estimate = simulated_estimate(
+        path, rate_hz=algorithm.rate_hz, kind=algorithm.kind, seed=seed, scale=scale
+    )
+    features, associations = features_for(
+        corners,
+        rt=estimate.rt,
+        noise_m=algorithm.feature_noise_m,
+        seed=seed + 1,
+        n_associations=DEMO_ASSOCIATIONS,
+    )
+    log = rec_log(
+        spec.duration_s,
+        exponent=algorithm.rec_exponent,
+        realtime_factor=algorithm.realtime_factor,
+        seed=seed + 2,
+    )
+    runs = ()
+    if localization_key is not None:
+        runs = _localization_runs(
+            algorithm, map_rt=estimate.rt, dataset_key=localization_key, seed=seed + 3
         )
-        features, associations = features_for(
-            corners,
-            rt=estimate.rt,
-            noise_m=algorithm.feature_noise_m,
-            seed=seed + 1,
-            n_associations=DEMO_ASSOCIATIONS,
-        )
-        log = rec_log(
-            spec.duration_s,
-            exponent=algorithm.rec_exponent,
-            realtime_factor=algorithm.realtime_factor,
-            seed=seed + 2,
-        )
-        runs = ()
-        if localization_key is not None:
-            runs = _localization_runs(
-                algorithm, map_rt=estimate.rt, dataset_key=localization_key, seed=seed + 3
-            )
-        scale_known = algorithm.kind is not EstimateKind.MONOCULAR_SLAM
-        solutions.append(
-            DemoSolution(
-                key=f"demo-{algorithm.kind.value}",
-                title=f"Demo {algorithm.name} on {dataset_key} (synthetic)",
-                authors=DEMO_AUTHORS,
-                kind=algorithm.kind,
-                dataset_key=dataset_key,
-                bp_key=algorithm.bp,
-                sensor_streams=algorithm.streams,
-                trajectory=_render(write_trajectory, estimate.trajectory),
-                features=_render(write_landmarks, features),
-                associations=_render(write_associations, associations),
-                rec=_render(write_rec, log),
-                documents=_documents(
-                    algorithm, spec=spec, rt=estimate.rt, seed=seed, scale_known=scale_known
-                ),
-                rt=estimate.rt,
-                scale_known=scale_known,
-                rt_source=RTSource.VALUE if scale_known else RTSource.FIT_TRAJECTORY,
-                corners_sha256=_sha256(_corners_bytes(spec.location)),
-                localization_algorithm=algorithm.localization,
-                localization_dataset_key=localization_key,
-                localization_runs=runs,
-            )
-        )
-    return tuple(solutions)
+    scale_known = algorithm.kind is not EstimateKind.MONOCULAR_SLAM
+    return DemoSolution(
+        key=f"demo-{algorithm.kind.value}",
+        title=f"Demo {algorithm.name} on {dataset_key} (synthetic)",
+        authors=DEMO_AUTHORS,
+        kind=algorithm.kind,
+        dataset_key=dataset_key,
+        bp_key=algorithm.bp,
+        sensor_streams=algorithm.streams,
+        trajectory=_render(write_trajectory, estimate.trajectory),
+        features=_render(write_landmarks, features),
+        associations=_render(write_associations, associations),
+        rec=_render(write_rec, log),
+        documents=_documents(
+            algorithm, spec=spec, rt=estimate.rt, seed=seed, scale_known=scale_known
+        ),
+        rt=estimate.rt,
+        scale_known=scale_known,
+        rt_source=RTSource.VALUE if scale_known else RTSource.FIT_TRAJECTORY,
+        corners_sha256=_sha256(_corners_bytes(spec.location)),
+        localization_algorithm=algorithm.localization,
+        localization_dataset_key=localization_key,
+        localization_runs=runs,
+    )
 
 
 def _localization_runs(
@@ -308,7 +320,6 @@ def _localization_runs(
 def _documents(
     algorithm: _AlgorithmSpec, *, spec: _DatasetSpec, rt: RT, seed: int, scale_known: bool
 ) -> Mapping[int, bytes]:
-    noise = ESTIMATE_NOISE[algorithm.kind]
     banner = (
         "> **Synthetic demo.** This Benchmark Solution was made by the portal's demo generator "
         "from a simulated algorithm of the scoring engine (`scoring/engine/synthetic.py`); it "
@@ -316,39 +327,8 @@ def _documents(
     )
     title = f"Demo {algorithm.name} on {spec.key} (synthetic)"
     units = "metres" if scale_known else "BS units of unknown scale"
-    if algorithm.kind is EstimateKind.DEAD_RECKONING:
-        method = (
-            "Wheel odometry integrated from the first pose, nothing else: the odometry reads "
-            "1% long and its heading drifts a little per metre, on top of a random walk of "
-            f"{noise.position_m} m and {noise.heading_rad} rad per square-root metre travelled. "
-            "Its map: the corners the laser sees, placed with the odometry's uncertainty (item 12)."
-        )
-    else:
-        method = (
-            f"A simulated {algorithm.name}: the true path in the BS frame with smooth bounded "
-            f"noise of {noise.position_m} m in x and y and {noise.heading_rad} rad in theta "
-            "(correlated over 2 s, growing from zero over the first 5 s)."
-        )
-        if not scale_known:
-            method += (
-                " A single camera cannot observe scale: the output is in BS units, "
-                f"{MONOCULAR_SCALE} of them per metre, a factor the algorithm does not know."
-            )
-    if scale_known:
-        rt_text = (
-            "The RT is known exactly: the generator knows the true first pose. Its value "
-            "(x, y in metres, theta in radians, scale):\n\n"
-        )
-    else:
-        rt_text = (
-            "The scale is not known (monocular): the RT, scale included, is to be fitted to "
-            "the poseGT (least squares over the whole trajectory). For checking, the "
-            "generator's true value (x, y in metres, theta in radians, scale):\n\n"
-        )
-    rt_text += (
-        f"    x = {rt.x:.6f}\n    y = {rt.y:.6f}\n    theta = {rt.theta:.6f}\n"
-        f"    scale = {rt.scale:.6f}\n"
-    )
+    method = _method_text(algorithm, scale_known=scale_known)
+    rt_text = _rt_text(rt, scale_known=scale_known)
     texts = {
         DemoDocument.ALGORITHM: (
             f"# {title}: algorithm (item 5)\n\n{banner}\n{method}\n\n"
@@ -382,6 +362,49 @@ def _documents(
     }
     # Read-only: demo_solutions hands out the same (cached) solutions to every caller.
     return MappingProxyType({int(item): text.encode() for item, text in texts.items()})
+
+
+def _method_text(algorithm: _AlgorithmSpec, *, scale_known: bool) -> str:
+    """How the simulated algorithm works (item 5)."""
+    noise = ESTIMATE_NOISE[algorithm.kind]
+    if algorithm.kind is EstimateKind.DEAD_RECKONING:
+        return (
+            "Wheel odometry integrated from the first pose, nothing else: the odometry reads "
+            "1% long and its heading drifts a little per metre, on top of a random walk of "
+            f"{noise.position_m} m and {noise.heading_rad} rad per square-root metre travelled. "
+            "Its map: the corners the laser sees, placed with the odometry's uncertainty (item 12)."
+        )
+    method = (
+        f"A simulated {algorithm.name}: the true path in the BS frame with smooth bounded "
+        f"noise of {noise.position_m} m in x and y and {noise.heading_rad} rad in theta "
+        "(correlated over 2 s, growing from zero over the first 5 s)."
+    )
+    if not scale_known:
+        method += (
+            " A single camera cannot observe scale: the output is in BS units, "
+            f"{MONOCULAR_SCALE} of them per metre, a factor the algorithm does not know."
+        )
+    return method
+
+
+def _rt_text(rt: RT, *, scale_known: bool) -> str:
+    """The RT and how it is known (item 15)."""
+    if scale_known:
+        rt_text = (
+            "The RT is known exactly: the generator knows the true first pose. Its value "
+            "(x, y in metres, theta in radians, scale):\n\n"
+        )
+    else:
+        rt_text = (
+            "The scale is not known (monocular): the RT, scale included, is to be fitted to "
+            "the poseGT (least squares over the whole trajectory). For checking, the "
+            "generator's true value (x, y in metres, theta in radians, scale):\n\n"
+        )
+    rt_text += (
+        f"    x = {rt.x:.6f}\n    y = {rt.y:.6f}\n    theta = {rt.theta:.6f}\n"
+        f"    scale = {rt.scale:.6f}\n"
+    )
+    return rt_text
 
 
 DEMO_SUBMITTER = "demo-author"
@@ -418,38 +441,7 @@ def demo_solutions_seed(*, stdout: TextIO | None = None) -> list[int]:
                 report.found(f"demo BS {solution.title}")
                 ids.append(existing.pk)
                 continue
-            uploads = solution.uploads()
-            instance = BPInstance.objects.get(bp__key=solution.bp_key, dataset__key=dataset_key)
-            details = Details(
-                bp_instance=instance,
-                title=solution.title,
-                authors=[solution.authors],
-                corresponding_name="Demo author (synthetic)",
-                corresponding_email="demo-author@rawseeds.invalid",
-                sensor_streams=list(solution.sensor_streams),
-                scale_known=solution.scale_known,
-                features_derived="feature_procedure" in uploads,
-                trajectory_interpolated="interpolation" in uploads,
-                rt_source=solution.rt_source.value,
-                rt_value=(solution.rt.x, solution.rt.y, solution.rt.theta)
-                if solution.rt_source is RTSource.VALUE
-                else None,
-                mapping_gt_version=corners.number if corners is not None else None,
-            )
-            runs = [
-                RunUpload(
-                    dataset=run.dataset_key,
-                    kidnap=run.kidnap_timestamp,
-                    upload=Upload(f"sle-{run.dataset_key}-{number:02d}.csv", run.trajectory),
-                )
-                for number, run in enumerate(solution.localization_runs, start=1)
-            ]
-            submission = submission_create_complete(
-                owner=owner,
-                details=details,
-                files={item: Upload(name, content) for item, (name, content) in uploads.items()},
-                runs=runs,
-            )
+            submission = _submit_demo_solution(solution, owner=owner, corners=corners)
             submission_score(submission_id=submission.pk)
             submission.refresh_from_db()
             if submission.status == Status.SCORED:
@@ -457,6 +449,44 @@ def demo_solutions_seed(*, stdout: TextIO | None = None) -> list[int]:
             report.made(f"demo BS {solution.title}: {submission.status}")
             ids.append(submission.pk)
     return ids
+
+
+def _submit_demo_solution(
+    solution: DemoSolution, *, owner: AbstractBaseUser, corners: GroundTruthVersion | None
+) -> Submission:
+    """The demo BS submitted as `owner`'s, its associations against the `corners` version."""
+    uploads = solution.uploads()
+    instance = BPInstance.objects.get(bp__key=solution.bp_key, dataset__key=solution.dataset_key)
+    details = Details(
+        bp_instance=instance,
+        title=solution.title,
+        authors=[solution.authors],
+        corresponding_name="Demo author (synthetic)",
+        corresponding_email="demo-author@rawseeds.invalid",
+        sensor_streams=list(solution.sensor_streams),
+        scale_known=solution.scale_known,
+        features_derived="feature_procedure" in uploads,
+        trajectory_interpolated="interpolation" in uploads,
+        rt_source=solution.rt_source.value,
+        rt_value=(solution.rt.x, solution.rt.y, solution.rt.theta)
+        if solution.rt_source is RTSource.VALUE
+        else None,
+        mapping_gt_version=corners.number if corners is not None else None,
+    )
+    runs = [
+        RunUpload(
+            dataset=run.dataset_key,
+            kidnap=run.kidnap_timestamp,
+            upload=Upload(f"sle-{run.dataset_key}-{number:02d}.csv", run.trajectory),
+        )
+        for number, run in enumerate(solution.localization_runs, start=1)
+    ]
+    return submission_create_complete(
+        owner=owner,
+        details=details,
+        files={item: Upload(name, content) for item, (name, content) in uploads.items()},
+        runs=runs,
+    )
 
 
 def demo_cache_clear() -> None:
