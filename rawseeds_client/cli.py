@@ -51,9 +51,7 @@ from rawseeds_client.commands import (
     cmd_table,
     cmd_validate,
 )
-from rawseeds_client.config import (
-    config_path,
-)
+from rawseeds_client.config import config_path
 from rawseeds_client.output import stderr_line
 
 

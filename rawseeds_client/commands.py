@@ -11,13 +11,7 @@ import time
 from collections.abc import Callable
 
 from rawseeds_client.api import ClientError, Portal
-from rawseeds_client.config import (
-    Config,
-    ConfigError,
-    load_config,
-    load_config_if_any,
-    save_config,
-)
+from rawseeds_client.config import Config, ConfigError, load_config, load_config_if_any, save_config
 from rawseeds_client.manifest import Manifest
 from rawseeds_client.output import (
     ProgressBar,

@@ -12,11 +12,7 @@ from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import series_current_version, version_parse
 from submissions.forms.steps import ItemFileField, StepForm
-from submissions.models import (
-    Item,
-    LocalizationRun,
-    Submission,
-)
+from submissions.models import Item, LocalizationRun, Submission
 from submissions.services import KIDNAP_TOLERANCE_S
 
 SLE_ARCHIVE_LAYOUT = "<dataset key>/<kidnap timestamp>.csv"

@@ -13,16 +13,9 @@ from typing import BinaryIO
 
 from scoring.engine.errors import FormatError
 from submissions.forms.sle import SLE_ARCHIVE_LAYOUT, RunSlot
-from submissions.models import (
-    Item,
-)
+from submissions.models import Item
 from submissions.services import KIDNAP_TOLERANCE_S, RunUpload, Upload
-from submissions.validation import (
-    check_archive,
-    check_localization_run,
-    check_size,
-    size_of,
-)
+from submissions.validation import check_archive, check_localization_run, check_size, size_of
 
 # A run unpacked from the SLE archive stays in memory up to this size, then goes to disk.
 SPOOL_IN_MEMORY_BYTES = 2 * 1024 * 1024

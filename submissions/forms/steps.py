@@ -8,17 +8,9 @@ from django.template.defaultfilters import filesizeformat
 
 from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
-from submissions.models import (
-    ARCHIVE_ITEMS,
-    DOCUMENT_ITEMS,
-    Item,
-    RTSource,
-    Submission,
-)
+from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item, RTSource, Submission
 from submissions.scoreability import instance_ground_truth_notes
-from submissions.validation import (
-    item_limit,
-)
+from submissions.validation import item_limit
 
 _DATA_HELP = {
     Item.FEATURES: "Plain text, one feature a line: id x y (integer ids, each once).",

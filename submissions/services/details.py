@@ -8,10 +8,7 @@ from dataclasses import dataclass, field
 from catalog.models import BPInstance, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from scoring.engine.text import text_problem
-from submissions.models import (
-    RTSource,
-    Submission,
-)
+from submissions.models import RTSource, Submission
 from submissions.services.errors import SubmissionError, SubmissionInvalid
 
 

@@ -10,12 +10,7 @@ from django.core.files.base import File
 from django.db import transaction
 
 from portal.stored import stored_open
-from submissions.models import (
-    LocalizationRun,
-    Status,
-    Submission,
-    SubmissionFile,
-)
+from submissions.models import LocalizationRun, Status, Submission, SubmissionFile
 from submissions.services.details import Details, apply_details
 from submissions.services.errors import SubmissionError
 from submissions.services.files import (

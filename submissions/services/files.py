@@ -23,12 +23,7 @@ from groundtruth.models import GroundTruthKind
 from groundtruth.parsing import KidnapSet
 from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
 from scoring.engine.uploads import safe_display_name
-from submissions.models import (
-    Item,
-    LocalizationRun,
-    Submission,
-    SubmissionFile,
-)
+from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
 from submissions.services.errors import SubmissionError
 from submissions.services.ownership import locked_own
 from submissions.validation import check_item, check_localization_run, check_size, size_of

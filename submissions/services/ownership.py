@@ -4,10 +4,7 @@ from __future__ import annotations
 
 from django.contrib.auth.models import AbstractBaseUser
 
-from submissions.models import (
-    Status,
-    Submission,
-)
+from submissions.models import Status, Submission
 from submissions.services.errors import SubmissionError, SubmissionPermissionError
 
 

@@ -6,16 +6,10 @@ from django.contrib.auth.models import AbstractBaseUser
 from django.db import transaction
 from django.utils import timezone
 
-from submissions.models import (
-    Status,
-    Submission,
-)
+from submissions.models import Status, Submission
 from submissions.services.errors import SubmissionError
 from submissions.services.ownership import locked_own
-from submissions.signals import (
-    submission_publication_changed,
-    submission_publishing,
-)
+from submissions.signals import submission_publication_changed, submission_publishing
 
 
 def _admissibility_problem(submission: Submission) -> str | None:

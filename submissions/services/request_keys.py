@@ -11,10 +11,7 @@ from django.contrib.auth.models import AbstractBaseUser
 from django.db import IntegrityError, transaction
 from django.utils import timezone
 
-from submissions.models import (
-    RequestKey,
-    Submission,
-)
+from submissions.models import RequestKey, Submission
 from submissions.services.errors import SubmissionError
 
 

@@ -12,21 +12,13 @@ from portal.stored import stored_bytes
 from scoring.engine import readers
 from scoring.engine.align import associated_points
 from scoring.engine.errors import ScoringError
-from submissions.models import (
-    DATA_ITEMS,
-    Item,
-    RTSource,
-    Status,
-    Submission,
-)
+from submissions.models import DATA_ITEMS, Item, RTSource, Status, Submission
 from submissions.scoreability import submission_scoring_problems
 from submissions.selectors import Quota, quota_of
 from submissions.services.details import text_problems
 from submissions.services.errors import SubmissionError, SubmissionInvalid
 from submissions.services.ownership import locked_own
-from submissions.signals import (
-    submission_queued,
-)
+from submissions.signals import submission_queued
 
 
 class SubmissionQuotaExceeded(SubmissionError):

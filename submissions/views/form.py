@@ -31,10 +31,7 @@ from django.shortcuts import redirect, render
 from django.views.decorators.http import require_http_methods, require_POST, require_safe
 
 from scoring.engine.errors import ScoringError
-from submissions.forms import (
-    DetailsForm,
-    dataset_streams,
-)
+from submissions.forms import DetailsForm, dataset_streams
 from submissions.models import Item, Submission
 from submissions.selectors import can_change, submissions_of
 from submissions.services import (

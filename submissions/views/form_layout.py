@@ -9,14 +9,9 @@ from django.http import HttpRequest, HttpResponse
 from django.shortcuts import render
 from django.urls import reverse
 
-from submissions.forms import (
-    ItemFileField,
-    StepForm,
-)
+from submissions.forms import ItemFileField, StepForm
 from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
-from submissions.services import (
-    missing_items,
-)
+from submissions.services import missing_items
 
 
 @dataclass(frozen=True)

@@ -7,9 +7,7 @@ from dataclasses import dataclass
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import redirect
 
-from submissions.forms import (
-    localization_datasets,
-)
+from submissions.forms import localization_datasets
 from submissions.models import Item, Submission
 from submissions.scoreability import submission_scoring_problems
 from submissions.views.form_layout import FIELD_STEP, label_of, render_step, step_url, still_missing
