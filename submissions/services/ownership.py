@@ -1,4 +1,4 @@
-"""Who may change a BS, and in which state: the owner's row lock that every change takes."""
+"""Who may change a BS, and in which state: the row lock that a change of an existing BS takes."""
 
 from __future__ import annotations
 
