@@ -42,17 +42,15 @@ def pose_source_name(source: str) -> str:
 
 
 class Measure(models.TextChoices):
+    """D4.1's five measures, the built-in ones. What each is, and which are mandatory for
+    publication (ATE and REC), is its module in scoring's registry (`scoring.measures`),
+    which may hold more: a stored score's measure is any registered key."""
+
     ATE = "ate", "ATE"
     RPE = "rpe", "RPE"
     ME = "me", "ME"
     SLE = "sle", "SLE"
     REC = "rec", "REC"
-
-
-# D4.1: ATE and REC are mandatory (a BS without them cannot be published); ME, SLE and RPE
-# are recommended. The same for every SLAM BP (D4.1, "Table summarizing the proposed BPs").
-MANDATORY_MEASURES = (Measure.ATE, Measure.REC)
-RECOMMENDED_MEASURES = (Measure.ME, Measure.SLE, Measure.RPE)
 
 
 class SensorStream(models.Model):

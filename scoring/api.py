@@ -19,10 +19,10 @@ from scoring.score_table import (
     ATE_SOURCES,
     DEFAULT_PAGE_SIZE,
     DEFAULT_SORT,
-    FIGURE_COLUMNS,
     MAX_PAGE,
     MAX_PAGE_SIZE,
     TableParamError,
+    figure_columns_for,
     score_table,
     table_choices,
     table_json,
@@ -69,7 +69,7 @@ class BestSerializer(serializers.Serializer):
 def _figure_fields() -> dict[str, serializers.Field]:
     return {
         column.key: serializers.FloatField(allow_null=True, help_text=column.label)
-        for column in FIGURE_COLUMNS
+        for column in figure_columns_for()
     }
 
 

@@ -98,6 +98,11 @@ class TableEntry(models.Model):
     rec_realtime_factor = models.FloatField(null=True)
     rec_shape = models.CharField(max_length=20, blank=True)
     admissible = models.BooleanField(default=False)
+    figures = models.JSONField(
+        default=dict,
+        help_text="Every headline figure of every measure (the figures above among them): a "
+        "measure without a column of its own is sorted on from here (scoring.measures).",
+    )
     vectors = models.JSONField(
         default=dict,
         help_text="The D4.1 vector behind each figure (ATE per source: ate_<source>).",

@@ -20,26 +20,18 @@ from django.db.models import Q, QuerySet
 from django.utils import timezone
 
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from scoring import measures
 from scoring.lease import Lease, TakenOver, lease_claim, lease_end, lease_sweep
 from scoring.material import current_ground_truth, submission_material
-from scoring.measuring import MANDATORY, Outcome, score_measures
+from scoring.measuring import Outcome, score_measures
 from scoring.models import Rescoring, RescoringEntry, RescoringStatus, TableEntry
-from scoring.table import table_entry_mark_rescoring, table_entry_refresh
+from scoring.table import table_entry_figure, table_entry_mark_rescoring, table_entry_refresh
 from submissions.models import Item, RTSource, Status, Submission
 
 logger = logging.getLogger(__name__)
 
 RESCORING = Lease(
     model=RescoringEntry, waiting=RescoringStatus.PENDING, running=RescoringStatus.RUNNING
-)
-
-FIGURES = (
-    "ate_mean",
-    "rpe_translation",
-    "rpe_rotation",
-    "me_mean",
-    "sle_mean",
-    "rec_realtime_factor",
 )
 
 
@@ -79,7 +71,7 @@ def _snapshot(entry: TableEntry | None) -> dict[str, object]:
     if entry is None:
         return {}
     return {
-        **{f: getattr(entry, f) for f in FIGURES},
+        **{name: table_entry_figure(entry, name) for name in measures.figure_keys()},
         "rank": _rank(entry),
         "gt_versions": entry.gt_versions,
     }
@@ -151,7 +143,7 @@ def rescoring_run_entry(*, entry_id: int) -> RescoringEntry | None:
 
 
 def _end(locked: RescoringEntry, *, submission: Submission, outcome: Outcome) -> RescoringEntry:
-    problems = {m: e for m, e in outcome.errors.items() if m in MANDATORY}
+    problems = {m: e for m, e in outcome.errors.items() if m in measures.mandatory()}
     table_entry_refresh(submission=submission)
     _finish(locked, failed=bool(problems), message=outcome.message())
     return locked
@@ -177,7 +169,11 @@ def _finish(entry: RescoringEntry, *, failed: bool, message: str) -> None:
 
 
 def _describe(figures: dict[str, object]) -> str:
-    parts = [f"{name} {figures[name]:.6g}" for name in FIGURES if figures.get(name) is not None]
+    parts = [
+        f"{name} {figures[name]:.6g}"
+        for name in measures.figure_keys()
+        if figures.get(name) is not None
+    ]
     if figures.get("rank"):
         parts.append(f"rank {figures['rank']}")
     return ", ".join(parts) or "no scores"
@@ -238,7 +234,7 @@ def rescoring_rows(rescoring: Rescoring) -> list[dict[str, object]]:
     )
     for entry in entries:
         figures = []
-        for name in FIGURES:
+        for name in measures.figure_keys():
             old, new = entry.before.get(name), entry.after.get(name)
             if old is None and new is None:
                 continue

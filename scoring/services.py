@@ -20,6 +20,7 @@ from django.core.mail import send_mail
 from django.db import transaction
 from django.utils import timezone
 
+from scoring import measures
 from scoring.engine.errors import ScoringError
 from scoring.lease import Hold, Lease, TakenOver, lease_claim, lease_end, lease_sweep
 from scoring.material import current_ground_truth, submission_material
@@ -138,7 +139,7 @@ def _finish(hold: Hold, outcome: Outcome) -> None:
 
 
 def _end(locked: Submission, *, outcome: Outcome) -> None:
-    if outcome.mandatory_failed("files"):
+    if outcome.failed((*measures.mandatory(), "files")):
         _fail(locked, outcome.message())
     else:
         lease_end(

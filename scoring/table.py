@@ -1,8 +1,9 @@
 """The score table's rows: a BS's headline figures, refreshed whenever its scores change.
 
-Each measure's headline figure (D4.1 "Introduction": the score table has a column per
-measure): ATE mean, RPE translational and rotational mean, ME mean (sorted by its absolute
-value: a map can err by shrinking or growing), SLE mean, REC real-time factor and shape.
+Each measure's headline figures (D4.1 "Introduction": the score table has a column per
+measure) are its spec's (`scoring.measures`): ATE mean, RPE translational and rotational mean,
+ME mean (sorted by its absolute value: a map can err by shrinking or growing), SLE mean, REC
+real-time factor and shape, and those of any measure registered after them.
 """
 
 from __future__ import annotations
@@ -12,15 +13,26 @@ from django.db.models import Count, Max
 from django.utils import timezone
 
 from catalog.models import Measure, PoseSource
+from scoring import measures
+from scoring.measures.base import stats_vector
 from scoring.models import Score, TableEntry
 from scoring.selectors import headline_scores
 from submissions.models import Status, Submission
 
-# Table columns that sort with lower is better, and what each is computed from.
-LOWER_IS_BETTER = (
-    "ate_mean", "rpe_translation", "rpe_rotation", "me_abs_mean", "sle_mean",
-    "rec_realtime_factor", "ate_groundtruth", "ate_gps", "ate_extended",
-)
+_MODEL_FIELDS = frozenset(field.name for field in TableEntry._meta.get_fields())
+
+
+def has_figure_field(name: str) -> bool:
+    """Whether `TableEntry` has a typed column of its own for the figure `name` (else the
+    figure is only in `TableEntry.figures`)."""
+    return name in _MODEL_FIELDS
+
+
+def table_entry_figure(entry: TableEntry, name: str) -> object:
+    """A figure of a table row, from its typed column or else from its `figures`."""
+    if has_figure_field(name):
+        return getattr(entry, name)
+    return (entry.figures or {}).get(name)
 
 
 def _current_ate_by_source(submission: Submission) -> dict[str, Score]:
@@ -44,51 +56,28 @@ def ate_source_figures(scores: dict[str, Score]) -> dict[str, object]:
     for source, score in scores.items():
         if source in PoseSource.values and score.ok:
             figures[f"ate_{source}"] = score.summary["translation"]["mean"]
-            vectors[f"ate_{source}"] = _vector(score.summary["translation"])
+            vectors[f"ate_{source}"] = stats_vector(score.summary["translation"])
     figures["vectors"] = vectors
     return figures
 
 
-def _vector(block: dict | None) -> list[float | None] | None:
-    if not block:
-        return None
-    return [block.get("mean"), block.get("std"), block.get("ci3_low"), block.get("ci3_high")]
-
-
 def figures_of(scores: dict[str, Score]) -> dict[str, object]:
-    """Headline figures and D4.1 vectors from a BS's current headline scores."""
-    figures: dict[str, object] = {
-        "ate_mean": None, "rpe_translation": None, "rpe_rotation": None, "me_mean": None,
-        "me_abs_mean": None, "sle_mean": None, "rec_realtime_factor": None, "rec_shape": "",
-    }
+    """Headline figures and D4.1 vectors of every registered measure from a BS's current
+    headline scores, whether it is admissible (a good headline score of every mandatory
+    measure), and the GT versions behind them."""
+    figures: dict[str, object] = {}
     vectors: dict[str, object] = {}
-
-    def ok(measure: str) -> dict | None:
-        score = scores.get(measure)
-        return score.summary if score is not None and score.ok else None
-
-    if (summary := ok(Measure.ATE)) is not None:
-        figures["ate_mean"] = summary["translation"]["mean"]
-        vectors["ate"] = _vector(summary["translation"])
-    if (summary := ok(Measure.RPE)) is not None:
-        figures["rpe_translation"] = summary["translation"]["mean"]
-        figures["rpe_rotation"] = summary["rotation"]["mean"]
-        vectors["rpe_translation"] = _vector(summary["translation"])
-        vectors["rpe_rotation"] = _vector(summary["rotation"])
-    if (summary := ok(Measure.ME)) is not None:
-        figures["me_mean"] = summary["normalized"]["mean"]
-        figures["me_abs_mean"] = abs(summary["normalized"]["mean"])
-        vectors["me"] = _vector(summary["normalized"])
-    if (summary := ok(Measure.SLE)) is not None:
-        figures["sle_mean"] = summary["translation"]["mean"]
-        vectors["sle"] = _vector(summary["translation"])
-    if (summary := ok(Measure.REC)) is not None:
-        figures["rec_realtime_factor"] = summary["realtime_factor"]
-        figures["rec_shape"] = summary["shape"]
-        vectors["rec"] = [summary["total_s"], summary["realtime_factor"],
-                          summary["growth_exponent"], summary["shape"]]
+    admissible = True
+    for spec in measures.registered():
+        score = scores.get(spec.key)
+        ok = score is not None and score.ok
+        figures.update(spec.blank_figures())
+        if ok:
+            figures.update(spec.figures(score.summary))
+            vectors.update(spec.vectors(score.summary))
+        admissible = admissible and (ok or not spec.mandatory)
     figures["vectors"] = vectors
-    figures["admissible"] = ok(Measure.ATE) is not None and ok(Measure.REC) is not None
+    figures["admissible"] = admissible
     labels = sorted({str(v) for score in scores.values() for v in score.gt_versions.all()})
     figures["gt_versions"] = labels
     return figures
@@ -118,6 +107,7 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
         | {str(v) for score in ate_by_source.values() if score.ok for v in score.gt_versions.all()}
     )
     values["ate_source"] = headline[Measure.ATE].gt_source if Measure.ATE in headline else ""
+    values = _with_figures_field(values)
     entry, _ = TableEntry.objects.update_or_create(
         submission=submission,
         defaults={
@@ -137,6 +127,22 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
     return entry
 
 
+def _with_figures_field(values: dict[str, object]) -> dict[str, object]:
+    """The row's fields: the figures the table has a typed column for, and every figure of
+    the measures in `figures` (those without a column are sorted on from there)."""
+    every = {name: values.pop(name) for name in list(values) if _is_figure(name)}
+    typed = {name: value for name, value in every.items() if has_figure_field(name)}
+    return {**values, **typed, "figures": every}
+
+
+def _is_figure(name: str) -> bool:
+    return any(
+        name in (column.key, column.sort_field)
+        for spec in measures.registered()
+        for column in spec.columns
+    )
+
+
 def table_entry_publish(*, submission: Submission) -> None:
     TableEntry.objects.filter(submission=submission).update(
         published=submission.published, updated_at=timezone.now()
@@ -153,7 +159,8 @@ def table_version() -> str:
     """A value that changes whenever any row of the score table does (written, deleted, made
     public or hidden, marked re-scoring): the part of the table pages' cache keys that makes
     a cached page stale by itself, with no invalidation to forget. Every write above stamps
-    `updated_at`; a row deleted alone changes the count."""
+    `updated_at`; a row deleted alone changes the count. A measure registered or
+    unregistered changes the columns."""
     found = TableEntry.objects.aggregate(rows=Count("pk"), changed=Max("updated_at"))
     changed = found["changed"].isoformat() if found["changed"] is not None else "-"
-    return f"{found['rows']}:{changed}"
+    return f"{measures.version()}:{found['rows']}:{changed}"

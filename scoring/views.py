@@ -32,10 +32,8 @@ from scoring.charts import error_figure, figure_html, trajectory_figure
 from scoring.numbers import figure_text
 from scoring.score_table import (
     ATE_SOURCES,
-    COLUMNS,
     DEFAULT_PAGE_SIZE,
     EXPORT_MAX_ROWS,
-    FIGURE_COLUMNS,
     GROUP_FIELDS,
     HEADLINE_SOURCE_LABEL,
     MAX_COMPARE,
@@ -423,6 +421,7 @@ def _table_html(params: TableParams, common: dict) -> str:
     )
     # Inside a group every row has the group's value: its column is left out.
     grouped = set(table.group_by)
+    columns = table.columns
     context = {
         "table": table,
         "params": params,
@@ -431,9 +430,9 @@ def _table_html(params: TableParams, common: dict) -> str:
         "figure_columns": table.figure_columns,
         # The best-of-group row spans the columns before and after the figures.
         "leading_columns": len(
-            [c for c in COLUMNS[: COLUMNS.index(FIGURE_COLUMNS[0])] if c.key not in grouped]
+            [c for c in columns[: columns.index(table.figure_columns[0])] if c.key not in grouped]
         ),
-        "trailing_columns": len(COLUMNS) - COLUMNS.index(FIGURE_COLUMNS[-1]) - 1,
+        "trailing_columns": len(columns) - columns.index(table.figure_columns[-1]) - 1,
         "flat_rows": flat_rows,
         "groups": _group_views(table, params),
         "overall_bests": best_cells(table.overall, table.source),

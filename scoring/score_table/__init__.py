@@ -1,7 +1,8 @@
 """The score table as a read: rows, groups, sorting, filters, visibility, exports.
 
-`columns` (the catalogue), `params` (the URL's state), `queries` (visibility, groups, the
-page), `compare` (the comparison page's reads), `exports` (CSV, JSON, LaTeX).
+`columns` (the catalogue; the measures' columns are the registry's, `scoring.measures`),
+`params` (the URL's state), `queries` (visibility, groups, the page), `compare` (the
+comparison page's reads), `exports` (CSV, JSON, LaTeX).
 
 Everything here reads `TableEntry`, the score table's read model (one row per scored BS with
 its headline figures against the current ground truth, see `scoring.table`), so that a page
@@ -29,8 +30,6 @@ validates it, `TableParams.query` writes it back.
 
 from scoring.score_table.columns import (
     ATE_SOURCES,
-    COLUMNS,
-    FIGURE_COLUMNS,
     GROUP_FIELDS,
     HEADLINE_SOURCE_LABEL,
     REC_VECTOR_LABELS,
@@ -48,7 +47,7 @@ from scoring.score_table.compare import (
     instance_entries,
 )
 from scoring.score_table.exports import (
-    CSV_COLUMNS,
+    csv_header,
     row_json,
     table_csv,
     table_json,
@@ -75,12 +74,9 @@ from scoring.score_table.queries import (
 
 __all__ = [
     "ATE_SOURCES",
-    "COLUMNS",
-    "CSV_COLUMNS",
     "DEFAULT_PAGE_SIZE",
     "DEFAULT_SORT",
     "EXPORT_MAX_ROWS",
-    "FIGURE_COLUMNS",
     "GROUP_FIELDS",
     "HEADLINE_SOURCE_LABEL",
     "MAX_COMPARE",
@@ -99,6 +95,7 @@ __all__ = [
     "columns_for",
     "compare_ids_from_query",
     "compare_source_from_query",
+    "csv_header",
     "figure_columns_for",
     "instance_entries",
     "row_json",

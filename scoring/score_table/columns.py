@@ -1,12 +1,15 @@
 """The score table's columns (one per headline figure and text field), its poseGT sources and
-its group and filter fields."""
+its group and filter fields. The measures' columns are the registry's (`scoring.measures`), in
+its order, between the BS's text fields and its admissibility, date and GT versions."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
-from django.db.models import Expression, F, TextField, Value
+from django.db.models import Expression, F, FloatField, TextField, Value
+from django.db.models.fields.json import KeyTextTransform
 from django.db.models.functions import Cast, NullIf
 
 from catalog.models import (
@@ -14,8 +17,10 @@ from catalog.models import (
     PoseSource,
 )
 from portal.errors import DomainError
+from scoring import measures
 from scoring.latex import latex_text
-from scoring.table import LOWER_IS_BETTER
+from scoring.measures.base import MeasureColumn
+from scoring.table import has_figure_field
 
 
 class TableParamError(DomainError):
@@ -38,9 +43,21 @@ def _field(name: str) -> Callable[[], Expression]:
     return lambda: F(name)
 
 
+def figure_expression(name: str) -> Expression:
+    """A figure of the row: its typed column, or else its key in `TableEntry.figures` as a
+    number (a measure registered without a column of its own)."""
+    if has_figure_field(name):
+        return F(name)
+    return Cast(KeyTextTransform(name, "figures"), FloatField())
+
+
+def _text_expression(name: str) -> Expression:
+    return F(name) if has_figure_field(name) else KeyTextTransform(name, "figures")
+
+
 def _blank_last(name: str) -> Callable[[], Expression]:
     """An empty text is a missing value: NULL for the ordering, so that it sorts last."""
-    return lambda: NullIf(F(name), Value(""))
+    return lambda: NullIf(_text_expression(name), Value(""))
 
 
 def _empty_list_last(name: str) -> Callable[[], Expression]:
@@ -64,6 +81,8 @@ class Column:
     latex_label: str = ""  # LaTeX source (written here, never user text)
     field: str = ""  # the TableEntry field of its figure, when it is not `key`
     source: str = ""  # ATE: the poseGT source it is against ("" each dataset's headline)
+    lower_is_better: bool = False  # a figure: sorted ascending, its group's best the minimum
+    csv_vector: tuple[tuple[str, int], ...] = ()  # a figure: its vector's items in the CSV
 
     @property
     def value_field(self) -> str:
@@ -73,29 +92,41 @@ class Column:
     def is_figure(self) -> bool:
         return self.kind == "figure"
 
-    @property
-    def lower_is_better(self) -> bool:
-        return self.best_by in LOWER_IS_BETTER
+    def best_expression(self) -> Expression:
+        """What sorting and a group's best take the minimum of."""
+        return figure_expression(self.best_by)
+
+    def value_expression(self) -> Expression:
+        """The figure shown."""
+        return figure_expression(self.value_field)
 
 
-def _figure(
-    key: str, label: str, unit: str, decimals: int, vector: str, latex: str, best_by: str = ""
-) -> Column:
-    best_by = best_by or key
+def _measure_column(column: MeasureColumn) -> Column:
+    if not column.is_figure:
+        return Column(
+            column.key,
+            column.label,
+            "text",
+            (_blank_last(column.key),),
+            latex_label=column.latex_label,
+        )
+    best_by = column.sort_field
     return Column(
-        key=key,
-        label=label,
+        key=column.key,
+        label=column.label,
         kind="figure",
-        order=(_field(best_by),),
-        unit=unit,
-        decimals=decimals,
-        vector=vector,
+        order=(lambda: figure_expression(best_by),),
+        unit=column.unit,
+        decimals=column.decimals,
+        vector=column.vector,
         best_by=best_by,
-        latex_label=latex,
+        latex_label=column.latex_label,
+        lower_is_better=column.lower_is_better,
+        csv_vector=column.csv_items(),
     )
 
 
-COLUMNS: tuple[Column, ...] = (
+_LEADING: tuple[Column, ...] = (
     Column("title", "Title", "text", (_field("title"),), latex_label="BS"),
     Column("authors", "Authors", "text", (_blank_last("authors"),), latex_label="Authors"),
     Column("bp", "BP", "text", (_field("bp__order"), _field("bp__key")), latex_label="BP"),
@@ -103,13 +134,8 @@ COLUMNS: tuple[Column, ...] = (
     Column("location", "Location", "text", (_field("location__name"),), latex_label="Location"),
     Column("environment", "Environment", "text", (_field("environment"),), latex_label="Env."),
     Column("sensors", "Sensor streams", "text", (_blank_last("sensors"),), latex_label="Sensors"),
-    _figure("ate_mean", "ATE mean", "m", 3, "ate", "ATE [m]"),
-    _figure("rpe_translation", "RPE transl.", "m", 4, "rpe_translation", "RPE$_t$ [m]"),
-    _figure("rpe_rotation", "RPE rot.", "rad", 4, "rpe_rotation", "RPE$_r$ [rad]"),
-    _figure("me_mean", "ME mean", "", 4, "me", "ME", best_by="me_abs_mean"),
-    _figure("sle_mean", "SLE mean", "m", 3, "sle", "SLE [m]"),
-    _figure("rec_realtime_factor", "REC real-time factor", "", 2, "rec", "REC RTF"),
-    Column("rec_shape", "REC shape", "text", (_blank_last("rec_shape"),), latex_label="REC"),
+)
+_TRAILING: tuple[Column, ...] = (
     Column(
         "admissible",
         "Admissible",
@@ -134,8 +160,6 @@ COLUMNS: tuple[Column, ...] = (
         latex_label="GT",
     ),
 )
-COLUMN_BY_KEY = {column.key: column for column in COLUMNS}
-FIGURE_COLUMNS = tuple(column for column in COLUMNS if column.is_figure)
 # `?source=`: the ATE column against one poseGT source for every row; absent, each row's
 # dataset's headline source (its independent GT: GROUNDTRUTH indoors, RTK-GPS outdoors).
 ATE_SOURCES = tuple(PoseSource.values)
@@ -147,9 +171,8 @@ def ate_source_field(source: str) -> str:
     return f"ate_{source}" if source else "ate_mean"
 
 
-def _ate_column(source: str) -> Column:
+def _ate_column(headline: Column, source: str) -> Column:
     name = POSE_SOURCE_NAMES[source]
-    headline = COLUMN_BY_KEY["ate_mean"]
     field_name = ate_source_field(source)
     return replace(
         headline,
@@ -163,17 +186,42 @@ def _ate_column(source: str) -> Column:
     )
 
 
-def columns_for(source: str) -> tuple[Column, ...]:
-    """The table's columns with the ATE column against `source` (the keys stay the same: a
+def columns_for(source: str = "") -> tuple[Column, ...]:
+    """The table's columns, the ATE column against `source` (the keys stay the same: a
     view's sort and exports keep their names whatever the source)."""
-    if not source:
-        return COLUMNS
-    ate = _ate_column(source)
-    return tuple(ate if column.key == "ate_mean" else column for column in COLUMNS)
+    return _columns(measures.version(), source)
 
 
-def figure_columns_for(source: str) -> tuple[Column, ...]:
-    return tuple(column for column in columns_for(source) if column.is_figure)
+def figure_columns_for(source: str = "") -> tuple[Column, ...]:
+    return _figure_columns(measures.version(), source)
+
+
+def measure_column_keys() -> tuple[str, ...]:
+    """The measures' columns (figures, then REC's shape), in the table's order."""
+    return tuple(column.key for column in measures.table_columns())
+
+
+def column_by_key() -> dict[str, Column]:
+    return _column_by_key(measures.version())
+
+
+@lru_cache(maxsize=64)
+def _columns(registry_version: int, source: str) -> tuple[Column, ...]:
+    """The columns while the registry is at `registry_version` (a new measure: new ones)."""
+    named = tuple(_measure_column(column) for column in measures.table_columns())
+    if source:
+        named = tuple(_ate_column(c, source) if c.key == "ate_mean" else c for c in named)
+    return (*_LEADING, *named, *_TRAILING)
+
+
+@lru_cache(maxsize=64)
+def _figure_columns(registry_version: int, source: str) -> tuple[Column, ...]:
+    return tuple(column for column in _columns(registry_version, source) if column.is_figure)
+
+
+@lru_cache(maxsize=8)
+def _column_by_key(registry_version: int) -> dict[str, Column]:
+    return {column.key: column for column in _columns(registry_version, "")}
 
 
 def source_validate(source: str) -> str:

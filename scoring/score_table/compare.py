@@ -14,7 +14,7 @@ from scoring.score_table.columns import (
     source_validate,
 )
 from scoring.score_table.params import _integer, _single, _values
-from scoring.score_table.queries import _ROW_FIELDS, TableRow, _row
+from scoring.score_table.queries import TableRow, _row, row_fields
 from scoring.score_table.visibility import User, table_entries_visible_to
 
 MAX_COMPARE = 8  # BSs overlaid on one comparison page
@@ -41,7 +41,7 @@ def instance_entries(
         .order_by(
             F(ate_source_field(source_validate(source))).asc(nulls_last=True), "submission_id"
         )
-        .values(*_ROW_FIELDS)[:limit]
+        .values(*row_fields())[:limit]
     )
     return [_row(item, [], figure_columns_for(source)) for item in values]
 

@@ -15,48 +15,47 @@ from scoring.latex import latex_text
 from scoring.numbers import figure_latex
 from scoring.score_table.columns import (
     ATE_SOURCES,
-    FIGURE_COLUMNS,
     REC_VECTOR_LABELS,
     VECTOR_LABELS,
     Column,
     ate_source_field,
+    figure_columns_for,
+    measure_column_keys,
 )
 from scoring.score_table.queries import Best, Group, ScoreTable, TableRow, _page_groups
 
 # --------------------------------------------------------------------------------------------
 # Exports: the whole filtered, sorted view (score_table with page_size=EXPORT_MAX_ROWS)
 
-# Beside each figure its D4.1 vector's other items, as the JSON's `vectors` has them (REC's
-# vector is its own summary: total running time, real-time factor, growth exponent, shape).
-_VECTOR_SUFFIXES = ("std", "ci3_low", "ci3_high")
-_REC_CSV = (("rec_total_s", 0), ("rec_growth_exponent", 2))
+# Beside each figure some items of its D4.1 vector, as the JSON's `vectors` has them: std and
+# the 3σ bounds of a stats block; REC's total running time and growth exponent (its vector is
+# its summary). Each measure's column says which (`MeasureColumn.csv_vector`).
 
 
-def _csv_figure_names(column: Column) -> list[str]:
-    if column.vector == "rec":
-        return [column.key, *(name for name, _ in _REC_CSV)]
-    return [column.key, *(f"{column.key}_{suffix}" for suffix in _VECTOR_SUFFIXES)]
+def csv_header() -> tuple[str, ...]:
+    """The CSV export's header: the BS, each figure with its vector's items, the ATE per
+    poseGT source, REC's shape, and the row's state."""
+    return (
+        "submission_id",
+        "title",
+        "authors",
+        "bp",
+        "dataset",
+        "location",
+        "environment",
+        "sensors",
+        *(name for c in figure_columns_for() for name in (c.key, *(n for n, _ in c.csv_vector))),
+        "ate_source",
+        *(ate_source_field(source) for source in ATE_SOURCES),
+        "rec_shape",
+        "admissible",
+        "submitted_at",
+        "gt_versions",
+        "hidden",
+        "rescoring",
+    )
 
 
-CSV_COLUMNS = (
-    "submission_id",
-    "title",
-    "authors",
-    "bp",
-    "dataset",
-    "location",
-    "environment",
-    "sensors",
-    *(name for column in FIGURE_COLUMNS for name in _csv_figure_names(column)),
-    "ate_source",
-    *(ate_source_field(source) for source in ATE_SOURCES),
-    "rec_shape",
-    "admissible",
-    "submitted_at",
-    "gt_versions",
-    "hidden",
-    "rescoring",
-)
 # A line that starts with one of these is a formula to a spreadsheet; a CR or LF inside a
 # field starts a line of its own there, so each line gets the guard.
 _FORMULA_LINE_START = re.compile(r"(?:^|(?<=[\r\n]))(?=[=+\-@\t])")
@@ -85,9 +84,7 @@ def _csv_figures(row: TableRow, column: Column) -> list[str]:
     def item(index: int) -> str:
         return _csv_number(vector[index]) if index < len(vector) else ""
 
-    if column.vector == "rec":
-        return [_csv_number(row.figures[column.key]), *(item(i) for _, i in _REC_CSV)]
-    return [_csv_number(row.figures[column.key]), item(1), item(2), item(3)]
+    return [_csv_number(row.figures[column.key]), *(item(i) for _, i in column.csv_vector)]
 
 
 def _csv_record(row: TableRow, figure_columns: tuple[Column, ...]) -> list[object]:
@@ -120,7 +117,7 @@ def table_csv(table: ScoreTable) -> str:
     `ate_<source>` gives its ATE mean against every source."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(CSV_COLUMNS)
+    writer.writerow(csv_header())
     for row in table.rows:
         record = _csv_record(row, table.figure_columns)
         if any(isinstance(value, str) and "\r" in value for value in record):
@@ -232,16 +229,7 @@ def _latex_number(value: float | None, bold: bool) -> str:
 
 def _latex_columns(table: ScoreTable) -> list[Column]:
     """The paper's columns: the grouped fields are the group headers instead."""
-    keys = [
-        "title",
-        "authors",
-        "bp",
-        "dataset",
-        "sensors",
-        *(c.key for c in FIGURE_COLUMNS),
-        "rec_shape",
-        "admissible",
-    ]
+    keys = ["title", "authors", "bp", "dataset", "sensors", *measure_column_keys(), "admissible"]
     by_key = {column.key: column for column in table.columns}
     return [by_key[key] for key in keys if key not in table.group_by]
 

@@ -15,11 +15,11 @@ from catalog.models import (
     SensorStream,
 )
 from scoring.score_table.columns import (
-    COLUMN_BY_KEY,
     FILTER_FIELDS,
     GROUP_FIELDS,
     Column,
     TableParamError,
+    column_by_key,
     source_validate,
 )
 from scoring.score_table.visibility import User, table_entries_visible_to
@@ -149,9 +149,10 @@ def groups_validate(group_by: Iterable[str]) -> tuple[str, ...]:
 def sort_validate(sort: str) -> tuple[Column, bool]:
     """The column and direction (descending?) of `key` or `-key`."""
     descending = sort.startswith("-")
-    column = COLUMN_BY_KEY.get(sort.removeprefix("-"))
+    known = column_by_key()
+    column = known.get(sort.removeprefix("-"))
     if column is None:
-        raise TableParamError("sort", f"no column {sort!r}; known: {', '.join(COLUMN_BY_KEY)}")
+        raise TableParamError("sort", f"no column {sort!r}; known: {', '.join(known)}")
     return column, descending
 
 

@@ -11,12 +11,12 @@ from itertools import groupby
 from django.db.models import Count, F, Min, Q, QuerySet, Window
 from django.db.models.expressions import OrderBy
 from django.db.models.functions import FirstValue
+from django.db.models.lookups import In
 
 from scoring.models import TableEntry
 from scoring.score_table.columns import (
     _FILTER_LOOKUPS,
     ATE_SOURCES,
-    FIGURE_COLUMNS,
     FILTER_FIELDS,
     GROUP_FIELDS,
     Column,
@@ -35,6 +35,7 @@ from scoring.score_table.params import (
     sort_validate,
 )
 from scoring.score_table.visibility import User, table_entries_visible_to
+from scoring.table import has_figure_field
 
 # --------------------------------------------------------------------------------------------
 # The table
@@ -80,7 +81,7 @@ class TableRow:
     location_name: str
     environment: str
     sensors: str
-    figures: dict[str, float | None]  # FIGURE_COLUMNS keys (ATE: against the view's source)
+    figures: dict[str, float | None]  # figure columns' keys (ATE: against the view's source)
     rec_shape: str
     admissible: bool
     submitted_at: datetime | None
@@ -202,7 +203,7 @@ def _rollup(
     key: str,
     path: tuple,
     children: list[Group],
-    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+    figures: tuple[Column, ...],
 ) -> Group:
     best = {}
     for column in figures:
@@ -230,7 +231,7 @@ def _group_label(level: GroupField, value: object) -> str:
 def _leaf_groups(
     queryset: QuerySet[TableEntry],
     levels: list[GroupField],
-    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+    figures: tuple[Column, ...],
 ) -> list[tuple[Group, dict[str, object]]]:
     """The innermost groups (or the whole view when ungrouped), with counts and bests, each
     with its aggregate row (which also carries the outer levels' labels, for the roll-up)."""
@@ -245,7 +246,7 @@ def _leaf_groups(
             ]
         )
     )
-    minima = {f"min_{c.key}": Min(c.best_by) for c in figures}
+    minima = {f"min_{c.key}": Min(c.best_expression()) for c in figures}
     # 1. Counts and minima per group, over the whole filtered view.
     if levels:
         order = [name for level in levels for name in (*level.order, level.column)]
@@ -264,12 +265,16 @@ def _leaf_groups(
     for column in figures:
         minima_of_column = {a[f"min_{column.key}"] for a in aggregates} - {None}
         if minima_of_column:
-            candidates |= Q(**{f"{column.best_by}__in": sorted(minima_of_column)})
+            candidates |= Q(In(column.best_expression(), sorted(minima_of_column)))
     partition = [F(name) for name in identity] or None
     windows: dict[str, Window] = {}
     for column in figures:
-        order = [F(column.best_by).asc(nulls_last=True), F("submission_id").asc()]
-        picked = (("id", "submission_id"), ("title", "title"), ("value", column.value_field))
+        order = [column.best_expression().asc(nulls_last=True), F("submission_id").asc()]
+        picked = (
+            ("id", F("submission_id")),
+            ("title", F("title")),
+            ("value", column.value_expression()),
+        )
         for suffix, source in picked:
             windows[f"best_{column.key}_{suffix}"] = Window(
                 FirstValue(source), partition_by=partition, order_by=order
@@ -319,7 +324,7 @@ def _leaf_groups(
 def _nest(
     leaves: list[tuple[Group, dict[str, object]]],
     levels: list[GroupField],
-    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+    figures: tuple[Column, ...],
 ) -> list[Group]:
     """The top level of the groups: the leaves, or for two levels their roll-ups."""
     if len(levels) < 2:
@@ -342,7 +347,7 @@ def _nest(
     return nested
 
 
-_ROW_FIELDS = (
+_TEXT_FIELDS = (
     "submission_id",
     "title",
     "authors",
@@ -363,16 +368,29 @@ _ROW_FIELDS = (
     "bp_id",
     "dataset_id",
     "location_id",
-    *(column.key for column in FIGURE_COLUMNS),
+    "figures",
     "ate_source",
     *(ate_source_field(source) for source in ATE_SOURCES),
 )
 
 
+def row_fields() -> tuple[str, ...]:
+    """What a row is read with: its fields and the typed columns of the figures (the other
+    figures come with `figures`)."""
+    typed = (c.key for c in figure_columns_for() if has_figure_field(c.key))
+    return (*_TEXT_FIELDS, *typed)
+
+
+def _figure_of(values: dict[str, object], column: Column) -> object:
+    if column.value_field in values:
+        return values[column.value_field]
+    return (values["figures"] or {}).get(column.value_field)
+
+
 def _row(
     values: dict[str, object],
     identity: list[str],
-    figures: tuple[Column, ...] = FIGURE_COLUMNS,
+    figures: tuple[Column, ...],
 ) -> TableRow:
     return TableRow(
         submission_id=values["submission_id"],
@@ -385,7 +403,7 @@ def _row(
         location_name=values["location__name"],
         environment=values["environment"],
         sensors=values["sensors"],
-        figures={column.key: values[column.value_field] for column in figures},
+        figures={column.key: _figure_of(values, column) for column in figures},
         rec_shape=values["rec_shape"],
         admissible=values["admissible"],
         submitted_at=values["submitted_at"],
@@ -466,7 +484,7 @@ def score_table(
     rows: list[TableRow] = []
     if total:
         start = (page - 1) * page_size
-        values = queryset.order_by(*_ordering(levels, column, descending)).values(*_ROW_FIELDS)[
+        values = queryset.order_by(*_ordering(levels, column, descending)).values(*row_fields())[
             start : start + page_size
         ]
         rows = [_row(item, identity, figures) for item in values]

@@ -34,7 +34,6 @@ from submissions.services import (
 TAG = "solutions"
 RUN_FIELD = re.compile(r"sle_run_(0|[1-9][0-9]{0,3})")
 TEXT_FIELDS = ("details", "sle_runs")
-MEASURE_ORDER = ("ate", "rpe", "me", "sle", "rec")
 
 
 # --------------------------------------------------------------------------------------------

@@ -12,9 +12,10 @@ from rest_framework.request import Request
 
 from catalog.models import PoseSource, pose_source_name
 from groundtruth.models import GroundTruthKind
+from scoring import measures
 from scoring.models import Score
 from scoring.selectors import current_scores, headline_scores, source_rank, submission_scores
-from submissions.api.inputs import MEASURE_ORDER, SolutionDetailsSerializer, details_json
+from submissions.api.inputs import SolutionDetailsSerializer, details_json
 from submissions.models import (
     Item,
     LocalizationRun,
@@ -259,7 +260,7 @@ class SolutionSerializer(SolutionSummarySerializer):
             measure: score_json(score, request)
             for measure, score in headline_scores(submission).items()
         }
-        return {m: scores[m] for m in sorted(scores, key=_measure_rank)}
+        return {m: scores[m] for m in sorted(scores, key=measures.rank)}
 
     @extend_schema_field(
         {
@@ -274,7 +275,7 @@ class SolutionSerializer(SolutionSummarySerializer):
         request = self.context.get("request")
         current = sorted(
             current_scores(submission_scores(submission)).items(),
-            key=lambda item: (_measure_rank(item[0][0]), source_rank(item[0][1])),
+            key=lambda item: (measures.rank(item[0][0]), source_rank(item[0][1])),
         )
         scores: dict[str, dict[str, object]] = {}
         for (measure, source), score in current:
@@ -320,10 +321,6 @@ def score_json(score: Score, request: Request | None) -> dict[str, object]:
         arrays_url=_arrays_url(request, score),
     )
     return body
-
-
-def _measure_rank(measure: str) -> int:
-    return MEASURE_ORDER.index(measure) if measure in MEASURE_ORDER else len(MEASURE_ORDER)
 
 
 def run_json(run: LocalizationRun, request: Request | None) -> dict[str, object]:

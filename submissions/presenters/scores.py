@@ -8,41 +8,19 @@ from dataclasses import dataclass, field
 
 from catalog.models import Measure, PoseSource, pose_source_name
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from scoring import measures
 from scoring.charts import Chart
 from scoring.engine.align import RT
 from scoring.engine.errors import ScoringError
+from scoring.measures.base import version_of
 from scoring.models import Score
 from scoring.selectors import current_scores, source_rank
 from submissions.models import RTSource, Submission, SubmissionFile
-from submissions.presenters.charts import score_charts, version_of
+from submissions.presenters.charts import score_charts
 from submissions.presenters.values import Fact, StatsRow, Value, fact, stats_row, value_of
 
 logger = logging.getLogger(__name__)
 
-MEASURE_NAMES = {
-    Measure.ATE: "Absolute Trajectory Error",
-    Measure.RPE: "Relative Pose Error",
-    Measure.ME: "Mapping Error",
-    Measure.SLE: "Self-Localization Error",
-    Measure.REC: "Rough Estimate of Complexity",
-}
-# The measure-specific name of each stats block of a summary, with its unit.
-STATS_BLOCKS = {
-    Measure.ATE: (
-        ("translation", "translation error", "m"),
-        ("rotation", "orientation error", "rad"),
-    ),
-    Measure.RPE: (
-        ("translation", "translational error", "m"),
-        ("rotation", "rotational error", "rad"),
-    ),
-    Measure.ME: (("normalized", "normalized distance difference (D − Dᴳᵀ)/Dᴳᵀ", ""),),
-    Measure.SLE: (
-        ("translation", "translation error", "m"),
-        ("rotation", "orientation error", "rad"),
-    ),
-    Measure.REC: (),
-}
 REC_CONVERTED_NOTE = (
     "REC timestamps were in the dataset's Unix time; converted to seconds from its start t0"
 )
@@ -125,7 +103,8 @@ def score_groups(
         by_measure.setdefault(score.measure, []).append(score)
     groups = []
     ate_rt: RT | None = None
-    for measure in Measure:
+    for spec in measures.registered():
+        measure = spec.key
         measure_scores = sorted(by_measure.get(measure, []), key=order)
         if not measure_scores:
             continue
@@ -141,7 +120,7 @@ def score_groups(
                 if measure == Measure.ATE and score.headline:
                     ate_rt = RT(**score.summary["rt"])
             blocks.append(block)
-        groups.append(MeasureGroup(measure, Measure(measure).label, MEASURE_NAMES[measure], blocks))
+        groups.append(MeasureGroup(measure, spec.label, spec.name, blocks))
     return groups
 
 
@@ -172,18 +151,14 @@ def score_block(score: Score, *, current: bool, rt_source: str) -> ScoreBlock:
     summary = score.summary
     if not score.ok or not isinstance(summary, dict):
         return block
-    for key, label, unit in STATS_BLOCKS[score.measure]:
-        if isinstance(summary.get(key), dict):
-            block.stats.append(stats_row(label, unit, summary[key]))
+    spec = measures.get(score.measure)
+    for stats in spec.stats_blocks:
+        if isinstance(summary.get(stats.key), dict):
+            block.stats.append(stats_row(stats.label, stats.unit, summary[stats.key]))
     if score.measure == Measure.ATE:
         _ate_facts(block, summary, rt_source=rt_source)
-    else:
-        {
-            Measure.RPE: _rpe_facts,
-            Measure.ME: _me_facts,
-            Measure.SLE: _sle_facts,
-            Measure.REC: _rec_facts,
-        }[score.measure](block, summary)
+    elif score.measure in _FACTS:
+        _FACTS[score.measure](block, summary)
     dropped = summary.get("dropped_associations") or (summary.get("corner_fit") or {}).get(
         "dropped_associations"
     )
@@ -382,3 +357,13 @@ def _rec_facts(block: ScoreBlock, summary: dict[str, object]) -> None:
                 REC_CONVERTED_NOTE,
             )
         )
+
+
+# The facts each built-in measure's summary shows beside its stats (a measure without an
+# entry shows its stats blocks only); ATE's need the BS's RT source too.
+_FACTS = {
+    Measure.RPE: _rpe_facts,
+    Measure.ME: _me_facts,
+    Measure.SLE: _sle_facts,
+    Measure.REC: _rec_facts,
+}

@@ -1,0 +1,148 @@
+"""One BS scored against one ground truth: what every measure's `score` receives, and the
+idempotent store of a score.
+
+Each measure is stored as one `Score` per (measure, poseGT source, GT versions, engine
+version): the unique constraint turns a second run into a no-op, and a score already stored
+against the same versions is not computed again.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from django.core.files.base import ContentFile
+from django.db import IntegrityError, transaction
+
+from catalog.models import Measure
+from groundtruth.models import GroundTruthVersion
+from scoring.engine import ENGINE_VERSION
+from scoring.engine.align import RT, Fit, ScaleMode, fit_corners, usable_associations
+from scoring.engine.errors import ScoringError
+from scoring.material import GroundTruth, Material
+from scoring.models import Score, gt_key_of
+from submissions.models import Item, RTSource, Submission
+
+Computed = tuple[dict[str, object], dict[str, np.ndarray]]  # (summary, per-item arrays)
+
+
+@dataclass
+class Outcome:
+    """What one scoring run produced: scores stored, measures that failed and why."""
+
+    stored: list[Score] = field(default_factory=list)
+    errors: dict[str, str] = field(default_factory=dict)
+
+    def failed(self, measures: tuple[str, ...]) -> bool:
+        return any(m in measures for m in self.errors)
+
+    def message(self) -> str:
+        """One line per failed measure, `ATE: why`, in the order they were scored."""
+        return "\n".join(f"{m.upper()}: {e}" for m, e in self.errors.items())
+
+
+@dataclass
+class MeasureRun:
+    """One BS scored against one ground truth. The RT fitted to the corners is computed at
+    most once, and only if an ATE that needs it is computed; `headline_rt` is the RT of the
+    headline ATE, once ATE is scored (None when it failed)."""
+
+    submission: Submission
+    material: Material
+    truth: GroundTruth
+    outcome: Outcome
+    headline_rt: RT | None = None
+    _corner_fit: tuple[Fit, list[str]] | None = None
+    _rt_versions: list[GroundTruthVersion] | None = None
+
+    @property
+    def scale(self) -> ScaleMode:
+        return ScaleMode.KNOWN if self.submission.scale_known else ScaleMode.UNKNOWN
+
+    @property
+    def has_map(self) -> bool:
+        return self.material.has(Item.FEATURES) and self.material.has(Item.ASSOCIATIONS)
+
+    def corner_fit(self) -> tuple[Fit, list[str]]:
+        """The RT fitted to the current corners, and the associations dropped for it."""
+        if self._corner_fit is None:
+            corners = self.truth.corners()
+            usable, dropped = usable_associations(self.material.associations, corners)
+            try:
+                fit = fit_corners(self.material.features, corners, usable, scale=self.scale)
+            except ScoringError as error:
+                raise ScoringError(f"RT fit to the corners: {error}") from error
+            self._corner_fit = (fit, dropped)
+        return self._corner_fit
+
+    def rt_versions(self) -> list[GroundTruthVersion]:
+        """The corner list the BS's RT depends on when it is fitted to the corners (none for
+        other RTs); an RT that cannot be fitted is ATE's error."""
+        if self._rt_versions is None:
+            self._rt_versions = []
+            if self.submission.rt_source == RTSource.FIT_CORNERS:
+                if self.truth.corners_version is None or not self.has_map:
+                    self.outcome.errors[Measure.ATE] = (
+                        "an RT fitted to the corners needs the mappingGT, the features and "
+                        "the associations"
+                    )
+                else:
+                    self._rt_versions = [self.truth.corners_version]
+        return self._rt_versions
+
+    def store(
+        self,
+        measure: str,
+        source: str,
+        versions: list[GroundTruthVersion],
+        *,
+        compute: Callable[[], Computed],
+        headline: bool = True,
+    ) -> Score:
+        """The score of `measure` against `versions`: the one stored before, else computed
+        now (a ScoringError stored as the score's error). Errors of headline scores go to the
+        outcome; a secondary poseGT source that the estimate misses fails nothing."""
+        identity = {
+            "submission": self.submission,
+            "measure": measure,
+            "gt_source": source,
+            "gt_key": gt_key_of(versions),
+            "engine_version": ENGINE_VERSION,
+        }
+        existing = Score.objects.filter(**identity).first()
+        if existing is not None:
+            # Scored before against the same GT with the same engine: a no-op.
+            if existing.error and headline:
+                self.outcome.errors[measure] = existing.error
+            return existing
+        try:
+            summary, arrays = compute()
+            error = ""
+        except ScoringError as failure:
+            summary, arrays, error = None, {}, str(failure)
+            if headline:
+                self.outcome.errors[measure] = error
+        score = Score(**identity, headline=headline, summary=summary, error=error)
+        stored_name = None
+        try:
+            with transaction.atomic():
+                if arrays:
+                    score.arrays.save("arrays.npz", _arrays_file(arrays), save=False)
+                    stored_name = score.arrays.name
+                score.save()
+                score.gt_versions.set(versions)
+        except IntegrityError:
+            # Another worker stored the same score in the meantime: keep theirs.
+            if stored_name:
+                score.arrays.storage.delete(stored_name)
+            return Score.objects.get(**identity)
+        self.outcome.stored.append(score)
+        return score
+
+
+def _arrays_file(arrays: dict[str, np.ndarray]) -> ContentFile:
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    return ContentFile(buffer.getvalue(), name="arrays.npz")
