@@ -247,7 +247,7 @@ def _leaf_groups(
         )
     )
     minima = {f"min_{c.key}": Min(c.best_expression()) for c in figures}
-    # 1. Counts and minima per group, over the whole filtered view.
+    # Counts and minima per group, over the whole filtered view; then each group's best.
     if levels:
         order = [name for level in levels for name in (*level.order, level.column)]
         aggregates = list(
@@ -257,40 +257,7 @@ def _leaf_groups(
         aggregates = [queryset.aggregate(count=Count("pk"), **minima)]
     if not aggregates or not aggregates[0]["count"]:
         return []
-    # 2. Which entry is each group's best: among the rows whose figure equals some group's
-    # minimum (an indexed IN per measure: a few rows, not the view), the first of its group
-    # ordered by the measure, then by id. A group's minimum rows are all among them and
-    # nothing of the group is lower, so the first is its best; the window sorts a handful.
-    candidates = Q()
-    for column in figures:
-        minima_of_column = {a[f"min_{column.key}"] for a in aggregates} - {None}
-        if minima_of_column:
-            candidates |= Q(In(column.best_expression(), sorted(minima_of_column)))
-    partition = [F(name) for name in identity] or None
-    windows: dict[str, Window] = {}
-    for column in figures:
-        order = [column.best_expression().asc(nulls_last=True), F("submission_id").asc()]
-        picked = (
-            ("id", F("submission_id")),
-            ("title", F("title")),
-            ("value", column.value_expression()),
-        )
-        for suffix, source in picked:
-            windows[f"best_{column.key}_{suffix}"] = Window(
-                FirstValue(source), partition_by=partition, order_by=order
-            )
-    best_rows = (
-        {
-            tuple(row[name] for name in identity): row
-            for row in queryset.filter(candidates)
-            .order_by()
-            .annotate(**windows)
-            .values(*identity, *windows)
-            .distinct()
-        }
-        if candidates
-        else {}
-    )
+    best_rows = _best_rows(queryset, identity, figures, aggregates)
     groups = []
     for aggregate in aggregates:
         path = tuple(aggregate[name] for name in identity)
@@ -319,6 +286,48 @@ def _leaf_groups(
         )
         groups.append((group, aggregate))
     return groups
+
+
+def _best_rows(
+    queryset: QuerySet[TableEntry],
+    identity: list[str],
+    figures: tuple[Column, ...],
+    aggregates: list[dict[str, object]],
+) -> dict[tuple, dict[str, object]]:
+    """Each group's best entry of every measure (its id, title and figure), by group path.
+
+    Among the rows whose figure equals some group's minimum (an indexed IN per measure: a few
+    rows, not the view), the first of its group ordered by the measure, then by id. A group's
+    minimum rows are all among them and nothing of the group is lower, so the first is its
+    best; the window sorts a handful."""
+    candidates = Q()
+    for column in figures:
+        minima_of_column = {a[f"min_{column.key}"] for a in aggregates} - {None}
+        if minima_of_column:
+            candidates |= Q(In(column.best_expression(), sorted(minima_of_column)))
+    if not candidates:
+        return {}
+    partition = [F(name) for name in identity] or None
+    windows: dict[str, Window] = {}
+    for column in figures:
+        order = [column.best_expression().asc(nulls_last=True), F("submission_id").asc()]
+        picked = (
+            ("id", F("submission_id")),
+            ("title", F("title")),
+            ("value", column.value_expression()),
+        )
+        for suffix, source in picked:
+            windows[f"best_{column.key}_{suffix}"] = Window(
+                FirstValue(source), partition_by=partition, order_by=order
+            )
+    rows = (
+        queryset.filter(candidates)
+        .order_by()
+        .annotate(**windows)
+        .values(*identity, *windows)
+        .distinct()
+    )
+    return {tuple(row[name] for name in identity): row for row in rows}
 
 
 def _nest(

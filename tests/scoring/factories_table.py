@@ -10,8 +10,8 @@ from datetime import UTC, datetime, timedelta
 from itertools import count
 
 from catalog.models import BPInstance, SensorStream
+from scoring import measures
 from scoring.models import TableEntry
-from scoring.rescoring import FIGURES  # the table row's figure fields
 from submissions.models import Status, Submission
 from tests.factories import UserFactory
 
@@ -69,6 +69,9 @@ def entry_values(
     headline = dataset.headline_source or ""
     if headline and f"ate_{headline}" not in figures:
         figures = {**figures, f"ate_{headline}": figures.get("ate_mean")}
+    shape = rec_shape if figures.get("rec_realtime_factor") is not None else ""
+    every_figure = {key: figures.get(key) for key in measures.figure_keys()}
+    every_figure.update(me_abs_mean=abs(me) if me is not None else None, rec_shape=shape)
     return {
         "submission": submission,
         "owner_id_copy": submission.owner_id,
@@ -81,11 +84,12 @@ def entry_values(
         "title": title,
         "authors": authors,
         "submitted_at": submitted_at,
-        **{key: figures.get(key) for key in FIGURES},
+        **{key: figures.get(key) for key in measures.figure_keys()},
         **{key: figures.get(key) for key in ATE_BY_SOURCE},
         "ate_source": headline if figures.get("ate_mean") is not None else "",
-        "me_abs_mean": abs(me) if me is not None else None,
-        "rec_shape": rec_shape if figures.get("rec_realtime_factor") is not None else "",
+        "me_abs_mean": every_figure["me_abs_mean"],
+        "rec_shape": shape,
+        "figures": every_figure,
         "admissible": admissible,
         "vectors": vectors_of(figures, rec_shape),
         "gt_versions": gt_versions
@@ -114,7 +118,7 @@ def scored_bs(
     """A scored BS and its table row. Figures not given default to ATE 1.0 and REC 0.5
     (the mandatory ones); pass `sle_mean=None` etc. for a missing one, `ate_extended=…` for
     the ATE against another poseGT source (the headline source's is `ate_mean`)."""
-    unknown = set(figures) - set(FIGURES) - set(ATE_BY_SOURCE)
+    unknown = set(figures) - set(measures.figure_keys()) - set(ATE_BY_SOURCE)
     if unknown:
         raise TypeError(f"unknown figures {sorted(unknown)}")
     figures = {"ate_mean": 1.0, "rec_realtime_factor": 0.5, **figures}

@@ -15,9 +15,9 @@ from django.urls import reverse
 
 from scoring.numbers import figure_latex, figure_text
 from scoring.score_table import (
-    CSV_COLUMNS,
     EXPORT_MAX_ROWS,
     TableParamError,
+    csv_header,
     score_table,
     table_csv,
     table_latex,
@@ -133,7 +133,7 @@ def test_a_bad_source_on_the_page_is_a_400(client):
 def test_csv_has_the_d41_vectors_and_every_source(client, three):
     text = client.get(TABLE, {"format": "csv", "source": "extended"}).content.decode()
     rows = list(csv.DictReader(io.StringIO(text)))
-    assert list(rows[0]) == list(CSV_COLUMNS)
+    assert list(rows[0]) == list(csv_header())
     for name in ("ate_mean_std", "ate_mean_ci3_low", "ate_mean_ci3_high", "me_mean_std",
                  "rpe_translation_ci3_high", "sle_mean_ci3_low", "rec_total_s",
                  "rec_growth_exponent", "ate_source", "ate_groundtruth", "ate_extended"):

@@ -18,13 +18,13 @@ from scoring.charts import MAX_COMPARE_POINTS, error_figure, trajectory_figure
 from scoring.latex import latex_text
 from scoring.models import TableEntry
 from scoring.score_table import (
-    COLUMNS,
-    CSV_COLUMNS,
     EXPORT_MAX_ROWS,
-    FIGURE_COLUMNS,
     GROUP_FIELDS,
     TableParamError,
     TableParams,
+    columns_for,
+    csv_header,
+    figure_columns_for,
     row_json,
     score_table,
     table_csv,
@@ -69,7 +69,7 @@ def test_the_default_sort_is_ate_ascending_with_missing_last():
     assert titles(whole()) == ["a", "c", "b", "none"]
 
 
-@pytest.mark.parametrize("column", [c.key for c in FIGURE_COLUMNS if c.key != "me_mean"])
+@pytest.mark.parametrize("column", [c.key for c in figure_columns_for() if c.key != "me_mean"])
 @pytest.mark.parametrize("descending", [False, True])
 def test_missing_figures_sort_last_in_both_directions(column, descending):
     for title, value in (("mid", 0.2), ("gap1", None), ("low", 0.1), ("gap2", None), ("hi", 0.3)):
@@ -110,7 +110,7 @@ def test_empty_text_and_dates_sort_last_too(descending):
     assert titles(whole(sort=prefix + "submitted_at"))[-1] == "undated"
 
 
-@pytest.mark.parametrize("column", [c.key for c in COLUMNS])
+@pytest.mark.parametrize("column", [c.key for c in columns_for()])
 def test_every_column_sorts_both_ways(column):
     many_scored(20)
     ascending, descending = whole(sort=column), whole(sort="-" + column)
@@ -530,12 +530,12 @@ def test_csv_export_has_every_row_of_the_view_with_its_figures():
     TableEntry.objects.filter(pk=made["bic-mono"].pk).update(title='Mono, "quoted"\nnext line')
     table = whole(group_by=["dataset"], sort="ate_mean")
     records = _csv_rows(table_csv(table))
-    assert list(records[0]) == list(CSV_COLUMNS)
+    assert list(records[0]) == list(csv_header())
     assert [int(r["submission_id"]) for r in records] == ids(table)
     for record, row in zip(records, table.rows, strict=True):
         assert record["title"] == row.title
         assert record["dataset"] == row.dataset and record["sensors"] == row.sensors
-        for column in FIGURE_COLUMNS:
+        for column in figure_columns_for():
             value = row.figures[column.key]
             assert record[column.key] == ("" if value is None else repr(value))
             if value is not None:
@@ -564,7 +564,7 @@ def test_json_export_has_rows_with_vectors_and_the_groups():
     assert document["rows"] == [json.loads(json.dumps(row_json(r))) for r in table.rows]
     first = document["rows"][0]
     assert first["vectors"]["ate"] == table.rows[0].vectors["ate"]
-    assert {c["key"] for c in document["columns"]} == {c.key for c in COLUMNS}
+    assert {c["key"] for c in document["columns"]} == {c.key for c in columns_for()}
     bicocca = document["groups"][0]
     assert (bicocca["key"], bicocca["count"]) == ("Bicocca_2009-02-25a", 3)
     assert [(g["key"], g["count"]) for g in bicocca["groups"]] == [("laser", 2), ("monocular", 1)]
@@ -866,11 +866,11 @@ def test_a_grouped_by_column_is_left_out_inside_its_groups(client):
     for table in tables:
         shown = _headers(table)
         assert not any(h.startswith(("Dataset", "BP")) for h in shown), shown
-        assert len(shown) == len(COLUMNS) - 2
+        assert len(shown) == len(columns_for()) - 2
         # The best-of-group row spans what is left of the columns before the figures.
         assert 'colspan="5"' in table
         for row in re.findall(r'<tr id="bs-.*?</tr>', table, re.S):
-            assert row.count("<td") == len(COLUMNS) - 2
+            assert row.count("<td") == len(columns_for()) - 2
             assert "Bicocca_" not in row.split("data-column")[0]  # no dataset cell
 
 
