@@ -26,11 +26,13 @@ _changes = 0
 
 
 class UnknownMeasure(DomainError):
+    """A measure key that no registered measure has."""
+
     code = "unknown_measure"
+    field = "measure"
 
     def __init__(self, key: str) -> None:
         super().__init__(f"no measure {key!r}; known: {', '.join(_REGISTRY)}")
-        self.field = "measure"
 
 
 def register(spec: MeasureSpec) -> MeasureSpec:
