@@ -11,6 +11,8 @@
 x-portal: &portal
   build: .
   image: rawseeds-portal:latest
+  # Everything .env.example lists, e.g. EMAIL_URL and ADMINS (the staff mailed when a BS
+  # runs out of scoring attempts); the values below are not .env's to change.
   env_file: .env
   environment:
     DJANGO_SETTINGS_MODULE: portal.settings.production

@@ -16,7 +16,7 @@ from datetime import timedelta
 from functools import partial
 
 from django.conf import settings
-from django.core.mail import send_mail
+from django.core.mail import mail_admins, send_mail
 from django.db import transaction
 from django.utils import timezone
 
@@ -88,26 +88,47 @@ def _fail(submission: Submission, message: str) -> None:
         )
 
 
-def _out_of_attempts_at_claim(submission: Submission) -> None:
+def _out_of_attempts(submission: Submission) -> None:
+    """End a BS whose every attempt died or ran out of time, and tell the staff after the
+    commit: a worker that dies again and again is theirs to look at, not the submitter's."""
+    last_step = submission.current_measure  # where the last attempt was seen: _fail clears it
+    staff = (
+        "The portal's staff have been told; your files are kept."
+        if settings.ADMINS
+        else "Your files are kept; ask the curators."
+    )
     _fail(
         submission,
         f"scoring stopped after {submission.attempts} attempts: each one ended without "
-        "a result (the worker died or ran out of time). The portal's staff have been "
-        "told; your files are kept.",
+        f"a result (the worker died or ran out of time). {staff}",
     )
+    if settings.ADMINS:
+        report = _out_of_attempts_report(submission, last_step=last_step)
+        transaction.on_commit(
+            lambda: mail_admins(
+                subject=f"BS {submission.pk} ran out of scoring attempts",
+                message=report,
+                fail_silently=True,
+            ),
+            robust=True,
+        )
 
 
-def _out_of_attempts_at_sweep(submission: Submission) -> None:
-    _fail(
-        submission,
-        f"scoring stopped after {submission.attempts} attempts: each one ended "
-        "without a result (the worker died or ran out of time). Your files are kept.",
+def _out_of_attempts_report(submission: Submission, *, last_step: str) -> str:
+    owner = submission.owner
+    return (
+        f"Benchmark Solution {submission.pk}, “{submission.title}”\n"
+        f"Owner: {owner.get_username()} <{owner.email or 'no mail address'}>\n"
+        f"Attempts: {submission.attempts} of {settings.SCORING_MAX_ATTEMPTS}\n"
+        f"Last step seen: {last_step or 'none (the attempt died before its first measure)'}\n"
+        f"Last failure: {submission.failure}\n\n"
+        "It is failed and its files are kept; the workers' logs say why the attempts ended.\n"
     )
 
 
 def submission_score(*, submission_id: int) -> Outcome | None:
     """Score one BS (the body of the Celery task). Safe to run any number of times."""
-    hold = lease_claim(lease=SCORING, pk=submission_id, exhausted=_out_of_attempts_at_claim)
+    hold = lease_claim(lease=SCORING, pk=submission_id, exhausted=_out_of_attempts)
     if hold is None:
         return None
     submission = hold.row
@@ -156,9 +177,7 @@ def submissions_sweep(*, now=None) -> list[int]:
 
     Run at worker start and periodically (Celery beat). A BS out of attempts ends as failed.
     """
-    swept = lease_sweep(
-        lease=SCORING, exhausted=_out_of_attempts_at_sweep, send=_send_tasks, now=now
-    )
+    swept = lease_sweep(lease=SCORING, exhausted=_out_of_attempts, send=_send_tasks, now=now)
     if swept:
         logger.info("swept %d stuck submission(s): %s", len(swept), swept)
     return swept

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import environ
 
+from portal.settings.addresses import admins_parse
+
 BASE_DIR = Path(__file__).resolve().parents[2]
 env = environ.Env()
 
@@ -202,6 +204,12 @@ API_TOKEN_REVOKED_RETENTION_DAYS = env.int("API_TOKEN_REVOKED_RETENTION_DAYS", d
 
 EMAIL_BACKEND = env("EMAIL_BACKEND", default="django.core.mail.backends.console.EmailBackend")
 DEFAULT_FROM_EMAIL = env("DEFAULT_FROM_EMAIL", default="portal@rawseeds.invalid")
+SERVER_EMAIL = env("SERVER_EMAIL", default=DEFAULT_FROM_EMAIL)
+EMAIL_SUBJECT_PREFIX = "[RAWSEEDS] "
+# The portal's staff, told by mail when a BS runs out of scoring attempts (and, as Django
+# does, of every server error when DEBUG is off): `Name <a@b>, Other <c@d>`. None by default,
+# and then the submitter is not told that anybody was.
+ADMINS = admins_parse(env("ADMINS", default=""))
 
 # --- Celery ---------------------------------------------------------------------------------
 BROKER_DIR = VAR_DIR / "broker"
