@@ -24,6 +24,7 @@ from django.contrib.auth.models import AbstractBaseUser, AnonymousUser, Group, P
 from django.db import transaction
 from django.db.models import Exists, OuterRef, Q, QuerySet
 
+from portal.errors import DomainError
 from portal.models import Role, RoleChange
 
 REVIEWERS_GROUP = "reviewers"
@@ -68,7 +69,7 @@ def role_of(user: User) -> str:
 # Changes
 
 
-class RoleError(Exception):
+class RoleError(DomainError):
     """A role change that is refused, in words for the page and the command line."""
 
     def __init__(self, message: str) -> None:

@@ -63,12 +63,23 @@ class SubmissionNotFound(DomainError):
         self.pk = pk
 
 
-class NotAReviewer(Exception):
+class NotAReviewer(DomainError):
     """The reviewer's list is for reviewers and curators only."""
 
+    code = "permission_denied"
 
-class SubmitterNotPublic(Exception):
+    def __init__(self) -> None:
+        super().__init__("the reviewer's list is for reviewers and curators")
+
+
+class SubmitterNotPublic(DomainError):
     """Who submitted a BS is not public: only reviewers and curators list BSs by submitter."""
+
+    code = "invalid_parameter"
+    field = "submitter"
+
+    def __init__(self) -> None:
+        super().__init__("submitter: only reviewers and curators list BSs by submitter")
 
 
 class ListedStatus(models.TextChoices):

@@ -25,6 +25,7 @@ every app's a `portal.errors.DomainError` (so this module imports no app):
 | - SubmissionNotFound | 404 | `not_found` |
 | - GroundTruthError | 400 | `ground_truth_refused` |
 | - TableParamError | 400 | `invalid_parameter` (field: the parameter) |
+| - SubmitterNotPublic (?submitter= from a user who is no reviewer) | 400 | `invalid_parameter` |
 | - TokenError (a token name) | 400 | `invalid` |
 | Http404 | 404 | `not_found` |
 | wrong username or password (POST auth/token/) | 400 | `invalid_credentials` |

@@ -24,6 +24,8 @@ from django.conf import settings
 from rest_framework import parsers
 from rest_framework.exceptions import ParseError
 
+from portal.errors import DomainError
+
 # The API's deepest document (a BS's details: {"rt": {"x": ...}}) is 2 levels deep; 32 leaves
 # room for any client, and nothing that later walks the value can come near Python's limit.
 JSON_MAX_DEPTH = 32
@@ -31,12 +33,15 @@ QUOTE, BACKSLASH = ord('"'), ord("\\")
 OPENERS, CLOSERS = (ord("["), ord("{")), (ord("]"), ord("}"))
 
 
-class JSONError(ValueError):
+class JSONError(DomainError, ValueError):
     """Text that is not JSON, or JSON above the bounds; the message is the reason."""
+
+    code = "parse_error"
 
 
 class JSONTooLarge(JSONError):
-    pass
+    code = "too_large"
+    status = 413
 
 
 def json_depth(data: bytes) -> int:

@@ -10,6 +10,7 @@ from catalog.models import (
     EnvironmentType,
     PoseSource,
 )
+from portal.errors import DomainError
 from scoring.engine.synthetic import (
     EstimateKind,
     FloorPlan,
@@ -47,7 +48,7 @@ MONOCULAR_SCALE = 0.4
 DEMO_AUTHORS = "RAWSEEDS Benchmark Portal demo generator"
 
 
-class DemoError(Exception):
+class DemoError(DomainError):
     """The demo cannot be seeded or built (the reason is for whoever runs it to read)."""
 
 

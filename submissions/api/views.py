@@ -63,7 +63,6 @@ from submissions.selectors import (
     ListedStatus,
     SubmissionFilters,
     SubmittedOrder,
-    SubmitterNotPublic,
     quota_of,
     submission_get,
     submissions_list,
@@ -135,14 +134,8 @@ class SolutionListView(NoNulMixin, GenericAPIView):
             text=params.get("q", ""),
         )
         order = SubmittedOrder(params["order"]) if params.get("order") else None
-        try:
-            return submissions_list(user=request.user, filters=filters, order=order, mine=mine)
-        except SubmitterNotPublic as refused:
-            raise ApiError(
-                "submitter: only reviewers and curators list BSs by submitter",
-                code="invalid_parameter",
-                field="submitter",
-            ) from refused
+        # A submitter asked for by a user who is no reviewer: SubmitterNotPublic, 400.
+        return submissions_list(user=request.user, filters=filters, order=order, mine=mine)
 
     @extend_schema(
         tags=[TAG],

@@ -77,7 +77,7 @@ def review_list(request: HttpRequest) -> HttpResponse:
             order=form.sort_order() if valid else SubmittedOrder.NEWEST,
         )
     except NotAReviewer as refused:
-        raise PermissionDenied("the reviewer's list is for reviewers and curators") from refused
+        raise PermissionDenied(str(refused)) from refused
     if not valid:
         # Nothing listed: the form says which parameter is wrong.
         return render(request, "submissions/review.html", {"form": form}, status=400)

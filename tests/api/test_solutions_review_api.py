@@ -79,7 +79,9 @@ def test_a_submitter_sees_published_bss_and_may_not_ask_by_submitter(bss):
     assert _ids(api.get(URL, {"status": "hidden"})) == []
     refused = api.get(URL, {"submitter": "bob"})
     assert refused.status_code == 400
-    assert error_of(refused)["field"] == "submitter"
+    error = error_of(refused)
+    assert (error["code"], error["field"]) == ("invalid_parameter", "submitter")
+    assert error["message"] == "submitter: only reviewers and curators list BSs by submitter"
 
 
 def test_an_unknown_status_or_order_is_named(bss):
