@@ -18,18 +18,18 @@ from catalog.models import (
 from groundtruth.models import GroundTruthKind, GroundTruthSeries
 from groundtruth.selectors import series_current_version
 from groundtruth.services import ground_truth_amend, ground_truth_series_get_or_create
-from portal.demo.data import _corners_bytes, _data, _dataset_files, _sha256
+from portal.demo.data import demo_corners_bytes, demo_data, demo_dataset_files, sha256_hex
 from portal.demo.specs import (
-    _DATASETS,
-    _LOCATION_BY_KEY,
-    _LOCATIONS,
+    DATASETS,
     DEMO_AUTHOR,
     GT_RATE_HZ,
+    LOCATION_BY_KEY,
+    LOCATIONS,
     REGENERATED_JUSTIFICATION,
     SYNTHETIC_NOTE,
+    DatasetSpec,
     DemoError,
-    _DatasetSpec,
-    _LocationSpec,
+    LocationSpec,
 )
 
 # --------------------------------------------------------------------------------------------
@@ -50,7 +50,7 @@ class DemoBenchmark:
     present: tuple[str, ...]
 
 
-class _Report:
+class SeedReport:
     def __init__(self, stdout: TextIO | None) -> None:
         self.stdout = stdout
         self.created: list[str] = []
@@ -80,12 +80,12 @@ def demo_benchmark_seed(*, stdout: TextIO | None = None) -> DemoBenchmark:
     (a file stored before a later failure stays in storage, unreferenced).
     stdout: where to write a line per object (e.g. a management command's stdout).
     """
-    report = _Report(stdout)
+    report = SeedReport(stdout)
     # Generate every file first: the transaction (a write lock on SQLite) then only stores.
-    for location_spec in _LOCATIONS:
-        _corners_bytes(location_spec.key)
-    for dataset_spec in _DATASETS:
-        _dataset_files(dataset_spec.key)
+    for location_spec in LOCATIONS:
+        demo_corners_bytes(location_spec.key)
+    for dataset_spec in DATASETS:
+        demo_dataset_files(dataset_spec.key)
     with transaction.atomic():
         streams = {stream.key: stream for stream in SensorStream.objects.all()}
         bps = list(BenchmarkProblem.objects.all())
@@ -94,24 +94,24 @@ def demo_benchmark_seed(*, stdout: TextIO | None = None) -> DemoBenchmark:
             raise DemoError(
                 "the catalog's sensor streams and BPs are missing: run `manage.py migrate` first"
             )
-        locations = {spec.key: _location_get_or_create(spec, report=report) for spec in _LOCATIONS}
-        for spec in _LOCATIONS:
+        locations = {spec.key: _location_get_or_create(spec, report=report) for spec in LOCATIONS}
+        for spec in LOCATIONS:
             series = ground_truth_series_get_or_create(
                 kind=GroundTruthKind.CORNERS, location=locations[spec.key]
             )
             _store(
                 series,
-                content=_corners_bytes(spec.key),
+                content=demo_corners_bytes(spec.key),
                 file_name=f"{spec.key}-corners.txt",
                 report=report,
             )
         datasets = []
-        for spec in _DATASETS:
+        for spec in DATASETS:
             dataset = _dataset_get_or_create(
                 spec, location=locations[spec.location], streams=streams, report=report
             )
             _instances_get_or_create(dataset, bps=bps, report=report)
-            for kind, (source, file_name, content) in _dataset_files(spec.key).items():
+            for kind, (source, file_name, content) in demo_dataset_files(spec.key).items():
                 series = ground_truth_series_get_or_create(
                     kind=kind, dataset=dataset, source=source
                 )
@@ -125,7 +125,7 @@ def demo_benchmark_seed(*, stdout: TextIO | None = None) -> DemoBenchmark:
     )
 
 
-def _location_get_or_create(spec: _LocationSpec, *, report: _Report) -> Location:
+def _location_get_or_create(spec: LocationSpec, *, report: SeedReport) -> Location:
     location, created = Location.objects.get_or_create(
         key=spec.key,
         defaults={"name": spec.name, "description": spec.description, "synthetic": True},
@@ -138,13 +138,13 @@ def _location_get_or_create(spec: _LocationSpec, *, report: _Report) -> Location
 
 
 def _dataset_get_or_create(
-    spec: _DatasetSpec,
+    spec: DatasetSpec,
     *,
     location: Location,
     streams: dict[str, SensorStream],
-    report: _Report,
+    report: SeedReport,
 ) -> Dataset:
-    data = _data(spec.key)
+    data = demo_data(spec.key)
     description = (
         f"A synthetic {spec.environment} session of {spec.duration_s:.0f} s at "
         f"{location.name}: poseGT at {GT_RATE_HZ:.0f} Hz with {spec.gaps} gaps, RPE relations "
@@ -167,7 +167,7 @@ def _dataset_get_or_create(
             "not seeding it"
         )
     if created:
-        like = _LOCATION_BY_KEY[spec.location].like
+        like = LOCATION_BY_KEY[spec.location].like
         dataset.sensor_streams.set([streams[key] for key in rawseeds.dataset_streams(like)])
         report.made(f"dataset {spec.key} ({spec.environment}, {spec.duration_s:.0f} s)")
     else:
@@ -176,7 +176,7 @@ def _dataset_get_or_create(
 
 
 def _instances_get_or_create(
-    dataset: Dataset, *, bps: list[BenchmarkProblem], report: _Report
+    dataset: Dataset, *, bps: list[BenchmarkProblem], report: SeedReport
 ) -> None:
     made = [BPInstance.objects.get_or_create(bp=bp, dataset=dataset)[1] for bp in bps]
     if any(made):
@@ -185,9 +185,11 @@ def _instances_get_or_create(
         report.found(f"{len(made) - sum(made)} BP instances of {dataset.key}")
 
 
-def _store(series: GroundTruthSeries, *, content: bytes, file_name: str, report: _Report) -> None:
+def _store(
+    series: GroundTruthSeries, *, content: bytes, file_name: str, report: SeedReport
+) -> None:
     current = series_current_version(series)
-    if current is not None and current.sha256 == _sha256(content):
+    if current is not None and current.sha256 == sha256_hex(content):
         report.found(f"{series} v{current.number}")
         return
     if current is not None and (

@@ -16,16 +16,16 @@ from catalog.models import (
 )
 from groundtruth.models import GroundTruthKind
 from portal.demo.specs import (
-    _DATASET_BY_KEY,
-    _LOCATION_BY_KEY,
+    DATASET_BY_KEY,
     GT_RATE_HZ,
     KIDNAPS_PER_DATASET,
+    LOCATION_BY_KEY,
     LOOP_MAX_DISTANCE_M,
     LOOP_MIN_DT_S,
     LOOP_RELATIONS,
     RELATION_STEP,
+    DatasetSpec,
     DemoError,
-    _DatasetSpec,
 )
 from scoring.engine.data import Landmarks, Origin, Relations, Trajectory
 from scoring.engine.se2 import relative
@@ -43,7 +43,7 @@ from scoring.engine.synthetic import (
 # Files as bytes
 
 
-def _render(writer: Callable[[Path, object], Path], value: object) -> bytes:
+def engine_file_bytes(writer: Callable[[Path, object], Path], value: object) -> bytes:
     """The bytes an engine writer produces for `value`.
 
     The engine's writers write to paths only; a private temporary folder keeps the demo's
@@ -59,7 +59,7 @@ def _kidnaps_bytes(timestamps: np.ndarray) -> bytes:
     return "".join(f"{t:.6f}\n" for t in timestamps.tolist()).encode()
 
 
-def _sha256(content: bytes) -> str:
+def sha256_hex(content: bytes) -> str:
     return hashlib.sha256(content).hexdigest()
 
 
@@ -68,7 +68,7 @@ def _sha256(content: bytes) -> str:
 
 
 @dataclass(frozen=True, eq=False)
-class _DemoData:
+class DemoData:
     """One demo dataset's truth: the gapless path (for BSs), the stored poseGT (with gaps),
     relations and kidnap timestamps."""
 
@@ -79,19 +79,19 @@ class _DemoData:
 
 
 @functools.cache
-def _corners(location_key: str) -> Landmarks:
-    return floor_plan_corners(_LOCATION_BY_KEY[location_key].plan)
+def demo_corners(location_key: str) -> Landmarks:
+    return floor_plan_corners(LOCATION_BY_KEY[location_key].plan)
 
 
 @functools.cache
-def _corners_bytes(location_key: str) -> bytes:
-    return _render(write_landmarks, _corners(location_key))
+def demo_corners_bytes(location_key: str) -> bytes:
+    return engine_file_bytes(write_landmarks, demo_corners(location_key))
 
 
 @functools.cache
-def _data(dataset_key: str) -> _DemoData:
-    spec = _dataset_spec(dataset_key)
-    plan = _LOCATION_BY_KEY[spec.location].plan
+def demo_data(dataset_key: str) -> DemoData:
+    spec = demo_dataset_spec(dataset_key)
+    plan = LOCATION_BY_KEY[spec.location].plan
     path = ground_truth_path(
         duration_s=spec.duration_s,
         rate_hz=GT_RATE_HZ,
@@ -101,7 +101,7 @@ def _data(dataset_key: str) -> _DemoData:
     )
     ground_truth = cut_gaps(path, gaps=spec.gaps, seed=spec.seed + 1)
     rng = np.random.default_rng(spec.seed + 2)
-    return _DemoData(
+    return DemoData(
         path=path,
         ground_truth=ground_truth,
         relations=_relations(path, rng),
@@ -149,29 +149,29 @@ def _kidnaps(ground_truth: Trajectory, rng: np.random.Generator) -> np.ndarray:
     return ground_truth.t[rows].copy()
 
 
-def _dataset_spec(dataset_key: str) -> _DatasetSpec:
+def demo_dataset_spec(dataset_key: str) -> DatasetSpec:
     try:
-        return _DATASET_BY_KEY[dataset_key]
+        return DATASET_BY_KEY[dataset_key]
     except KeyError:
-        known = ", ".join(_DATASET_BY_KEY)
+        known = ", ".join(DATASET_BY_KEY)
         raise DemoError(f"{dataset_key} is not a demo dataset ({known})") from None
 
 
 @functools.cache
-def _dataset_files(dataset_key: str) -> dict[str, tuple[str, str, bytes]]:
+def demo_dataset_files(dataset_key: str) -> dict[str, tuple[str, str, bytes]]:
     """Ground-truth kind → (poseGT source, file name, content) for a demo dataset."""
-    spec = _dataset_spec(dataset_key)
-    data = _data(dataset_key)
+    spec = demo_dataset_spec(dataset_key)
+    data = demo_data(dataset_key)
     if spec.source == PoseSource.GROUNDTRUTH:
-        pose = _render(write_groundtruth_csv, data.ground_truth)
+        pose = engine_file_bytes(write_groundtruth_csv, data.ground_truth)
     else:
-        pose = _render(write_trajectory, data.ground_truth)
+        pose = engine_file_bytes(write_trajectory, data.ground_truth)
     return {
         GroundTruthKind.POSE: (spec.source, spec.pose_file_name, pose),
         GroundTruthKind.RELATIONS: (
             "",
             f"{spec.key}.relations",
-            _render(write_relations, data.relations),
+            engine_file_bytes(write_relations, data.relations),
         ),
         GroundTruthKind.KIDNAPS: ("", f"{spec.key}.kidnaps", _kidnaps_bytes(data.kidnaps)),
     }

@@ -16,27 +16,27 @@ from catalog.models import (
     Location,
 )
 from groundtruth.models import GroundTruthKind, GroundTruthSeries
-from portal.demo.benchmark import _Report
+from portal.demo.benchmark import SeedReport
 from portal.demo.data import (
-    _corners,
-    _corners_bytes,
-    _data,
-    _dataset_files,
-    _dataset_spec,
-    _render,
-    _sha256,
+    demo_corners,
+    demo_corners_bytes,
+    demo_data,
+    demo_dataset_files,
+    demo_dataset_spec,
+    engine_file_bytes,
+    sha256_hex,
 )
 from portal.demo.specs import (
-    _ALGORITHMS,
-    _DATASETS,
+    ALGORITHMS,
+    DATASETS,
     DEMO_ASSOCIATIONS,
     DEMO_AUTHORS,
     DEMO_DATASET_KEYS,
     LOCALIZATION_RUN_S,
     MONOCULAR_SCALE,
     SYNTHETIC_NOTE,
-    _AlgorithmSpec,
-    _DatasetSpec,
+    AlgorithmSpec,
+    DatasetSpec,
 )
 from scoring.engine.align import RT, RTSource
 from scoring.engine.data import Trajectory
@@ -201,17 +201,17 @@ def demo_solutions(*, dataset_key: str) -> list[DemoSolution]:
 
 @functools.cache
 def _solutions(dataset_key: str) -> tuple[DemoSolution, ...]:
-    spec = _dataset_spec(dataset_key)
-    data = _data(dataset_key)
-    corners = _corners(spec.location)
+    spec = demo_dataset_spec(dataset_key)
+    data = demo_data(dataset_key)
+    corners = demo_corners(spec.location)
     others = [
         other.key
-        for other in _DATASETS
+        for other in DATASETS
         if other.location == spec.location and other.key != dataset_key
     ]
     localization_key = others[0] if others else None
     solutions = []
-    for algorithm in _ALGORITHMS:
+    for algorithm in ALGORITHMS:
         seed = spec.seed + algorithm.seed_offset
         scale = MONOCULAR_SCALE if algorithm.kind is EstimateKind.MONOCULAR_SLAM else None
         estimate = simulated_estimate(
@@ -245,17 +245,17 @@ def _solutions(dataset_key: str) -> tuple[DemoSolution, ...]:
                 dataset_key=dataset_key,
                 bp_key=algorithm.bp,
                 sensor_streams=algorithm.streams,
-                trajectory=_render(write_trajectory, estimate.trajectory),
-                features=_render(write_landmarks, features),
-                associations=_render(write_associations, associations),
-                rec=_render(write_rec, log),
+                trajectory=engine_file_bytes(write_trajectory, estimate.trajectory),
+                features=engine_file_bytes(write_landmarks, features),
+                associations=engine_file_bytes(write_associations, associations),
+                rec=engine_file_bytes(write_rec, log),
                 documents=_documents(
                     algorithm, spec=spec, rt=estimate.rt, seed=seed, scale_known=scale_known
                 ),
                 rt=estimate.rt,
                 scale_known=scale_known,
                 rt_source=RTSource.VALUE if scale_known else RTSource.FIT_TRAJECTORY,
-                corners_sha256=_sha256(_corners_bytes(spec.location)),
+                corners_sha256=sha256_hex(demo_corners_bytes(spec.location)),
                 localization_algorithm=algorithm.localization,
                 localization_dataset_key=localization_key,
                 localization_runs=runs,
@@ -265,11 +265,11 @@ def _solutions(dataset_key: str) -> tuple[DemoSolution, ...]:
 
 
 def _localization_runs(
-    algorithm: _AlgorithmSpec, *, map_rt: RT, dataset_key: str, seed: int
+    algorithm: AlgorithmSpec, *, map_rt: RT, dataset_key: str, seed: int
 ) -> tuple[DemoLocalizationRun, ...]:
     """One run per kidnap timestamp of `dataset_key`, in the frame of the map (map_rt: the
     SLAM BS's RT, GT ≈ map_rt(map))."""
-    data = _data(dataset_key)
+    data = demo_data(dataset_key)
     path = data.path
     runs = []
     for number, kidnap in enumerate(data.kidnaps.tolist()):
@@ -299,14 +299,14 @@ def _localization_runs(
             DemoLocalizationRun(
                 dataset_key=dataset_key,
                 kidnap_timestamp=kidnap,
-                trajectory=_render(write_trajectory, trajectory),
+                trajectory=engine_file_bytes(write_trajectory, trajectory),
             )
         )
     return tuple(runs)
 
 
 def _documents(
-    algorithm: _AlgorithmSpec, *, spec: _DatasetSpec, rt: RT, seed: int, scale_known: bool
+    algorithm: AlgorithmSpec, *, spec: DatasetSpec, rt: RT, seed: int, scale_known: bool
 ) -> Mapping[int, bytes]:
     noise = ESTIMATE_NOISE[algorithm.kind]
     banner = (
@@ -396,7 +396,7 @@ def demo_solutions_seed(*, stdout: TextIO | None = None) -> list[int]:
     """
     from django.contrib.auth import get_user_model
 
-    report = _Report(stdout)
+    report = SeedReport(stdout)
     user_model = get_user_model()
     owner, created = user_model.objects.get_or_create(
         username=DEMO_SUBMITTER, defaults={"email": "demo-author@rawseeds.invalid"}
@@ -406,7 +406,7 @@ def demo_solutions_seed(*, stdout: TextIO | None = None) -> list[int]:
         owner.save(update_fields=["password"])
     ids = []
     for dataset_key in DEMO_DATASET_KEYS:
-        location = Location.objects.get(key=_dataset_spec(dataset_key).location)
+        location = Location.objects.get(key=demo_dataset_spec(dataset_key).location)
         corners = (
             GroundTruthSeries.objects.get(kind=GroundTruthKind.CORNERS, location=location)
             .versions.order_by("number")
@@ -462,5 +462,5 @@ def demo_solutions_seed(*, stdout: TextIO | None = None) -> list[int]:
 def demo_cache_clear() -> None:
     """Forget the generated demo data kept in memory, so that the next call builds it again
     (for tests of determinism, and a long-lived process after the generator changed)."""
-    for cached in (_corners, _corners_bytes, _data, _dataset_files, _solutions):
+    for cached in (demo_corners, demo_corners_bytes, demo_data, demo_dataset_files, _solutions):
         cached.cache_clear()

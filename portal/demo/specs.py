@@ -57,7 +57,7 @@ class DemoError(DomainError):
 
 
 @dataclass(frozen=True)
-class _LocationSpec:
+class LocationSpec:
     key: str
     name: str
     description: str
@@ -66,7 +66,7 @@ class _LocationSpec:
 
 
 @dataclass(frozen=True)
-class _DatasetSpec:
+class DatasetSpec:
     key: str
     location: str
     environment: str
@@ -84,8 +84,8 @@ class _DatasetSpec:
         return f"{self.key}-GT-extended.csv"
 
 
-_LOCATIONS = (
-    _LocationSpec(
+LOCATIONS = (
+    LocationSpec(
         key="demo-office",
         name="Demo office (synthetic)",
         description=(
@@ -95,7 +95,7 @@ _LOCATIONS = (
         plan=FloorPlan(corridors=2, rooms_per_side=5),
         like="bicocca",
     ),
-    _LocationSpec(
+    LocationSpec(
         key="demo-campus",
         name="Demo campus (synthetic)",
         description=(
@@ -116,8 +116,8 @@ _LOCATIONS = (
     ),
 )
 
-_DATASETS = (
-    _DatasetSpec(
+DATASETS = (
+    DatasetSpec(
         key="DemoOffice_2026-01-05a",
         location="demo-office",
         environment=EnvironmentType.INDOOR,
@@ -127,7 +127,7 @@ _DATASETS = (
         gaps=3,
         seed=101,
     ),
-    _DatasetSpec(
+    DatasetSpec(
         key="DemoOffice_2026-01-05b",
         location="demo-office",
         environment=EnvironmentType.INDOOR,
@@ -137,7 +137,7 @@ _DATASETS = (
         gaps=2,
         seed=202,
     ),
-    _DatasetSpec(
+    DatasetSpec(
         key="DemoCampus_2026-01-07",
         location="demo-campus",
         environment=EnvironmentType.MIXED,
@@ -149,15 +149,15 @@ _DATASETS = (
     ),
 )
 
-_LOCATION_BY_KEY = {spec.key: spec for spec in _LOCATIONS}
-_DATASET_BY_KEY = {spec.key: spec for spec in _DATASETS}
+LOCATION_BY_KEY = {spec.key: spec for spec in LOCATIONS}
+DATASET_BY_KEY = {spec.key: spec for spec in DATASETS}
 
-DEMO_LOCATION_KEYS = tuple(_LOCATION_BY_KEY)
-DEMO_DATASET_KEYS = tuple(_DATASET_BY_KEY)
+DEMO_LOCATION_KEYS = tuple(LOCATION_BY_KEY)
+DEMO_DATASET_KEYS = tuple(DATASET_BY_KEY)
 
 
 @dataclass(frozen=True)
-class _AlgorithmSpec:
+class AlgorithmSpec:
     kind: EstimateKind
     name: str
     bp: str
@@ -170,8 +170,8 @@ class _AlgorithmSpec:
     seed_offset: int
 
 
-_ALGORITHMS = (
-    _AlgorithmSpec(
+ALGORITHMS = (
+    AlgorithmSpec(
         kind=EstimateKind.DEAD_RECKONING,
         name="dead reckoning",
         bp="laser",  # a baseline for the laser BP: odometry for the poses, laser for the corners
@@ -186,7 +186,7 @@ _ALGORITHMS = (
         ),
         seed_offset=10,
     ),
-    _AlgorithmSpec(
+    AlgorithmSpec(
         kind=EstimateKind.LASER_SLAM,
         name="laser SLAM",
         bp="laser",
@@ -198,7 +198,7 @@ _ALGORITHMS = (
         localization="scan matching against the laser SLAM map (simulated)",
         seed_offset=20,
     ),
-    _AlgorithmSpec(
+    AlgorithmSpec(
         kind=EstimateKind.MONOCULAR_SLAM,
         name="monocular SLAM",
         bp="monocular",

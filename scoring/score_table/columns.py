@@ -225,7 +225,7 @@ GROUP_FIELDS: dict[str, GroupField] = {
     ),
 }
 FILTER_FIELDS = ("bp", "dataset", "location", "environment", "sensors", "text")
-_FILTER_LOOKUPS = {
+FILTER_LOOKUPS = {
     "bp": "bp__key",
     "dataset": "dataset__key",
     "location": "location__key",

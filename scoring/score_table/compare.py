@@ -13,8 +13,8 @@ from scoring.score_table.columns import (
     figure_columns_for,
     source_validate,
 )
-from scoring.score_table.params import _integer, _single, _values
-from scoring.score_table.queries import _ROW_FIELDS, TableRow, _row
+from scoring.score_table.params import param_integer, param_single, param_values
+from scoring.score_table.queries import ROW_FIELDS, TableRow, table_row
 from scoring.score_table.visibility import User, table_entries_visible_to
 
 MAX_COMPARE = 8  # BSs overlaid on one comparison page
@@ -41,9 +41,9 @@ def instance_entries(
         .order_by(
             F(ate_source_field(source_validate(source))).asc(nulls_last=True), "submission_id"
         )
-        .values(*_ROW_FIELDS)[:limit]
+        .values(*ROW_FIELDS)[:limit]
     )
-    return [_row(item, [], figure_columns_for(source)) for item in values]
+    return [table_row(item, [], figure_columns_for(source)) for item in values]
 
 
 def ate_scores(*, submission_ids: list[int], source: str = "") -> dict[int, Score]:
@@ -69,10 +69,10 @@ def compare_ids_from_query(query: Mapping[str, object]) -> list[int]:
     if unknown:
         raise TableParamError(unknown[0], "unknown parameter; known: bs, source")
     ids: list[int] = []
-    for text in _values(query, "bs"):
+    for text in param_values(query, "bs"):
         for part in text.split(","):
             if part.strip():
-                number = _integer(part.strip(), "bs", 1, 2**63 - 1, 0)
+                number = param_integer(part.strip(), "bs", 1, 2**63 - 1, 0)
                 if number not in ids:
                     ids.append(number)
     if len(ids) > MAX_COMPARE:
@@ -81,4 +81,4 @@ def compare_ids_from_query(query: Mapping[str, object]) -> list[int]:
 
 
 def compare_source_from_query(query: Mapping[str, object]) -> str:
-    return source_validate(_single(query, "source"))
+    return source_validate(param_single(query, "source"))

@@ -21,7 +21,7 @@ from scoring.score_table.columns import (
     Column,
     ate_source_field,
 )
-from scoring.score_table.queries import Best, Group, ScoreTable, TableRow, _page_groups
+from scoring.score_table.queries import Best, Group, ScoreTable, TableRow, page_groups_of
 
 # --------------------------------------------------------------------------------------------
 # Exports: the whole filtered, sorted view (score_table with page_size=EXPORT_MAX_ROWS)
@@ -302,7 +302,7 @@ def table_latex(table: ScoreTable) -> str:
         body(table.rows, table.overall.best)
     else:
         for number, page_group in enumerate(
-            _page_groups(table.rows, table.groups, len(table.group_by))
+            page_groups_of(table.rows, table.groups, len(table.group_by))
         ):
             if number:
                 lines.append(r"\midrule")

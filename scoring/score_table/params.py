@@ -104,7 +104,7 @@ class TableParams:
 QUERY_PARAMS = frozenset({"group", "sort", "page", "size", "format", "source", *FILTER_FIELDS})
 
 
-def _values(query: Mapping[str, object], name: str) -> list[str]:
+def param_values(query: Mapping[str, object], name: str) -> list[str]:
     if hasattr(query, "getlist"):
         raw = query.getlist(name)
     else:
@@ -113,14 +113,14 @@ def _values(query: Mapping[str, object], name: str) -> list[str]:
     return [str(value).strip() for value in raw if str(value).strip()]
 
 
-def _single(query: Mapping[str, object], name: str) -> str:
-    values = _values(query, name)
+def param_single(query: Mapping[str, object], name: str) -> str:
+    values = param_values(query, name)
     if len(values) > 1:
         raise TableParamError(name, f"given {len(values)} times; give it once")
     return values[0] if values else ""
 
 
-def _integer(text: str, name: str, low: int, high: int, default: int) -> int:
+def param_integer(text: str, name: str, low: int, high: int, default: int) -> int:
     if not text:
         return default
     if not re.fullmatch(r"[0-9]{1,9}", text):
@@ -185,16 +185,16 @@ def table_params_from_query(
         )
     for name in sorted(query.keys()):
         # PostgreSQL refuses NUL in text: say so instead of failing in the query.
-        if any("\x00" in str(value) for value in _values(query, name)):
+        if any("\x00" in str(value) for value in param_values(query, name)):
             raise TableParamError(name, "must not contain NUL characters")
     choices = choices or table_choices()
     group_by = groups_validate(
         part.strip()
-        for value in _values(query, "group")
+        for value in param_values(query, "group")
         for part in value.split(",")
         if part.strip()
     )
-    sort = _single(query, "sort") or DEFAULT_SORT
+    sort = param_single(query, "sort") or DEFAULT_SORT
     sort_validate(sort)
     filters: dict[str, str] = {}
     allowed = {
@@ -204,7 +204,7 @@ def table_params_from_query(
         "environment": choices.environments,
     }
     for name, pairs in allowed.items():
-        value = _single(query, name)
+        value = param_single(query, name)
         if not value:
             continue
         keys = [key for key, _ in pairs]
@@ -212,23 +212,25 @@ def table_params_from_query(
             shown = ", ".join(keys[:20]) + (" …" if len(keys) > 20 else "")
             raise TableParamError(name, f"no {name} {value!r}; known: {shown}")
         filters[name] = value
-    sensors = _single(query, "sensors")
+    sensors = param_single(query, "sensors")
     if sensors:
         filters["sensors"] = _sensors_normalized(sensors, {key for key, _ in choices.streams})
-    text = _single(query, "text")
+    text = param_single(query, "text")
     if len(text) > MAX_TEXT_LENGTH:
         raise TableParamError("text", f"longer than {MAX_TEXT_LENGTH} characters")
     if text:
         filters["text"] = text
-    export = _single(query, "format")
+    export = param_single(query, "format")
     if export and export not in EXPORT_FORMATS:
         raise TableParamError("format", f"{export!r}; known: {', '.join(EXPORT_FORMATS)}")
     return TableParams(
         group_by=group_by,
         sort=sort,
         filters=filters,
-        page=_integer(_single(query, "page"), "page", 1, MAX_PAGE, 1),
-        page_size=_integer(_single(query, "size"), "size", 1, MAX_PAGE_SIZE, DEFAULT_PAGE_SIZE),
+        page=param_integer(param_single(query, "page"), "page", 1, MAX_PAGE, 1),
+        page_size=param_integer(
+            param_single(query, "size"), "size", 1, MAX_PAGE_SIZE, DEFAULT_PAGE_SIZE
+        ),
         format=export,
-        source=source_validate(_single(query, "source")),
+        source=source_validate(param_single(query, "source")),
     )

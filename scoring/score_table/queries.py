@@ -14,10 +14,10 @@ from django.db.models.functions import FirstValue
 
 from scoring.models import TableEntry
 from scoring.score_table.columns import (
-    _FILTER_LOOKUPS,
     ATE_SOURCES,
     FIGURE_COLUMNS,
     FILTER_FIELDS,
+    FILTER_LOOKUPS,
     GROUP_FIELDS,
     Column,
     GroupField,
@@ -171,7 +171,7 @@ def _filtered(queryset: QuerySet[TableEntry], filters: Mapping[str, str]) -> Que
     unknown = sorted(set(filters) - set(FILTER_FIELDS))
     if unknown:
         raise TableParamError(unknown[0], f"cannot filter by it; known: {', '.join(FILTER_FIELDS)}")
-    for name, lookup in _FILTER_LOOKUPS.items():
+    for name, lookup in FILTER_LOOKUPS.items():
         value = filters.get(name)
         if value:
             queryset = queryset.filter(**{lookup: value})
@@ -342,7 +342,7 @@ def _nest(
     return nested
 
 
-_ROW_FIELDS = (
+ROW_FIELDS = (
     "submission_id",
     "title",
     "authors",
@@ -369,7 +369,7 @@ _ROW_FIELDS = (
 )
 
 
-def _row(
+def table_row(
     values: dict[str, object],
     identity: list[str],
     figures: tuple[Column, ...] = FIGURE_COLUMNS,
@@ -400,7 +400,7 @@ def _row(
     )
 
 
-def _page_groups(rows: list[TableRow], groups: list[Group], depth: int) -> list[PageGroup]:
+def page_groups_of(rows: list[TableRow], groups: list[Group], depth: int) -> list[PageGroup]:
     if depth == 0:
         return []
     by_path: dict[tuple, Group] = {}
@@ -466,10 +466,10 @@ def score_table(
     rows: list[TableRow] = []
     if total:
         start = (page - 1) * page_size
-        values = queryset.order_by(*_ordering(levels, column, descending)).values(*_ROW_FIELDS)[
+        values = queryset.order_by(*_ordering(levels, column, descending)).values(*ROW_FIELDS)[
             start : start + page_size
         ]
-        rows = [_row(item, identity, figures) for item in values]
+        rows = [table_row(item, identity, figures) for item in values]
     return ScoreTable(
         group_by=tuple(level.key for level in levels),
         sort=sort,
@@ -481,6 +481,6 @@ def score_table(
         rows=rows,
         groups=groups,
         overall=overall,
-        page_groups=_page_groups(rows, groups, len(levels)),
+        page_groups=page_groups_of(rows, groups, len(levels)),
         source=source,
     )

@@ -12,7 +12,7 @@ from groundtruth.selectors import series_current_version, version_content
 from groundtruth.services import GroundTruthError, ground_truth_amend
 from groundtruth.signals import version_stored
 from portal.demo import demo_benchmark_seed, demo_solutions
-from portal.demo.benchmark import _Report, _store
+from portal.demo.benchmark import SeedReport, _store
 from scoring.engine import readers
 from scoring.engine.data import Landmarks
 from scoring.engine.maps import corners_text
@@ -87,7 +87,7 @@ def test_the_demo_regenerating_its_ground_truth_queues_the_rescoring(
             scored_office,
             content=_moved(scored_office),
             file_name="office-corners.txt",
-            report=_Report(None),
+            report=SeedReport(None),
         )
     version = series_current_version(scored_office)
     assert version.number == 2
