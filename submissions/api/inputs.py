@@ -7,7 +7,7 @@ import hashlib
 import json
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from django.conf import settings
 from django.core.files.uploadedfile import UploadedFile
@@ -168,7 +168,7 @@ NewSolutionSerializer = type(
 )
 
 
-def _json_value(request: Request, name: str) -> object:
+def json_field(request: Request, name: str) -> object:
     """A JSON field of the request: parsed already (a JSON body), or text (multipart; a file
     part is read too, for `-F details=@details.json`, never more than one byte past
     API_JSON_MAX_BYTES: 413 above)."""
@@ -192,17 +192,17 @@ def _json_value(request: Request, name: str) -> object:
     return value
 
 
-def _sle_runs_value(request: Request) -> object:
+def sle_runs_field(request: Request) -> object:
     """The sle_runs field's JSON (read once: a file part cannot be read again)."""
-    return _json_value(request, "sle_runs") if "sle_runs" in request.data else []
+    return json_field(request, "sle_runs") if "sle_runs" in request.data else []
 
 
-def _validated(serializer: serializers.Serializer) -> dict[str, object]:
+def validated_data_of(serializer: serializers.Serializer) -> dict[str, object]:
     serializer.is_valid(raise_exception=True)
     return serializer.validated_data
 
 
-def _details_of(data: dict[str, object]) -> Details:
+def details_of(data: dict[str, object]) -> Details:
     faculty = data.get("faculty") or {}
     rt = data.get("rt") or {"source": RTSource.FIT_TRAJECTORY}
     values = (rt.get("x"), rt.get("y"), rt.get("theta"))
@@ -255,7 +255,7 @@ def details_json(submission: Submission) -> dict[str, object]:
     }
 
 
-def _received(upload: UploadedFile, item: str, field: str) -> Upload:
+def upload_received(upload: UploadedFile, item: str, field: str) -> Upload:
     """Upload.received, a refusal answered naming the request's field."""
     try:
         return Upload.received(upload, limit_item=item)
@@ -263,7 +263,7 @@ def _received(upload: UploadedFile, item: str, field: str) -> Upload:
         raise ApiError.from_scoring_error(error, field=field) from error
 
 
-def _create_uploads(
+def request_uploads(
     request: Request, specs: object
 ) -> tuple[dict[str, Upload], list[RunUpload], dict[str, str]]:
     """The item files and SLE runs (`specs`: the sle_runs field's JSON) of a new BS, and
@@ -288,7 +288,7 @@ def _create_uploads(
         if match:
             run_files[int(match.group(1))] = uploads[0]
         elif name in Item.values:
-            files[name] = _received(uploads[0], name, name)
+            files[name] = upload_received(uploads[0], name, name)
             fields.setdefault(safe_display_name(uploads[0].name), name)
         else:
             raise ApiError(
@@ -312,7 +312,7 @@ def _create_uploads(
     runs = []
     for index, spec in enumerate(given.validated_data):
         name = f"sle_run_{index}"
-        upload = _received(run_files[index], Item.TRAJECTORY, name)
+        upload = upload_received(run_files[index], Item.TRAJECTORY, name)
         fields.setdefault(safe_display_name(run_files[index].name), name)
         runs.append(RunUpload(dataset=spec["dataset"], kidnap=spec["kidnap"], upload=upload))
     return files, runs, fields
@@ -323,7 +323,7 @@ IDEMPOTENCY_KEY_MAX_CHARS = 255
 PRINTABLE_ASCII = re.compile(r"[\x20-\x7e]*")
 
 
-def _idempotency_key(request: Request) -> str | None:
+def idempotency_key_of(request: Request) -> str | None:
     """The request's Idempotency-Key (None without one); a malformed one is a 400."""
     key = request.headers.get(IDEMPOTENCY_HEADER)
     if key is None:
@@ -346,7 +346,7 @@ def _idempotency_key(request: Request) -> str | None:
     return key
 
 
-def _fingerprint(details: object, specs: object, sha256s: Mapping[str, str]) -> str:
+def request_fingerprint(details: object, specs: object, sha256s: Mapping[str, str]) -> str:
     """What makes a creating request the same request: its details and SLE runs (as
     parsed JSON, so spacing and key order do not count) and each file field's sha256."""
     canonical = json.dumps(
@@ -357,23 +357,36 @@ def _fingerprint(details: object, specs: object, sha256s: Mapping[str, str]) -> 
     return hashlib.sha256(canonical.encode()).hexdigest()
 
 
-def _received_sha256s(request: Request) -> dict[str, str]:
-    """Each file field's sha256, streamed from the received upload (nothing else read)."""
+def field_sha256s(fields: Mapping[str, Sequence[Upload]]) -> dict[str, str]:
+    """Each file field's sha256: of its files' content one after the other (a field is given
+    one file, or the request is refused later). A lone file is hashed by Upload.sha256, once:
+    the stored file takes that digest instead of reading the file again."""
     sha256s = {}
-    for name in request.FILES:
-        if name in TEXT_FIELDS:
+    for name, uploads in fields.items():
+        if len(uploads) == 1:
+            sha256s[name] = uploads[0].sha256()
             continue
         digest = hashlib.sha256()
-        for upload in request.FILES.getlist(name):
-            for chunk in upload.chunks():
+        for upload in uploads:
+            stream = upload.open()
+            while chunk := stream.read(1024 * 1024):
                 digest.update(chunk)
         sha256s[name] = digest.hexdigest()
     return sha256s
 
 
-def _read_sha256s(files: Mapping[str, Upload], runs: list[RunUpload]) -> dict[str, str]:
-    """Each file field's sha256, from the uploads `_create_uploads` took (as _received_sha256s)."""
-    sha256s = {item: upload.sha256() for item, upload in files.items()}
-    for index, run in enumerate(runs):
-        sha256s[f"sle_run_{index}"] = run.upload.sha256()
-    return sha256s
+def received_fields(request: Request) -> dict[str, list[Upload]]:
+    """The request's file fields as received, nothing checked (an Idempotency-Key's replay is
+    answered before the uploads are judged)."""
+    return {
+        name: [Upload(name=upload.name, content=upload) for upload in request.FILES.getlist(name)]
+        for name in request.FILES
+        if name not in TEXT_FIELDS
+    }
+
+
+def created_fields(files: Mapping[str, Upload], runs: list[RunUpload]) -> dict[str, list[Upload]]:
+    """The file fields of a new BS as `request_uploads` took them."""
+    fields = {item: [upload] for item, upload in files.items()}
+    fields.update({f"sle_run_{index}": [run.upload] for index, run in enumerate(runs)})
+    return fields

@@ -31,17 +31,18 @@ from submissions.api.inputs import (
     NewSolutionSerializer,
     RunUploadSerializer,
     SolutionDetailsSerializer,
-    _create_uploads,
-    _details_of,
-    _fingerprint,
-    _idempotency_key,
-    _json_value,
-    _read_sha256s,
-    _received,
-    _received_sha256s,
-    _sle_runs_value,
-    _validated,
+    created_fields,
     details_json,
+    details_of,
+    field_sha256s,
+    idempotency_key_of,
+    json_field,
+    received_fields,
+    request_fingerprint,
+    request_uploads,
+    sle_runs_field,
+    upload_received,
+    validated_data_of,
 )
 from submissions.api.outputs import (
     QuotaSerializer,
@@ -226,31 +227,32 @@ class SolutionListView(NoNulMixin, GenericAPIView):
     def post(self, request: Request) -> Response:
         if not request.user.is_authenticated:
             raise exceptions.NotAuthenticated()
-        key = _idempotency_key(request)
+        key = idempotency_key_of(request)
         if "details" not in request.data and "details" not in request.FILES:
             raise ApiError("details: the BS's details (JSON) are required", field="details")
-        given = _json_value(request, "details")
+        given = json_field(request, "details")
         if key is not None:
             # A retry of a request whose answer was lost: the first answer, nothing new (and
             # before the quota, which the first request may have used up).
             first = request_key_answer(
                 owner=request.user,
                 key=key,
-                fingerprint=lambda: _fingerprint(
-                    given, _sle_runs_value(request), _received_sha256s(request)
+                fingerprint=lambda: request_fingerprint(
+                    given, sle_runs_field(request), field_sha256s(received_fields(request))
                 ),
             )
             if first is not None:
                 return _created_response(request, first, replayed=True)
-        data = _validated(NewSolutionDetailsSerializer(data=given))
+        data = validated_data_of(NewSolutionDetailsSerializer(data=given))
         if not data["draft"]:
             submission_quota_check(user=request.user)  # before any file is read
-        specs = _sle_runs_value(request)
-        files, runs, fields = _create_uploads(request, specs)
-        details = _details_of(data)
+        specs = sle_runs_field(request)
+        files, runs, fields = request_uploads(request, specs)
+        details = details_of(data)
         idempotency_key = None
         if key is not None:
-            fingerprint = _fingerprint(given, specs, _read_sha256s(files, runs))
+            sha256s = field_sha256s(created_fields(files, runs))
+            fingerprint = request_fingerprint(given, specs, sha256s)
             idempotency_key = IdempotencyKey(key=key, fingerprint=fingerprint)
         try:
             create = submission_create_draft if data["draft"] else submission_create_complete
@@ -296,8 +298,8 @@ class SolutionDetailView(ApiView):
         if not isinstance(request.data, dict):
             raise ApiError("a JSON object of details is expected")
         merged = {**details_json(submission), **request.data}
-        data = _validated(SolutionDetailsSerializer(data=merged))
-        submission_update(submission=submission, user=request.user, details=_details_of(data))
+        data = validated_data_of(SolutionDetailsSerializer(data=merged))
+        submission_update(submission=submission, user=request.user, details=details_of(data))
         return _solution_response(request, pk)
 
     @extend_schema(tags=[TAG], summary="Delete a draft", responses={204: None})
@@ -373,13 +375,13 @@ class SolutionFileView(_Download, ApiView):
     def put(self, request: Request, pk: int, item: str) -> Response:
         submission = _solution(request, pk)
         _item_or_404(item)
-        upload = _validated(FileUploadSerializer(data=request.data))["file"]
+        upload = validated_data_of(FileUploadSerializer(data=request.data))["file"]
         try:
             record = submission_file_attach(
                 submission=submission,
                 user=request.user,
                 item=item,
-                upload=_received(upload, item, item),
+                upload=upload_received(upload, item, item),
             )
         except ScoringError as error:
             raise ApiError.from_scoring_error(error, field=item) from error
@@ -403,8 +405,8 @@ class SolutionRunsView(ApiView):
     )
     def post(self, request: Request, pk: int) -> Response:
         submission = _solution(request, pk)
-        data = _validated(RunUploadSerializer(data=request.data))
-        upload = _received(data["file"], Item.TRAJECTORY, "file")
+        data = validated_data_of(RunUploadSerializer(data=request.data))
+        upload = upload_received(data["file"], Item.TRAJECTORY, "file")
         try:
             run = submission_run_attach(
                 submission=submission,
