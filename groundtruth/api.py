@@ -82,7 +82,8 @@ class VersionSerializer(serializers.ModelSerializer):
 
     @extend_schema_field(RescoringRefSerializer(allow_null=True))
     def get_rescoring(self, version: GroundTruthVersion) -> dict[str, int] | None:
-        rescoring = Rescoring.objects.filter(version=version).first()
+        # Joined by get_versions for a whole list (one query); None when there is none.
+        rescoring = getattr(version, "rescoring", None)
         return {"id": rescoring.pk, "total": rescoring.total} if rescoring else None
 
 
@@ -115,7 +116,8 @@ class SeriesDetailSerializer(SeriesSerializer):
 
     @extend_schema_field(VersionSerializer(many=True))
     def get_versions(self, series: GroundTruthSeries) -> list[dict[str, object]]:
-        return VersionSerializer(series_versions(series), many=True, context=self.context).data
+        versions = series_versions(series).select_related("rescoring")
+        return VersionSerializer(versions, many=True, context=self.context).data
 
 
 class AmendSerializer(serializers.Serializer):
