@@ -16,12 +16,12 @@ from datetime import UTC, datetime, timedelta
 from django.conf import settings
 from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
 from django.db import models
-from django.db.models import F, Q, QuerySet
+from django.db.models import F, Prefetch, Q, QuerySet
 from django.utils import timezone
 
 from portal.errors import DomainError
 from portal.roles import is_reviewer
-from submissions.models import Status, Submission
+from submissions.models import LocalizationRun, Status, Submission, SubmissionFile
 
 
 @dataclass(frozen=True)
@@ -215,6 +215,15 @@ def submissions_of(user: AbstractBaseUser) -> QuerySet[Submission]:
         Submission.objects.filter(owner=user.pk)
         .select_related("bp_instance__bp", "bp_instance__dataset")
         .order_by("-updated_at")
+    )
+
+
+def submissions_listed_of(user: AbstractBaseUser) -> QuerySet[Submission]:
+    """`submissions_of` with what the list works out of each draft (what it still lacks:
+    `missing_items`) fetched for all of them at once."""
+    return submissions_of(user).prefetch_related(
+        Prefetch("files", queryset=SubmissionFile.objects.only("pk", "submission_id", "item")),
+        Prefetch("localization_runs", queryset=LocalizationRun.objects.only("pk", "submission_id")),
     )
 
 

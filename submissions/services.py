@@ -556,7 +556,8 @@ def submission_run_attach(
 
 def missing_items(submission: Submission) -> list[tuple[str, str]]:
     """(item, why) for every item D4.1 requires that the draft lacks, in item order."""
-    present = set(submission.files.values_list("item", flat=True))
+    # Read through .all(): a list of drafts prefetches them (submissions_listed_of).
+    present = {file.item for file in submission.files.all()}
     required: list[tuple[str, str]] = [
         (Item.ALGORITHM, "item 5 is required"),
         (Item.FULL_OUTPUT, "item 7 is required"),
@@ -574,7 +575,7 @@ def missing_items(submission: Submission) -> list[tuple[str, str]]:
         required.append(
             (Item.INTERPOLATION, "item 14 is required: the trajectory was interpolated")
         )
-    if submission.localization_runs.exists():
+    if submission.localization_runs.all():
         required.append((Item.SLE_ALGORITHM, "SLE runs need the localization algorithm's document"))
     if submission.rt_source == RTSource.FIT_CORNERS:
         required.append((Item.FEATURES, "an RT fitted to the corners needs the features"))

@@ -52,7 +52,7 @@ from submissions.forms import (
 )
 from submissions.models import Item, LocalizationRun, RTSource, Submission, SubmissionFile
 from submissions.scoreability import submission_scoring_problems
-from submissions.selectors import can_change, submissions_of
+from submissions.selectors import can_change, submissions_listed_of, submissions_of
 from submissions.services import (
     Details,
     RunUpload,
@@ -260,7 +260,7 @@ def _add_problems(
 def _missing(submission: Submission) -> list[tuple[str, str]]:
     """missing_items, plus item 9 when associations are stored without it (submit refuses)."""
     missing = list(missing_items(submission))
-    has_associations = submission.files.filter(item=Item.ASSOCIATIONS).exists()
+    has_associations = any(file.item == Item.ASSOCIATIONS for file in submission.files.all())
     if has_associations and submission.mapping_gt_version_id is None:
         missing.append(
             ("mapping_gt_version", "item 9: name the mappingGT version the associations refer to")
@@ -767,7 +767,7 @@ _STEP_VIEWS = {
 def submission_list(request: HttpRequest) -> HttpResponse:
     """The user's BSs, drafts and submitted, newest change first."""
     rows = []
-    for submission in submissions_of(request.user):
+    for submission in submissions_listed_of(request.user):
         if submission.is_draft:
             missing = _missing(submission)
             first = FIELD_STEP.get(missing[0][0], "review") if missing else "review"
