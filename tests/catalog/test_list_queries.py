@@ -21,8 +21,11 @@ def _streams() -> list[SensorStream]:
 def _bp() -> BenchmarkProblem:
     n = next(_serial)
     bp = BenchmarkProblem.objects.create(
-        key=f"qbp-{n}", name=f"Query BP {n}", order=100 + n,
-        mandatory_measures=["ate", "rec"], recommended_measures=["rpe"],
+        key=f"qbp-{n}",
+        name=f"Query BP {n}",
+        order=100 + n,
+        mandatory_measures=["ate", "rec"],
+        recommended_measures=["rpe"],
     )
     bp.sensor_streams.set(_streams())
     return bp
@@ -30,7 +33,9 @@ def _bp() -> BenchmarkProblem:
 
 def _dataset(location: Location) -> Dataset:
     dataset = Dataset.objects.create(
-        key=f"QDataset_{next(_serial)}", location=location, environment="indoor",
+        key=f"QDataset_{next(_serial)}",
+        location=location,
+        environment="indoor",
         pose_sources=["groundtruth"],
     )
     dataset.sensor_streams.set(_streams())
@@ -81,7 +86,9 @@ PAGES = {
     "bps": (lambda: reverse("catalog:bps"), _bps, r"qbp-\d+"),
     "datasets": (lambda: reverse("catalog:datasets"), _datasets, r"QDataset_\d+"),
     "instances of a BP": (
-        lambda: reverse("catalog:bp", args=["laser"]), _instances_of_bp("laser"), r"QDataset_\d+"
+        lambda: reverse("catalog:bp", args=["laser"]),
+        _instances_of_bp("laser"),
+        r"QDataset_\d+",
     ),
     "instances on a dataset": (
         lambda: reverse("catalog:dataset", args=["Bicocca_2009-02-25b"]),
@@ -104,7 +111,9 @@ ENDPOINTS = {
     "datasets": ("/api/v1/datasets/", _datasets, json_rows),
     "instances": ("/api/v1/instances/", _datasets, json_rows),
     "instances of a BP": (
-        "/api/v1/bps/laser/", _instances_of_bp("laser"), lambda a: len(a.json()["instances"])
+        "/api/v1/bps/laser/",
+        _instances_of_bp("laser"),
+        lambda a: len(a.json()["instances"]),
     ),
     "instances on a dataset": (
         "/api/v1/datasets/Bicocca_2009-02-25b/",
@@ -132,9 +141,7 @@ def test_a_catalog_page_lists_without_n_plus_1(page, client, django_assert_max_n
 
 
 @pytest.mark.parametrize("endpoint", ENDPOINTS)
-def test_a_catalog_endpoint_lists_without_n_plus_1(
-    endpoint, client, django_assert_max_num_queries
-):
+def test_a_catalog_endpoint_lists_without_n_plus_1(endpoint, client, django_assert_max_num_queries):
     url, seed, rows = ENDPOINTS[endpoint]
     assert_flat_queries(
         lambda: client.get(url),
