@@ -10,6 +10,7 @@ installed package).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import plotly
@@ -99,30 +100,42 @@ def score_csv(request: HttpRequest, pk: int, score: int) -> HttpResponse:
 @login_required
 @require_POST
 def submission_publish_view(request: HttpRequest, pk: int) -> HttpResponse:
-    submission = _visible_submission(request, pk)
-    try:
-        submission_publish(submission=submission, user=request.user)
-    except SubmissionPermissionError as error:
-        raise PermissionDenied(error.message) from None
-    except SubmissionError as error:
-        messages.error(request, f"Publishing was refused: {error.message}")
-    else:
-        messages.success(request, "Published: the BS is now in the score table.")
-    return redirect(submission)
+    return _owner_change(
+        request,
+        pk,
+        submission_publish,
+        done="Published: the BS is now in the score table.",
+        refused="Publishing was refused: {}",
+    )
 
 
 @login_required
 @require_POST
 def submission_hide_view(request: HttpRequest, pk: int) -> HttpResponse:
+    return _owner_change(
+        request, pk, submission_hide, done="Hidden: the BS is out of the score table."
+    )
+
+
+def _owner_change(
+    request: HttpRequest,
+    pk: int,
+    change: Callable[..., object],
+    *,
+    done: str,
+    refused: str = "{}",
+) -> HttpResponse:
+    """`change(submission=, user=)` of the owner's BS, said in a message on its page; a
+    refusal of the rules is said too (`refused` holds its reason), another user's is a 403."""
     submission = _visible_submission(request, pk)
     try:
-        submission_hide(submission=submission, user=request.user)
+        change(submission=submission, user=request.user)
     except SubmissionPermissionError as error:
         raise PermissionDenied(error.message) from None
     except SubmissionError as error:
-        messages.error(request, error.message)
+        messages.error(request, refused.format(error.message))
     else:
-        messages.success(request, "Hidden: the BS is out of the score table.")
+        messages.success(request, done)
     return redirect(submission)
 
 
