@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 from types import MappingProxyType
-from typing import BinaryIO
+from typing import BinaryIO, TypeVar
 
 from django.conf import settings
 from django.contrib.auth import get_user_model
@@ -36,6 +36,7 @@ from scoring.engine.align import associated_points
 from scoring.engine.errors import ScoringError
 from scoring.engine.text import text_problem
 from scoring.engine.uploads import safe_display_name
+from submissions.hashing import HashingReader
 from submissions.models import (
     DATA_ITEMS,
     Item,
@@ -57,6 +58,8 @@ from submissions.validation import check_item, check_localization_run, check_siz
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
 KIDNAP_TOLERANCE_S = 1e-6
+
+T = TypeVar("T")
 
 
 class SubmissionError(DomainError):
@@ -112,6 +115,16 @@ class Upload:
 
     def size(self) -> int:
         return size_of(self.open())
+
+    def checked(self, check: Callable[[BinaryIO], T]) -> T:
+        """`check(stream)` of the content, hashing it as the check reads: when the check read
+        it all (a table, a document, a trajectory) storing it is the only other read."""
+        reader = HashingReader(self.open())
+        result = check(reader)  # a seekable binary stream, as BinaryIO reads
+        digest = reader.sha256()
+        if digest is not None:
+            self.__dict__.setdefault("_sha256", digest)  # functools.cached_property's slot
+        return result
 
 
 @dataclass(frozen=True)
@@ -391,7 +404,7 @@ def _store_file(
     can delete it if the transaction does not commit (files are not transactional)."""
     name = safe_display_name(upload.name)
     span = dataset_time_span(submission.bp_instance.dataset) if item == Item.REC else None
-    checked = check_item(item, upload.open(), name, dataset_span=span)
+    checked = upload.checked(lambda stream: check_item(item, stream, name, dataset_span=span))
     record = SubmissionFile(
         submission=submission,
         item=item,
@@ -533,7 +546,7 @@ def _store_run(
         )
     kidnap = matches[0]  # filed under the ground truth's own value, so replacing finds it
     name = safe_display_name(run.upload.name)
-    check_localization_run(run.upload.open(), name)
+    run.upload.checked(lambda stream: check_localization_run(stream, name))
     record = LocalizationRun(
         submission=submission,
         dataset=dataset,
