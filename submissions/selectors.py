@@ -16,12 +16,12 @@ from datetime import UTC, datetime, timedelta
 from django.conf import settings
 from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
 from django.db import models
-from django.db.models import F, Q, QuerySet
+from django.db.models import F, Prefetch, Q, QuerySet
 from django.utils import timezone
 
 from portal.errors import DomainError
 from portal.roles import is_reviewer
-from submissions.models import Status, Submission
+from submissions.models import LocalizationRun, Status, Submission, SubmissionFile
 
 
 @dataclass(frozen=True)
@@ -63,12 +63,23 @@ class SubmissionNotFound(DomainError):
         self.pk = pk
 
 
-class NotAReviewer(Exception):
+class NotAReviewer(DomainError):
     """The reviewer's list is for reviewers and curators only."""
 
+    code = "permission_denied"
 
-class SubmitterNotPublic(Exception):
+    def __init__(self) -> None:
+        super().__init__("the reviewer's list is for reviewers and curators")
+
+
+class SubmitterNotPublic(DomainError):
     """Who submitted a BS is not public: only reviewers and curators list BSs by submitter."""
+
+    code = "invalid_parameter"
+    field = "submitter"
+
+    def __init__(self) -> None:
+        super().__init__("submitter: only reviewers and curators list BSs by submitter")
 
 
 class ListedStatus(models.TextChoices):
@@ -204,6 +215,15 @@ def submissions_of(user: AbstractBaseUser) -> QuerySet[Submission]:
         Submission.objects.filter(owner=user.pk)
         .select_related("bp_instance__bp", "bp_instance__dataset")
         .order_by("-updated_at")
+    )
+
+
+def submissions_listed_of(user: AbstractBaseUser) -> QuerySet[Submission]:
+    """`submissions_of` with what the list works out of each draft (what it still lacks:
+    `missing_items`) fetched for all of them at once."""
+    return submissions_of(user).prefetch_related(
+        Prefetch("files", queryset=SubmissionFile.objects.only("pk", "submission_id", "item")),
+        Prefetch("localization_runs", queryset=LocalizationRun.objects.only("pk", "submission_id")),
     )
 
 

@@ -15,9 +15,9 @@ from django.db.models.lookups import In
 
 from scoring.models import TableEntry
 from scoring.score_table.columns import (
-    _FILTER_LOOKUPS,
     ATE_SOURCES,
     FILTER_FIELDS,
+    FILTER_LOOKUPS,
     GROUP_FIELDS,
     Column,
     GroupField,
@@ -172,7 +172,7 @@ def _filtered(queryset: QuerySet[TableEntry], filters: Mapping[str, str]) -> Que
     unknown = sorted(set(filters) - set(FILTER_FIELDS))
     if unknown:
         raise TableParamError(unknown[0], f"cannot filter by it; known: {', '.join(FILTER_FIELDS)}")
-    for name, lookup in _FILTER_LOOKUPS.items():
+    for name, lookup in FILTER_LOOKUPS.items():
         value = filters.get(name)
         if value:
             queryset = queryset.filter(**{lookup: value})
@@ -396,7 +396,7 @@ def _figure_of(values: dict[str, object], column: Column) -> object:
     return (values["figures"] or {}).get(column.value_field)
 
 
-def _row(
+def table_row(
     values: dict[str, object],
     identity: list[str],
     figures: tuple[Column, ...],
@@ -427,7 +427,7 @@ def _row(
     )
 
 
-def _page_groups(rows: list[TableRow], groups: list[Group], depth: int) -> list[PageGroup]:
+def page_groups_of(rows: list[TableRow], groups: list[Group], depth: int) -> list[PageGroup]:
     if depth == 0:
         return []
     by_path: dict[tuple, Group] = {}
@@ -496,7 +496,7 @@ def score_table(
         values = queryset.order_by(*_ordering(levels, column, descending)).values(*row_fields())[
             start : start + page_size
         ]
-        rows = [_row(item, identity, figures) for item in values]
+        rows = [table_row(item, identity, figures) for item in values]
     return ScoreTable(
         group_by=tuple(level.key for level in levels),
         sort=sort,
@@ -508,6 +508,6 @@ def score_table(
         rows=rows,
         groups=groups,
         overall=overall,
-        page_groups=_page_groups(rows, groups, len(levels)),
+        page_groups=page_groups_of(rows, groups, len(levels)),
         source=source,
     )

@@ -33,7 +33,7 @@ from django.views.decorators.http import require_http_methods, require_POST, req
 from scoring.engine.errors import ScoringError
 from submissions.forms import DetailsForm, dataset_streams
 from submissions.models import Item, Submission
-from submissions.selectors import can_change, submissions_of
+from submissions.selectors import can_change, submissions_listed_of, submissions_of
 from submissions.services import (
     Details,
     SubmissionError,
@@ -95,7 +95,7 @@ _STEP_VIEWS = {
 def submission_list(request: HttpRequest) -> HttpResponse:
     """The user's BSs, drafts and submitted, newest change first."""
     rows = []
-    for submission in submissions_of(request.user):
+    for submission in submissions_listed_of(request.user):
         if submission.is_draft:
             missing = still_missing(submission)
             first = FIELD_STEP.get(missing[0][0], "review") if missing else "review"

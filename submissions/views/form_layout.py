@@ -92,7 +92,7 @@ def step_url(submission: Submission, slug: str) -> str:
 def still_missing(submission: Submission) -> list[tuple[str, str]]:
     """missing_items, plus item 9 when associations are stored without it (submit refuses)."""
     missing = list(missing_items(submission))
-    has_associations = submission.files.filter(item=Item.ASSOCIATIONS).exists()
+    has_associations = any(file.item == Item.ASSOCIATIONS for file in submission.files.all())
     if has_associations and submission.mapping_gt_version_id is None:
         missing.append(
             ("mapping_gt_version", "item 9: name the mappingGT version the associations refer to")
