@@ -5,16 +5,18 @@ from __future__ import annotations
 import itertools
 import os
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
 import numpy as np
 
+from scoring.engine.data import Trajectory
 from scoring.engine.errors import FormatError
 from scoring.engine.readers.detect import read_estimate
 from scoring.engine.readers.layouts import MAX_LINE_BYTES, Format
-from scoring.engine.readers.table import _COMMENT, _is_name, _tokens
+from scoring.engine.readers.text import COMMENT, is_name, line_tokens
 
 # --------------------------------------------------------------------------------------------
 # Checking a large file a block at a time
@@ -87,26 +89,10 @@ def check_estimate_file(
     t_first = t_last = 0.0
     fmt = Format.AUTO
     tail: tuple[int, bytes] | None = None  # the last data line so far: (its number, its bytes)
-    pending = b""  # the file's start, until it holds a data line (a header may come first)
-    for first_line, block in _blocks(source, name, block_bytes):
-        if tail is None:
-            pending += block
-            if not _holds_data_line(pending):
-                if len(pending) > 2 * max(block_bytes, MAX_LINE_BYTES):
-                    raise FormatError(
-                        f"no data line in the first {len(pending)} bytes", file=name, line=1
-                    )
-                continue
-            block, pending = pending, b""
+    blocks = _from_first_data_line(_blocks(source, name, block_bytes), name, block_bytes)
+    for first_line, block in blocks:
         text = block if tail is None else tail[1] + block
-        try:
-            trajectory = read_estimate(text, fmt, name=name)
-        except FormatError as error:
-            if error.line is None or tail is None:
-                raise
-            raise FormatError(
-                error.reason, file=error.file, line=_file_line(error.line, tail, first_line)
-            ) from None
+        trajectory = _read_block(text, fmt, name, tail, first_line)
         if tail is None:
             fmt = Format.TUM if trajectory.kind == "tum" else Format.TRAJECTORY
             t_first = float(trajectory.t[0])
@@ -114,15 +100,41 @@ def check_estimate_file(
         t_last = float(trajectory.t[-1])
         last = trajectory.origin.line_of(len(trajectory.t) - 1)
         tail = (_file_line(last, tail, first_line), _line_bytes(text, last))
-    if tail is None:
-        # The whole file is its start: no block had a data line after a header.
-        trajectory = read_estimate(pending, name=name)
-        return CheckedTrajectory(
-            records=len(trajectory.t),
-            t_first=float(trajectory.t[0]),
-            t_last=float(trajectory.t[-1]),
-        )
     return CheckedTrajectory(records=records, t_first=t_first, t_last=t_last)
+
+
+def _from_first_data_line(
+    blocks: Iterator[tuple[int, bytes]], name: str, block_bytes: int
+) -> Iterator[tuple[int, bytes]]:
+    """The blocks, the first joined with those after it until it holds a data line (a header
+    may come first); a file without a data line is one block, for `read_estimate` to refuse."""
+    pending: bytes | None = b""  # the file's start, until it holds a data line
+    for first_line, block in blocks:
+        if pending is None:
+            yield first_line, block
+            continue
+        pending += block
+        if _holds_data_line(pending):
+            yield 1, pending
+            pending = None
+        elif len(pending) > 2 * max(block_bytes, MAX_LINE_BYTES):
+            raise FormatError(f"no data line in the first {len(pending)} bytes", file=name, line=1)
+    if pending is not None:
+        yield 1, pending
+
+
+def _read_block(
+    text: bytes, fmt: Format, name: str, tail: tuple[int, bytes] | None, first_line: int
+) -> Trajectory:
+    """`read_estimate` of a block (behind the tail line), its errors on the file's lines."""
+    try:
+        return read_estimate(text, fmt, name=name)
+    except FormatError as error:
+        if error.line is None or tail is None:
+            raise
+        raise FormatError(
+            error.reason, file=error.file, line=_file_line(error.line, tail, first_line)
+        ) from None
 
 
 def _holds_data_line(start: bytes) -> bool:
@@ -130,8 +142,8 @@ def _holds_data_line(start: bytes) -> bool:
     lines = [m.group() for m in itertools.islice(_CONTENT_LINE.finditer(start), 2)]
     if not lines:
         return False
-    first = _tokens(_COMMENT.sub("", lines[0].decode("utf-8", errors="replace")))
-    return len(lines) == 2 or not all(_is_name(token) for token in first)
+    first = line_tokens(COMMENT.sub("", lines[0].decode("utf-8", errors="replace")))
+    return len(lines) == 2 or not all(is_name(token) for token in first)
 
 
 def _file_line(line: int, tail: tuple[int, bytes] | None, first_line: int) -> int:

@@ -35,14 +35,14 @@ from scoring.engine.readers.layouts import (
     Source,
     expected_columns,
 )
-from scoring.engine.readers.table import (
-    _COMMENT,
-    _check_line_lengths,
-    _decode,
-    _is_number,
-    _line_at_offset,
-    _load_bytes,
-    _tokens,
+from scoring.engine.readers.text import (
+    COMMENT,
+    check_line_lengths,
+    decode,
+    is_number,
+    line_at_offset,
+    line_tokens,
+    load_bytes,
 )
 
 # --------------------------------------------------------------------------------------------
@@ -65,23 +65,24 @@ class _Head:
 
 def _head(data: bytes, name: str) -> _Head:
     truncated = len(data) > _DETECT_BYTES
-    head = _decode(data[:_DETECT_BYTES], name) if not truncated else _decode_head(data, name)
+    head = decode(data[:_DETECT_BYTES], name) if not truncated else _decode_head(data, name)
     if "$GP" in head:
         return _Head(gps=True)
-    lines = _COMMENT.sub("", head).split("\n")
+    lines = COMMENT.sub("", head).split("\n")
     if truncated:
         lines = lines[:-1]  # the last line may be cut in the middle
-    rows = [(i + 1, _tokens(line)) for i, line in enumerate(lines) if line.strip()][:_DETECT_ROWS]
-    numeric = [(n, row) for n, row in rows if all(_is_number(token) for token in row)]
+    rows = [(i + 1, line_tokens(line)) for i, line in enumerate(lines) if line.strip()]
+    rows = rows[:_DETECT_ROWS]
+    numeric = [(n, row) for n, row in rows if all(is_number(token) for token in row)]
     if not numeric:
         tokens = [row for _, row in rows]
         if len(rows) == 1 and not truncated and all(_HEADER_NAME.match(t) for t in tokens[0]):
             raise FormatError("only a header line, no data", file=name, line=rows[0][0])
         # Features with token ids (`c12 1.5 2.0`): numbers but for the first field.
-        named = [row for row in tokens if len(row) == 3 and all(map(_is_number, row[1:]))]
+        named = [row for row in tokens if len(row) == 3 and all(map(is_number, row[1:]))]
         if named and len(named) >= len(tokens) - 1:
             return _Head(gps=False, ncols=3, line=rows[0][0])
-        partial = next(((len(row), n) for n, row in rows if any(map(_is_number, row))), None)
+        partial = next(((len(row), n) for n, row in rows if any(map(is_number, row))), None)
         return _Head(gps=False, partial=partial)
     line, first = numeric[0]
     ncols = len(first)
@@ -98,7 +99,7 @@ def detect_format(source: Source, *, name: str | None = None) -> Format:
     ASSOCIATIONS otherwise. A reader that knows which item a file is (`read_estimate`,
     `read_ground_truth`) says what that item expects instead of what this guess found.
     """
-    data, name = _load_bytes(source, name)
+    data, name = load_bytes(source, name)
     head = _head(data, name)
     if head.gps:
         return Format.GPS
@@ -137,9 +138,9 @@ _DETECT_ROWS = 50
 def _decode_head(data: bytes, name: str) -> str:
     head = data[:_DETECT_BYTES]
     if b"\n" not in head:
-        _check_line_lengths(data, name)
+        check_line_lengths(data, name)
     # A multi-byte character may be cut at the end: decoding stops before it.
-    return _decode(head[: head.rfind(b"\n") + 1] or head, name)
+    return decode(head[: head.rfind(b"\n") + 1] or head, name)
 
 
 _READERS: dict[Format, Callable[..., object]] = {
@@ -157,7 +158,7 @@ _READERS: dict[Format, Callable[..., object]] = {
 
 def read(source: Source, fmt: Format = Format.AUTO, *, name: str | None = None) -> object:
     """Read any supported file; `fmt=AUTO` detects the format by content."""
-    data, name = _load_bytes(source, name)
+    data, name = load_bytes(source, name)
     if fmt is Format.AUTO:
         fmt = detect_format(data, name=name)
     return _READERS[fmt](data, name=name)
@@ -178,7 +179,7 @@ def _read_one_of(
     With AUTO the column count chooses among `allowed` only, and a file that fits none is
     refused with what a `what` has, in its own columns: never as the format it looks like.
     """
-    data, name = _load_bytes(source, name)
+    data, name = load_bytes(source, name)
     if fmt is Format.AUTO:
         head = _head(data, name)
         by_count = {len(LAYOUTS[f][0]): f for f in allowed if f in LAYOUTS}
@@ -189,7 +190,7 @@ def _read_one_of(
                 f"RAWSEEDS GPS lines are ground truth, not a {what}: expected "
                 f"{_expected_of(allowed)}",
                 file=name,
-                line=_line_at_offset(data, data.find(b"$GP")),
+                line=line_at_offset(data, data.find(b"$GP")),
             )
         elif head.ncols in by_count:
             fmt = by_count[head.ncols]

@@ -3,6 +3,9 @@ relations, landmarks, associations, REC and map segments."""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterator
+
 import numpy as np
 
 from scoring.engine.data import (
@@ -32,14 +35,13 @@ from scoring.engine.readers.layouts import (
     Source,
 )
 from scoring.engine.readers.table import (
-    _check_increasing,
-    _check_timestamp_first,
-    _check_unique,
-    _decode,
-    _load_bytes,
-    _read_timed,
+    check_increasing,
+    check_timestamp_first,
+    check_unique,
     read_table,
+    read_timed,
 )
+from scoring.engine.readers.text import decode, load_bytes
 from scoring.engine.se2 import wrap
 
 # --------------------------------------------------------------------------------------------
@@ -48,7 +50,7 @@ from scoring.engine.se2 import wrap
 
 def read_trajectory(source: Source, *, name: str | None = None) -> Trajectory:
     """`timestamp x y theta`: a BS trajectory (item 13), an SLE run, or a GT-extended file."""
-    table = _read_timed(source, TRAJECTORY_LAYOUT, name)
+    table = read_timed(source, TRAJECTORY_LAYOUT, name)
     values = table.values
     return Trajectory(
         t=values[:, 0], xy=values[:, 1:3], theta=wrap(values[:, 3]), origin=table.origin
@@ -57,7 +59,7 @@ def read_trajectory(source: Source, *, name: str | None = None) -> Trajectory:
 
 def read_groundtruth(source: Source, *, name: str | None = None) -> Trajectory:
     """RAWSEEDS `SESSION-GROUNDTRUTH.csv`: `t x y theta` then the 3x3 covariance, row-major."""
-    table = _read_timed(source, GROUNDTRUTH_LAYOUT, name)
+    table = read_timed(source, GROUNDTRUTH_LAYOUT, name)
     values = table.values
     variances = values[:, [4, 8, 12]]
     negative = np.argwhere(variances < 0)
@@ -77,7 +79,7 @@ def read_groundtruth(source: Source, *, name: str | None = None) -> Trajectory:
 
 def read_tum(source: Source, *, name: str | None = None) -> Trajectory:
     """TUM `timestamp x y z qx qy qz qw`; the yaw is taken from the unit quaternion."""
-    table = _read_timed(source, TUM_LAYOUT, name)
+    table = read_timed(source, TUM_LAYOUT, name)
     values = table.values
     qx, qy, qz, qw = values[:, 4], values[:, 5], values[:, 6], values[:, 7]
     with np.errstate(over="ignore"):  # a huge component: an infinite norm, refused below
@@ -114,7 +116,7 @@ def read_landmarks(source: Source, *, name: str | None = None) -> Landmarks:
     table = read_table(source, layouts=(LANDMARKS_LAYOUT,), name=name, ids=(0,))
     assert table.tokens is not None
     ids = id_array(table.tokens[:, 0])
-    _check_unique(table, ids, "id")
+    check_unique(table, ids, "id")
     return Landmarks(ids=ids, xy=table.values[:, 1:3], origin=table.origin)
 
 
@@ -128,8 +130,8 @@ def read_associations(source: Source, *, name: str | None = None) -> Association
     assert table.tokens is not None
     gt_ids = id_array(table.tokens[:, 0])
     rec_ids = id_array(table.tokens[:, 1])
-    _check_unique(table, gt_ids, "gt_id")
-    _check_unique(table, rec_ids, "rec_id")
+    check_unique(table, gt_ids, "gt_id")
+    check_unique(table, rec_ids, "rec_id")
     return Associations(gt_ids=gt_ids, rec_ids=rec_ids, origin=table.origin)
 
 
@@ -148,15 +150,15 @@ def read_rec(
     so in `dataset_start`); one that is neither is refused naming both spans.
     """
     table = read_table(source, layouts=(REC_LAYOUT,), name=name)
-    _check_timestamp_first(table, REC_LAYOUT)
+    check_timestamp_first(table, REC_LAYOUT)
     values = table.values
     negative = np.argwhere(values < 0)
     if negative.size:
         row, column = negative[0]
         what = ("timestamp", "running time")[column]
         raise table.error(row, f"{what} is negative")
-    _check_increasing(table, 0, "timestamp")
-    _check_increasing(table, 1, "running time", strict=False)
+    check_increasing(table, 0, "timestamp")
+    check_increasing(table, 1, "running time", strict=False)
     t = values[:, 0]
     if t[0] <= REC_MAX_FIRST_TIMESTAMP_S:
         return RecLog(t=t, running_time=values[:, 1], origin=table.origin)
@@ -243,8 +245,7 @@ def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
     The file has a few tens of thousands of lines at most (5 Hz); the per-line parse is of
     NMEA sentences, which numpy's reader cannot split, and the projection is vectorised.
     """
-    data, name = _load_bytes(source, name)
-    text = _decode(data, name)
+    data, name = load_bytes(source, name)
     times: list[float] = []
     lat: list[float] = []
     lon: list[float] = []
@@ -252,6 +253,34 @@ def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
     fix_lines: list[int] = []
     last_gga: tuple[float, float, float, int] | None = None
     sentences = 0
+    for number, unix_time, fields in _nmea_sentences(decode(data, name), name):
+        kind = fields[0]
+        if kind == "$GPGGA":
+            sentences += 1
+            last_gga = _gga_position(fields, unix_time, name, number)
+        elif kind == "$GPGST":
+            sentences += 1
+            lat_std, lon_std = _gst_deviations(fields, name, number)
+            if lat_std < GPS_MAX_STD_M and lon_std < GPS_MAX_STD_M and last_gga is not None:
+                gga_time, la, lo, gga_line = last_gga
+                times.append(gga_time)
+                lat.append(la)
+                lon.append(lo)
+                std.append((lon_std, lat_std))
+                fix_lines.append(gga_line)
+                last_gga = None  # one fix per position
+        elif not kind.startswith("$"):  # other NMEA sentences carry nothing the measures use
+            raise _gps_error(name, number, f"expected an NMEA sentence, found {kind[:20]!r}")
+    t = _fix_times(name, sentences, times, fix_lines)
+    east, north = _utm(np.asarray(lat), np.asarray(lon))
+    xy = np.column_stack([east - east[0], north - north[0]])
+    origin = Origin(name=name, line_of=lambda row: fix_lines[row])
+    return Trajectory(t=t, xy=xy, theta=None, xy_std=np.asarray(std), origin=origin, kind="gps")
+
+
+def _nmea_sentences(text: str, name: str) -> Iterator[tuple[int, float, list[str]]]:
+    """(line number, Unix time, the sentence's fields) of each line with content; the
+    fields without the checksum, the first the sentence's kind (`$GPGGA`)."""
     for index, raw in enumerate(text.split("\n")):
         line = raw.split("#", 1)[0].strip()  # NMEA uses `*` for checksums, never `#`
         if not line:
@@ -265,51 +294,47 @@ def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
         except ValueError:
             reason = f"timestamp is not a number: {stamp.strip()[:40]!r}"
             raise _gps_error(name, number, reason) from None
-        if not np.isfinite(unix_time):
+        if not math.isfinite(unix_time):  # a Python float: math's test is the cheap one
             raise _gps_error(name, number, "timestamp is not a finite number")
-        sentence = sentence.strip().split("*", 1)[0]
-        fields = sentence.split(",")
-        kind = fields[0]
-        if kind == "$GPGGA":
-            sentences += 1
-            if len(fields) < 10:
-                raise _gps_error(name, number, f"$GPGGA has {len(fields) - 1} fields, expected 14")
-            if not fields[2] or not fields[4]:
-                last_gga = None  # no fix in this epoch
-                continue
-            try:
-                la = _nmea_degrees(fields[2], fields[3], "N", "S")
-                lo = _nmea_degrees(fields[4], fields[5], "E", "W")
-            except ValueError as error:
-                raise _gps_error(name, number, f"bad $GPGGA position: {error}") from None
-            if not (-90 <= la <= 90 and -180 <= lo <= 180):
-                raise _gps_error(name, number, "latitude or longitude out of range")
-            last_gga = (unix_time, la, lo, number)
-        elif kind == "$GPGST":
-            sentences += 1
-            if len(fields) < 9:
-                raise _gps_error(name, number, f"$GPGST has {len(fields) - 1} fields, expected 8")
-            try:
-                lat_std, lon_std = _decimal(fields[6]), _decimal(fields[7])
-            except ValueError:
-                raise _gps_error(
-                    name, number, "$GPGST latitude/longitude deviation is not a number"
-                ) from None
-            if not (np.isfinite(lat_std) and np.isfinite(lon_std)) or lat_std < 0 or lon_std < 0:
-                reason = "$GPGST deviation is not a finite non-negative number"
-                raise _gps_error(name, number, reason)
-            if lat_std < GPS_MAX_STD_M and lon_std < GPS_MAX_STD_M and last_gga is not None:
-                gga_time, la, lo, gga_line = last_gga
-                times.append(gga_time)
-                lat.append(la)
-                lon.append(lo)
-                std.append((lon_std, lat_std))
-                fix_lines.append(gga_line)
-                last_gga = None  # one fix per position
-        elif kind.startswith("$"):
-            continue  # other NMEA sentences carry nothing the measures use
-        else:
-            raise _gps_error(name, number, f"expected an NMEA sentence, found {kind[:20]!r}")
+        yield number, unix_time, sentence.strip().split("*", 1)[0].split(",")
+
+
+def _gga_position(
+    fields: list[str], unix_time: float, name: str, number: int
+) -> tuple[float, float, float, int] | None:
+    """(Unix time, latitude, longitude, line) of a $GPGGA sentence, degrees; None without a
+    fix in this epoch."""
+    if len(fields) < 10:
+        raise _gps_error(name, number, f"$GPGGA has {len(fields) - 1} fields, expected 14")
+    if not fields[2] or not fields[4]:
+        return None
+    try:
+        la = _nmea_degrees(fields[2], fields[3], "N", "S")
+        lo = _nmea_degrees(fields[4], fields[5], "E", "W")
+    except ValueError as error:
+        raise _gps_error(name, number, f"bad $GPGGA position: {error}") from None
+    if not (-90 <= la <= 90 and -180 <= lo <= 180):
+        raise _gps_error(name, number, "latitude or longitude out of range")
+    return unix_time, la, lo, number
+
+
+def _gst_deviations(fields: list[str], name: str, number: int) -> tuple[float, float]:
+    """The latitude and longitude standard deviations (m) of a $GPGST sentence."""
+    if len(fields) < 9:
+        raise _gps_error(name, number, f"$GPGST has {len(fields) - 1} fields, expected 8")
+    try:
+        lat_std, lon_std = _decimal(fields[6]), _decimal(fields[7])
+    except ValueError:
+        raise _gps_error(
+            name, number, "$GPGST latitude/longitude deviation is not a number"
+        ) from None
+    if not (math.isfinite(lat_std) and math.isfinite(lon_std)) or lat_std < 0 or lon_std < 0:
+        raise _gps_error(name, number, "$GPGST deviation is not a finite non-negative number")
+    return lat_std, lon_std
+
+
+def _fix_times(name: str, sentences: int, times: list[float], fix_lines: list[int]) -> np.ndarray:
+    """The kept fixes' timestamps, once there is one and they increase."""
     if sentences == 0:
         raise _gps_error(name, 1, "no $GPGGA or $GPGST sentence in the file")
     if not times:
@@ -323,10 +348,7 @@ def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
     if bad.size:
         row = int(bad[0]) + 1
         raise _gps_error(name, fix_lines[row], f"fix timestamp {t[row]:.6f} does not increase")
-    east, north = _utm(np.asarray(lat), np.asarray(lon))
-    xy = np.column_stack([east - east[0], north - north[0]])
-    origin = Origin(name=name, line_of=lambda row: fix_lines[row])
-    return Trajectory(t=t, xy=xy, theta=None, xy_std=np.asarray(std), origin=origin, kind="gps")
+    return t
 
 
 def _utm(lat: np.ndarray, lon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

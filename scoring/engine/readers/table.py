@@ -1,102 +1,34 @@
-"""The shared table grammar: bytes to text (`file:line` for every refusal), `read_table` in
-numpy's C reader with a line-by-line scan only to locate an error, and the checks several
-formats share."""
+"""The shared table grammar: `read_table` in numpy's C reader, with a line-by-line scan only
+to locate an error, and the checks several formats share."""
 
 from __future__ import annotations
 
 import io
-import os
 import re
 import warnings
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from scoring.engine.data import (
-    Origin,
-)
+from scoring.engine.data import Origin
 from scoring.engine.errors import FormatError
 from scoring.engine.readers.layouts import (
-    MAX_LINE_BYTES,
     UNIX_TIME_RANGE_S,
     Layout,
     Source,
     expected_columns,
 )
+from scoring.engine.readers.text import (
+    COMMENT,
+    decode,
+    is_name,
+    is_number,
+    line_tokens,
+    load_bytes,
+)
 
-# --------------------------------------------------------------------------------------------
-# Bytes in, text out
-
-
-# A strict decimal float: what the slow scan accepts. np.loadtxt accepts the same language
-# (plus nan/inf, which are refused afterwards as not finite).
-_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
-_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)\Z", re.IGNORECASE)
-_SPLIT = re.compile(r"[,\s]+")
-_COMMENT = re.compile(r"#[^\n]*")
 _EMPTY_FIELD = re.compile(r",[^\S\n]*,")
 _LEADING_COMMA = re.compile(r"\n[^\S\n]*,")  # searched in "\n" + text (faster than ^)
-
-
-def _load_bytes(source: Source, name: str | None) -> tuple[bytes, str]:
-    if isinstance(source, bytes):
-        return source, name or "<memory>"
-    if isinstance(source, str | os.PathLike):
-        path = Path(source)
-        return path.read_bytes(), name or path.name
-    data = source.read()
-    if isinstance(data, str):
-        data = data.encode("utf-8")
-    return data, name or getattr(source, "name", None) or "<stream>"
-
-
-def _line_at_offset(data: bytes, offset: int) -> int:
-    return data.count(b"\n", 0, offset) + 1
-
-
-def _check_line_lengths(data: bytes, name: str) -> None:
-    if len(data) <= MAX_LINE_BYTES:
-        return
-    ends = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 0x0A)
-    lengths = np.diff(np.concatenate(([-1], ends, [len(data)]))) - 1
-    too_long = np.flatnonzero(lengths > MAX_LINE_BYTES)
-    if too_long.size:
-        raise FormatError(
-            f"the line is longer than {MAX_LINE_BYTES} bytes (one record a line)",
-            file=name,
-            line=int(too_long[0]) + 1,
-        )
-
-
-def _decode(data: bytes, name: str) -> str:
-    if not data.strip():
-        raise FormatError("the file is empty", file=name, line=1)
-    if data.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in data:
-        offset = max(data.find(b"\x00"), 0)
-        raise FormatError(
-            "not a plain text file (UTF-16 or binary content); save it as UTF-8 text",
-            file=name,
-            line=_line_at_offset(data, offset),
-        )
-    _check_line_lengths(data, name)
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise FormatError(
-            f"not UTF-8 text (byte 0x{data[error.start]:02x})",
-            file=name,
-            line=_line_at_offset(data, error.start),
-        ) from None
-    text = text.removeprefix("\ufeff").replace("\r\n", "\n")
-    if "\r" in text:
-        raise FormatError(
-            "carriage return inside a line (old Mac line endings?)",
-            file=name,
-            line=text.count("\n", 0, text.index("\r")) + 1,
-        )
-    return text
-
 
 # --------------------------------------------------------------------------------------------
 # The shared table grammar
@@ -137,26 +69,8 @@ _ID_HEADER_WORDS = frozenset(
 )  # fmt: skip
 
 
-def _data_line_numbers(lines: list[str], skip_header: bool) -> list[int]:
-    numbers = [i + 1 for i, line in enumerate(lines) if line.strip()]
-    return numbers[1:] if skip_header else numbers
-
-
-def _is_number(token: str) -> bool:
-    return bool(_NUMBER.match(token) or _NON_FINITE.match(token))
-
-
-def _is_name(token: str) -> bool:
-    return not _is_number(token) and token[0] not in "0123456789+-." and not token.isdigit()
-
-
 def _is_id_header(tokens: list[str]) -> bool:
     return all(token.lower().replace("-", "_") in _ID_HEADER_WORDS for token in tokens)
-
-
-def _tokens(line: str) -> list[str]:
-    stripped = line.strip().removesuffix(",").strip()
-    return [token for token in _SPLIT.split(stripped) if token]
 
 
 def _column_name(layouts: tuple[Layout, ...], count: int | None, column: int) -> str:
@@ -194,9 +108,9 @@ def _scan_for_error(
             continue
         seen_data = True
         number = index + 1
-        tokens = _tokens(line)
+        tokens = line_tokens(line)
         for column, token in enumerate(tokens):
-            if column not in ids and not _is_number(token):
+            if column not in ids and not is_number(token):
                 shown = token if len(token) <= 40 else token[:37] + "..."
                 which = _column_name(layouts, len(tokens), column)
                 return FormatError(
@@ -247,16 +161,38 @@ def read_table(
     characters in an id.
     """
     layouts = tuple(layouts)
-    if layouts:
-        allowed = tuple(len(layout) for layout in layouts)
-    elif ncols is None:
-        raise TypeError("read_table needs layouts or ncols")
-    else:
-        allowed = (ncols,) if isinstance(ncols, int) else tuple(ncols)
-    data, name = _load_bytes(source, name)
-    text = _decode(data, name)
+    allowed = _allowed_counts(layouts, ncols)
+    data, name = load_bytes(source, name)
+    text = decode(data, name)
     if "#" in text:
-        text = _COMMENT.sub("", text)
+        text = COMMENT.sub("", text)
+    _check_fields(text, name, ids)
+    lines = _Lines(text)
+    first_index, skip_header = _first_line(lines, name, ids)
+    lines.skip_header = skip_header
+    body = _numeric_body(text, first_index, skip_header, name)
+    origin = Origin(name=name, line_of=lines.line_of)
+    try:
+        values, tokens = _parse(body, origin, allowed, layouts, ids)
+    except ValueError:
+        raise _scan_for_error(lines.all(), name, allowed, skip_header, layouts, ids) from None
+    return _checked_table(values, tokens, origin, allowed, layouts)
+
+
+def _allowed_counts(
+    layouts: tuple[Layout, ...], ncols: int | tuple[int, ...] | None
+) -> tuple[int, ...]:
+    """The column counts a table may have: its layouts', or `ncols`."""
+    if layouts:
+        return tuple(len(layout) for layout in layouts)
+    if ncols is None:
+        raise TypeError("read_table needs layouts or ncols")
+    return (ncols,) if isinstance(ncols, int) else tuple(ncols)
+
+
+def _check_fields(text: str, name: str, ids: tuple[int, ...]) -> None:
+    """Refuse what numpy's reader would take or misplace: an empty field (two commas, or a
+    comma first on a line), and a control character in a file with id columns."""
     empty_field = _EMPTY_FIELD.search(text)
     if empty_field:
         line = text.count("\n", 0, empty_field.start()) + 1
@@ -277,32 +213,62 @@ def read_table(
                 line=line,
             )
 
-    lines: list[str] | None = None
-    first = _first_data_line(text.split("\n", 64)[:64])
+
+class _Lines:
+    """The lines of a table's text and the file line of each row, split only when asked (an
+    error, or a row's line): a good file is parsed without a Python loop over its lines."""
+
+    __slots__ = ("_lines", "_numbers", "skip_header", "text")
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+        self.skip_header = False
+        self._lines: list[str] | None = None
+        self._numbers: list[int] | None = None
+
+    def all(self) -> list[str]:
+        if self._lines is None:
+            self._lines = self.text.split("\n")
+        return self._lines
+
+    def head(self, start: int, count: int) -> list[str]:
+        """Up to `count` lines from the 0-based `start`, without splitting the whole text."""
+        if self._lines is not None:
+            return self._lines[start : start + count]
+        return self.text.split("\n", start + count)[start:][:count]
+
+    def line_of(self, row: int) -> int:
+        """The 1-based file line of data row `row` (the header is not a row)."""
+        if self._numbers is None:
+            numbers = [i + 1 for i, line in enumerate(self.all()) if line.strip()]
+            self._numbers = numbers[1:] if self.skip_header else numbers
+        return self._numbers[row] if 0 <= row < len(self._numbers) else row + 1
+
+
+def _first_line(lines: _Lines, name: str, ids: tuple[int, ...]) -> tuple[int, bool]:
+    """The 0-based index of the first line with content, and whether it is a header."""
+    first = _first_data_line(lines.head(0, 64))
     if first is None:
-        lines = text.split("\n")
-        first = _first_data_line(lines)
+        first = _first_data_line(lines.all())
     if first is None:
         raise FormatError("the file has no data lines (only comments)", file=name, line=1)
     first_index, first_line = first
-    first_tokens = _tokens(first_line)
+    first_tokens = line_tokens(first_line)
     # A header holds names only: a line mixing names and numbers, or with a token that starts
     # like a number (a date, `1_000`), is a data line with a bad field.
-    skip_header = all(_is_name(token) for token in first_tokens)
+    skip_header = all(is_name(token) for token in first_tokens)
     if skip_header and ids and set(range(len(first_tokens))) <= set(ids):
         # Ids are names too: a line of known header words, or of another count than the
         # next line (`names of the columns` over `c12 r39`), is a header.
-        second = _first_data_line(text.split("\n", first_index + 64)[first_index + 1 :][:63])
+        second = _first_data_line(lines.head(first_index + 1, 63))
         skip_header = _is_id_header(first_tokens) or (
-            second is not None and len(_tokens(second[1])) != len(first_tokens)
+            second is not None and len(line_tokens(second[1])) != len(first_tokens)
         )
+    return first_index, skip_header
 
-    def lines_of_text() -> list[str]:
-        nonlocal lines
-        if lines is None:
-            lines = text.split("\n")
-        return lines
 
+def _numeric_body(text: str, first_index: int, skip_header: bool, name: str) -> str:
+    """What numpy's reader parses: the text with commas as spaces, without the header."""
     body = text.replace(",", " ")
     if skip_header:
         # Keep the header's newline so that the remaining lines keep their numbers.
@@ -310,53 +276,55 @@ def read_table(
         body = body[end:] if end >= 0 else ""
         if not body.strip():
             raise FormatError("only a header line, no data", file=name, line=first_index + 1)
+    return body
 
-    line_numbers: list[int] | None = None
 
-    def line_of(row: int) -> int:
-        nonlocal line_numbers
-        if line_numbers is None:
-            line_numbers = _data_line_numbers(lines_of_text(), skip_header)
-        return line_numbers[row] if 0 <= row < len(line_numbers) else row + 1
+def _parse(
+    body: str,
+    origin: Origin,
+    allowed: tuple[int, ...],
+    layouts: tuple[Layout, ...],
+    ids: tuple[int, ...],
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """(N, C) float64 values, and (N, K) str tokens of the id columns; ValueError for a
+    table numpy's reader refuses."""
+    if not ids:
+        return np.loadtxt(io.StringIO(body), dtype=np.float64, ndmin=2, comments=None), None
+    # Three passes of numpy's C reader: the column count (one character a cell, so little
+    # memory), the id tokens as text, the numeric columns as float64.
+    shape = np.loadtxt(io.StringIO(body), dtype="U1", ndmin=2, comments=None)
+    count = shape.shape[1]
+    if shape.shape[0] and (count not in allowed or max(ids) >= count):
+        raise Table(shape, origin).error(0, _count_error(layouts, allowed, count))
+    values = np.zeros(shape.shape, dtype=np.float64)
+    if not shape.shape[0]:
+        return values, None
+    with warnings.catch_warnings():
+        # numpy notes that the header's blank line is not counted as a row.
+        warnings.simplefilter("ignore", UserWarning)
+        tokens = np.loadtxt(io.StringIO(body), dtype=str, ndmin=2, comments=None, usecols=ids)
+    numeric = tuple(c for c in range(count) if c not in ids)
+    if numeric:
+        values[:, numeric] = np.loadtxt(
+            io.StringIO(body), dtype=np.float64, ndmin=2, comments=None, usecols=numeric
+        )
+    return values, tokens
 
-    origin = Origin(name=name, line_of=line_of)
 
-    def scan() -> FormatError:
-        return _scan_for_error(lines_of_text(), name, allowed, skip_header, layouts, ids)
-
-    tokens: np.ndarray | None = None
-    try:
-        if ids:
-            # Three passes of numpy's C reader: the column count (one character a cell, so
-            # little memory), the id tokens as text, the numeric columns as float64.
-            shape = np.loadtxt(io.StringIO(body), dtype="U1", ndmin=2, comments=None)
-            count = shape.shape[1]
-            if shape.shape[0] and (count not in allowed or max(ids) >= count):
-                raise Table(shape, origin).error(0, _count_error(layouts, allowed, count))
-            values = np.zeros(shape.shape, dtype=np.float64)
-            if shape.shape[0]:
-                with warnings.catch_warnings():
-                    # numpy notes that the header's blank line is not counted as a row.
-                    warnings.simplefilter("ignore", UserWarning)
-                    tokens = np.loadtxt(
-                        io.StringIO(body), dtype=str, ndmin=2, comments=None, usecols=ids
-                    )
-                numeric = tuple(c for c in range(count) if c not in ids)
-                if numeric:
-                    values[:, numeric] = np.loadtxt(
-                        io.StringIO(body), dtype=np.float64, ndmin=2, comments=None,
-                        usecols=numeric,
-                    )  # fmt: skip
-        else:
-            values = np.loadtxt(io.StringIO(body), dtype=np.float64, ndmin=2, comments=None)
-    except ValueError:
-        raise scan() from None
+def _checked_table(
+    values: np.ndarray,
+    tokens: np.ndarray | None,
+    origin: Origin,
+    allowed: tuple[int, ...],
+    layouts: tuple[Layout, ...],
+) -> Table:
+    """The read-only Table of what numpy parsed, once it has rows of an allowed count of
+    finite numbers."""
     if values.shape[0] == 0:
-        raise FormatError("the file has no data lines", file=name, line=1)
+        raise FormatError("the file has no data lines", file=origin.name, line=1)
     values.setflags(write=False)
     if tokens is not None:
         tokens.setflags(write=False)
-
     table = Table(values=values, origin=origin, tokens=tokens)
     count = values.shape[1]
     if count not in allowed:
@@ -380,7 +348,7 @@ def _offset_of_line(text: str, index: int) -> int:
 # Checks shared by several formats
 
 
-def _check_increasing(table: Table, column: int, what: str, *, strict: bool = True) -> None:
+def check_increasing(table: Table, column: int, what: str, *, strict: bool = True) -> None:
     values = table.values[:, column]
     previous, current = values[:-1], values[1:]
     bad = np.flatnonzero(current <= previous) if strict else np.flatnonzero(current < previous)
@@ -395,7 +363,7 @@ def _check_increasing(table: Table, column: int, what: str, *, strict: bool = Tr
         raise table.error(row, reason)
 
 
-def _check_timestamp_first(table: Table, layout: Layout) -> None:
+def check_timestamp_first(table: Table, layout: Layout) -> None:
     """Refuse a file whose timestamps stand in another column than the first.
 
     The rule: a column is a timestamp column when it strictly increases and every value is of
@@ -426,7 +394,7 @@ def _check_timestamp_first(table: Table, layout: Layout) -> None:
     )
 
 
-def _check_unique(table: Table, ids: np.ndarray, what: str) -> None:
+def check_unique(table: Table, ids: np.ndarray, what: str) -> None:
     order = np.argsort(ids, kind="stable")
     repeated = np.flatnonzero(ids[order][1:] == ids[order][:-1])
     if repeated.size:
@@ -439,8 +407,8 @@ def _check_unique(table: Table, ids: np.ndarray, what: str) -> None:
         )
 
 
-def _read_timed(source: Source, layout: Layout, name: str | None) -> Table:
+def read_timed(source: Source, layout: Layout, name: str | None) -> Table:
     table = read_table(source, layouts=(layout,), name=name)
-    _check_timestamp_first(table, layout)
-    _check_increasing(table, 0, "timestamp")
+    check_timestamp_first(table, layout)
+    check_increasing(table, 0, "timestamp")
     return table
