@@ -208,38 +208,48 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"scoring engine {ENGINE_VERSION}")
     commands = parser.add_subparsers(dest="command", required=True)
-    formats = [f.value for f in r.Format]
+    _ate_arguments(commands.add_parser("ate", help="Absolute Trajectory Error (mandatory)"))
+    _rpe_arguments(commands.add_parser("rpe", help="Relative Pose Error (recommended)"))
+    _me_arguments(commands.add_parser("me", help="Mapping Error (recommended)"))
+    _sle_arguments(commands.add_parser("sle", help="Self-Localization Error (recommended)"))
+    _rec_arguments(commands.add_parser("rec", help="Rough Estimate of Complexity (mandatory)"))
+    _align_arguments(commands.add_parser("align", help="fit RT of features to corners (helper)"))
+    _corners_arguments(
+        commands.add_parser("corners", help="derive corners from a segment map (helper)")
+    )
+    return parser
 
-    def add_max_gap(command: argparse.ArgumentParser) -> None:
-        command.add_argument(
-            "--max-gap",
-            type=_positive,
-            metavar="S",
-            help="do not interpolate across estimate gaps longer than S seconds "
-            "(default: bridge all, as the RAWSEEDS toolkit)",
-        )
 
-    def add_map(command: argparse.ArgumentParser) -> None:
-        command.add_argument("--corners", required=True, help="mappingGT corners `id x y`")
-        command.add_argument("--features", required=True, help="BS features `id x y` (item 10)")
-        command.add_argument("--associations", required=True, help="`gt_id rec_id` pairs (item 11)")
-        command.add_argument(
-            "--unknown-scale", action="store_true", help="fit the scale (monocular BSs)"
-        )
+def _add_format(command: argparse.ArgumentParser, flag: str, metavar: str = "FORMAT") -> None:
+    command.add_argument(
+        flag, type=_format, default=r.Format.AUTO, choices=r.Format, metavar=metavar
+    )
 
-    p = commands.add_parser("ate", help="Absolute Trajectory Error (mandatory)")
+
+def _add_max_gap(command: argparse.ArgumentParser) -> None:
+    command.add_argument(
+        "--max-gap",
+        type=_positive,
+        metavar="S",
+        help="do not interpolate across estimate gaps longer than S seconds "
+        "(default: bridge all, as the RAWSEEDS toolkit)",
+    )
+
+
+def _add_map(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--corners", required=True, help="mappingGT corners `id x y`")
+    command.add_argument("--features", required=True, help="BS features `id x y` (item 10)")
+    command.add_argument("--associations", required=True, help="`gt_id rec_id` pairs (item 11)")
+    command.add_argument(
+        "--unknown-scale", action="store_true", help="fit the scale (monocular BSs)"
+    )
+
+
+def _ate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gt", required=True, help="poseGT in any supported format")
     p.add_argument("--est", required=True, help="BS trajectory `timestamp x y theta` or TUM")
-    p.add_argument(
-        "--gt-format",
-        type=_format,
-        default=r.Format.AUTO,
-        choices=r.Format,
-        metavar="{" + ",".join(formats) + "}",
-    )
-    p.add_argument(
-        "--est-format", type=_format, default=r.Format.AUTO, choices=r.Format, metavar="FORMAT"
-    )
+    _add_format(p, "--gt-format", metavar="{" + ",".join(f.value for f in r.Format) + "}")
+    _add_format(p, "--est-format")
     p.add_argument("--rt", metavar="X,Y,THETA[,SCALE]", help="the BS's RT to the GT frame")
     p.add_argument(
         "--align",
@@ -248,41 +258,38 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--align-interval", metavar="T0,T1", help="fit over GT timestamps in [T0, T1]")
     p.add_argument("--unknown-scale", action="store_true", help="fit a scale too (monocular)")
-    add_max_gap(p)
+    _add_max_gap(p)
     p.add_argument("--errors-out", metavar="FILE", help="write per-instant `timestamp d_j`")
     p.set_defaults(handler=_cmd_ate)
 
-    p = commands.add_parser("rpe", help="Relative Pose Error (recommended)")
+
+def _rpe_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--est", required=True)
-    p.add_argument(
-        "--est-format", type=_format, default=r.Format.AUTO, choices=r.Format, metavar="FORMAT"
-    )
+    _add_format(p, "--est-format")
     source = p.add_mutually_exclusive_group(required=True)
     source.add_argument("--relations", help="relations `t1 t2 x y z roll pitch yaw`")
     source.add_argument("--gt", help="poseGT: every consecutive pair is a relation")
-    p.add_argument(
-        "--gt-format", type=_format, default=r.Format.AUTO, choices=r.Format, metavar="FORMAT"
-    )
+    _add_format(p, "--gt-format")
     p.add_argument(
         "--scale",
         type=_positive,
         default=1.0,
         help="scale applied to the estimate's translations (monocular BSs)",
     )
-    add_max_gap(p)
+    _add_max_gap(p)
     p.add_argument("--errors-out", metavar="FILE", help="write per-relation errors")
     p.set_defaults(handler=_cmd_rpe)
 
-    p = commands.add_parser("me", help="Mapping Error (recommended)")
-    add_map(p)
+
+def _me_arguments(p: argparse.ArgumentParser) -> None:
+    _add_map(p)
     p.add_argument("--errors-out", metavar="FILE", help="write per-pair values")
     p.set_defaults(handler=_cmd_me)
 
-    p = commands.add_parser("sle", help="Self-Localization Error (recommended)")
+
+def _sle_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gt", required=True, help="poseGT of the localization dataset")
-    p.add_argument(
-        "--gt-format", type=_format, default=r.Format.AUTO, choices=r.Format, metavar="FORMAT"
-    )
+    _add_format(p, "--gt-format")
     p.add_argument(
         "--rt",
         required=True,
@@ -302,10 +309,11 @@ def _parser() -> argparse.ArgumentParser:
         metavar="N",
         help="how many runs the BP instance expects (10 per localization dataset)",
     )
-    add_max_gap(p)
+    _add_max_gap(p)
     p.set_defaults(handler=_cmd_sle)
 
-    p = commands.add_parser("rec", help="Rough Estimate of Complexity (mandatory)")
+
+def _rec_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rec", required=True, help="`timestamp running_time`, once per second")
     p.add_argument(
         "--dataset-start",
@@ -322,11 +330,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(handler=_cmd_rec)
 
-    p = commands.add_parser("align", help="fit RT of features to corners (helper)")
-    add_map(p)
+
+def _align_arguments(p: argparse.ArgumentParser) -> None:
+    _add_map(p)
     p.set_defaults(handler=_cmd_align)
 
-    p = commands.add_parser("corners", help="derive corners from a segment map (helper)")
+
+def _corners_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--segments", required=True, help="`x1 y1 x2 y2` or `x1 y1 z1 x2 y2 z2`")
     p.add_argument(
         "--tolerance",
@@ -354,7 +364,6 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", metavar="FILE", help="write the corners as `id x y`")
     p.set_defaults(handler=_cmd_corners)
-    return parser
 
 
 def _json_default(value: object) -> object:
