@@ -16,7 +16,7 @@ import numpy as np
 from scoring.engine.align import MIN_FIT_PAIRS, RT, Fit, RTSource, ScaleMode, fit_trajectory
 from scoring.engine.data import Trajectory
 from scoring.engine.errors import MeasureError
-from scoring.engine.interpolate import interpolate
+from scoring.engine.interpolate import Sampled, interpolate
 from scoring.engine.se2 import wrap
 from scoring.engine.stats import Stats, stats
 
@@ -109,29 +109,21 @@ def ate(
     estimate_xy = rt.apply_points(sampled.xy)
     gt_xy = ground_truth.xy[sampled.index]
     errors = np.linalg.norm(estimate_xy - gt_xy, axis=1)
-    rotation_errors = None
+    rotation_errors = _rotation_errors(sampled, ground_truth, rt)
     rotation = None
-    if ground_truth.theta is not None and sampled.theta is not None:
-        heading = rt.apply_headings(sampled.theta)
-        rotation_errors = np.abs(wrap(heading - ground_truth.theta[sampled.index]))
+    if rotation_errors is not None:
         rotation = stats(rotation_errors, what="orientation errors")
     gt_std_mean = None
     if ground_truth.xy_std is not None:
         used = ground_truth.xy_std[sampled.index]
         gt_std_mean = {"x": float(used[:, 0].mean()), "y": float(used[:, 1].mean())}
-    coverage: dict[str, float | int] = {
-        "gt_poses": len(ground_truth),
-        "scored": len(sampled),
-        "share": len(sampled) / len(ground_truth),
-        **sampled.coverage(),
-    }
     return ATEResult(
         translation=stats(errors, what="translation errors"),
         rotation=rotation,
         rt=rt,
         fit=fit,
         fit_interval=fit_interval,
-        coverage=coverage,
+        coverage=_coverage(sampled, ground_truth),
         gt_std_mean=gt_std_mean,
         t=sampled.t,
         errors=errors,
@@ -139,3 +131,21 @@ def ate(
         estimate_xy=estimate_xy,
         ground_truth_xy=gt_xy,
     )
+
+
+def _rotation_errors(sampled: Sampled, ground_truth: Trajectory, rt: RT) -> np.ndarray | None:
+    """(M,) rad, |heading error| at each scored instant; None when either has no theta."""
+    if ground_truth.theta is None or sampled.theta is None:
+        return None
+    heading = rt.apply_headings(sampled.theta)
+    return np.abs(wrap(heading - ground_truth.theta[sampled.index]))
+
+
+def _coverage(sampled: Sampled, ground_truth: Trajectory) -> dict[str, float | int]:
+    """How much of the poseGT was scored, and the estimate's gaps bridged."""
+    return {
+        "gt_poses": len(ground_truth),
+        "scored": len(sampled),
+        "share": len(sampled) / len(ground_truth),
+        **sampled.coverage(),
+    }

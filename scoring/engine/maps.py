@@ -302,61 +302,10 @@ def corners_from_segments(
     together that they could make more than `max_corners` corners; and, once the corners are
     known, more than `max_corners` of them. The offline command line can raise both counts.
     """
-    tolerance = float(tolerance)
-    if not (np.isfinite(tolerance) and tolerance >= 0.0):
-        raise ValueError(f"tolerance must be a finite distance ≥ 0 m, got {tolerance}")
-    min_angle_deg = _check_min_angle(min_angle_deg)
-    if tolerance > MAX_TOLERANCE_M:
-        raise MeasureError(
-            f"the tolerance {tolerance:g} m is above the limit of {MAX_TOLERANCE_M:g} m",
-            file=segments.name,
-        )
-    if min_angle_deg < MIN_ANGLE_FLOOR_DEG:
-        raise MeasureError(
-            f"the min angle {min_angle_deg:g}° is below the limit of {MIN_ANGLE_FLOOR_DEG:g}°",
-            file=segments.name,
-        )
-    if len(segments.ends) > max_segments:
-        raise MeasureError(
-            f"{len(segments.ends)} segments is above the limit of {max_segments} segments",
-            file=segments.name,
-        )
+    tolerance, min_angle_deg = _check_bounds(segments, tolerance, min_angle_deg, max_segments)
     ends = segments.ends
-    if ends.shape[1:] != (2, 2):
-        raise ValueError(f"segment ends must have shape (N, 2, 2), got {ends.shape}")
-    if not np.isfinite(ends).all():
-        row = int(np.flatnonzero(~np.isfinite(ends).all(axis=(1, 2)))[0])
-        raise MeasureError(
-            "a segment end is not a finite number",
-            file=segments.name,
-            line=segments.origin.line_of(row),
-        )
-    direction = ends[:, 1] - ends[:, 0]
-    # hypot, not a sum of squares: that underflows to zero for tiny but real lengths.
-    degenerate = np.flatnonzero(np.hypot(direction[:, 0], direction[:, 1]) == 0.0)
-    if degenerate.size:
-        row = int(degenerate[0])
-        raise MeasureError(
-            "the segment has zero length on the floor: it has no support line",
-            file=segments.name,
-            line=segments.origin.line_of(row),
-        )
-
-    # All end pairs within the tolerance at once: a k-d tree finds them without the (2N)²
-    # distance matrix. End e belongs to segment e // 2.
-    flat = ends.reshape(-1, 2)
-    close = np.empty((0, 2), dtype=np.intp)
-    if len(flat):
-        tree = KDTree(flat)
-        _check_candidates(tree, tolerance, len(ends), max_corners, segments.name)
-        close = tree.query_pairs(tolerance, output_type="ndarray").reshape(-1, 2)
-    pairs = close // 2
-    pairs = pairs[pairs[:, 0] != pairs[:, 1]]  # the two ends of one short segment
-    pairs = np.sort(pairs, axis=1)
-    # One corner per unordered pair, whichever (and however many) of its ends are close;
-    # np.unique also sorts the pairs by (i, j): the deterministic order of the ids.
-    pairs = np.unique(pairs, axis=0).reshape(-1, 2).astype(np.int64)
-
+    direction = _segment_directions(segments)
+    pairs = _adjacent_pairs(ends, tolerance, max_corners, segments.name)
     angles = _undirected_angle_deg(direction[pairs[:, 0]], direction[pairs[:, 1]])
     keep = angles >= min_angle_deg
     kept = pairs[keep]
@@ -384,6 +333,77 @@ def corners_from_segments(
         skipped_pairs=pairs[~keep],
         segments=segments,
     )
+
+
+def _check_bounds(
+    segments: Segments, tolerance: float, min_angle_deg: float, max_segments: int
+) -> tuple[float, float]:
+    """The tolerance (m) and min angle (degrees) as floats, once they and the segments'
+    count are inside the bounds of one request."""
+    tolerance = float(tolerance)
+    if not (np.isfinite(tolerance) and tolerance >= 0.0):
+        raise ValueError(f"tolerance must be a finite distance ≥ 0 m, got {tolerance}")
+    min_angle_deg = _check_min_angle(min_angle_deg)
+    if tolerance > MAX_TOLERANCE_M:
+        raise MeasureError(
+            f"the tolerance {tolerance:g} m is above the limit of {MAX_TOLERANCE_M:g} m",
+            file=segments.name,
+        )
+    if min_angle_deg < MIN_ANGLE_FLOOR_DEG:
+        raise MeasureError(
+            f"the min angle {min_angle_deg:g}° is below the limit of {MIN_ANGLE_FLOOR_DEG:g}°",
+            file=segments.name,
+        )
+    if len(segments.ends) > max_segments:
+        raise MeasureError(
+            f"{len(segments.ends)} segments is above the limit of {max_segments} segments",
+            file=segments.name,
+        )
+    return tolerance, min_angle_deg
+
+
+def _segment_directions(segments: Segments) -> np.ndarray:
+    """(N, 2) metres, end minus start of each segment, once every segment has finite ends
+    and a length on the floor."""
+    ends = segments.ends
+    if ends.shape[1:] != (2, 2):
+        raise ValueError(f"segment ends must have shape (N, 2, 2), got {ends.shape}")
+    if not np.isfinite(ends).all():
+        row = int(np.flatnonzero(~np.isfinite(ends).all(axis=(1, 2)))[0])
+        raise MeasureError(
+            "a segment end is not a finite number",
+            file=segments.name,
+            line=segments.origin.line_of(row),
+        )
+    direction = ends[:, 1] - ends[:, 0]
+    # hypot, not a sum of squares: that underflows to zero for tiny but real lengths.
+    degenerate = np.flatnonzero(np.hypot(direction[:, 0], direction[:, 1]) == 0.0)
+    if degenerate.size:
+        row = int(degenerate[0])
+        raise MeasureError(
+            "the segment has zero length on the floor: it has no support line",
+            file=segments.name,
+            line=segments.origin.line_of(row),
+        )
+    return direction
+
+
+def _adjacent_pairs(ends: np.ndarray, tolerance: float, max_corners: int, name: str) -> np.ndarray:
+    """(P, 2) int64, the rows (i < j) of the segments with ends within `tolerance`, sorted."""
+    # All end pairs within the tolerance at once: a k-d tree finds them without the (2N)²
+    # distance matrix. End e belongs to segment e // 2.
+    flat = ends.reshape(-1, 2)
+    close = np.empty((0, 2), dtype=np.intp)
+    if len(flat):
+        tree = KDTree(flat)
+        _check_candidates(tree, tolerance, len(ends), max_corners, name)
+        close = tree.query_pairs(tolerance, output_type="ndarray").reshape(-1, 2)
+    pairs = close // 2
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]  # the two ends of one short segment
+    pairs = np.sort(pairs, axis=1)
+    # One corner per unordered pair, whichever (and however many) of its ends are close;
+    # np.unique also sorts the pairs by (i, j): the deterministic order of the ids.
+    return np.unique(pairs, axis=0).reshape(-1, 2).astype(np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -472,48 +492,18 @@ def corners_from_clusters(
     name: what the points came from, for the corners' origin ("corners from <name>").
     """
     min_angle_deg = _check_min_angle(min_angle_deg)
-    xy = np.asarray(points, dtype=np.float64)
-    if xy.ndim != 2 or xy.shape[1] != 2:
-        raise ValueError(f"points must have shape (N, 2), got {xy.shape}")
-    raw = np.asarray(labels)
-    if raw.shape != (len(xy),):
-        raise ValueError(f"labels must have shape ({len(xy)},), got {raw.shape}")
-    if raw.size and not np.issubdtype(raw.dtype, np.integer):
-        if not (np.isfinite(raw).all() and np.all(raw == np.round(raw))):
-            raise ValueError("labels must be integers")
-    label_values = raw.astype(np.int64)
-    if not np.isfinite(xy).all():
-        raise MeasureError("the points must be finite numbers", file=name)
-
-    unique, first, inverse = np.unique(label_values, return_index=True, return_inverse=True)
-    order = np.argsort(first)  # walls in the order of their first appearance
-    rank = np.empty(len(unique), dtype=np.intp)
-    rank[order] = np.arange(len(unique))
-    group = rank[inverse.reshape(-1)]
-    wall_labels = unique[order]
+    xy, group, wall_labels = _walls(points, labels, name)
     count = len(wall_labels)
-    if count < 2:
-        raise MeasureError(
-            f"corners need at least 2 clusters of points (walls), got {count}", file=name
-        )
-
     centroid, direction, residual, sizes, coincident, isotropic = _fit_lines(xy, group, count)
     for mask, reason in (
         (sizes < 2, "has fewer than 2 points"),
         (coincident, "has all its points at one place"),
         (isotropic, "has no dominant direction"),
     ):
-        bad = np.flatnonzero(mask)
-        if bad.size:
-            raise MeasureError(
-                f"cluster {wall_labels[bad[0]]} {reason}: it has no support line", file=name
-            )
-
-    a = np.arange(count - 1)
-    # A closed loop of 2 walls would intersect the same pair twice: one corner per pair.
-    if closed and count > 2:
-        a = np.append(a, count - 1)
-    b = (a + 1) % count
+        if mask.any():
+            bad = wall_labels[np.flatnonzero(mask)[0]]
+            raise MeasureError(f"cluster {bad} {reason}: it has no support line", file=name)
+    a, b = _consecutive_walls(count, closed)
     angles = _undirected_angle_deg(direction[a], direction[b])
     keep = angles >= min_angle_deg
     xy_corners = intersect_lines(
@@ -540,6 +530,46 @@ def corners_from_clusters(
         skipped_pairs=pairs[~keep].reshape(-1, 2),
         skipped_angles_deg=angles[~keep],
     )
+
+
+def _walls(
+    points: np.ndarray, labels: np.ndarray, name: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(N, 2) float64 points, (N,) the 0-based wall of each, and (C,) int64 the walls'
+    labels in the order they first appear; at least 2 walls."""
+    xy = np.asarray(points, dtype=np.float64)
+    if xy.ndim != 2 or xy.shape[1] != 2:
+        raise ValueError(f"points must have shape (N, 2), got {xy.shape}")
+    raw = np.asarray(labels)
+    if raw.shape != (len(xy),):
+        raise ValueError(f"labels must have shape ({len(xy)},), got {raw.shape}")
+    if raw.size and not np.issubdtype(raw.dtype, np.integer):
+        if not (np.isfinite(raw).all() and np.all(raw == np.round(raw))):
+            raise ValueError("labels must be integers")
+    label_values = raw.astype(np.int64)
+    if not np.isfinite(xy).all():
+        raise MeasureError("the points must be finite numbers", file=name)
+    unique, first, inverse = np.unique(label_values, return_index=True, return_inverse=True)
+    order = np.argsort(first)  # walls in the order of their first appearance
+    rank = np.empty(len(unique), dtype=np.intp)
+    rank[order] = np.arange(len(unique))
+    wall_labels = unique[order]
+    if len(wall_labels) < 2:
+        raise MeasureError(
+            f"corners need at least 2 clusters of points (walls), got {len(wall_labels)}",
+            file=name,
+        )
+    return xy, rank[inverse.reshape(-1)], wall_labels
+
+
+def _consecutive_walls(count: int, closed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The 0-based walls (a[k], b[k]) of each corner: every wall and the next, and the last
+    and the first when `closed`."""
+    a = np.arange(count - 1)
+    # A closed loop of 2 walls would intersect the same pair twice: one corner per pair.
+    if closed and count > 2:
+        a = np.append(a, count - 1)
+    return a, (a + 1) % count
 
 
 def corners_text(landmarks: Landmarks) -> str:
