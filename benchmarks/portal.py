@@ -89,11 +89,11 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
     """`count` scored BSs and their table rows, spread over every BP instance."""
     from django.contrib.auth import get_user_model
     from django.contrib.auth.models import Group
+    from django.db import connection
 
-    from catalog.models import BPInstance, SensorStream
+    from catalog.models import BPInstance
     from portal.roles import REVIEWERS_GROUP
     from scoring.models import TableEntry
-    from submissions.models import Status, Submission
 
     rng = random.Random(seed)
     users = get_user_model()
@@ -103,33 +103,56 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
     reviewer = users.objects.create(username="bench-reviewer")
     reviewer.groups.add(Group.objects.get(name=REVIEWERS_GROUP))
     instances = list(BPInstance.objects.select_related("bp", "dataset__location"))
-    streams = {stream.key: stream for stream in SensorStream.objects.all()}
+    plans = [_plan(instances[number % len(instances)], rng) for number in range(count)]
+    submissions = _submissions(plans, owners)
+    entries = [
+        _table_entry(submission, plan, rng)
+        for submission, plan in zip(submissions, plans, strict=True)
+    ]
+    TableEntry.objects.bulk_create(entries, batch_size=2000)
+    with connection.cursor() as cursor:
+        cursor.execute("ANALYZE")
+    return {
+        "bs": len(entries),
+        "instances": len(instances),
+        "hidden": sum(1 for e in entries if not e.published),
+        "rescoring": sum(1 for e in entries if e.rescoring),
+        "reviewer": reviewer.pk,
+    }
+
+
+def _plan(instance, rng: random.Random) -> tuple:
+    """One BS to make: (its BP instance, its sensor streams, published, its figures)."""
+    bp = instance.bp.key
+    if bp == "multisensor":
+        used = rng.choice([("laser", "monocular"), ("laser", "stereo"), ("laser", "sonar")])
+    else:
+        used = (bp,)
+    used = tuple(sorted({*used, *rng.choice([(), ("odometry",), ("odometry", "imu")])}))
+    published = rng.random() < 0.95
+    figures = {
+        "ate_mean": rng.lognormvariate(-1.5, 0.8),
+        "rpe_translation": rng.lognormvariate(-4.0, 0.6) if rng.random() < 0.9 else None,
+        "rpe_rotation": rng.lognormvariate(-6.0, 0.6),
+        "me_mean": rng.gauss(0.0, 0.02) if rng.random() < 0.75 else None,
+        "sle_mean": rng.lognormvariate(-1.0, 1.0)
+        if instance.dataset.location.key == "bicocca" and rng.random() < 0.6
+        else None,
+        "rec_realtime_factor": rng.lognormvariate(-0.5, 1.0),
+    }
+    if not published and rng.random() < 0.3:
+        figures["ate_mean"] = None  # an inadmissible one: its author keeps it hidden
+    if figures["rpe_translation"] is None:
+        figures["rpe_rotation"] = None
+    return instance, used, published, figures
+
+
+def _submissions(plans: list[tuple], owners: list) -> list:
+    """The planned BSs, scored, with their sensor streams: two bulk inserts."""
+    from catalog.models import SensorStream
+    from submissions.models import Status, Submission
+
     start = datetime(2009, 3, 1, tzinfo=UTC)
-    plans = []
-    for number in range(count):
-        instance = instances[number % len(instances)]
-        bp = instance.bp.key
-        if bp == "multisensor":
-            used = rng.choice([("laser", "monocular"), ("laser", "stereo"), ("laser", "sonar")])
-        else:
-            used = (bp,)
-        used = tuple(sorted({*used, *rng.choice([(), ("odometry",), ("odometry", "imu")])}))
-        published = rng.random() < 0.95
-        figures = {
-            "ate_mean": rng.lognormvariate(-1.5, 0.8),
-            "rpe_translation": rng.lognormvariate(-4.0, 0.6) if rng.random() < 0.9 else None,
-            "rpe_rotation": rng.lognormvariate(-6.0, 0.6),
-            "me_mean": rng.gauss(0.0, 0.02) if rng.random() < 0.75 else None,
-            "sle_mean": rng.lognormvariate(-1.0, 1.0)
-            if instance.dataset.location.key == "bicocca" and rng.random() < 0.6
-            else None,
-            "rec_realtime_factor": rng.lognormvariate(-0.5, 1.0),
-        }
-        if not published and rng.random() < 0.3:
-            figures["ate_mean"] = None  # an inadmissible one: its author keeps it hidden
-        if figures["rpe_translation"] is None:
-            figures["rpe_rotation"] = None
-        plans.append((instance, used, published, figures))
     submissions = Submission.objects.bulk_create(
         [
             Submission(
@@ -148,6 +171,7 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
         ],
         batch_size=2000,
     )
+    streams = {stream.key: stream for stream in SensorStream.objects.all()}
     through = Submission.sensor_streams.through
     through.objects.bulk_create(
         [
@@ -157,64 +181,54 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
         ],
         batch_size=5000,
     )
-    entries = []
-    for submission, (instance, used, published, figures) in zip(submissions, plans, strict=True):
-        vectors = {}
-        for key, vector in (
-            ("ate_mean", "ate"),
-            ("rpe_translation", "rpe_translation"),
-            ("rpe_rotation", "rpe_rotation"),
-            ("me_mean", "me"),
-            ("sle_mean", "sle"),
-        ):
-            mean = figures[key]
-            if mean is not None:
-                std = abs(mean) * 0.6
-                vectors[vector] = [mean, std, mean - 3 * std, mean + 3 * std]
-        rtf = figures["rec_realtime_factor"]
-        exponent = rng.uniform(0.8, 1.9)
-        shape = (
-            "sub-linear" if exponent < 0.95 else "linear" if exponent < 1.05 else ("super-linear")
-        )
-        vectors["rec"] = [rtf * 1800.0, rtf, exponent, shape]
-        dataset = instance.dataset
-        entries.append(
-            TableEntry(
-                submission=submission,
-                owner_id_copy=submission.owner_id,
-                published=published,
-                bp=instance.bp,
-                dataset=dataset,
-                location=dataset.location,
-                environment=dataset.environment,
-                sensors="+".join(used),
-                title=submission.title,
-                authors=", ".join(submission.authors),
-                submitted_at=submission.submitted_at,
-                **figures,
-                me_abs_mean=abs(figures["me_mean"]) if figures["me_mean"] is not None else None,
-                rec_shape=shape,
-                admissible=figures["ate_mean"] is not None,
-                vectors=vectors,
-                gt_versions=[
-                    f"poseGT ({(dataset.pose_sources or ['groundtruth'])[0]}) of {dataset.key} v1",
-                    f"RPE relations of {dataset.key} v1",
-                ],
-                rescoring=rng.random() < 0.02,
-            )
-        )
-    TableEntry.objects.bulk_create(entries, batch_size=2000)
-    from django.db import connection
+    return submissions
 
-    with connection.cursor() as cursor:
-        cursor.execute("ANALYZE")
-    return {
-        "bs": len(entries),
-        "instances": len(instances),
-        "hidden": sum(1 for e in entries if not e.published),
-        "rescoring": sum(1 for e in entries if e.rescoring),
-        "reviewer": reviewer.pk,
-    }
+
+def _table_entry(submission, plan: tuple, rng: random.Random):
+    """The score-table row of a planned BS, with the vectors its figures make."""
+    from scoring.models import TableEntry
+
+    instance, used, published, figures = plan
+    vectors = {}
+    for key, vector in (
+        ("ate_mean", "ate"),
+        ("rpe_translation", "rpe_translation"),
+        ("rpe_rotation", "rpe_rotation"),
+        ("me_mean", "me"),
+        ("sle_mean", "sle"),
+    ):
+        mean = figures[key]
+        if mean is not None:
+            std = abs(mean) * 0.6
+            vectors[vector] = [mean, std, mean - 3 * std, mean + 3 * std]
+    rtf = figures["rec_realtime_factor"]
+    exponent = rng.uniform(0.8, 1.9)
+    shape = "sub-linear" if exponent < 0.95 else "linear" if exponent < 1.05 else ("super-linear")
+    vectors["rec"] = [rtf * 1800.0, rtf, exponent, shape]
+    dataset = instance.dataset
+    return TableEntry(
+        submission=submission,
+        owner_id_copy=submission.owner_id,
+        published=published,
+        bp=instance.bp,
+        dataset=dataset,
+        location=dataset.location,
+        environment=dataset.environment,
+        sensors="+".join(used),
+        title=submission.title,
+        authors=", ".join(submission.authors),
+        submitted_at=submission.submitted_at,
+        **figures,
+        me_abs_mean=abs(figures["me_mean"]) if figures["me_mean"] is not None else None,
+        rec_shape=shape,
+        admissible=figures["ate_mean"] is not None,
+        vectors=vectors,
+        gt_versions=[
+            f"poseGT ({(dataset.pose_sources or ['groundtruth'])[0]}) of {dataset.key} v1",
+            f"RPE relations of {dataset.key} v1",
+        ],
+        rescoring=rng.random() < 0.02,
+    )
 
 
 def measure(client, url: str, runs: int, *, cached: bool = False) -> dict[str, float]:
@@ -258,6 +272,31 @@ def measure(client, url: str, runs: int, *, cached: bool = False) -> dict[str, f
     }
 
 
+# The views timed, as (label, who, URL): who is "anonymous" or "reviewer".
+VIEWS = [
+    ("table, flat (50 rows, ATE ascending)", "anonymous", "/table/"),
+    ("table, grouped: BP within dataset", "anonymous", "/table/?group=dataset&group=bp"),
+    ("table, grouped by sensor streams", "anonymous", "/table/?group=sensors"),
+    ("table, flat, sorted -ME, page 40", "anonymous", "/table/?sort=-me_mean&page=40"),
+    ("table, text filter 'variant 01'", "anonymous", "/table/?text=variant+01"),
+    ("table, flat, reviewer (hidden too)", "reviewer", "/table/"),
+    ("table, grouped, reviewer", "reviewer", "/table/?group=dataset&group=bp"),
+    ("table, flat, 500 rows a page", "anonymous", "/table/?size=500"),
+    ("export JSON (whole view)", "anonymous", "/table/?format=json"),
+    ("export JSON, grouped", "anonymous", "/table/?group=dataset&group=bp&format=json"),
+    ("export CSV (whole view)", "anonymous", "/table/?format=csv"),
+    ("export LaTeX, grouped", "anonymous", "/table/?group=dataset&group=bp&format=latex"),
+    ("export JSON, reviewer (10,000 rows)", "reviewer", "/table/?format=json"),
+    ("compare page, choices only", "anonymous", "/table/compare/laser/Bicocca_2009-02-25a/"),
+]
+# Anonymous exports as a second visitor gets them: from the cache.
+CACHED_VIEWS = [
+    ("export JSON, anonymous, cached", "anonymous", "/table/?format=json"),
+    ("export CSV, anonymous, cached", "anonymous", "/table/?format=csv"),
+]
+TARGET_VIEWS = ("table, flat (50 rows, ATE ascending)", "table, grouped: BP within dataset")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--bs", type=int, default=10_000, help="scored BSs to create")
@@ -267,68 +306,10 @@ def main() -> None:
     database_create()
     try:
         django_setup()
-        from django.contrib.auth import get_user_model
-        from django.core.management import call_command
-        from django.db import connection
-        from django.test import Client
-
-        started = time.perf_counter()
-        call_command("migrate", verbosity=0)
-        migrated = time.perf_counter()
-        made = populate(args.bs)
-        populated = time.perf_counter()
-        print(
-            f"database {DATABASE}: migrated in {migrated - started:.1f} s; "
-            f"{made['bs']:,} scored BSs over {made['instances']} BP instances "
-            f"({made['hidden']} hidden, {made['rescoring']} being re-scored) "
-            f"bulk-created in {populated - migrated:.1f} s"
-        )
-        with connection.cursor() as cursor:
-            cursor.execute("SELECT version()")
-            print(cursor.fetchone()[0].split(",")[0])
-        anonymous = Client()
-        reviewer = Client()
-        reviewer.force_login(get_user_model().objects.get(pk=made["reviewer"]))
-        views = [
-            ("table, flat (50 rows, ATE ascending)", anonymous, "/table/"),
-            ("table, grouped: BP within dataset", anonymous, "/table/?group=dataset&group=bp"),
-            ("table, grouped by sensor streams", anonymous, "/table/?group=sensors"),
-            ("table, flat, sorted -ME, page 40", anonymous, "/table/?sort=-me_mean&page=40"),
-            ("table, text filter 'variant 01'", anonymous, "/table/?text=variant+01"),
-            ("table, flat, reviewer (hidden too)", reviewer, "/table/"),
-            ("table, grouped, reviewer", reviewer, "/table/?group=dataset&group=bp"),
-            ("table, flat, 500 rows a page", anonymous, "/table/?size=500"),
-            ("export JSON (whole view)", anonymous, "/table/?format=json"),
-            ("export JSON, grouped", anonymous, "/table/?group=dataset&group=bp&format=json"),
-            ("export CSV (whole view)", anonymous, "/table/?format=csv"),
-            ("export LaTeX, grouped", anonymous, "/table/?group=dataset&group=bp&format=latex"),
-            ("export JSON, reviewer (10,000 rows)", reviewer, "/table/?format=json"),
-            ("compare page, choices only", anonymous, "/table/compare/laser/Bicocca_2009-02-25a/"),
-        ]
-        # Anonymous exports as a second visitor gets them: from the cache.
-        cached_views = [
-            ("export JSON, anonymous, cached", anonymous, "/table/?format=json"),
-            ("export CSV, anonymous, cached", anonymous, "/table/?format=csv"),
-        ]
+        made = _migrate_and_populate(args.bs)
+        results = _measure_views(made["reviewer"], args.runs)
         print()
-        print(
-            f"{'view':<40} {'median ms':>10} {'min ms':>8} {'SQL ms':>8} {'queries':>8} "
-            f"{'KiB':>8} {'peak MiB':>9}"
-        )
-        results = {}
-        for (label, client, url), cached in [
-            *((view, False) for view in views),
-            *((view, True) for view in cached_views),
-        ]:
-            figures = measure(client, url, args.runs, cached=cached)
-            results[label] = figures
-            print(
-                f"{label:<40} {figures['median_ms']:>10.1f} {figures['min_ms']:>8.1f} "
-                f"{figures['sql_ms']:>8.1f} {figures['queries']:>8d} {figures['kib']:>8.0f} "
-                f"{figures['peak_mib']:>9.1f}"
-            )
-        print()
-        for label in ("table, flat (50 rows, ATE ascending)", "table, grouped: BP within dataset"):
+        for label in TARGET_VIEWS:
             median = results[label]["median_ms"]
             verdict = "under" if median < TARGET_MS else "OVER"
             print(f"{label}: {median:.1f} ms median, {verdict} the {TARGET_MS:.0f} ms target")
@@ -343,6 +324,56 @@ def main() -> None:
             connections.close_all()
         database_drop()
         print(f"database {DATABASE} dropped")
+
+
+def _migrate_and_populate(bs: int) -> dict[str, int]:
+    """Migrate the benchmark's database and fill it with `bs` scored BSs, saying how long."""
+    from django.core.management import call_command
+    from django.db import connection
+
+    started = time.perf_counter()
+    call_command("migrate", verbosity=0)
+    migrated = time.perf_counter()
+    made = populate(bs)
+    populated = time.perf_counter()
+    print(
+        f"database {DATABASE}: migrated in {migrated - started:.1f} s; "
+        f"{made['bs']:,} scored BSs over {made['instances']} BP instances "
+        f"({made['hidden']} hidden, {made['rescoring']} being re-scored) "
+        f"bulk-created in {populated - migrated:.1f} s"
+    )
+    with connection.cursor() as cursor:
+        cursor.execute("SELECT version()")
+        print(cursor.fetchone()[0].split(",")[0])
+    return made
+
+
+def _measure_views(reviewer_pk: int, runs: int) -> dict[str, dict[str, float]]:
+    """Every view's figures by label, printed as a table as they come."""
+    from django.contrib.auth import get_user_model
+    from django.test import Client
+
+    reviewer = Client()
+    reviewer.force_login(get_user_model().objects.get(pk=reviewer_pk))
+    clients = {"anonymous": Client(), "reviewer": reviewer}
+    print()
+    print(
+        f"{'view':<40} {'median ms':>10} {'min ms':>8} {'SQL ms':>8} {'queries':>8} "
+        f"{'KiB':>8} {'peak MiB':>9}"
+    )
+    results = {}
+    for (label, who, url), cached in [
+        *((view, False) for view in VIEWS),
+        *((view, True) for view in CACHED_VIEWS),
+    ]:
+        figures = measure(clients[who], url, runs, cached=cached)
+        results[label] = figures
+        print(
+            f"{label:<40} {figures['median_ms']:>10.1f} {figures['min_ms']:>8.1f} "
+            f"{figures['sql_ms']:>8.1f} {figures['queries']:>8d} {figures['kib']:>8.0f} "
+            f"{figures['peak_mib']:>9.1f}"
+        )
+    return results
 
 
 def rescoring() -> None:
