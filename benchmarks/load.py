@@ -407,66 +407,15 @@ def main() -> int:
               f"{args.bs:,} generated BSs, {len(plan['submitters'])} submitter accounts")
         plan.update(think=args.think_range, poll=args.poll, resubmit=args.resubmit_range,
                     submission=str(ROOT / "examples" / "demo-submission"))
-        port = free_port()
-        url = f"http://{HOST}:{port}"
-        log = folder / "gunicorn.log"
-        gunicorn = processes.start("gunicorn", [
-            sys.executable, "-m", "gunicorn", "portal.wsgi:application", "--bind", f"{HOST}:{port}",
-            "--workers", str(args.gunicorn_workers), "--threads", str(args.threads),
-            "--worker-class", "gthread", "--timeout", "120", "--log-level", "warning",
-            # Idle connections stay open longer than a user thinks: closed at 2 s (the
-            # default), a request sent as the server closes is reset, which no browser or
-            # proxy in front would let a user see (they retry) but a load client counts.
-            "--keep-alive", "15",
-        ], env, log)
-        for number in range(2):
-            processes.start(f"worker {number}", [
-                sys.executable, "-m", "celery", "-A", "portal", "worker", "--concurrency", "1",
-                "--loglevel", "WARNING", "--without-gossip", "--without-mingle",
-                "-n", f"load{number}@%h",
-            ], env, folder / f"worker-{number}.log")
-        wait_for_http(f"{url}/table/", gunicorn, log)
-        print(f"gunicorn at {url}: {args.gunicorn_workers} workers × {args.threads} threads "
-              f"(gthread); 2 Celery workers (concurrency 1) on {REDIS}; {os.cpu_count()} CPUs")
-        print(f"think time {args.think_range[0]:g}–{args.think_range[1]:g} s, "
-              f"status polls every {args.poll:g} s, a submitter's next BS after "
-              f"{args.resubmit_range[0]:g}–{args.resubmit_range[1]:g} s")
+        url = start_servers(processes, args, env, folder)
         warm_up(url, plan, args.gunicorn_workers * args.threads)
-        all_errors = 0
         sessions = {name: process.pid for name, process in processes.started}
-        for users in args.user_counts:
-            before = cpu_seconds(list(sessions.values()))
-            busy_before, total_before = machine_busy()
-            client_before = resource.getrusage(resource.RUSAGE_CHILDREN)
-            result = run_locust(env=env, url=url, users=users, duration=args.duration,
-                                plan=plan, folder=folder)
-            client_after = resource.getrusage(resource.RUSAGE_CHILDREN)
-            busy_after, total_after = machine_busy()
-            after = cpu_seconds(list(sessions.values()))
-            all_errors += report(users, args.duration, result)
-            used = {name: after[pid] - before[pid] for name, pid in sessions.items()}
-            used["locust (the client)"] = (
-                client_after.ru_utime + client_after.ru_stime
-                - client_before.ru_utime - client_before.ru_stime
-            )
-            cpus = os.cpu_count() or 1
-            busy = busy_after - busy_before
-            ours = sum(used.values())
-            print("CPU seconds during the run: " + ", ".join(
-                f"{name} {seconds:.0f}" for name, seconds in used.items()
-            ) + f"; the machine {busy:.0f} of {(total_after - total_before):.0f} "
-                f"({cpus} CPUs): PostgreSQL, Redis and other processes "
-                f"{max(0.0, busy - ours):.0f}")
-        for name, process in processes.started:
-            if process.poll() is not None:
-                print(f"{name} exited during the run ({process.returncode})")
-        for log in sorted(folder.glob("*.log")):
-            lines = log.read_text(errors="replace").splitlines()
-            worrying = [line for line in lines if "Traceback" in line or "ERROR" in line
-                        or "CRITICAL" in line or "WORKER TIMEOUT" in line]
-            if worrying:  # the server's side of an error, before the folder goes
-                print(f"{log.name}: {len(worrying)} worrying lines; the last 30 lines:")
-                print("\n".join(lines[-30:]))
+        all_errors = sum(
+            timed_run(args, env=env, url=url, users=users, plan=plan, folder=folder,
+                      sessions=sessions)
+            for users in args.user_counts
+        )
+        report_servers(processes, folder)
         print(f"\nall runs: {all_errors} errors")
         return 0
     except KeyboardInterrupt:
@@ -484,6 +433,82 @@ def main() -> int:
         _redis_empty()
         shutil.rmtree(folder, ignore_errors=True)
         print(f"database {args.database} dropped; servers stopped")
+
+
+def start_servers(
+    processes: Processes, args: argparse.Namespace, env: dict[str, str], folder: Path
+) -> str:
+    """gunicorn and the 2 Celery workers, once gunicorn answers; returns the portal's URL."""
+    port = free_port()
+    url = f"http://{HOST}:{port}"
+    log = folder / "gunicorn.log"
+    gunicorn = processes.start("gunicorn", [
+        sys.executable, "-m", "gunicorn", "portal.wsgi:application", "--bind", f"{HOST}:{port}",
+        "--workers", str(args.gunicorn_workers), "--threads", str(args.threads),
+        "--worker-class", "gthread", "--timeout", "120", "--log-level", "warning",
+        # Idle connections stay open longer than a user thinks: closed at 2 s (the
+        # default), a request sent as the server closes is reset, which no browser or
+        # proxy in front would let a user see (they retry) but a load client counts.
+        "--keep-alive", "15",
+    ], env, log)
+    for number in range(2):
+        processes.start(f"worker {number}", [
+            sys.executable, "-m", "celery", "-A", "portal", "worker", "--concurrency", "1",
+            "--loglevel", "WARNING", "--without-gossip", "--without-mingle",
+            "-n", f"load{number}@%h",
+        ], env, folder / f"worker-{number}.log")
+    wait_for_http(f"{url}/table/", gunicorn, log)
+    print(f"gunicorn at {url}: {args.gunicorn_workers} workers × {args.threads} threads "
+          f"(gthread); 2 Celery workers (concurrency 1) on {REDIS}; {os.cpu_count()} CPUs")
+    print(f"think time {args.think_range[0]:g}–{args.think_range[1]:g} s, "
+          f"status polls every {args.poll:g} s, a submitter's next BS after "
+          f"{args.resubmit_range[0]:g}–{args.resubmit_range[1]:g} s")
+    return url
+
+
+def timed_run(
+    args: argparse.Namespace, *, env: dict[str, str], url: str, users: int, plan: dict,
+    folder: Path, sessions: dict[str, int],
+) -> int:
+    """One run of the scenario at `users`, its report and the CPU time each part took;
+    returns the number of errors."""
+    before = cpu_seconds(list(sessions.values()))
+    busy_before, total_before = machine_busy()
+    client_before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    result = run_locust(env=env, url=url, users=users, duration=args.duration,
+                        plan=plan, folder=folder)
+    client_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    busy_after, total_after = machine_busy()
+    after = cpu_seconds(list(sessions.values()))
+    errors = report(users, args.duration, result)
+    used = {name: after[pid] - before[pid] for name, pid in sessions.items()}
+    used["locust (the client)"] = (
+        client_after.ru_utime + client_after.ru_stime
+        - client_before.ru_utime - client_before.ru_stime
+    )
+    cpus = os.cpu_count() or 1
+    busy = busy_after - busy_before
+    ours = sum(used.values())
+    print("CPU seconds during the run: " + ", ".join(
+        f"{name} {seconds:.0f}" for name, seconds in used.items()
+    ) + f"; the machine {busy:.0f} of {(total_after - total_before):.0f} "
+        f"({cpus} CPUs): PostgreSQL, Redis and other processes "
+        f"{max(0.0, busy - ours):.0f}")
+    return errors
+
+
+def report_servers(processes: Processes, folder: Path) -> None:
+    """What went wrong on the servers' side: a process that exited, worrying log lines."""
+    for name, process in processes.started:
+        if process.poll() is not None:
+            print(f"{name} exited during the run ({process.returncode})")
+    for log in sorted(folder.glob("*.log")):
+        lines = log.read_text(errors="replace").splitlines()
+        worrying = [line for line in lines if "Traceback" in line or "ERROR" in line
+                    or "CRITICAL" in line or "WORKER TIMEOUT" in line]
+        if worrying:  # the server's side of an error, before the folder goes
+            print(f"{log.name}: {len(worrying)} worrying lines; the last 30 lines:")
+            print("\n".join(lines[-30:]))
 
 
 if __name__ == "__main__":
