@@ -121,7 +121,7 @@ def _download(page: Page, label: str) -> tuple[str, str]:
 
 
 # --------------------------------------------------------------------------------------------
-# The test
+# The test, step by step
 
 
 def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
@@ -130,6 +130,22 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     page.set_default_timeout(STEP_TIMEOUT_MS)
     page.set_viewport_size(VIEWPORT)  # the table's 17 columns fit: the screenshot shows SLE
     settings.MEDIA_ROOT = tmp_path / "media"
+    visible, by_dataset = _seed_the_demo()
+    titles = dict(visible.values_list("pk", "title"))
+    _open_the_table(page, live_server)
+    _group_by_dataset(page, by_dataset)
+    _sort_by_ate(page, by_dataset)
+    _sort_by_sle(page, visible, by_dataset, titles)
+    page.screenshot(path=str(artifacts / "score-table.png"), full_page=True)
+    matching, filtered, bps = _filter_by_text(page, visible)
+    url = _reload_keeps_the_view(page, filtered)
+    shown = [pk for _, ids in filtered for pk in ids]
+    _export_the_view(page, shown, titles, url, matching=matching, bps=bps)
+    _open_a_bs(page, shown[0], titles)
+
+
+def _seed_the_demo():
+    """The 9 scored, published demo BSs, and their ids by dataset key."""
     demo_benchmark_seed()
     demo_solutions_seed()
     visible = Submission.objects.filter(status=Status.SCORED, published=True)
@@ -138,16 +154,20 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     for pk, dataset in visible.order_by("pk").values_list("pk", "bp_instance__dataset__key"):
         by_dataset.setdefault(dataset, []).append(pk)
     assert sorted(by_dataset) == sorted(DEMO_DATASET_KEYS)
-    titles = dict(visible.values_list("pk", "title"))
+    return visible, by_dataset
 
-    # The table, as the navigation opens it: flat, ATE ascending by default.
+
+def _open_the_table(page: Page, live_server) -> None:
+    """The table, as the navigation opens it: flat, ATE ascending by default."""
     page.goto(live_server.url + "/")
     page.get_by_role("link", name="Score table", exact=True).click()
     expect(page).to_have_url(re.compile(re.escape(reverse("scoring:table")) + "$"))
     expect(page.locator("tr[id^=bs-]")).to_have_count(9)
     expect(page.locator("details.group")).to_have_count(0)
 
-    # 1. Group by dataset through the form: one group per dataset, in key order, its count.
+
+def _group_by_dataset(page: Page, by_dataset: dict[str, list[int]]) -> None:
+    """1. Group by dataset through the form: one group per dataset, in key order, its count."""
     page.get_by_label("Group by").select_option("dataset")
     _apply(page)
     assert _params(page.url).get("group") == ["dataset"]
@@ -163,7 +183,9 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     for key, (_, ids) in zip(sorted(by_dataset), view, strict=True):
         assert ids == _expected_order(by_dataset[key], "ate", descending=False), key
 
-    # 2. Sort by clicking the ATE header: descending, then ascending again.
+
+def _sort_by_ate(page: Page, by_dataset: dict[str, list[int]]) -> None:
+    """2. Sort by clicking the ATE header: descending, then ascending again."""
     _click_header(page, "ATE mean", "-ate_mean")
     assert _params(page.url).get("group") == ["dataset"]  # the header keeps the grouping
     for key, (_, ids) in zip(sorted(by_dataset), _view(page), strict=True):
@@ -174,7 +196,11 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     for key, (_, ids) in zip(sorted(by_dataset), _view(page), strict=True):
         assert ids == _expected_order(by_dataset[key], "ate", descending=False), key
 
-    # 3. Sort by SLE: the campus dataset has none ("—", "not computed").
+
+def _sort_by_sle(
+    page: Page, visible, by_dataset: dict[str, list[int]], titles: dict[int, str]
+) -> None:
+    """3. Sort by SLE: the campus dataset has none ("—", "not computed")."""
     _click_header(page, "SLE mean", "sle_mean")
     campus = by_dataset[CAMPUS]
     assert all(_figure(pk, "sle") is None for pk in campus)
@@ -203,9 +229,12 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
             assert ids == _expected_order(by_bp[bp], "sle", descending=descending), bp
             missing = [pk for pk in ids if pk in campus]
             assert missing and ids[-len(missing) :] == missing  # the campus rows are last
-    page.screenshot(path=str(artifacts / "score-table.png"), full_page=True)
 
-    # 4. Filter by a text through the form: only titles or authors holding it remain.
+
+def _filter_by_text(
+    page: Page, visible
+) -> tuple[set[int], list[tuple[str, list[int]]], Counter[str]]:
+    """4. Filter by a text through the form: only titles or authors holding it remain."""
     page.get_by_label("Title or authors").fill(TEXT)
     _apply(page)
     matching = {
@@ -227,8 +256,11 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     for _, ids in filtered:
         assert ids == _expected_order(ids, "sle", descending=True)
     expect(page.locator("main")).to_contain_text(f"{len(matching)} BSs in this view")
+    return matching, filtered, bps
 
-    # 5. The URL holds the whole state; reloading it gives the same view, form included.
+
+def _reload_keeps_the_view(page: Page, filtered: list[tuple[str, list[int]]]) -> str:
+    """5. The URL holds the whole state; reloading it gives the same view, form included."""
     state = _params(page.url)
     assert {k: v for k, v in state.items() if k != "size"} == {
         "group": ["bp"],
@@ -247,8 +279,19 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
     fresh.goto(url)
     assert _view(fresh) == filtered
     fresh.close()
+    return url
 
-    # 6. Export: the CSV and JSON links download the view's rows, in its order.
+
+def _export_the_view(
+    page: Page,
+    shown: list[int],
+    titles: dict[int, str],
+    url: str,
+    *,
+    matching: set[int],
+    bps: Counter[str],
+) -> None:
+    """6. Export: the CSV and JSON links download the view's rows, in its order."""
     name, text = _download(page, "CSV")
     assert name == "rawseeds-score-table.csv"
     records = list(csv.DictReader(io.StringIO(text)))
@@ -279,8 +322,9 @@ def test_group_sort_filter_export_and_open_a_bs_from_the_score_table(
         assert row["ate_mean"] == pytest.approx(_figure(row["submission_id"], "ate"))
     assert page.url == url  # a download does not navigate
 
-    # 7. Open a BS from its title in the table.
-    first = shown[0]
+
+def _open_a_bs(page: Page, first: int, titles: dict[int, str]) -> None:
+    """7. Open a BS from its title in the table."""
     page.locator(f"tr#bs-{first} td.title a").click()
     expect(page).to_have_url(re.compile(re.escape(reverse("submissions:detail", args=[first]))))
     # A first view draws every plot of the BS (cached after): slow on a loaded 2-core machine.
