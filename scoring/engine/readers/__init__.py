@@ -8,9 +8,9 @@ floats. Anything else is refused with a `FormatError` naming the file, the line 
 Parsing runs in numpy's C reader; the line-by-line Python scan only runs once a file is known
 to be bad, to say exactly where.
 
-`layouts` (formats and their columns), `table` (the shared grammar), `formats` (one reader
-a format), `detect` (formats told by content), `blocks` (a large trajectory checked a block
-at a time).
+`layouts` (formats and their columns), `text` (bytes to text, and a line's tokens), `table`
+(the shared grammar), `formats` (one reader a format), `detect` (formats told by content),
+`blocks` (a large trajectory checked a block at a time).
 """
 
 from scoring.engine.readers.blocks import (
