@@ -1,6 +1,15 @@
-"""What is benchmarked: locations, datasets, the 7 BPs of D4.1, and BP instances.
+"""What is benchmarked: locations, datasets, the BPs of D4.1, and BP instances.
 
 The session name is a dataset's key everywhere (URLs, API, manifests): `Bicocca_2009-02-25b`.
+
+A multi-robot dataset (D4.1, "Further BPs") is a `Dataset` row too, marked `multirobot`, so
+that BP instances, the table's grouping by dataset and location, the catalog pages and the API
+treat it as any dataset. Its components are `DatasetComponent` rows: single-robot datasets of
+its location, each with its time shift on the common timeline and its sensing range; the
+parameters and the latest verdict of D4.1's consistency check are on the dataset itself
+(docs/consistency.md). It holds no ground truth of its own: its poseGT is the components'
+current poseGT shifted onto the common timeline, built when read
+(`groundtruth.selectors.multirobot_ground_truth`), so an amended component is seen at once.
 """
 
 from __future__ import annotations
@@ -91,6 +100,14 @@ class Location(models.Model):
         return reverse("catalog:location", args=[self.key])
 
 
+class ConsistencyVerdict(models.TextChoices):
+    CONSISTENT = "consistent", "consistent"
+    INCONSISTENT = "inconsistent", "inconsistent"
+    # The latest check could not run (a component's poseGT is missing or too large): the
+    # reason is in `consistency_note`.
+    UNCHECKED = "unchecked", "not checked"
+
+
 class Dataset(models.Model):
     """One data-collection session at a location."""
 
@@ -106,6 +123,21 @@ class Dataset(models.Model):
         default=list, help_text="The poseGT sources this dataset has (PoseSource values)."
     )
     synthetic = models.BooleanField(default=False)
+    multirobot = models.BooleanField(
+        default=False, help_text="Made of time-shifted component datasets (D4.1, multi-robot)."
+    )
+    # D4.1's consistency check of a multi-robot dataset: its parameters, and the verdict of
+    # the latest check (at creation, then whenever a component's poseGT is amended).
+    consistency_window_s = models.FloatField(null=True, blank=True)
+    consistency_cell_m = models.FloatField(null=True, blank=True)
+    consistency_verdict = models.CharField(
+        max_length=12, choices=ConsistencyVerdict.choices, blank=True
+    )
+    consistency_checked_at = models.DateTimeField(null=True, blank=True)
+    consistency_conflicts = models.PositiveIntegerField(null=True, blank=True)
+    consistency_note = models.CharField(
+        max_length=500, blank=True, help_text="Why the latest check could not run, if it could not."
+    )
 
     class Meta:
         ordering = ["key"]
@@ -130,8 +162,42 @@ class Dataset(models.Model):
         return None
 
 
+class DatasetComponent(models.Model):
+    """One component dataset of a multi-robot dataset, in its place on the common timeline.
+
+    `shift_s`: where its first pose falls on the common timeline (0 for all: the components
+    start together, as D4.1 takes them; scoring.engine.consistency). `range_m`: how far its
+    sensors would show another robot. The same dataset may be a component twice (shifted).
+    """
+
+    multirobot = models.ForeignKey(Dataset, on_delete=models.CASCADE, related_name="components")
+    dataset = models.ForeignKey(Dataset, on_delete=models.PROTECT, related_name="memberships")
+    order = models.PositiveSmallIntegerField(help_text="1, 2, ...: the robot's number.")
+    shift_s = models.FloatField(default=0.0)
+    range_m = models.FloatField()
+
+    class Meta:
+        ordering = ["multirobot", "order"]
+        constraints = [
+            models.UniqueConstraint(fields=["multirobot", "order"], name="one_component_order"),
+            models.CheckConstraint(
+                condition=~models.Q(multirobot=models.F("dataset")),
+                name="component_is_another_dataset",
+            ),
+        ]
+
+    def __str__(self) -> str:
+        return f"{self.name} of {self.multirobot_id and self.multirobot.key}"
+
+    @property
+    def name(self) -> str:
+        """What the check, its chart and its conflicts call this component."""
+        return f"R{self.order} {self.dataset.key}"
+
+
 class BenchmarkProblem(models.Model):
-    """One of the 7 SLAM BPs of D4.1, with its sensor streams and measures."""
+    """A BP of D4.1 (the 7 SLAM BPs, multi-robot SLAM and mapping), with its sensor streams
+    and measures. A multi-robot BP has instances on multi-robot datasets only."""
 
     key = models.SlugField(max_length=40, unique=True)
     name = models.CharField(max_length=100)
@@ -143,6 +209,7 @@ class BenchmarkProblem(models.Model):
     mandatory_measures = models.JSONField(default=list)
     recommended_measures = models.JSONField(default=list)
     order = models.PositiveSmallIntegerField(default=0)
+    multirobot = models.BooleanField(default=False, help_text="Solved on multi-robot datasets.")
 
     class Meta:
         ordering = ["order", "key"]

@@ -101,3 +101,36 @@ BENCHMARK_PROBLEMS = [
         "complex sensor suites.",
     ),
 ]
+
+# The multi-robot BPs of D4.1 ("Further BPs"): cooperative SLAM and mapping on a multi-robot
+# dataset (component datasets of one location, shifted in time so that the explorations
+# appear simultaneous). Their instances are made with each multi-robot dataset, never for a
+# session. Kept apart from BENCHMARK_PROBLEMS, which migration 0002 reads to make an instance
+# of every BP on every session.
+MULTIROBOT_BENCHMARK_PROBLEMS = [
+    # key, name, mandatory measures, recommended measures, description
+    (
+        "multirobot-slam",
+        "Multi-robot SLAM",
+        ["ate", "rec"],
+        ["me", "sle", "rpe"],
+        "Cooperative SLAM: several robots explore one location at the same time, each with its "
+        "own sensor streams, online. A multi-robot dataset is made of component datasets of "
+        "one location, shifted in time so that the explorations appear simultaneous and "
+        "checked against D4.1's condition (no robot passes a region another robot observes at "
+        "an overlapping time). A BS gives one trajectory per component and one merged map. "
+        "Mandatory: ATE (per robot and pooled) and REC; recommended: ME of the merged map, SLE "
+        "and RPE.",
+    ),
+    (
+        "multirobot-mapping",
+        "Multi-robot mapping",
+        ["me"],
+        ["ate", "rpe", "sle", "rec"],
+        "Cooperative mapping: the same multi-robot datasets as multi-robot SLAM, without the "
+        "requirement of online execution (the whole of every robot's sensor data may be used). "
+        "The merged map is the product: ME against the location's mappingGT is mandatory "
+        "where the location has a corner list, and ATE (per robot and pooled) where it has "
+        "none; the others, and REC, are recommended.",
+    ),
+]

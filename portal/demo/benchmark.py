@@ -88,7 +88,7 @@ def demo_benchmark_seed(*, stdout: TextIO | None = None) -> DemoBenchmark:
         _dataset_files(dataset_spec.key)
     with transaction.atomic():
         streams = {stream.key: stream for stream in SensorStream.objects.all()}
-        bps = list(BenchmarkProblem.objects.all())
+        bps = list(BenchmarkProblem.objects.filter(multirobot=False))  # sessions only
         missing = {key for key, *_ in rawseeds.SENSOR_STREAMS} - set(streams)
         if missing or len(bps) < len(rawseeds.BENCHMARK_PROBLEMS):
             raise DemoError(

@@ -19,14 +19,20 @@ SESSIONS = {
     ],
 }
 BP_KEYS = ["laser", "monocular", "stereo", "trinocular", "omnidirectional", "sonar", "multisensor"]
+MULTIROBOT_BP_KEYS = ["multirobot-slam", "multirobot-mapping"]
 
 
 def test_the_rawseeds_catalog_is_loaded_by_migration():
     assert set(Location.objects.values_list("key", flat=True)) == {"bicocca", "bovisa"}
     expected = {f"{loc.capitalize()}_{day}" for loc, days in SESSIONS.items() for day in days}
     assert set(Dataset.objects.values_list("key", flat=True)) == expected
-    assert list(BenchmarkProblem.objects.values_list("key", flat=True)) == BP_KEYS
+    assert list(BenchmarkProblem.objects.values_list("key", flat=True)) == [
+        *BP_KEYS,
+        *MULTIROBOT_BP_KEYS,
+    ]
+    # The multi-robot BPs have instances on multi-robot datasets only, none of which exists.
     assert BPInstance.objects.count() == 7 * 11  # "more than 60 instances"
+    assert not BPInstance.objects.filter(bp__multirobot=True).exists()
     for dataset in Dataset.objects.select_related("location"):
         assert dataset.location.key == dataset.key.split("_")[0].lower()
 
@@ -47,10 +53,25 @@ def test_environments_sources_and_streams():
 def test_bps_name_their_streams_and_measures():
     laser = BenchmarkProblem.objects.get(key="laser")
     assert set(laser.sensor_streams.values_list("key", flat=True)) == {"laser", "imu", "odometry"}
-    for bp in BenchmarkProblem.objects.all():
+    for bp in BenchmarkProblem.objects.filter(multirobot=False):
         assert bp.mandatory_measures == ["ate", "rec"]
         assert set(bp.recommended_measures) == {"me", "sle", "rpe"}
     assert BenchmarkProblem.objects.get(key="multisensor").any_two_streams
+
+
+def test_the_multirobot_bps_say_their_measures_on_their_page(client):
+    slam = BenchmarkProblem.objects.get(key="multirobot-slam")
+    mapping = BenchmarkProblem.objects.get(key="multirobot-mapping")
+    assert slam.multirobot and mapping.multirobot
+    assert slam.mandatory_measures == ["ate", "rec"]
+    assert set(slam.recommended_measures) == {"me", "sle", "rpe"}
+    # ME where the location has a corner list, else ATE (the description says it).
+    assert mapping.mandatory_measures == ["me"]
+    assert set(mapping.recommended_measures) == {"ate", "rpe", "sle", "rec"}
+    page = client.get(reverse("catalog:bp", args=["multirobot-mapping"])).content.decode()
+    assert "Multi-robot mapping" in page
+    assert "ATE (per robot and pooled) where it has none" in page
+    assert "online" in client.get(reverse("catalog:bp", args=["multirobot-slam"])).content.decode()
 
 
 def test_instances_are_listed_per_bp_and_per_dataset(client, django_assert_max_num_queries):
