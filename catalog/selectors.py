@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from django.db.models import Count, Prefetch, QuerySet
 
-from catalog.models import BenchmarkProblem, BPInstance, Dataset, Location
+from catalog.models import BenchmarkProblem, BPInstance, Dataset, DatasetComponent, Location
 
 
 def catalog_overview() -> dict[str, object]:
@@ -30,7 +30,13 @@ def bp_instances(bp: BenchmarkProblem) -> QuerySet[BPInstance]:
 
 
 def dataset_list() -> QuerySet[Dataset]:
-    return Dataset.objects.select_related("location").prefetch_related("sensor_streams")
+    return Dataset.objects.select_related("location").prefetch_related(
+        "sensor_streams",
+        Prefetch(
+            "components",
+            queryset=DatasetComponent.objects.select_related("dataset").order_by("order"),
+        ),
+    )
 
 
 def dataset_instances(dataset: Dataset) -> QuerySet[BPInstance]:
@@ -39,3 +45,19 @@ def dataset_instances(dataset: Dataset) -> QuerySet[BPInstance]:
 
 def location_datasets(location: Location) -> QuerySet[Dataset]:
     return location.datasets.prefetch_related(Prefetch("sensor_streams")).order_by("key")
+
+
+def multirobot_datasets() -> QuerySet[Dataset]:
+    """The multi-robot datasets with their components, newest verdicts as stored."""
+    return (
+        Dataset.objects.filter(multirobot=True)
+        .select_related("location")
+        .prefetch_related(
+            Prefetch("components", queryset=DatasetComponent.objects.select_related("dataset"))
+        )
+        .order_by("key")
+    )
+
+
+def dataset_components(dataset: Dataset) -> QuerySet[DatasetComponent]:
+    return dataset.components.select_related("dataset").order_by("order")

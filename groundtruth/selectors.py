@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
 from django.db.models import Count, Max, QuerySet
 
-from catalog.models import POSE_SOURCE_PRIORITY, Dataset, Location
+from catalog.models import POSE_SOURCE_PRIORITY, Dataset, DatasetComponent, Location
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import Parsed, parse
 from portal.stored import stored_bytes
+from scoring.engine.data import Trajectory
 from scoring.engine.timespan import PoseCover, Span
 
 # How messages name a poseGT source (PoseSource's labels are sentences).
@@ -92,3 +97,67 @@ def dataset_time_span(dataset: Dataset) -> Span | None:
 def location_has_corners(location: Location) -> bool:
     series = GroundTruthSeries.objects.filter(location=location, kind=GroundTruthKind.CORNERS)
     return GroundTruthVersion.objects.filter(series__in=series).exists()
+
+
+def headline_pose_version(dataset: Dataset) -> GroundTruthVersion | None:
+    """The current version of the dataset's headline poseGT: the first source of
+    POSE_SOURCE_PRIORITY the dataset has and holds a version of, as
+    `scoring.material.GroundTruth` chooses the source of the mandatory ATE."""
+    series = {
+        s.source: s
+        for s in GroundTruthSeries.objects.filter(dataset=dataset, kind=GroundTruthKind.POSE)
+    }
+    for source in POSE_SOURCE_PRIORITY:
+        if source.value in dataset.pose_sources and source.value in series:
+            version = series_current_version(series[source.value])
+            if version is not None:
+                return version
+    return None
+
+
+def multirobot_components(dataset: Dataset) -> QuerySet[DatasetComponent]:
+    return dataset.components.select_related("dataset__location").order_by("order")
+
+
+@dataclass(frozen=True, eq=False)
+class ShiftedPose:
+    """One component's poseGT on the multi-robot dataset's common timeline.
+
+    `offset_s` is what was added to the component's Unix times (the check's `offsets_s`):
+    its first pose lands at its start on the common timeline, `start_s` (the shift less the
+    smallest shift of the dataset). `version` is the component's current headline poseGT.
+    """
+
+    component: DatasetComponent
+    version: GroundTruthVersion
+    start_s: float
+    offset_s: float
+    trajectory: Trajectory
+
+
+def multirobot_ground_truth(dataset: Dataset) -> list[ShiftedPose] | None:
+    """The poseGT of a multi-robot dataset: each component's current headline poseGT with its
+    times moved onto the common timeline (seconds from the earliest shifted start), in the
+    components' order. Built from the current versions whenever it is read, never stored, so
+    an amendment of a component is seen at once. None while a component has no poseGT.
+    """
+    components: Sequence[DatasetComponent] = list(multirobot_components(dataset))
+    versions = [headline_pose_version(component.dataset) for component in components]
+    if not components or any(version is None for version in versions):
+        return None
+    lowest = min(component.shift_s for component in components)
+    shifted = []
+    for component, version in zip(components, versions, strict=True):
+        trajectory = version_parse(version)
+        start = component.shift_s - lowest
+        offset = start - float(np.min(trajectory.t))
+        shifted.append(
+            ShiftedPose(
+                component=component,
+                version=version,
+                start_s=start,
+                offset_s=offset,
+                trajectory=replace(trajectory, t=trajectory.t + offset),
+            )
+        )
+    return shifted

@@ -6,6 +6,7 @@ app_name = "groundtruth"
 urlpatterns = [
     path("", views.series_index, name="index"),
     path("new/", views.series_create, name="create"),
+    path("multirobot/", views.multirobot, name="multirobot"),
     path("<int:pk>/", views.series_detail, name="series"),
     path("<int:pk>/amend/", views.series_amend, name="amend"),
     path("<int:pk>/v<int:number>/", views.version_detail, name="version"),

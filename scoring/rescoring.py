@@ -47,7 +47,8 @@ def affected_submissions(version: GroundTruthVersion) -> QuerySet[Submission]:
     """Scored BSs whose measures depend on the series of `version`.
 
     Corners: ME, and RTs fitted to the corners (hence ATE, RPE, SLE). poseGT and relations:
-    ATE, RPE and fitted RTs of the dataset's BSs, and SLE runs localized in the dataset.
+    ATE, RPE and fitted RTs of the dataset's BSs and of the multi-robot datasets it is a
+    component of, and SLE runs localized in the dataset.
     Kidnap timestamps: SLE (its share of expected runs) of the location's BSs.
     """
     series = version.series
@@ -60,8 +61,11 @@ def affected_submissions(version: GroundTruthVersion) -> QuerySet[Submission]:
             localization_runs__isnull=False,
             bp_instance__dataset__location=series.dataset.location_id,
         ).distinct()
+    # A multi-robot dataset's ground truth is its components' (catalog.DatasetComponent).
     return scored.filter(
-        Q(bp_instance__dataset=series.dataset) | Q(localization_runs__dataset=series.dataset)
+        Q(bp_instance__dataset=series.dataset)
+        | Q(localization_runs__dataset=series.dataset)
+        | Q(bp_instance__dataset__components__dataset=series.dataset)
     ).distinct()
 
 
