@@ -77,6 +77,30 @@ class BPDetailSerializer(BPSerializer):
         return InstanceSerializer(selectors.bp_instances(bp).select_related("bp"), many=True).data
 
 
+class ComponentSerializer(serializers.Serializer):
+    order = serializers.IntegerField(help_text="The robot's number: 1, 2, ...")
+    dataset = serializers.CharField(source="dataset.key", help_text="The component dataset.")
+    shift_s = serializers.FloatField(
+        help_text="Where its first pose falls on the common timeline, seconds (0 for all: "
+        "the components start together)."
+    )
+    range_m = serializers.FloatField(help_text="Its sensing range in the check, metres.")
+
+
+class ConsistencySerializer(serializers.Serializer):
+    verdict = serializers.ChoiceField(
+        choices=["consistent", "inconsistent", "unchecked"],
+        source="consistency_verdict",
+        help_text="The latest check of D4.1's condition (at creation, then at each amendment "
+        "of a component's poseGT); unchecked: it could not run (see note).",
+    )
+    checked_at = serializers.DateTimeField(source="consistency_checked_at", allow_null=True)
+    conflicts = serializers.IntegerField(source="consistency_conflicts", allow_null=True)
+    window_s = serializers.FloatField(source="consistency_window_s", allow_null=True)
+    cell_m = serializers.FloatField(source="consistency_cell_m", allow_null=True)
+    note = serializers.CharField(source="consistency_note")
+
+
 class DatasetSerializer(serializers.ModelSerializer):
     location = LocationRefSerializer()
     sensor_streams = _Keys(help_text="The dataset's sensor streams (keys).")
@@ -84,6 +108,13 @@ class DatasetSerializer(serializers.ModelSerializer):
     headline_source = serializers.CharField(
         allow_null=True, help_text="The poseGT source the headline scores use."
     )
+    multirobot = serializers.BooleanField(
+        help_text="A multi-robot dataset: its components, time-shifted (D4.1)."
+    )
+    components = ComponentSerializer(
+        many=True, help_text="A multi-robot dataset's components in order; empty otherwise."
+    )
+    consistency = serializers.SerializerMethodField()
 
     class Meta:
         model = Dataset
@@ -97,7 +128,15 @@ class DatasetSerializer(serializers.ModelSerializer):
             "pose_sources",
             "headline_source",
             "synthetic",
+            "multirobot",
+            "components",
+            "consistency",
         )
+
+    @extend_schema_field(ConsistencySerializer(allow_null=True))
+    def get_consistency(self, dataset: Dataset) -> dict[str, object] | None:
+        """A multi-robot dataset's latest verdict of D4.1's check; null for a session."""
+        return ConsistencySerializer(dataset).data if dataset.multirobot else None
 
 
 class SeriesRefSerializer(serializers.Serializer):

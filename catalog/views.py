@@ -40,6 +40,7 @@ def dataset_detail(request: HttpRequest, key: str) -> HttpResponse:
         "catalog/dataset_detail.html",
         {
             "dataset": dataset,
+            "components": selectors.dataset_components(dataset) if dataset.multirobot else [],
             "instances": selectors.dataset_instances(dataset),
             "series": series_list(dataset=dataset),
             "create_kinds": DATASET_KINDS,

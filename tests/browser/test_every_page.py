@@ -294,6 +294,7 @@ def _visits(world: World) -> dict[str, list[Visit]]:
             Visit("home", reverse("home")),
             Visit("ground-truth", reverse("groundtruth:index")),
             Visit("ground-truth-series", reverse("groundtruth:series", args=[world.corners])),
+            Visit("multirobot", reverse("groundtruth:multirobot")),
             Visit("bs-hidden", bs["hidden"].get_absolute_url()),
             Visit("rescoring", world.rescoring_url),
             Visit("table", reverse("scoring:table"), fits=True),

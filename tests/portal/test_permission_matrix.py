@@ -103,6 +103,15 @@ def _file(name, content):
     return SimpleUploadedFile(name, content)
 
 
+def _multirobot_body(action):
+    rows = {}
+    for i, (key, shift) in enumerate(((OFFICE, 0), ("DemoOffice_2026-01-05b", 1000))):
+        rows |= {f"components-{i}-dataset": key, f"components-{i}-shift_s": shift,
+                 f"components-{i}-range_m": 30}
+    return {"key": "DemoOffice_multi", "window_s": 10, "cell_m": 1, "action": action,
+            "components-TOTAL_FORMS": 2, "components-INITIAL_FORMS": 0, **rows}
+
+
 MATRIX: list[Entry] = [
     Entry("home", lambda w: "/", "GET", every(200)),
     Entry("home", lambda w: "/", "HEAD", every(200)),
@@ -146,6 +155,19 @@ MATRIX: list[Entry] = [
           {**signed_in(403), "staff": 302},
           lambda w: {"location": "demo-office", "kind": "corners", "justification": "moved",
                      "file": _file("corners.txt", w.moved_corners)}),
+    # Multi-robot datasets: curators build, check and save them; nobody else may look.
+    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "GET",
+          {**signed_in(403), "staff": 200}),
+    # An empty form: its errors for staff.
+    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "POST",
+          {**signed_in(403), "staff": 400}),
+    # The two office sessions, the second after the first: checked (200), then saved (302).
+    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "POST",
+          {**signed_in(403), "staff": 200}, lambda w: _multirobot_body("check")),
+    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "POST",
+          {**signed_in(403), "staff": 302}, lambda w: _multirobot_body("save")),
+    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "PUT",
+          signed_in(405)),
     Entry("groundtruth:series", lambda w: f"/ground-truth/{w.version.series_id}/", "GET",
           every(200)),
     Entry("groundtruth:amend", lambda w: f"/ground-truth/{w.version.series_id}/amend/", "POST",
