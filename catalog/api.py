@@ -221,7 +221,11 @@ class DatasetDetailSerializer(DatasetSerializer):
 class BPListView(ApiView):
     permission_classes = (AllowAny,)
 
-    @extend_schema(tags=[TAG], summary="The 7 BPs of D4.1", responses=BPSerializer(many=True))
+    @extend_schema(
+        tags=[TAG],
+        summary="The BPs of D4.1: the 7 SLAM BPs and the 2 multi-robot BPs",
+        responses=BPSerializer(many=True),
+    )
     def get(self, request: Request) -> Response:
         bps = selectors.bp_list().order_by("order", "key")  # an annotation drops Meta.ordering
         return Response(BPSerializer(bps, many=True).data)

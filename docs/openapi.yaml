@@ -271,7 +271,7 @@ paths:
   /api/v1/bps/:
     get:
       operationId: bps_list
-      summary: The 7 BPs of D4.1
+      summary: 'The BPs of D4.1: the 7 SLAM BPs and the 2 multi-robot BPs'
       tags:
       - catalog
       security:
@@ -2865,6 +2865,65 @@ components:
     BlankEnum:
       enum:
       - ''
+    Component:
+      type: object
+      properties:
+        order:
+          type: integer
+          description: 'The robot''s number: 1, 2, ...'
+        dataset:
+          type: string
+          description: The component dataset.
+        shift_s:
+          type: number
+          format: double
+          description: 'Where its first pose falls on the common timeline, seconds
+            (0 for all: the components start together).'
+        range_m:
+          type: number
+          format: double
+          description: Its sensing range in the check, metres.
+      required:
+      - dataset
+      - order
+      - range_m
+      - shift_s
+    Consistency:
+      type: object
+      properties:
+        verdict:
+          allOf:
+          - $ref: '#/components/schemas/VerdictEnum'
+          description: |-
+            The latest check of D4.1's condition (at creation, then at each amendment of a component's poseGT); unchecked: it could not run (see note).
+
+            * `consistent` - consistent
+            * `inconsistent` - inconsistent
+            * `unchecked` - unchecked
+        checked_at:
+          type: string
+          format: date-time
+          nullable: true
+        conflicts:
+          type: integer
+          nullable: true
+        window_s:
+          type: number
+          format: double
+          nullable: true
+        cell_m:
+          type: number
+          format: double
+          nullable: true
+        note:
+          type: string
+      required:
+      - cell_m
+      - checked_at
+      - conflicts
+      - note
+      - verdict
+      - window_s
     Contact:
       type: object
       properties:
@@ -2928,11 +2987,27 @@ components:
           description: The poseGT source the headline scores use.
         synthetic:
           type: boolean
+        multirobot:
+          type: boolean
+          description: 'A multi-robot dataset: its components, time-shifted (D4.1).'
+        components:
+          type: array
+          items:
+            $ref: '#/components/schemas/Component'
+          description: A multi-robot dataset's components in order; empty otherwise.
+        consistency:
+          allOf:
+          - $ref: '#/components/schemas/Consistency'
+          nullable: true
+          readOnly: true
       required:
+      - components
+      - consistency
       - environment
       - headline_source
       - key
       - location
+      - multirobot
       - pose_sources
       - sensor_streams
     DatasetDetail:
@@ -2968,6 +3043,19 @@ components:
           description: The poseGT source the headline scores use.
         synthetic:
           type: boolean
+        multirobot:
+          type: boolean
+          description: 'A multi-robot dataset: its components, time-shifted (D4.1).'
+        components:
+          type: array
+          items:
+            $ref: '#/components/schemas/Component'
+          description: A multi-robot dataset's components in order; empty otherwise.
+        consistency:
+          allOf:
+          - $ref: '#/components/schemas/Consistency'
+          nullable: true
+          readOnly: true
         instances:
           type: array
           items:
@@ -2984,12 +3072,15 @@ components:
           nullable: true
           readOnly: true
       required:
+      - components
+      - consistency
       - environment
       - ground_truth
       - headline_source
       - instances
       - key
       - location
+      - multirobot
       - pose_sources
       - sensor_streams
       - time_span
@@ -4648,6 +4739,16 @@ components:
       required:
       - default
       - rec
+    VerdictEnum:
+      enum:
+      - consistent
+      - inconsistent
+      - unchecked
+      type: string
+      description: |-
+        * `consistent` - consistent
+        * `inconsistent` - inconsistent
+        * `unchecked` - unchecked
     Version:
       type: object
       properties:

@@ -8,9 +8,10 @@ docs/consistency.md); here are its inputs, its bounds and what is stored of it.
 
 Bounds (docs/reliability.md, "Multi-robot consistency check"): the check runs in the curator's
 request and in the transaction that stores a component's amendment, so its input is capped at
-MAX_COMPONENTS components of at most MAX_POSES poses each (two one-hour components at 50 Hz,
-the largest real input, are 180,000 poses each: about 0.15 s for the check, 0.35 s for the
-shift search, on top of reading the files).
+MAX_COMPONENTS components of at most MAX_POSES poses each and MAX_TOTAL_POSES in all (two
+one-hour components at 50 Hz, the largest real input, are 180,000 poses each: about 2.9 s to
+read their files, 0.12 s for the check, 0.3 s for the shift search; `benchmarks/multirobot.py`).
+The sizes are read from the versions' stored summaries, before any file is read.
 """
 
 from __future__ import annotations
@@ -50,6 +51,8 @@ from scoring.engine.errors import MeasureError
 MIN_COMPONENTS = 2
 MAX_COMPONENTS = 8
 MAX_POSES = 200_000
+# All components together: two one-hour components at 50 Hz, whatever their number.
+MAX_TOTAL_POSES = 400_000
 # The largest window and the smallest cell a curator may ask for: beyond them the grid and
 # the time join grow without telling anything more (a window of 10 minutes is a session's
 # third; a cell of 10 cm is below the poseGT's own accuracy).
@@ -145,13 +148,17 @@ def _components_location(specs: Sequence[ComponentSpec]) -> Location:
     return next(iter(locations.values()))
 
 
+def _poses(version: GroundTruthVersion) -> int:
+    return int((version.summary or {}).get("poses", version.rows))
+
+
 def _component_version(order: int, dataset: Dataset) -> GroundTruthVersion:
     version = headline_pose_version(dataset)
     if version is None:
         raise MultiRobotError(
             f"component {order}: {dataset.key} has no poseGT yet, which the check reads"
         )
-    poses = int((version.summary or {}).get("poses", version.rows))
+    poses = _poses(version)
     if poses > MAX_POSES:
         raise MultiRobotError(
             f"component {order}: the poseGT of {dataset.key} holds {poses} poses, above the "
@@ -174,6 +181,12 @@ def multirobot_check(
     versions = tuple(
         _component_version(order, spec.dataset) for order, spec in enumerate(specs, start=1)
     )
+    total = sum(_poses(version) for version in versions)
+    if total > MAX_TOTAL_POSES:
+        raise MultiRobotError(
+            f"the components' poseGTs hold {total} poses in all, above the check's limit of "
+            f"{MAX_TOTAL_POSES}"
+        )
     engine_components = tuple(
         Component(
             name=component_name(order, spec.dataset),

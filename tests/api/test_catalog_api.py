@@ -19,7 +19,7 @@ def test_every_role_reads_the_same_catalog(clients, seeded, role):
     assert [bp["key"] for bp in bps.json()] == list(
         BenchmarkProblem.objects.values_list("key", flat=True)
     )
-    assert len(bps.json()) == 7
+    assert len(bps.json()) == 9  # the 7 SLAM BPs and the 2 multi-robot BPs
     datasets = client.get("/api/v1/datasets/")
     assert {d["key"] for d in datasets.json()} == set(Dataset.objects.values_list("key", flat=True))
     instances = client.get("/api/v1/instances/")

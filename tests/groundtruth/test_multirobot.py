@@ -148,6 +148,20 @@ def test_what_else_is_refused(bicocca_pair):
     assert not Dataset.objects.filter(multirobot=True).exists()
 
 
+def test_the_check_refuses_more_poses_than_its_bound_before_reading_a_file(
+    bicocca_pair, monkeypatch
+):
+    first, second = bicocca_pair
+    two = [ComponentSpec(dataset=first), ComponentSpec(dataset=second, shift_s=500.0)]
+    monkeypatch.setattr(multirobot, "MAX_TOTAL_POSES", 2 * 5829 - 1)
+    monkeypatch.setattr(multirobot, "version_parse", lambda version: pytest.fail("read"))
+    with pytest.raises(MultiRobotError, match="11658 poses in all, above the check's limit"):
+        multirobot_check(components=two)
+    monkeypatch.setattr(multirobot, "MAX_POSES", 5828)
+    with pytest.raises(MultiRobotError, match=r"component 1: the poseGT of \S+ holds 5829 poses"):
+        multirobot_check(components=two)
+
+
 def test_the_suggested_shifts_pass_the_check(bicocca_pair):
     first, second = bicocca_pair
     specs = [ComponentSpec(dataset=first), ComponentSpec(dataset=second)]
