@@ -187,7 +187,7 @@ class DatasetComponent(models.Model):
         ]
 
     def __str__(self) -> str:
-        return f"{self.name} of {self.multirobot_id and self.multirobot.key}"
+        return f"{self.name} of {self.multirobot.key}"
 
     @property
     def name(self) -> str:

@@ -162,3 +162,16 @@ def test_save_creates_a_consistent_dataset_shown_on_its_page_and_in_the_api(clie
         "multirobot-mapping",
         "multirobot-slam",
     ]
+
+
+def test_the_admin_shows_the_components_to_read(client, bicocca_pair, django_user_model):
+    curator = CuratorFactory()
+    client.force_login(curator)
+    assert _post(client, action="save", shifts=(0.0, 500.0)).status_code == 302
+    dataset = Dataset.objects.get(key="Bicocca_multi-1")
+    admin = django_user_model.objects.create_superuser("root", "root@example.org", "x")
+    client.force_login(admin)
+    page = client.get(f"/admin/catalog/dataset/{dataset.pk}/change/").content.decode()
+    inline = page[page.index('id="components-group"') :]
+    assert "Bicocca_2009-02-25b" in inline and "500.0" in inline
+    assert 'name="components-0-shift_s"' not in page  # to read, not to edit past the check
