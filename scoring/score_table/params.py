@@ -167,18 +167,7 @@ def _sensors_normalized(text: str, streams: set[str]) -> str:
     return "+".join(sorted(set(parts)))
 
 
-def table_params_from_query(
-    query: Mapping[str, object], *, choices: TableChoices | None = None
-) -> TableParams:
-    """Read and validate a score-table URL's query string (a QueryDict or a plain mapping).
-
-    Parameters: `group` (repeated, or comma-separated; 0–2 of dataset, location, bp,
-    sensors, environment), `sort` (a column key, `-` for descending), the filters `bp`,
-    `dataset`, `location` (catalog keys), `environment`, `sensors` (stream keys joined by
-    `+`), `text` (in titles and authors), `page`, `size`, `format` (csv, json, latex) and
-    `source` (the poseGT source of the ATE column: groundtruth, gps, extended).
-    Empty values count as absent (an unset form field). Anything else → TableParamError.
-    """
+def _query_names_check(query: Mapping[str, object]) -> None:
     unknown = sorted(set(query.keys()) - QUERY_PARAMS)
     if unknown:
         raise TableParamError(
@@ -188,15 +177,10 @@ def table_params_from_query(
         # PostgreSQL refuses NUL in text: say so instead of failing in the query.
         if any("\x00" in str(value) for value in param_values(query, name)):
             raise TableParamError(name, "must not contain NUL characters")
-    choices = choices or table_choices()
-    group_by = groups_validate(
-        part.strip()
-        for value in param_values(query, "group")
-        for part in value.split(",")
-        if part.strip()
-    )
-    sort = param_single(query, "sort") or DEFAULT_SORT
-    sort_validate(sort)
+
+
+def _filters_from_query(query: Mapping[str, object], choices: TableChoices) -> dict[str, str]:
+    """The filters `bp`, `dataset`, `location`, `environment`, `sensors` and `text`."""
     filters: dict[str, str] = {}
     allowed = {
         "bp": choices.bps,
@@ -221,6 +205,32 @@ def table_params_from_query(
         raise TableParamError("text", f"longer than {MAX_TEXT_LENGTH} characters")
     if text:
         filters["text"] = text
+    return filters
+
+
+def table_params_from_query(
+    query: Mapping[str, object], *, choices: TableChoices | None = None
+) -> TableParams:
+    """Read and validate a score-table URL's query string (a QueryDict or a plain mapping).
+
+    Parameters: `group` (repeated, or comma-separated; 0–2 of dataset, location, bp,
+    sensors, environment), `sort` (a column key, `-` for descending), the filters `bp`,
+    `dataset`, `location` (catalog keys), `environment`, `sensors` (stream keys joined by
+    `+`), `text` (in titles and authors), `page`, `size`, `format` (csv, json, latex) and
+    `source` (the poseGT source of the ATE column: groundtruth, gps, extended).
+    Empty values count as absent (an unset form field). Anything else → TableParamError.
+    """
+    _query_names_check(query)
+    choices = choices or table_choices()
+    group_by = groups_validate(
+        part.strip()
+        for value in param_values(query, "group")
+        for part in value.split(",")
+        if part.strip()
+    )
+    sort = param_single(query, "sort") or DEFAULT_SORT
+    sort_validate(sort)
+    filters = _filters_from_query(query, choices)
     export = param_single(query, "format")
     if export and export not in EXPORT_FORMATS:
         raise TableParamError("format", f"{export!r}; known: {', '.join(EXPORT_FORMATS)}")

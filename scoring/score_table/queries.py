@@ -449,6 +449,19 @@ def page_groups_of(rows: list[TableRow], groups: list[Group], depth: int) -> lis
     return result
 
 
+def _groups_and_overall(
+    queryset: QuerySet, levels: list[GroupField], figures: tuple[Column, ...]
+) -> tuple[list[Group], Group]:
+    """The view's groups (nested by `levels`) and its overall group: counts and bests."""
+    leaves = _leaf_groups(queryset, levels, figures)
+    if not levels:
+        return [], leaves[0][0] if leaves else Group("", "all", "", (), 0, {})
+    groups = _nest(leaves, levels, figures)
+    overall = _rollup("", "all", "", (), [group for group, _ in leaves], figures)
+    overall.children = groups
+    return groups, overall
+
+
 def score_table(
     *,
     user: User | None,
@@ -478,14 +491,7 @@ def score_table(
     column = next((c for c in figures if c.key == column.key), column)
     queryset = _filtered(table_entries_visible_to(user), filters)
 
-    leaves = _leaf_groups(queryset, levels, figures)
-    if levels:
-        groups = _nest(leaves, levels, figures)
-        overall = _rollup("", "all", "", (), [group for group, _ in leaves], figures)
-        overall.children = groups
-    else:
-        groups = []
-        overall = leaves[0][0] if leaves else Group("", "all", "", (), 0, {})
+    groups, overall = _groups_and_overall(queryset, levels, figures)
     total = overall.count
     num_pages = max(1, math.ceil(total / page_size))
     page = min(page, num_pages)

@@ -15,7 +15,6 @@ import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
-from django.conf import settings
 
 MB = 1024 * 1024
 # The small tables (features, associations, REC) are capped at SUBMISSION_TABLE_MAX_BYTES
@@ -47,7 +46,10 @@ def rec_700k_rows() -> bytes:
 
 
 def document_over_the_size_cap() -> bytes:
-    """Plain text one byte above the document limit: refused by its size before it is read."""
+    """Plain text one byte above the document limit: refused by its size before it is read.
+    Django is imported here, not at the top: the engine's tests import this module without it."""
+    from django.conf import settings
+
     return b"a" * (settings.SUBMISSION_DOCUMENT_MAX_BYTES + 1)
 
 

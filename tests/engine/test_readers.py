@@ -1181,3 +1181,16 @@ def test_detect_format_reads_only_the_head_of_a_large_file():
     assert len(data) > 65536
     assert readers.detect_format(data) is Format.TRAJECTORY
     refused(readers.read, data, 20001, "field 1 is not a number")
+
+
+def test_a_gps_sentence_in_a_comment_is_text_not_gps():
+    # Found by the readers' fuzz test: `#$GPGGA,` was taken for RAWSEEDS GPS lines.
+    trajectory = readers.read_estimate(b"# from $GPGGA, converted\n1 2 3 0.5\n2 3 4 0.5\n", name="t.csv")
+    assert list(trajectory.t) == [1.0, 2.0]
+    with pytest.raises(FormatError) as refused:
+        readers.read_estimate(b"#$GPGGA,\n", name="t.csv")
+    assert "GPS" not in str(refused.value)
+    with pytest.raises(FormatError) as gps:
+        readers.read_estimate(b"# a comment\n1235000000.0, $GPGGA,1,2\n", name="t.csv")
+    assert "RAWSEEDS GPS lines are ground truth" in str(gps.value)
+    assert gps.value.line == 2

@@ -40,7 +40,6 @@ from scoring.engine.readers.text import (
     check_line_lengths,
     decode,
     is_number,
-    line_at_offset,
     line_tokens,
     load_bytes,
 )
@@ -66,9 +65,10 @@ class _Head:
 def _head(data: bytes, name: str) -> _Head:
     truncated = len(data) > _DETECT_BYTES
     head = decode(data[:_DETECT_BYTES], name) if not truncated else _decode_head(data, name)
-    if "$GP" in head:
-        return _Head(gps=True)
-    lines = COMMENT.sub("", head).split("\n")
+    uncommented = COMMENT.sub("", head)  # keeps the newlines: line numbers stay the file's
+    if "$GP" in uncommented:  # in a comment, `$GP` is text, not a sentence
+        return _Head(gps=True, line=uncommented[: uncommented.index("$GP")].count("\n") + 1)
+    lines = uncommented.split("\n")
     if truncated:
         lines = lines[:-1]  # the last line may be cut in the middle
     rows = [(i + 1, line_tokens(line)) for i, line in enumerate(lines) if line.strip()]
@@ -190,7 +190,7 @@ def _read_one_of(
                 f"RAWSEEDS GPS lines are ground truth, not a {what}: expected "
                 f"{_expected_of(allowed)}",
                 file=name,
-                line=line_at_offset(data, data.find(b"$GP")),
+                line=head.line,
             )
         elif head.ncols in by_count:
             fmt = by_count[head.ncols]
