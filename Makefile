@@ -55,6 +55,7 @@ latex:
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 
 test: $(STAMP) lint services browser latex
 	$(PY) -m pytest

@@ -15,7 +15,6 @@ import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
-
 MB = 1024 * 1024
 # The small tables (features, associations, REC) are capped at SUBMISSION_TABLE_MAX_BYTES
 # (8 MiB): their big entries stay below it, so that their content is what is refused.

@@ -1185,7 +1185,8 @@ def test_detect_format_reads_only_the_head_of_a_large_file():
 
 def test_a_gps_sentence_in_a_comment_is_text_not_gps():
     # Found by the readers' fuzz test: `#$GPGGA,` was taken for RAWSEEDS GPS lines.
-    trajectory = readers.read_estimate(b"# from $GPGGA, converted\n1 2 3 0.5\n2 3 4 0.5\n", name="t.csv")
+    text = b"# from $GPGGA, converted\n1 2 3 0.5\n2 3 4 0.5\n"
+    trajectory = readers.read_estimate(text, name="t.csv")
     assert list(trajectory.t) == [1.0, 2.0]
     with pytest.raises(FormatError) as refused:
         readers.read_estimate(b"#$GPGGA,\n", name="t.csv")
