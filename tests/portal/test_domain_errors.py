@@ -23,7 +23,7 @@ NOT_DOMAIN = {
     # Control flow of the lease machine: another worker took over, stop quietly.
     "scoring.lease.TakenOver",
     # An Idempotency-Key's first answer, given again: not an error at all.
-    "submissions.services.RequestAnswered",
+    "submissions.services.request_keys.RequestAnswered",
 }
 
 
