@@ -8,6 +8,9 @@ import re
 
 import numpy as np
 import pytest
+from django.contrib.auth import get_user_model
+from django.db import transaction
+from django.test import override_settings
 from django.urls import reverse
 from django.utils.html import escape
 
@@ -38,19 +41,54 @@ pytestmark = pytest.mark.django_db
 DATASET = "DemoOffice_2026-01-05a"
 
 
-@pytest.fixture
-def seeded():
-    return demo_benchmark_seed()
+@pytest.fixture(scope="module")
+def page_media(tmp_path_factory):
+    """One media folder for the module: the demo's ground truth and the scored BS's files."""
+    media = tmp_path_factory.mktemp("page-media")
+    with override_settings(MEDIA_ROOT=media):
+        yield media
+
+
+@pytest.fixture(scope="module")
+def world(page_media, django_db_setup, django_db_blocker) -> dict[str, int]:
+    """The demo benchmark and an owner's scored laser BS, made once for the module (seeding
+    and scoring are most of a test's time) inside a transaction rolled back at its end; each
+    test runs in a savepoint of it, so what one test changes the next does not see."""
+    with django_db_blocker.unblock(), transaction.atomic():
+        demo_benchmark_seed()
+        owner = UserFactory()
+        laser = _laser()
+        submission = submission_create_complete(
+            owner=owner, details=_details(laser), files=_uploads(laser), runs=_runs(laser)
+        )
+        submission_score(submission_id=submission.pk)
+        yield {"owner": owner.pk, "scored": submission.pk}
+        transaction.set_rollback(True)
 
 
 @pytest.fixture
-def owner():
-    return UserFactory()
+def media_root(page_media, settings):
+    settings.MEDIA_ROOT = page_media
+    return page_media
+
+
+@pytest.fixture
+def seeded(world) -> None:
+    """The demo benchmark (in the module's transaction)."""
+
+
+@pytest.fixture
+def owner(world):
+    return get_user_model().objects.get(pk=world["owner"])
+
+
+def _laser():
+    return next(s for s in demo_solutions(dataset_key=DATASET) if s.key == "demo-laser-slam")
 
 
 @pytest.fixture
 def laser():
-    return next(s for s in demo_solutions(dataset_key=DATASET) if s.key == "demo-laser-slam")
+    return _laser()
 
 
 def _details(solution, **changes) -> Details:
@@ -110,11 +148,11 @@ def queued(seeded, owner, laser) -> Submission:
 
 
 @pytest.fixture
-def scored(queued) -> Submission:
-    submission_score(submission_id=queued.pk)
-    queued.refresh_from_db()
-    assert queued.status == Status.SCORED, queued.failure
-    return queued
+def scored(world, owner) -> Submission:
+    """`owner`'s laser BS, scored (a fresh instance of the module's row for each test)."""
+    submission = Submission.objects.get(pk=world["scored"])
+    assert submission.status == Status.SCORED, submission.failure
+    return submission
 
 
 def _page(client, submission):
