@@ -1,8 +1,13 @@
 """Fixtures for every test that runs with Django (registered by tests/conftest.py when
 pytest-django is loaded; the engine's tests run without it)."""
 
+import shutil
+from pathlib import Path
+
 import pytest
 from django.core.cache import cache
+from django.db import transaction
+from django.test import override_settings
 
 from tests.workers import shared_media, start_worker  # noqa: F401 - fixtures for every test
 
@@ -22,3 +27,39 @@ def page_rates_lifted(settings) -> None:
         scope: {kind: "1000000/min" for kind in rates}
         for scope, rates in settings.PAGE_THROTTLE_RATES.items()
     }
+
+
+@pytest.fixture(scope="module")
+def _demo_benchmark_of_module(
+    tmp_path_factory, django_db_setup, django_db_blocker
+) -> tuple[object, Path]:
+    """The demo benchmark seeded once for a module (seeding is a second or two, and most of
+    the time of a test that needs it), inside a transaction rolled back at the module's end:
+    each test runs in a savepoint of it, so what one test changes the next does not see.
+    Its ground-truth files are kept in a folder of their own, copied into each test's."""
+    from portal.demo import demo_benchmark_seed  # the apps are ready only once Django is set up
+
+    media = tmp_path_factory.mktemp("demo-benchmark")
+    with (
+        override_settings(MEDIA_ROOT=media),
+        django_db_blocker.unblock(),
+        transaction.atomic(),
+    ):
+        benchmark = demo_benchmark_seed()
+        yield benchmark, media
+        transaction.set_rollback(True)
+
+
+@pytest.fixture
+def demo_benchmark(request, _demo_benchmark_of_module, db, settings) -> object:
+    """What `demo_benchmark_seed()` gives, seeded once per module (see above), for a
+    non-transactional test; its ground-truth files are copied into the test's MEDIA_ROOT.
+    A transactional test seeds for itself: its flush would meet the module's transaction."""
+    marker = request.node.get_closest_marker("django_db")
+    if marker and marker.kwargs.get("transaction"):
+        raise pytest.UsageError(f"{request.node.nodeid}: demo_benchmark is not transactional")
+    benchmark, media = _demo_benchmark_of_module
+    here = Path(settings.MEDIA_ROOT)
+    if here.resolve() != media.resolve():
+        shutil.copytree(media, here, dirs_exist_ok=True)
+    return benchmark

@@ -17,7 +17,7 @@ from rest_framework.throttling import SimpleRateThrottle
 from catalog.models import BPInstance
 from groundtruth.models import GroundTruthKind, GroundTruthSeries
 from groundtruth.selectors import series_current_version
-from portal.demo import demo_benchmark_seed, demo_solutions
+from portal.demo import demo_solutions
 from portal.tokens import token_create
 from scoring.services import submission_score
 from submissions.models import Status, Submission
@@ -73,8 +73,9 @@ def clients(users) -> dict[str, APIClient]:
 
 
 @pytest.fixture
-def seeded(db):
-    return demo_benchmark_seed()
+def seeded(demo_benchmark):
+    """The demo benchmark (seeded once per module; a transactional module seeds its own)."""
+    return demo_benchmark
 
 
 @pytest.fixture

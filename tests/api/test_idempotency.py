@@ -12,6 +12,7 @@ from django.core.files.uploadedfile import SimpleUploadedFile
 from django.db import connection
 from django.utils import timezone
 
+from portal.demo import demo_benchmark_seed
 from submissions import services
 from submissions.models import RequestKey, Status, Submission
 from submissions.services import request_keys_prune
@@ -19,6 +20,13 @@ from tests.api.conftest import client_for, details_json, error_of, multipart
 
 SOLUTIONS = "/api/v1/solutions/"
 KEY = "3f0c1b8e-5d2a-4c47-9a61-0c1d7e2b9f10"
+
+
+@pytest.fixture
+def seeded(db):
+    """Seeded by each test: this module has a transactional test, which cannot share the
+    module-wide seed (tests/django_fixtures.py: `demo_benchmark`)."""
+    return demo_benchmark_seed()
 
 
 def _post(client, body: dict, key: str | None = KEY):

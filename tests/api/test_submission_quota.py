@@ -11,12 +11,20 @@ from django.db import connection
 from django.test import Client
 from django.urls import reverse
 
+from portal.demo import demo_benchmark_seed
 from submissions.models import Status, Submission
 from submissions.selectors import quota_of
 from tests.api.conftest import client_for, details_json, multipart
 
 QUOTA = 4
 PER_PATH = 4  # 12 requests in all for 4 places
+
+
+@pytest.fixture
+def seeded(db):
+    """Seeded by each test: this module has a transactional test, which cannot share the
+    module-wide seed (tests/django_fixtures.py: `demo_benchmark`)."""
+    return demo_benchmark_seed()
 
 
 def _race(calls: list) -> list[int]:

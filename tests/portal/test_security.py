@@ -13,7 +13,7 @@ from django.urls import URLPattern, URLResolver, get_resolver, reverse
 from rest_framework.test import APIClient
 
 from groundtruth.models import GroundTruthSeries, GroundTruthVersion
-from portal.demo import demo_benchmark_seed, demo_solutions
+from portal.demo import demo_solutions
 from portal.tokens import token_create
 from scoring.engine.uploads import UploadRefused
 from submissions.services import Upload, submission_create, submission_create_complete
@@ -28,9 +28,8 @@ TOKEN = reverse("api:token-create")
 
 
 @pytest.fixture
-def laser():
+def laser(demo_benchmark):
     """The demo benchmark, and its laser SLAM BS of the first office dataset (files as bytes)."""
-    demo_benchmark_seed()
     return demo_solutions(dataset_key=OFFICE)[1]
 
 

@@ -11,7 +11,7 @@ from django.utils import timezone
 from catalog.models import BPInstance, Dataset, Location
 from groundtruth.models import GroundTruthKind
 from groundtruth.services import ground_truth_amend, ground_truth_series_get_or_create
-from portal.demo import demo_benchmark_seed, demo_solutions
+from portal.demo import demo_solutions
 from scoring.engine.readers import read_associations
 from scoring.material import current_ground_truth
 from scoring.models import Score
@@ -36,8 +36,7 @@ def media(settings, tmp_path):
 
 
 @pytest.fixture
-def demo():
-    demo_benchmark_seed()
+def demo(demo_benchmark):
     return {s.kind.value: s for s in demo_solutions(dataset_key=DATASET)}
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 from django.urls import reverse
 
-from portal.demo import demo_benchmark_seed, demo_solutions
+from portal.demo import demo_solutions
 from submissions.models import FAILED_NEXT_STEP, Status, Submission
 from submissions.services import (
     SubmissionError,
@@ -24,8 +24,7 @@ FAILURE = "ATE: fewer than 2 ground-truth timestamps fall inside the estimate's 
 
 
 @pytest.fixture
-def laser():
-    demo_benchmark_seed()
+def laser(demo_benchmark):
     return next(s for s in demo_solutions(dataset_key=DATASET) if s.key == "demo-laser-slam")
 
 

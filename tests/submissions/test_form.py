@@ -128,8 +128,8 @@ def author(client, user):
 
 
 @pytest.fixture
-def seeded():
-    demo.demo_benchmark_seed()
+def seeded(demo_benchmark):
+    """The demo benchmark (seeded once for the module)."""
 
 
 @pytest.fixture

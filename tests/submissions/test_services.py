@@ -10,7 +10,7 @@ import pytest
 
 from catalog.models import BPInstance
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
-from portal.demo import demo_benchmark_seed, demo_solutions
+from portal.demo import demo_solutions
 from portal.stored import stored_bytes
 from scoring.engine.errors import FormatError
 from submissions.models import Item, LocalizationRun, Status, Submission, SubmissionFile
@@ -35,8 +35,7 @@ BAD_TRAJECTORY = Upload("trajectory.csv", b"1 0 0\n")  # three fields where four
 
 
 @pytest.fixture
-def laser():
-    demo_benchmark_seed()
+def laser(demo_benchmark):
     return next(s for s in demo_solutions(dataset_key=DATASET) if s.key == "demo-laser-slam")
 
 
