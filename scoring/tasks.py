@@ -4,6 +4,11 @@ from __future__ import annotations
 
 from celery import shared_task
 from celery.signals import worker_ready
+from django.conf import settings
+
+
+def _retry_delay(retries: int) -> int:
+    return min(settings.SCORING_RETRY_DELAY_S * (retries + 1), 60)
 
 
 @shared_task(
@@ -18,7 +23,7 @@ def score_submission(self, submission_id: int) -> None:
     try:
         submission_score(submission_id=submission_id)
     except Exception as error:
-        raise self.retry(exc=error, countdown=min(5 * (self.request.retries + 1), 60)) from None
+        raise self.retry(exc=error, countdown=_retry_delay(self.request.retries)) from None
 
 
 @shared_task(bind=True, acks_late=True, reject_on_worker_lost=True, max_retries=None)
@@ -28,7 +33,7 @@ def rescore_entry(self, entry_id: int) -> None:
     try:
         rescoring_run_entry(entry_id=entry_id)
     except Exception as error:
-        raise self.retry(exc=error, countdown=min(5 * (self.request.retries + 1), 60)) from None
+        raise self.retry(exc=error, countdown=_retry_delay(self.request.retries)) from None
 
 
 @shared_task(acks_late=True)

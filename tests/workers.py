@@ -24,6 +24,7 @@ from django.db import connection
 ROOT = Path(__file__).resolve().parents[1]  # the repository
 LEASE_S = 4
 SWEEP_S = 2
+RETRY_DELAY_S = 1  # production's 5 s: the tests wait for the retries, they do not time them
 
 
 @pytest.fixture
@@ -90,6 +91,7 @@ def start_worker(shared_media, tmp_path) -> Iterator[Callable[..., Worker]]:
             "SCORING_LEASE_S": str(LEASE_S),
             "SCORING_QUEUE_LEASE_S": str(LEASE_S),
             "SCORING_SWEEP_INTERVAL_S": str(SWEEP_S),
+            "SCORING_RETRY_DELAY_S": str(RETRY_DELAY_S),
             **extra_env,
         }
         command = [
@@ -108,8 +110,10 @@ def start_worker(shared_media, tmp_path) -> Iterator[Callable[..., Worker]]:
         return worker
 
     yield start
+    # Killed, not stopped: the test is over, and a warm shutdown (its beat, its pool) costs
+    # seconds per worker; nothing it leaves matters (the broker is emptied, the rows flushed).
     for worker in workers:
-        worker.stop()
+        worker.kill()
     redis.Redis.from_url(broker).flushdb()
 
 

@@ -191,6 +191,8 @@ SCORING_MAX_ATTEMPTS = env.int("SCORING_MAX_ATTEMPTS", default=3)
 SCORING_LEASE_S = env.int("SCORING_LEASE_S", default=660)  # above the hard time limit
 SCORING_QUEUE_LEASE_S = env.int("SCORING_QUEUE_LEASE_S", default=900)
 SCORING_SWEEP_INTERVAL_S = env.int("SCORING_SWEEP_INTERVAL_S", default=60)
+# A failed scoring task is retried after this many seconds times its retry number (at most 60).
+SCORING_RETRY_DELAY_S = env.int("SCORING_RETRY_DELAY_S", default=5)
 # An Idempotency-Key of POST /api/v1/solutions/ answers its retries with the same BS for this
 # long (a client retries within minutes; a day covers one left running overnight).
 SUBMISSION_REQUEST_KEY_RETENTION_S = env.int("SUBMISSION_REQUEST_KEY_RETENTION_S", default=86400)
