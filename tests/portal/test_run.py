@@ -8,6 +8,7 @@ group is empty: no child, and no grandchild (the worker's pool process, embedded
 
 import os
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -121,18 +122,27 @@ def pid_gone(pid: int) -> bool:
     return False
 
 
-@pytest.fixture
-def var_dir(tmp_path: Path) -> Path:
-    """A fresh, migrated embedded database: what `make run` has before it starts portal.run."""
+@pytest.fixture(scope="module")
+def migrated(tmp_path_factory) -> Path:
+    """An embedded default migrated once for the module (`migrate` is seconds): the folder
+    each test copies."""
+    folder = tmp_path_factory.mktemp("migrated-var")
     migrate = subprocess.run(
         [sys.executable, "manage.py", "migrate", "--noinput"],
         cwd=ROOT,
-        env=embedded_env(tmp_path),
+        env=embedded_env(folder),
         capture_output=True,
         text=True,
         timeout=120,
     )
     assert migrate.returncode == 0, migrate.stdout + migrate.stderr
+    return folder
+
+
+@pytest.fixture
+def var_dir(migrated: Path, tmp_path: Path) -> Path:
+    """A fresh, migrated embedded database: what `make run` has before it starts portal.run."""
+    shutil.copytree(migrated, tmp_path, dirs_exist_ok=True)
     return tmp_path
 
 
