@@ -9,7 +9,16 @@ import pytest
 from django.core.cache import cache
 
 from scoring.models import Score
-from tests.submissions.test_page import laser, owner, queued, scored, seeded  # noqa: F401
+from tests.submissions.test_page import (  # noqa: F401 - the BS page's module-wide fixtures
+    laser,
+    media_root,
+    owner,
+    page_media,
+    queued,
+    scored,
+    seeded,
+    world,
+)
 
 pytestmark = pytest.mark.django_db
 

@@ -17,8 +17,11 @@ from tests.submissions.test_page import (  # noqa: F401
     _page,
     _uploads,
     laser,
+    media_root,
     owner,
+    page_media,
     seeded,
+    world,
 )
 
 pytestmark = pytest.mark.django_db
