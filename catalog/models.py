@@ -193,9 +193,49 @@ class DatasetComponent(models.Model):
         return f"R{self.order} {self.dataset.key}"
 
 
+# A mandatory measure that holds only on some datasets: `"me?corners"` where the dataset's
+# location has a mappingGT corner list, `"ate?no-corners"` where it has none (D4.1's mapping
+# BPs: the map is the product where it can be scored, else the trajectory).
+WITH_CORNERS = "corners"
+WITHOUT_CORNERS = "no-corners"
+_CONDITION_NOTES = {
+    WITH_CORNERS: "where the location has a corner list",
+    WITHOUT_CORNERS: "where it has none",
+}
+
+
+def mandatory_rule_applies(entry: str, *, has_corners: bool) -> str | None:
+    """The measure key of a `mandatory_measures` entry if it holds for a dataset whose
+    location has (or has not) a corner list, else None."""
+    key, _, condition = entry.partition("?")
+    if condition == WITH_CORNERS:
+        return key if has_corners else None
+    if condition == WITHOUT_CORNERS:
+        return None if has_corners else key
+    if condition:
+        raise ValueError(f"unknown condition of a mandatory measure: {entry!r}")
+    return key
+
+
+def mandatory_rule_label(entry: str) -> str:
+    """How a page shows an entry: `ME (where the location has a corner list)`."""
+    key, _, condition = entry.partition("?")
+    return f"{key.upper()} ({_CONDITION_NOTES[condition]})" if condition else key.upper()
+
+
 class BenchmarkProblem(models.Model):
-    """A BP of D4.1 (the 7 SLAM BPs, multi-robot SLAM and mapping), with its sensor streams
-    and measures. A multi-robot BP has instances on multi-robot datasets only."""
+    """A BP of D4.1 (the 7 SLAM BPs, mapping, self-localization, multi-robot SLAM and
+    mapping), with its sensor streams and measures. A multi-robot BP has instances on
+    multi-robot datasets only.
+
+    `mandatory_measures` is the BP's admissibility rule: a BS is admissible (publishable, in
+    the table as admissible, scored rather than failed) with a good headline score of each.
+    An entry is a measure key (`"ate"`) or a key with a condition on the dataset's location
+    (`"me?corners"`: where it has a mappingGT corner list; `"ate?no-corners"`: where it has
+    none; `mandatory_rule_applies`). An empty list means the registry's default, the
+    measures whose spec is `mandatory` (D4.1: ATE and REC; `scoring.admissibility`).
+    `recommended_measures` are plain keys, shown on the BP page.
+    """
 
     key = models.SlugField(max_length=40, unique=True)
     name = models.CharField(max_length=100)
@@ -217,6 +257,22 @@ class BenchmarkProblem(models.Model):
 
     def get_absolute_url(self) -> str:
         return reverse("catalog:bp", args=[self.key])
+
+    @property
+    def mandatory_labels(self) -> list[str]:
+        return [mandatory_rule_label(entry) for entry in self.mandatory_measures]
+
+    @property
+    def mandatory_depends_on_corners(self) -> bool:
+        return any("?" in entry for entry in self.mandatory_measures)
+
+    def mandatory_on(self, *, has_corners: bool) -> frozenset[str] | None:
+        """The measure keys mandatory on a dataset whose location has (or has not) a corner
+        list; None where the BP lists none (the registry's default holds)."""
+        if not self.mandatory_measures:
+            return None
+        keys = (mandatory_rule_applies(e, has_corners=has_corners) for e in self.mandatory_measures)
+        return frozenset(key for key in keys if key is not None)
 
 
 class BPInstance(models.Model):

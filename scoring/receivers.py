@@ -8,7 +8,8 @@ from django.dispatch import receiver
 
 from groundtruth.models import GroundTruthVersion
 from groundtruth.signals import version_stored
-from scoring import measures, rescoring, services
+from scoring import rescoring, services
+from scoring.admissibility import mandatory_measures_of
 from scoring.selectors import headline_scores
 from scoring.table import table_entry_publish
 from submissions.models import Submission
@@ -41,10 +42,11 @@ def score_on_submission_queued(*, submission: Submission, **kwargs: object) -> N
 
 @receiver(submission_publishing, dispatch_uid="scoring-mandatory-measures")
 def mandatory_measures_problem(*, submission: Submission, **kwargs: object) -> str | None:
-    """Why `submission` may not be published: a mandatory measure (D4.1: ATE, REC; the
-    registry's `mandatory()`) without a good headline score; None when it may."""
+    """Why `submission` may not be published: a measure mandatory for its BP instance
+    (`scoring.admissibility`; D4.1: ATE, REC for SLAM) without a good headline score; None
+    when it may."""
     scores = headline_scores(submission)
-    for measure in measures.mandatory():
+    for measure in mandatory_measures_of(submission.bp_instance):
         score = scores.get(measure)
         if score is None or not score.ok:
             why = score.error if score is not None and score.error else "it has no score"

@@ -21,6 +21,7 @@ from django.utils import timezone
 
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from scoring import measures
+from scoring.admissibility import mandatory_measures_of
 from scoring.lease import Lease, TakenOver, lease_claim, lease_end, lease_sweep
 from scoring.material import current_ground_truth, submission_material
 from scoring.measuring import Outcome, score_measures
@@ -147,7 +148,8 @@ def rescoring_run_entry(*, entry_id: int) -> RescoringEntry | None:
 
 
 def _end(locked: RescoringEntry, *, submission: Submission, outcome: Outcome) -> RescoringEntry:
-    problems = {m: e for m, e in outcome.errors.items() if m in measures.mandatory()}
+    mandatory = mandatory_measures_of(submission.bp_instance)
+    problems = {m: e for m, e in outcome.errors.items() if m in mandatory}
     table_entry_refresh(submission=submission)
     _finish(locked, failed=bool(problems), message=outcome.message())
     return locked

@@ -20,7 +20,7 @@ from django.core.mail import mail_admins, send_mail
 from django.db import transaction
 from django.utils import timezone
 
-from scoring import measures
+from scoring.admissibility import mandatory_measures_of
 from scoring.engine.errors import ScoringError
 from scoring.lease import Hold, Lease, TakenOver, lease_claim, lease_end, lease_sweep
 from scoring.material import current_ground_truth, submission_material
@@ -160,7 +160,7 @@ def _finish(hold: Hold, outcome: Outcome) -> None:
 
 
 def _end(locked: Submission, *, outcome: Outcome) -> None:
-    if outcome.failed((*measures.mandatory(), "files")):
+    if outcome.failed((*mandatory_measures_of(locked.bp_instance), "files")):
         _fail(locked, outcome.message())
     else:
         lease_end(

@@ -14,6 +14,7 @@ from django.utils import timezone
 
 from catalog.models import Measure, PoseSource
 from scoring import measures
+from scoring.admissibility import mandatory_measures_of
 from scoring.measures.base import stats_vector
 from scoring.models import Score, TableEntry
 from scoring.selectors import headline_scores
@@ -61,10 +62,10 @@ def ate_source_figures(scores: dict[str, Score]) -> dict[str, object]:
     return figures
 
 
-def figures_of(scores: dict[str, Score]) -> dict[str, object]:
+def figures_of(scores: dict[str, Score], *, mandatory: tuple[str, ...]) -> dict[str, object]:
     """Headline figures and D4.1 vectors of every registered measure from a BS's current
-    headline scores, whether it is admissible (a good headline score of every mandatory
-    measure), and the GT versions behind them."""
+    headline scores, whether it is admissible (a good headline score of every measure in
+    `mandatory`, its BP's rule: `scoring.admissibility`), and the GT versions behind them."""
     figures: dict[str, object] = {}
     vectors: dict[str, object] = {}
     admissible = True
@@ -75,7 +76,7 @@ def figures_of(scores: dict[str, Score]) -> dict[str, object]:
         if ok:
             figures.update(spec.figures(score.summary))
             vectors.update(spec.vectors(score.summary))
-        admissible = admissible and (ok or not spec.mandatory)
+        admissible = admissible and (ok or spec.key not in mandatory)
     figures["vectors"] = vectors
     figures["admissible"] = admissible
     labels = sorted({str(v) for score in scores.values() for v in score.gt_versions.all()})
@@ -96,7 +97,7 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
         return None
     dataset = submission.bp_instance.dataset
     headline = headline_scores(submission, with_versions=True)
-    values = figures_of(headline)
+    values = figures_of(headline, mandatory=mandatory_measures_of(submission.bp_instance))
     ate_by_source = _current_ate_by_source(submission)
     by_source = ate_source_figures(ate_by_source)
     values["vectors"] = {**values["vectors"], **by_source.pop("vectors")}

@@ -55,9 +55,12 @@ def _trajectory_span(record: SubmissionFile) -> Span | None:
     return Span(checked.t_first, checked.t_last)
 
 
-def _needs(instance: BPInstance) -> tuple[bool, bool]:
-    """(needs a poseGT, needs the location's corner list), from the BP's mandatory measures."""
-    mandatory = set(instance.bp.mandatory_measures)
+def _needs(instance: BPInstance, *, has_corners: bool) -> tuple[bool, bool]:
+    """(needs a poseGT, needs the location's corner list), from the BP's mandatory measures
+    on its dataset (a BP that lists none: D4.1's ATE and REC)."""
+    mandatory = instance.bp.mandatory_on(has_corners=has_corners)
+    if mandatory is None:
+        return True, False
     return Measure.ATE in mandatory, Measure.ME in mandatory
 
 
@@ -78,7 +81,9 @@ def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, st
     )
     notes = {}
     for instance in instances:
-        needs_pose, needs_corners = _needs(instance)
+        needs_pose, needs_corners = _needs(
+            instance, has_corners=instance.dataset.location_id in corners
+        )
         dataset = instance.dataset
         if needs_pose and not any((dataset.pk, s) in pose for s in dataset.pose_sources):
             notes[instance.pk] = NO_POSE_NOTE

@@ -7,7 +7,8 @@ from django.contrib.auth.models import AbstractBaseUser
 from django.db import transaction
 from django.utils import timezone
 
-from groundtruth.selectors import version_parse
+from catalog.models import Measure
+from groundtruth.selectors import location_has_corners, version_parse
 from portal.stored import stored_bytes
 from scoring.engine import readers
 from scoring.engine.align import associated_points
@@ -49,18 +50,35 @@ def _lock_user(user: AbstractBaseUser) -> None:
     get_user_model().objects.select_for_update().only("pk").get(pk=user.pk)
 
 
+def _mandatory_measures(submission: Submission) -> frozenset[str]:
+    """The measures the BS's BP instance makes mandatory (`scoring.admissibility` decides the
+    same); a BP that lists none has D4.1's ATE and REC, the measure registry's default."""
+    instance = submission.bp_instance
+    has_corners = instance.bp.mandatory_depends_on_corners and location_has_corners(
+        instance.dataset.location
+    )
+    keys = instance.bp.mandatory_on(has_corners=has_corners)
+    return frozenset((Measure.ATE, Measure.REC)) if keys is None else keys
+
+
 def missing_items(submission: Submission) -> list[tuple[str, str]]:
     """(item, why) for every item D4.1 requires that the draft lacks, in item order."""
     # Read through .all(): a list of drafts prefetches them (submissions_listed_of).
     present = {file.item for file in submission.files.all()}
+    mandatory = _mandatory_measures(submission)
     required: list[tuple[str, str]] = [
         (Item.ALGORITHM, "item 5 is required"),
         (Item.FULL_OUTPUT, "item 7 is required"),
         (Item.OUTPUT_FORMAT, "item 8 is required"),
-        (Item.TRAJECTORY, "item 13 is required: ATE is mandatory"),
-        (Item.RT_EXPLANATION, "item 15 is required"),
-        (Item.REC, "the REC file is required: REC is mandatory"),
     ]
+    if Measure.ATE in mandatory:
+        required.append((Item.TRAJECTORY, "item 13 is required: ATE is mandatory"))
+    required.append((Item.RT_EXPLANATION, "item 15 is required"))
+    if Measure.REC in mandatory:
+        required.append((Item.REC, "the REC file is required: REC is mandatory"))
+    if Measure.ME in mandatory:
+        required.append((Item.FEATURES, "item 10 is required: ME is mandatory"))
+        required.append((Item.ASSOCIATIONS, "item 11 is required: ME is mandatory"))
     if Item.FEATURES in present or Item.ASSOCIATIONS in present:
         required.append((Item.FEATURES, "item 10 goes with the associations (item 11)"))
         required.append((Item.ASSOCIATIONS, "item 11 goes with the features (item 10)"))
