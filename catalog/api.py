@@ -13,9 +13,10 @@ from rest_framework.response import Response
 
 from catalog import selectors
 from catalog.models import BenchmarkProblem, BPInstance, Dataset
-from groundtruth.selectors import dataset_pose_covers, series_list
+from groundtruth.selectors import corner_list_locations, dataset_pose_covers, series_list
 from portal.api import ApiView
 from portal.api.errors import ApiError
+from scoring.admissibility import mandatory_measures_on
 from scoring.engine.timespan import Span
 from submissions.scoreability import instances_problems
 
@@ -39,7 +40,12 @@ class LocationRefSerializer(serializers.Serializer):
 
 class BPSerializer(serializers.ModelSerializer):
     sensor_streams = _Keys(help_text="The BP's sensor streams (keys).")
-    mandatory_measures = serializers.ListField(child=serializers.CharField())
+    mandatory_measures = serializers.ListField(
+        child=serializers.CharField(),
+        help_text="The BP's admissibility rule: measure keys, or a key with a condition on the "
+        "dataset's location: `me?corners` (where it has a mappingGT corner list), "
+        "`ate?no-corners` (where it has none). An instance's own list resolves it.",
+    )
     recommended_measures = serializers.ListField(child=serializers.CharField())
     instance_count = serializers.IntegerField()
 
@@ -64,6 +70,20 @@ class InstanceSerializer(serializers.Serializer):
     dataset = serializers.CharField(source="dataset.key")
     location = serializers.CharField(source="dataset.location.key")
     environment = serializers.CharField(source="dataset.environment")
+    mandatory_measures = serializers.SerializerMethodField(
+        help_text="The measures a BS of this instance needs a good score of to be admissible: "
+        "the BP's rule on this dataset (mapping: ME where the location has a corner list, "
+        "else ATE)."
+    )
+
+    @extend_schema_field(serializers.ListField(child=serializers.CharField()))
+    def get_mandatory_measures(self, instance: BPInstance) -> list[str]:
+        # One query for a whole list: the root serializer's context keeps the answer.
+        corners = self.context.get("corner_list_locations")
+        if corners is None:
+            corners = self.context["corner_list_locations"] = corner_list_locations()
+        has_corners = instance.dataset.location_id in corners
+        return list(mandatory_measures_on(instance.bp, has_corners=has_corners))
 
 
 class BPDetailSerializer(BPSerializer):

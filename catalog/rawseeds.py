@@ -1,4 +1,4 @@
-"""The RAWSEEDS catalog itself: 2 locations, 11 sessions, 7 BPs (loaded by a data migration).
+"""The RAWSEEDS catalog itself: 2 locations, 11 sessions, 11 BPs (loaded by data migrations).
 
 Session names come from ../shared/data/rawseeds/README.md. Environment types follow the
 RAWSEEDS site's description of the sessions (Bicocca indoor; Bovisa outdoor and mixed);
@@ -99,6 +99,40 @@ BENCHMARK_PROBLEMS = [
         True,
         "SLAM from more than one sensor stream at the same time: reliability and accuracy of "
         "complex sensor suites.",
+    ),
+]
+
+# D4.1's further single-robot BPs ("Further BPs"): mapping (offline) and self-localization,
+# on every session that has the SLAM BPs, from any sensor stream. Kept apart from
+# BENCHMARK_PROBLEMS (migration 0002) and loaded by migration 0005. Mandatory entries may hold
+# a condition on the location's corner list (`BenchmarkProblem.mandatory_measures`).
+FURTHER_BENCHMARK_PROBLEMS = [
+    # key, name, mandatory measures, recommended measures, description
+    (
+        "mapping",
+        "Mapping",
+        ["me?corners", "ate?no-corners"],
+        ["ate", "rpe", "sle"],
+        "Build a map of the environment offline: unlike SLAM there is no requirement of online "
+        "execution, so the algorithm may use the whole set of sensor data of the dataset, "
+        "trading being online for accuracy (smoothing away the noise, reducing the effects of "
+        "non-linearities). The map is the product: ME against the location's mappingGT is "
+        "mandatory where the location has a corner list, and ATE where it has none. REC is "
+        "informative, not mandatory; ATE, RPE (when a trajectory is given) and SLE (when "
+        "localization runs are given) are recommended. Any sensor stream may be used.",
+    ),
+    (
+        "localization",
+        "Self-localization",
+        ["ate", "rec"],
+        ["rpe", "sle"],
+        "Localize the robot in a given map of the working space (the mappingGT drawings of the "
+        "location, or a map the BS supplies): the core component of a navigation system. The "
+        "BS gives the localization trajectory in the map's frame, with its RT to the GT frame "
+        "(item 15), and the REC file: ATE against the dataset's poseGT and REC are mandatory "
+        "(localization runs online); RPE and SLE (kidnapped-robot runs, when given) are "
+        "recommended. Items that make no sense here, such as the associations when the "
+        "mappingGT is the map, are not applicable. Any sensor stream may be used.",
     ),
 ]
 

@@ -2792,6 +2792,10 @@ components:
           type: array
           items:
             type: string
+          description: 'The BP''s admissibility rule: measure keys, or a key with
+            a condition on the dataset''s location: `me?corners` (where it has a mappingGT
+            corner list), `ate?no-corners` (where it has none). An instance''s own
+            list resolves it.'
         recommended_measures:
           type: array
           items:
@@ -2829,6 +2833,10 @@ components:
           type: array
           items:
             type: string
+          description: 'The BP''s admissibility rule: measure keys, or a key with
+            a condition on the dataset''s location: `me?corners` (where it has a mappingGT
+            corner list), `ate?no-corners` (where it has none). An instance''s own
+            list resolves it.'
         recommended_measures:
           type: array
           items:
@@ -3100,6 +3108,14 @@ components:
           type: string
         environment:
           type: string
+        mandatory_measures:
+          type: array
+          items:
+            type: string
+          readOnly: true
+          description: 'The measures a BS of this instance needs a good score of to
+            be admissible: the BP''s rule on this dataset (mapping: ME where the location
+            has a corner list, else ATE).'
         cannot_be_scored:
           type: string
           nullable: true
@@ -3115,6 +3131,7 @@ components:
       - environment
       - key
       - location
+      - mandatory_measures
     EnvironmentEnum:
       enum:
       - indoor
@@ -3299,6 +3316,14 @@ components:
           type: string
         environment:
           type: string
+        mandatory_measures:
+          type: array
+          items:
+            type: string
+          readOnly: true
+          description: 'The measures a BS of this instance needs a good score of to
+            be admissible: the BP''s rule on this dataset (mapping: ME where the location
+            has a corner list, else ATE).'
       required:
       - bp
       - bp_name
@@ -3306,6 +3331,7 @@ components:
       - environment
       - key
       - location
+      - mandatory_measures
     ItemEnum:
       enum:
       - algorithm

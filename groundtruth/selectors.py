@@ -161,3 +161,12 @@ def multirobot_ground_truth(dataset: Dataset) -> list[ShiftedPose] | None:
             )
         )
     return shifted
+
+
+def corner_list_locations() -> set[int]:
+    """The pks of the locations that have a mappingGT corner list (one query)."""
+    return set(
+        GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.CORNERS).values_list(
+            "series__location_id", flat=True
+        )
+    )

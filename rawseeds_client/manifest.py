@@ -40,6 +40,8 @@ BENCHMARK_PROBLEMS = (
     "omnidirectional",
     "sonar",
     "multisensor",
+    "mapping",
+    "localization",
 )
 RT_SOURCES = ("value", "fit-trajectory", "fit-corners")
 

@@ -7,7 +7,7 @@ and the BS page, so that they agree.
 
 from __future__ import annotations
 
-from catalog.models import BPInstance
+from catalog.models import BenchmarkProblem, BPInstance
 from groundtruth.selectors import location_has_corners
 from scoring import measures
 
@@ -19,6 +19,11 @@ def mandatory_measures_of(instance: BPInstance) -> tuple[str, ...]:
     has_corners = bp.mandatory_depends_on_corners and location_has_corners(
         instance.dataset.location
     )
+    return mandatory_measures_on(bp, has_corners=has_corners)
+
+
+def mandatory_measures_on(bp: BenchmarkProblem, *, has_corners: bool) -> tuple[str, ...]:
+    """`bp`'s mandatory measures on a dataset whose location has (or has not) a corner list."""
     keys = bp.mandatory_on(has_corners=has_corners)
     if keys is None:
         return measures.mandatory()

@@ -19,7 +19,7 @@ def test_every_role_reads_the_same_catalog(clients, seeded, role):
     assert [bp["key"] for bp in bps.json()] == list(
         BenchmarkProblem.objects.values_list("key", flat=True)
     )
-    assert len(bps.json()) == 9  # the 7 SLAM BPs and the 2 multi-robot BPs
+    assert len(bps.json()) == 11  # 7 SLAM BPs, mapping, localization, 2 multi-robot BPs
     datasets = client.get("/api/v1/datasets/")
     assert {d["key"] for d in datasets.json()} == set(Dataset.objects.values_list("key", flat=True))
     instances = client.get("/api/v1/instances/")
@@ -42,6 +42,7 @@ def test_a_bp_with_its_instances(seeded):
         "dataset": OFFICE,
         "location": "demo-office",
         "environment": "indoor",
+        "mandatory_measures": ["ate", "rec"],
     } in body["instances"]
 
 
@@ -102,3 +103,17 @@ def test_a_path_without_its_slash_says_so(seeded):
     )
     posted = APIClient(enforce_csrf_checks=True).post("/api/v1/nowhere/", {})
     assert posted.status_code == 404 and error_of(posted)["code"] == "not_found"
+
+
+def test_the_instances_list_their_mandatory_measures_by_the_bps_rule(seeded):
+    """Mapping: ME where the location has a corner list (the demo office has one), ATE where
+    it has none (no RAWSEEDS location has one in a new portal); localization: ATE and REC."""
+    client = client_for()
+    bp = client.get("/api/v1/bps/mapping/").json()
+    assert bp["mandatory_measures"] == ["me?corners", "ate?no-corners"]
+    rows = {i["key"]: i for i in client.get("/api/v1/instances/?bp=mapping").json()}
+    assert rows[f"mapping/{OFFICE}"]["mandatory_measures"] == ["me"]
+    assert rows["mapping/Bicocca_2009-02-25b"]["mandatory_measures"] == ["ate"]
+    rows = client.get("/api/v1/instances/?bp=localization").json()
+    assert rows and all(row["mandatory_measures"] == ["ate", "rec"] for row in rows)
+    assert {row["dataset"] for row in rows} >= {OFFICE, "Bicocca_2009-02-25b"}

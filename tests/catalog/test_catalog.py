@@ -3,7 +3,7 @@
 import pytest
 from django.urls import reverse
 
-from catalog.models import BenchmarkProblem, BPInstance, Dataset, Location
+from catalog.models import BenchmarkProblem, BPInstance, Dataset, Location, SensorStream
 
 pytestmark = pytest.mark.django_db
 
@@ -19,6 +19,7 @@ SESSIONS = {
     ],
 }
 BP_KEYS = ["laser", "monocular", "stereo", "trinocular", "omnidirectional", "sonar", "multisensor"]
+FURTHER_BP_KEYS = ["mapping", "localization"]
 MULTIROBOT_BP_KEYS = ["multirobot-slam", "multirobot-mapping"]
 
 
@@ -28,10 +29,14 @@ def test_the_rawseeds_catalog_is_loaded_by_migration():
     assert set(Dataset.objects.values_list("key", flat=True)) == expected
     assert list(BenchmarkProblem.objects.values_list("key", flat=True)) == [
         *BP_KEYS,
+        *FURTHER_BP_KEYS,
         *MULTIROBOT_BP_KEYS,
     ]
-    # The multi-robot BPs have instances on multi-robot datasets only, none of which exists.
-    assert BPInstance.objects.count() == 7 * 11  # "more than 60 instances"
+    # The multi-robot BPs have instances on multi-robot datasets only, none of which exists;
+    # mapping and localization on every session, as the SLAM BPs.
+    assert BPInstance.objects.count() == (7 + 2) * 11  # "more than 60 instances"
+    for key in FURTHER_BP_KEYS:
+        assert BPInstance.objects.filter(bp__key=key).count() == 11
     assert not BPInstance.objects.filter(bp__multirobot=True).exists()
     for dataset in Dataset.objects.select_related("location"):
         assert dataset.location.key == dataset.key.split("_")[0].lower()
@@ -53,7 +58,7 @@ def test_environments_sources_and_streams():
 def test_bps_name_their_streams_and_measures():
     laser = BenchmarkProblem.objects.get(key="laser")
     assert set(laser.sensor_streams.values_list("key", flat=True)) == {"laser", "imu", "odometry"}
-    for bp in BenchmarkProblem.objects.filter(multirobot=False):
+    for bp in BenchmarkProblem.objects.filter(key__in=BP_KEYS):
         assert bp.mandatory_measures == ["ate", "rec"]
         assert set(bp.recommended_measures) == {"me", "sle", "rpe"}
     assert BenchmarkProblem.objects.get(key="multisensor").any_two_streams
@@ -92,4 +97,34 @@ def test_home_says_what_the_portal_is_and_links_the_problems(client):
     page = client.get(reverse("home")).content.decode()
     assert "Benchmark Solution" in page
     assert reverse("catalog:bps") in page
-    assert "77 BP instances" in page
+    assert "99 BP instances" in page
+
+
+def test_mapping_and_localization_say_their_mandatory_measures_on_their_page(client):
+    mapping = BenchmarkProblem.objects.get(key="mapping")
+    localization = BenchmarkProblem.objects.get(key="localization")
+    assert not mapping.multirobot and not localization.multirobot
+    assert mapping.mandatory_measures == ["me?corners", "ate?no-corners"]
+    assert set(mapping.recommended_measures) == {"ate", "rpe", "sle"}
+    assert localization.mandatory_measures == ["ate", "rec"]
+    assert set(localization.recommended_measures) == {"rpe", "sle"}
+    # Any stream, not two: a laser-only BS is one of them.
+    every_stream = set(SensorStream.objects.values_list("key", flat=True))
+    for bp in (mapping, localization):
+        assert set(bp.sensor_streams.values_list("key", flat=True)) == every_stream
+        assert not bp.any_two_streams
+    page = client.get(reverse("catalog:bp", args=["mapping"])).content.decode()
+    assert "Mapping" in page and "offline" in page
+    assert (
+        "Mandatory measures: ME (where the location has a corner list), ATE (where it has none)"
+        in page
+    )
+    page = client.get(reverse("catalog:bp", args=["localization"])).content.decode()
+    assert "Self-localization" in page and "Mandatory measures: ATE, REC" in page
+    index = client.get(reverse("catalog:bps")).content.decode()
+    assert (
+        index.index("Multisensor SLAM")
+        < index.index("Mapping")
+        < index.index("Self-localization")
+        < index.index("Multi-robot SLAM")
+    )

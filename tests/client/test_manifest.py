@@ -216,7 +216,8 @@ def test_every_required_fact(folder, key, reason):
             'bp = "laser"',
             'bp = "lidar"',
             "bp 'lidar' is not a Benchmark Problem (laser, "
-            "monocular, stereo, trinocular, omnidirectional, sonar, multisensor)",
+            "monocular, stereo, trinocular, omnidirectional, sonar, multisensor, mapping, "
+            "localization)",
         ),
         (
             'sensors = ["laser", "odometry", "imu"]',
