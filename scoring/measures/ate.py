@@ -31,6 +31,8 @@ from submissions.models import Item, RTSource, Submission
 
 def score(run: MeasureRun) -> None:
     """ATE against every poseGT source; keeps the headline source's RT on the run."""
+    if not run.material.has(Item.TRAJECTORY):
+        return  # a mapping BS, whose map is the product, may give none
     corner_fit_versions = run.rt_versions()
     if Measure.ATE in run.outcome.errors:
         return

@@ -17,6 +17,8 @@ from submissions.models import Item
 
 
 def score(run: MeasureRun) -> None:
+    if not run.material.has(Item.REC):
+        return  # informative for an offline BP (mapping), which may come without it
     run.store(Measure.REC, "", [], compute=partial(_compute, run.material))
 
 

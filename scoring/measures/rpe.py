@@ -24,6 +24,8 @@ from submissions.models import Item
 def score(run: MeasureRun) -> None:
     """Its scale is the headline ATE's when the BS cannot know it."""
     truth, headline_rt = run.truth, run.headline_rt
+    if not run.material.has(Item.TRAJECTORY):
+        return
     if truth.relations_version is not None:
         version, source = truth.relations_version, "relations"
     elif truth.headline_source and truth.pose(truth.headline_source).has_orientation:

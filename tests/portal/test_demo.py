@@ -82,7 +82,7 @@ def test_seed_twice_leaves_one_copy():
     assert after_first == {
         "locations": before["locations"] + 2,
         "datasets": before["datasets"] + 3,
-        "instances": before["instances"] + 3 * 7,
+        "instances": before["instances"] + 3 * 9,  # the SLAM BPs, mapping, localization
         "series": before["series"] + 2 + 3 * 3,
         "versions": before["versions"] + 2 + 3 * 3,
     }
@@ -193,7 +193,8 @@ def test_datasets_look_like_rawseeds_sessions(seeded):
     for dataset, like in [(office[0], "bicocca"), (office[1], "bicocca"), (campus, "bovisa")]:
         streams = set(dataset.sensor_streams.values_list("key", flat=True))
         assert streams == set(rawseeds.dataset_streams(like))
-        assert dataset.bp_instances.count() == len(rawseeds.BENCHMARK_PROBLEMS) == 7
+        single_robot = rawseeds.BENCHMARK_PROBLEMS + rawseeds.FURTHER_BENCHMARK_PROBLEMS
+        assert dataset.bp_instances.count() == len(single_robot) == 9
 
 
 def test_corner_lists_come_from_two_different_floor_plans(seeded):
