@@ -243,7 +243,7 @@ class BPListView(ApiView):
 
     @extend_schema(
         tags=[TAG],
-        summary="The BPs of D4.1: the 7 SLAM BPs and the 2 multi-robot BPs",
+        summary="The BPs of D4.1: the 7 SLAM BPs, mapping, localization, the 2 multi-robot BPs",
         responses=BPSerializer(many=True),
     )
     def get(self, request: Request) -> Response:

@@ -271,7 +271,8 @@ paths:
   /api/v1/bps/:
     get:
       operationId: bps_list
-      summary: 'The BPs of D4.1: the 7 SLAM BPs and the 2 multi-robot BPs'
+      summary: 'The BPs of D4.1: the 7 SLAM BPs, mapping, localization, the 2 multi-robot
+        BPs'
       tags:
       - catalog
       security:
