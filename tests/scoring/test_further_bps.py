@@ -5,6 +5,7 @@ it has none, REC being informative; localization needs ATE and REC."""
 from __future__ import annotations
 
 import pytest
+from django.urls import reverse
 
 from catalog.models import BPInstance, Location
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
@@ -89,11 +90,14 @@ def _drop_score(submission, measure: str) -> TableEntry:
     return table_entry_refresh(submission=submission)
 
 
-def test_a_mapping_bs_with_a_corner_list_needs_me_and_not_rec(laser):
+def test_a_mapping_bs_with_a_corner_list_needs_me_and_not_rec(laser, client):
     owner = UserFactory()
     submission = _submit(owner, laser, bp="mapping", with_rec=False)
     assert mandatory_measures_of(submission.bp_instance) == ("me",)
     outcome = _scored(submission)
+    client.force_login(owner)
+    page = client.get(reverse("submissions:detail", args=[submission.pk])).content.decode()
+    assert "Mandatory for this BP instance (admissible with a good score of each): ME." in page
     stored = {s.measure for s in outcome.stored}
     assert {"ate", "rpe", "me"} <= stored
     assert "rec" not in stored and "REC" not in submission.failure  # informative: not given
