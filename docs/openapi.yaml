@@ -271,7 +271,8 @@ paths:
   /api/v1/bps/:
     get:
       operationId: bps_list
-      summary: 'The BPs of D4.1: the 7 SLAM BPs and the 2 multi-robot BPs'
+      summary: 'The BPs of D4.1: the 7 SLAM BPs, mapping, localization, the 2 multi-robot
+        BPs'
       tags:
       - catalog
       security:
@@ -2792,6 +2793,10 @@ components:
           type: array
           items:
             type: string
+          description: 'The BP''s admissibility rule: measure keys, or a key with
+            a condition on the dataset''s location: `me?corners` (where it has a mappingGT
+            corner list), `ate?no-corners` (where it has none). An instance''s own
+            list resolves it.'
         recommended_measures:
           type: array
           items:
@@ -2829,6 +2834,10 @@ components:
           type: array
           items:
             type: string
+          description: 'The BP''s admissibility rule: measure keys, or a key with
+            a condition on the dataset''s location: `me?corners` (where it has a mappingGT
+            corner list), `ate?no-corners` (where it has none). An instance''s own
+            list resolves it.'
         recommended_measures:
           type: array
           items:
@@ -3100,6 +3109,14 @@ components:
           type: string
         environment:
           type: string
+        mandatory_measures:
+          type: array
+          items:
+            type: string
+          readOnly: true
+          description: 'The measures a BS of this instance needs a good score of to
+            be admissible: the BP''s rule on this dataset (mapping: ME where the location
+            has a corner list, else ATE).'
         cannot_be_scored:
           type: string
           nullable: true
@@ -3115,6 +3132,7 @@ components:
       - environment
       - key
       - location
+      - mandatory_measures
     EnvironmentEnum:
       enum:
       - indoor
@@ -3299,6 +3317,14 @@ components:
           type: string
         environment:
           type: string
+        mandatory_measures:
+          type: array
+          items:
+            type: string
+          readOnly: true
+          description: 'The measures a BS of this instance needs a good score of to
+            be admissible: the BP''s rule on this dataset (mapping: ME where the location
+            has a corner list, else ATE).'
       required:
       - bp
       - bp_name
@@ -3306,6 +3332,7 @@ components:
       - environment
       - key
       - location
+      - mandatory_measures
     ItemEnum:
       enum:
       - algorithm
