@@ -31,8 +31,15 @@ def _is_view_module(module: str) -> bool:
     return "views" in parts[1:] or parts[-1] == "views"
 
 
+def _views_package(module: str) -> str:
+    """`app.views` for a module of an app's views package ("" for any other module)."""
+    parts = module.split(".")
+    return ".".join(parts[:2]) if len(parts) > 2 and parts[1] == "views" else ""
+
+
 def test_no_module_imports_a_view_module_but_the_urls():
-    # Figures, view-models and helpers are imported from where they live, never from a view.
+    # Figures, view-models and helpers are imported from where they live, never from a view;
+    # the modules of one views package (a view and its steps) may import each other.
     offenders = []
     for app in APPS:
         for path in sorted((ROOT / app).rglob("*.py")):
@@ -44,7 +51,10 @@ def test_no_module_imports_a_view_module_but_the_urls():
                 continue
             own = ".".join(path.relative_to(ROOT).with_suffix("").parts)
             for module in _imported(path):
+                sibling = _views_package(own) != "" and module.startswith(_views_package(own))
                 if module.split(".")[0] in APPS and _is_view_module(module) and module != own:
+                    if sibling:
+                        continue
                     offenders.append(f"{path.relative_to(ROOT)} imports {module}")
     assert offenders == []
 
