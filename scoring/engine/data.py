@@ -26,8 +26,10 @@ def frozen_array(
     return array
 
 
-# A decimal number as the readers accept one (ASCII only: `1_000` and `٣` are text).
-_DECIMAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+# A decimal number as the readers accept one (ASCII only: `1_000` and `٣` are text); the
+# digits after the point only after a point, so that a long run of digits is not split in n
+# ways (n² backtracking), as in readers/text.py.
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 # An integer-valued number with more digits than this is kept as written (`1e999999`).
 _MAX_ID_DIGITS = 40
 

@@ -109,3 +109,27 @@ def test_a_start_without_a_data_line_is_refused_past_two_blocks():
     # Within the bound, the data line is found behind the comments.
     within = b"timestamp x y theta\n" + b"# comment\n" * 500 + b"1235640000.0 0 0 0\n"
     assert _blocks(within, 1024) == _whole(within) == ("ok", 1, 1235640000.0, 1235640000.0)
+
+
+# 40,000 digits and a letter: a token the number pattern once split in n ways before refusing
+# it (n² backtracking: 10,000 digits took 10 s, this size minutes), on each of the lines the
+# check looks at (a block's start, detection, the scan that names the field).
+LONG_DIGITS = "0" * 40_000 + "x"
+
+
+@pytest.mark.parametrize(
+    ("lines", "line", "reason"),
+    [
+        ([f"1235640000.0 1 2 {LONG_DIGITS}"], 1, "field 4 is not a number"),
+        ([f"{LONG_DIGITS} x y theta", "1235640000.0 1 2 3"], 1, "field 1 is not a number"),
+        (["1235640000.0 1 2 3", f"1235640001.0 1 2 {LONG_DIGITS}"], 2, "field 4 is not"),
+    ],
+)
+def test_a_token_of_many_digits_and_a_letter_is_refused_on_its_line(lines, line, reason):
+    data = ("\n".join(lines) + "\n").encode()
+    for block_bytes in (readers.CHECK_BLOCK_BYTES, 1024):
+        with pytest.raises(FormatError) as refused:
+            readers.check_estimate_file(io.BytesIO(data), name="run.csv", block_bytes=block_bytes)
+        assert refused.value.line == line
+        assert refused.value.reason.startswith(f"{reason}")
+        assert "'0000000000000000000000000000000000000...'" in refused.value.reason

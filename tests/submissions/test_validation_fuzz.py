@@ -176,6 +176,38 @@ def test_check_item_raises_only_format_error(item, data):
     refuses_only_with_format_error(lambda d, n: validation.check_item(item, d, n), data)
 
 
+@pytest.mark.parametrize(
+    ("item", "data", "reason"),
+    [
+        (Item.TRAJECTORY, "1235640000.0 1 2 {digits}\n", "field 4 is not a number"),
+        (Item.FEATURES, "1 2.0 {digits}\n", "field 3 is not a number"),
+        (Item.REC, "1.5 {digits}\n", "field 2 is not a number"),
+    ],
+)
+def test_a_field_of_many_digits_and_a_letter_is_refused_by_check_item(item, data, reason):
+    # The number pattern once split a run of digits in n ways before refusing it: 10,000
+    # digits took 11 s as a trajectory, 40,000 minutes.
+    upload = data.format(digits="0" * 40_000 + "x").encode()
+    with pytest.raises(FormatError) as refused:
+        validation.check_item(item, upload, NAME)
+    assert (refused.value.file, refused.value.line) == (NAME, 1)
+    assert refused.value.reason.startswith(f"{reason}: '000000")
+
+
+def test_a_zip_with_a_member_of_zeros_is_refused_as_a_trajectory_at_once():
+    # The input behind a 189 s run of the fuzz test above: a stored member whose name ends in
+    # white space, so that its 50,000 zeros start a token of the first line (114 s before).
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as archive:
+        archive.writestr(zipfile.ZipInfo("x "), b"0" * 50_000)
+    with pytest.raises(FormatError) as refused:
+        validation.check_item(Item.TRAJECTORY, buffer.getvalue(), NAME)
+    assert (refused.value.line, refused.value.reason) == (
+        1,
+        "not a plain text file (UTF-16 or binary content); save it as UTF-8 text",
+    )
+
+
 @FUZZ
 @given(data=st.binary(max_size=300))
 def test_check_localization_run_raises_only_format_error(data):

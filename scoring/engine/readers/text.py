@@ -18,8 +18,10 @@ from scoring.engine.errors import FormatError
 from scoring.engine.readers.layouts import MAX_LINE_BYTES, Source
 
 # A strict decimal float: what the slow scan accepts. np.loadtxt accepts the same language
-# (plus nan/inf, which are refused afterwards as not finite).
-_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+# (plus nan/inf, which are refused afterwards as not finite). The digits after the point are
+# only tried after a point: `[0-9]+\.?[0-9]*` could split a run of digits in n ways, and a
+# token of 50,000 digits and a letter took minutes to refuse (n² backtracking).
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)\Z", re.IGNORECASE)
 _SPLIT = re.compile(r"[,\s]+")
 # `#` to the end of the line: a comment.
