@@ -61,8 +61,11 @@ MAX_XZ_DECODER_BYTES = 128 * 1024 * 1024
 # The portal's default SUBMISSION_ARCHIVE_MAX_UNPACKED_BYTES (a server may set another).
 MAX_UNPACKED_BYTES = 4 * 1024 * 1024 * 1024
 NESTED_ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".7z", ".rar", ".tbz2")
+# `<[^<>]*`, not `<[^>]*`: the same documents match (from the last `<` before the handler),
+# but in linear time; `<[^>]*` tried every `<` to the end of a text of `<` without `>` (20 KB
+# of them took 4.4 s).
 _ACTIVE_CONTENT = re.compile(
-    rb"<\s*(script|iframe|object|embed)\b|javascript:|<[^>]*\son[a-z]+\s*=", re.IGNORECASE
+    rb"<\s*(script|iframe|object|embed)\b|javascript:|<[^<>]*\son[a-z]+\s*=", re.IGNORECASE
 )
 _PDF_NAME_ESCAPE = re.compile(rb"#([0-9A-Fa-f]{2})")
 _MARKUP_START = re.compile(rb"\A\s*<(!doctype|html|svg|\?xml|script|body|head)\b", re.IGNORECASE)

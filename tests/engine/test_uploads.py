@@ -173,3 +173,15 @@ def test_an_xz_tar_that_asks_for_a_huge_dictionary_is_refused():
     with pytest.raises(UploadRefused) as refused:
         check_archive(bytes(data), "output.tar.xz")
     assert refused.value.reason.startswith("not a readable tar archive (Memory usage limit")
+
+
+def test_a_document_of_many_angle_brackets_is_judged_at_once():
+    # `<[^>]*\son…=` tried every `<` to the end of a text of `<` without `>`: 20 KB took
+    # 4.4 s, these 300 KB about 16 minutes. The handler after them is still found, on its line.
+    brackets = b"<" * 300_000
+    assert uploads.check_document(brackets + b"\nplain text\n", "notes.txt") is not None
+    with pytest.raises(UploadRefused) as refused:
+        uploads.check_document(brackets + b"\n\n<a onclick=run()>x</a>\n", "notes.txt")
+    assert str(refused.value) == (
+        "notes.txt:3: scripts and embedded objects are not accepted in documents"
+    )
