@@ -63,7 +63,11 @@ TARGET_USERS = 50
 SUBMITTER_PASSWORD = "load-" + secrets.token_hex(8)
 # The rows of the report, in this order; the locustfile names its requests with them.
 TABLE_TYPES = (
-    "table page", "table grouped", "table sorted", "table filtered", "table page 2",
+    "table page",
+    "table grouped",
+    "table sorted",
+    "table filtered",
+    "table page 2",
     "table, signed in",
 )
 REQUEST_TYPES = (*TABLE_TYPES, "BS page", "status poll", "API submit", "API solution poll")
@@ -224,7 +228,11 @@ class Processes:
     def start(self, name: str, command: list[str], env: dict[str, str], log: Path):
         with log.open("wb") as out:
             process = subprocess.Popen(
-                command, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT,
+                command,
+                cwd=ROOT,
+                env=env,
+                stdout=out,
+                stderr=subprocess.STDOUT,
                 start_new_session=True,
             )
         self.started.append((name, process))
@@ -267,9 +275,14 @@ def wait_for_http(url: str, process: subprocess.Popen, log: Path, timeout: float
 def warm_up(url: str, plan: dict, threads: int) -> None:
     """Each page a few times per server thread, unrecorded: the figures are of a portal that
     has been running (imports done, templates compiled, connections open), not of its start."""
-    paths = ["/table/", "/table/?group=dataset&group=bp", "/table/?sort=-me_mean&page=2",
-             "/table/?location=bicocca", *(f"/solutions/{pk}/" for pk in plan["demo_bs"][:3]),
-             *(f"/solutions/{pk}/" for pk in plan["generated_bs"][:3])]
+    paths = [
+        "/table/",
+        "/table/?group=dataset&group=bp",
+        "/table/?sort=-me_mean&page=2",
+        "/table/?location=bicocca",
+        *(f"/solutions/{pk}/" for pk in plan["demo_bs"][:3]),
+        *(f"/solutions/{pk}/" for pk in plan["generated_bs"][:3]),
+    ]
     for _ in range(threads):
         for path in paths:
             with urllib.request.urlopen(url + path, timeout=60) as answer:
@@ -314,19 +327,41 @@ def run_locust(
     log = folder / f"locust-{users}.log"
     spawn_rate = max(1.0, users / 5.0)  # every user in within 5 s
     command = [
-        sys.executable, "-m", "locust", "-f", str(HERE / "locustfile.py"), "--headless",
-        "-u", str(users), "-r", f"{spawn_rate:g}", "-t", f"{duration:g}s", "-H", url,
-        "--stop-timeout", "15", "--only-summary", "--loglevel", "WARNING",
+        sys.executable,
+        "-m",
+        "locust",
+        "-f",
+        str(HERE / "locustfile.py"),
+        "--headless",
+        "-u",
+        str(users),
+        "-r",
+        f"{spawn_rate:g}",
+        "-t",
+        f"{duration:g}s",
+        "-H",
+        url,
+        "--stop-timeout",
+        "15",
+        "--only-summary",
+        "--loglevel",
+        "WARNING",
     ]
     locust_env = {**env, "LOAD_PLAN": str(plan_file), "LOAD_RECORDS": str(records)}
     with log.open("wb") as out:
         finished = subprocess.run(
-            command, cwd=ROOT, env=locust_env, stdout=out, stderr=subprocess.STDOUT,
-            timeout=duration + 120, check=False,
+            command,
+            cwd=ROOT,
+            env=locust_env,
+            stdout=out,
+            stderr=subprocess.STDOUT,
+            timeout=duration + 120,
+            check=False,
         )
     if not records.exists():
-        raise RuntimeError(f"locust wrote no records (exit {finished.returncode}):\n"
-                           + log.read_text()[-4000:])
+        raise RuntimeError(
+            f"locust wrote no records (exit {finished.returncode}):\n" + log.read_text()[-4000:]
+        )
     return json.loads(records.read_text())
 
 
@@ -351,8 +386,10 @@ def report(users: int, duration: float, result: dict) -> int:
     names = [*REQUEST_TYPES, "score table, all views", *OTHER_TYPES, SCORED]
     names += sorted(set(times) - set(names))
     print(f"\n{users} users ({submitters_for(users)} submitting), {duration:g} s")
-    print(f"{'request type':<24} {'count':>7} {'p50 ms':>8} {'p95 ms':>8} {'p99 ms':>8} "
-          f"{'errors':>7} {'error %':>8}")
+    print(
+        f"{'request type':<24} {'count':>7} {'p50 ms':>8} {'p95 ms':>8} {'p99 ms':>8} "
+        f"{'errors':>7} {'error %':>8}"
+    )
     errors = 0
     for name in names:
         sample = np.asarray(times.get(name, []), dtype=float)
@@ -360,17 +397,22 @@ def report(users: int, duration: float, result: dict) -> int:
         if count == 0:
             print(f"{name:<24} {0:>7}")
             continue
-        p50, p95, p99 = (np.percentile(sample, q) for q in (50, 95, 99)) if len(sample) else (
-            float("nan"),) * 3
+        p50, p95, p99 = (
+            (np.percentile(sample, q) for q in (50, 95, 99)) if len(sample) else (float("nan"),) * 3
+        )
         bad = failures.get(name, 0)
         if name != "score table, all views":
             errors += bad
-        print(f"{name:<24} {count:>7} {p50:>8.0f} {p95:>8.0f} {p99:>8.0f} {bad:>7} "
-              f"{100.0 * bad / count:>7.2f}%")
+        print(
+            f"{name:<24} {count:>7} {p50:>8.0f} {p95:>8.0f} {p99:>8.0f} {bad:>7} "
+            f"{100.0 * bad / count:>7.2f}%"
+        )
     total = len(result["requests"])
-    print(f"requests: {total} in {duration:g} s = {total / duration:.1f}/s; "
-          f"BSs submitted {result['submitted']}, scored {len(scored)}, failed {len(failed)}, "
-          f"still queued or scoring at the end {result['submitted'] - len(scored) - len(failed)}")
+    print(
+        f"requests: {total} in {duration:g} s = {total / duration:.1f}/s; "
+        f"BSs submitted {result['submitted']}, scored {len(scored)}, failed {len(failed)}, "
+        f"still queued or scoring at the end {result['submitted'] - len(scored) - len(failed)}"
+    )
     for name, text in examples.items():
         print(f"  first error of {name}: {text}")
     print(f"errors: {errors} of {total + result['submitted']}")
@@ -378,8 +420,10 @@ def report(users: int, duration: float, result: dict) -> int:
     if users == TARGET_USERS and len(table):
         p95 = float(np.percentile(table, 95))
         verdict = "met" if p95 < TABLE_TARGET_MS and errors == 0 else "NOT met"
-        print(f"target (0 errors, score table p95 < {TABLE_TARGET_MS:.0f} ms at "
-              f"{TARGET_USERS} users): {verdict} (p95 {p95:.0f} ms, {errors} errors)")
+        print(
+            f"target (0 errors, score table p95 < {TABLE_TARGET_MS:.0f} ms at "
+            f"{TARGET_USERS} users): {verdict} (p95 {p95:.0f} ms, {errors} errors)"
+        )
     return errors
 
 
@@ -402,17 +446,24 @@ def main() -> int:
         _redis_empty()
         started = time.perf_counter()
         plan = seed(env, bs=args.bs, submitters=submitters_for(max(args.user_counts)))
-        print(f"database {args.database}: migrated and seeded in "
-              f"{time.perf_counter() - started:.1f} s: {len(plan['demo_bs'])} demo BSs, "
-              f"{args.bs:,} generated BSs, {len(plan['submitters'])} submitter accounts")
-        plan.update(think=args.think_range, poll=args.poll, resubmit=args.resubmit_range,
-                    submission=str(ROOT / "examples" / "demo-submission"))
+        print(
+            f"database {args.database}: migrated and seeded in "
+            f"{time.perf_counter() - started:.1f} s: {len(plan['demo_bs'])} demo BSs, "
+            f"{args.bs:,} generated BSs, {len(plan['submitters'])} submitter accounts"
+        )
+        plan.update(
+            think=args.think_range,
+            poll=args.poll,
+            resubmit=args.resubmit_range,
+            submission=str(ROOT / "examples" / "demo-submission"),
+        )
         url = start_servers(processes, args, env, folder)
         warm_up(url, plan, args.gunicorn_workers * args.threads)
         sessions = {name: process.pid for name, process in processes.started}
         all_errors = sum(
-            timed_run(args, env=env, url=url, users=users, plan=plan, folder=folder,
-                      sessions=sessions)
+            timed_run(
+                args, env=env, url=url, users=users, plan=plan, folder=folder, sessions=sessions
+            )
             for users in args.user_counts
         )
         report_servers(processes, folder)
@@ -442,58 +493,108 @@ def start_servers(
     port = free_port()
     url = f"http://{HOST}:{port}"
     log = folder / "gunicorn.log"
-    gunicorn = processes.start("gunicorn", [
-        sys.executable, "-m", "gunicorn", "portal.wsgi:application", "--bind", f"{HOST}:{port}",
-        "--workers", str(args.gunicorn_workers), "--threads", str(args.threads),
-        "--worker-class", "gthread", "--timeout", "120", "--log-level", "warning",
-        # Idle connections stay open longer than a user thinks: closed at 2 s (the
-        # default), a request sent as the server closes is reset, which no browser or
-        # proxy in front would let a user see (they retry) but a load client counts.
-        "--keep-alive", "15",
-    ], env, log)
+    gunicorn = processes.start(
+        "gunicorn",
+        [
+            sys.executable,
+            "-m",
+            "gunicorn",
+            "portal.wsgi:application",
+            "--bind",
+            f"{HOST}:{port}",
+            "--workers",
+            str(args.gunicorn_workers),
+            "--threads",
+            str(args.threads),
+            "--worker-class",
+            "gthread",
+            "--timeout",
+            "120",
+            "--log-level",
+            "warning",
+            # Idle connections stay open longer than a user thinks: closed at 2 s (the
+            # default), a request sent as the server closes is reset, which no browser or
+            # proxy in front would let a user see (they retry) but a load client counts.
+            "--keep-alive",
+            "15",
+        ],
+        env,
+        log,
+    )
     for number in range(2):
-        processes.start(f"worker {number}", [
-            sys.executable, "-m", "celery", "-A", "portal", "worker", "--concurrency", "1",
-            "--loglevel", "WARNING", "--without-gossip", "--without-mingle",
-            "-n", f"load{number}@%h",
-        ], env, folder / f"worker-{number}.log")
+        processes.start(
+            f"worker {number}",
+            [
+                sys.executable,
+                "-m",
+                "celery",
+                "-A",
+                "portal",
+                "worker",
+                "--concurrency",
+                "1",
+                "--loglevel",
+                "WARNING",
+                "--without-gossip",
+                "--without-mingle",
+                "-n",
+                f"load{number}@%h",
+            ],
+            env,
+            folder / f"worker-{number}.log",
+        )
     wait_for_http(f"{url}/table/", gunicorn, log)
-    print(f"gunicorn at {url}: {args.gunicorn_workers} workers × {args.threads} threads "
-          f"(gthread); 2 Celery workers (concurrency 1) on {REDIS}; {os.cpu_count()} CPUs")
-    print(f"think time {args.think_range[0]:g}–{args.think_range[1]:g} s, "
-          f"status polls every {args.poll:g} s, a submitter's next BS after "
-          f"{args.resubmit_range[0]:g}–{args.resubmit_range[1]:g} s")
+    print(
+        f"gunicorn at {url}: {args.gunicorn_workers} workers × {args.threads} threads "
+        f"(gthread); 2 Celery workers (concurrency 1) on {REDIS}; {os.cpu_count()} CPUs"
+    )
+    print(
+        f"think time {args.think_range[0]:g}–{args.think_range[1]:g} s, "
+        f"status polls every {args.poll:g} s, a submitter's next BS after "
+        f"{args.resubmit_range[0]:g}–{args.resubmit_range[1]:g} s"
+    )
     return url
 
 
 def timed_run(
-    args: argparse.Namespace, *, env: dict[str, str], url: str, users: int, plan: dict,
-    folder: Path, sessions: dict[str, int],
+    args: argparse.Namespace,
+    *,
+    env: dict[str, str],
+    url: str,
+    users: int,
+    plan: dict,
+    folder: Path,
+    sessions: dict[str, int],
 ) -> int:
     """One run of the scenario at `users`, its report and the CPU time each part took;
     returns the number of errors."""
     before = cpu_seconds(list(sessions.values()))
     busy_before, total_before = machine_busy()
     client_before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    result = run_locust(env=env, url=url, users=users, duration=args.duration,
-                        plan=plan, folder=folder)
+    result = run_locust(
+        env=env, url=url, users=users, duration=args.duration, plan=plan, folder=folder
+    )
     client_after = resource.getrusage(resource.RUSAGE_CHILDREN)
     busy_after, total_after = machine_busy()
     after = cpu_seconds(list(sessions.values()))
     errors = report(users, args.duration, result)
     used = {name: after[pid] - before[pid] for name, pid in sessions.items()}
     used["locust (the client)"] = (
-        client_after.ru_utime + client_after.ru_stime
-        - client_before.ru_utime - client_before.ru_stime
+        client_after.ru_utime
+        + client_after.ru_stime
+        - client_before.ru_utime
+        - client_before.ru_stime
     )
     cpus = os.cpu_count() or 1
     busy = busy_after - busy_before
     ours = sum(used.values())
-    print("CPU seconds during the run: " + ", ".join(
-        f"{name} {seconds:.0f}" for name, seconds in used.items()
-    ) + f"; the machine {busy:.0f} of {(total_after - total_before):.0f} "
+    print(
+        "CPU seconds during the run: "
+        + ", ".join(f"{name} {seconds:.0f}" for name, seconds in used.items())
+        + f"; the machine {busy:.0f} of {(total_after - total_before):.0f} "
         f"({cpus} CPUs): PostgreSQL, Redis and other processes "
-        f"{max(0.0, busy - ours):.0f}")
+        f"{max(0.0, busy - ours):.0f}"
+    )
     return errors
 
 
@@ -504,8 +605,14 @@ def report_servers(processes: Processes, folder: Path) -> None:
             print(f"{name} exited during the run ({process.returncode})")
     for log in sorted(folder.glob("*.log")):
         lines = log.read_text(errors="replace").splitlines()
-        worrying = [line for line in lines if "Traceback" in line or "ERROR" in line
-                    or "CRITICAL" in line or "WORKER TIMEOUT" in line]
+        worrying = [
+            line
+            for line in lines
+            if "Traceback" in line
+            or "ERROR" in line
+            or "CRITICAL" in line
+            or "WORKER TIMEOUT" in line
+        ]
         if worrying:  # the server's side of an error, before the folder goes
             print(f"{log.name}: {len(worrying)} worrying lines; the last 30 lines:")
             print("\n".join(lines[-30:]))

@@ -37,8 +37,14 @@ BS_IDS = [*PLAN["demo_bs"], *PLAN["generated_bs"]]
 ACCOUNTS = list(PLAN["submitters"])  # each submitter takes one: its own quota and BSs
 # Filters and sorts of the table a visitor picks (keys of the RAWSEEDS catalog and columns).
 SORTS = ("-ate_mean", "rpe_translation", "-me_mean", "sle_mean", "-rec_realtime_factor")
-FILTERS = ("bp=laser", "location=bicocca", "dataset=Bovisa_2008-10-04", "text=variant+01",
-           "environment=outdoor", "bp=monocular&location=bovisa")
+FILTERS = (
+    "bp=laser",
+    "location=bicocca",
+    "dataset=Bovisa_2008-10-04",
+    "text=variant+01",
+    "environment=outdoor",
+    "bp=monocular&location=bovisa",
+)
 GROUPS = ("group=dataset", "group=dataset&group=bp", "group=bp", "group=sensors")
 
 
@@ -90,8 +96,9 @@ DETAILS, FILES, SLE_RUNS = _submission()
 def _check(response, *, status: int = 200, contains: str | None = None) -> None:
     if response.status_code != status:
         said = repr(response.error) if response.error else response.text[:200]
-        response.failure(f"HTTP {response.status_code} (expected {status}): "
-                         + said.replace("\n", " "))
+        response.failure(
+            f"HTTP {response.status_code} (expected {status}): " + said.replace("\n", " ")
+        )
     elif contains is not None and contains not in response.text:
         response.failure(f"no {contains!r} in the answer")
     else:
@@ -152,8 +159,11 @@ class Submitter(HttpUser):
         csrf = self.client.cookies.get("csrftoken", "")
         with self.client.post(
             "/accounts/login/",
-            data={"username": account["username"], "password": account["password"],
-                  "csrfmiddlewaretoken": csrf},
+            data={
+                "username": account["username"],
+                "password": account["password"],
+                "csrfmiddlewaretoken": csrf,
+            },
             headers={"Referer": self.host + "/accounts/login/"},
             name="log in",
             allow_redirects=False,
@@ -195,8 +205,10 @@ class Submitter(HttpUser):
         ) as response:
             _check(response, contains='id="bs-status"')
         with self.client.get(
-            f"/api/v1/solutions/{self.current}/", headers=self.token,
-            name="API solution poll", catch_response=True,
+            f"/api/v1/solutions/{self.current}/",
+            headers=self.token,
+            name="API solution poll",
+            catch_response=True,
         ) as response:
             _check(response, contains='"status"')
             state = response.json().get("status") if response.status_code == 200 else None

@@ -54,9 +54,11 @@ def report(label: str, files: list[bytes], repeat: int) -> None:
     check_s, result = timed(lambda: check_consistency(components), repeat)
     search_s, _ = timed(lambda: suggest_shifts(components), repeat)
     poses = ", ".join(f"{len(c.ground_truth):,}" for c in components)
-    print(f"{label} ({poses} poses): read {read_s:.2f} s, check {check_s:.2f} s "
-          f"({len(result.conflicts)} conflicts), search {search_s:.2f} s, "
-          f"in all {read_s + check_s + search_s:.2f} s")
+    print(
+        f"{label} ({poses} poses): read {read_s:.2f} s, check {check_s:.2f} s "
+        f"({len(result.conflicts)} conflicts), search {search_s:.2f} s, "
+        f"in all {read_s + check_s + search_s:.2f} s"
+    )
 
 
 def main() -> None:

@@ -20,7 +20,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DATABASE = os.environ.get("BENCH_RESCORE_DATABASE", "rawseeds_bench_rescore")
 BROKER = os.environ.get("BENCH_RESCORE_BROKER", "redis://127.0.0.1:6379/13")
-ADMIN_URL = os.environ.get("BENCH_ADMIN_DATABASE_URL", "postgres://postgres@127.0.0.1:5432/postgres")
+ADMIN_URL = os.environ.get(
+    "BENCH_ADMIN_DATABASE_URL", "postgres://postgres@127.0.0.1:5432/postgres"
+)
 BSS = int(os.environ.get("BENCH_RESCORE_BSS", "1000"))
 
 
@@ -84,25 +86,44 @@ def _clone_bss(count: int) -> list[int]:
         )
         SubmissionFile.objects.bulk_create(
             [
-                SubmissionFile(submission_id=pk, item=f.item, file=f.file.name,
-                               original_name=f.original_name, content_type=f.content_type,
-                               sha256=f.sha256, size=f.size)
-                for pk in ids for f in files
+                SubmissionFile(
+                    submission_id=pk,
+                    item=f.item,
+                    file=f.file.name,
+                    original_name=f.original_name,
+                    content_type=f.content_type,
+                    sha256=f.sha256,
+                    size=f.size,
+                )
+                for pk in ids
+                for f in files
             ],
             batch_size=2000,
         )
         new_scores = [
-            Score(submission_id=pk, measure=s.measure, gt_source=s.gt_source, gt_key=s.gt_key,
-                  engine_version=s.engine_version, headline=s.headline, summary=s.summary,
-                  error=s.error, arrays=s.arrays.name)
-            for pk in ids for s in scores
+            Score(
+                submission_id=pk,
+                measure=s.measure,
+                gt_source=s.gt_source,
+                gt_key=s.gt_key,
+                engine_version=s.engine_version,
+                headline=s.headline,
+                summary=s.summary,
+                error=s.error,
+                arrays=s.arrays.name,
+            )
+            for pk in ids
+            for s in scores
         ]
         Score.objects.bulk_create(new_scores, batch_size=2000)
         links = Score.gt_versions.through
         versions = {s.measure + s.gt_source: [v.pk for v in s.gt_versions.all()] for s in scores}
         links.objects.bulk_create(
-            [links(score_id=n.pk, groundtruthversion_id=v)
-             for n in new_scores for v in versions[n.measure + n.gt_source]],
+            [
+                links(score_id=n.pk, groundtruthversion_id=v)
+                for n in new_scores
+                for v in versions[n.measure + n.gt_source]
+            ],
             batch_size=5000,
         )
         entries = []
@@ -136,7 +157,10 @@ def _amend(delta: float) -> object:
     xy[0, 0] += delta
     moved = corners_text(Landmarks(ids=corners.ids, xy=xy))
     amendment = ground_truth_amend(
-        series=series, content=moved.encode(), file_name="bench.txt", author=None,
+        series=series,
+        content=moved.encode(),
+        file_name="bench.txt",
+        author=None,
         justification=f"benchmark: corner moved by {delta} m",
     )
     return version_rescoring(version=amendment.version)
@@ -146,13 +170,31 @@ def _start_workers(count: int, media: Path, logs: Path) -> list[subprocess.Popen
     workers = []
     for number in range(count):
         log = (logs / f"worker-{number}.log").open("wb")
-        workers.append(subprocess.Popen(
-            [sys.executable, "-m", "celery", "-A", "portal", "worker", "--concurrency", "1",
-             "--loglevel", "WARNING", "--without-gossip", "--without-mingle",
-             "-n", f"bench{number}@%h"],
-            cwd=ROOT, env=_environment(media), stdout=log, stderr=subprocess.STDOUT,
-            start_new_session=True,
-        ))
+        workers.append(
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "celery",
+                    "-A",
+                    "portal",
+                    "worker",
+                    "--concurrency",
+                    "1",
+                    "--loglevel",
+                    "WARNING",
+                    "--without-gossip",
+                    "--without-mingle",
+                    "-n",
+                    f"bench{number}@%h",
+                ],
+                cwd=ROOT,
+                env=_environment(media),
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                start_new_session=True,
+            )
+        )
     return workers
 
 
@@ -194,9 +236,11 @@ def run() -> None:
                 _stop(workers)
             progress = rescoring_progress(rescoring)
             rate = progress["total"] / elapsed
-            print(f"{workers_count} worker(s): re-scored {progress['total']:,} BSs "
-                  f"({progress['failed']} failed) in {elapsed:.1f} s = {rate:.1f} BSs/s"
-                  + ("   (target: at least 20 BSs/s with 2 workers)" if workers_count == 2 else ""))
+            print(
+                f"{workers_count} worker(s): re-scored {progress['total']:,} BSs "
+                f"({progress['failed']} failed) in {elapsed:.1f} s = {rate:.1f} BSs/s"
+                + ("   (target: at least 20 BSs/s with 2 workers)" if workers_count == 2 else "")
+            )
     from django.db import connections
 
     connections.close_all()

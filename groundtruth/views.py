@@ -180,7 +180,11 @@ def _component_rows(data: dict[str, str], *, extra: int = 0) -> ComponentFormSet
 
 
 def _multirobot_page(
-    request: HttpRequest, form: MultiRobotForm, formset: ComponentFormSet, *, check=None,
+    request: HttpRequest,
+    form: MultiRobotForm,
+    formset: ComponentFormSet,
+    *,
+    check=None,
     status: int = 200,
 ) -> HttpResponse:
     context = {
@@ -195,9 +199,7 @@ def _multirobot_page(
 
 def _specs(formset: ComponentFormSet) -> list[ComponentSpec]:
     return [
-        ComponentSpec(
-            dataset=row["dataset"], shift_s=row["shift_s"], range_m=row["range_m"]
-        )
+        ComponentSpec(dataset=row["dataset"], shift_s=row["shift_s"], range_m=row["range_m"])
         for row in (f.cleaned_data for f in formset.forms)
         if row
     ]

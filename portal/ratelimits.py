@@ -58,7 +58,7 @@ class Rate:
 
 
 def rate_parse(text: str) -> Rate:
-    """"30/min" → Rate(30, 60); the period's first letter counts, as in DRF."""
+    """ "30/min" → Rate(30, 60); the period's first letter counts, as in DRF."""
     number, _, period = (text or "").partition("/")
     if not number.strip().isdigit() or not period.strip() or period.strip()[0] not in _PERIODS:
         raise RateError(f"{text!r} is no rate: write N/s, N/min, N/hour or N/day")

@@ -122,13 +122,15 @@ def locked_message(wait_s: int) -> str:
 
 # Signal receivers (connected in PortalConfig.ready): every authenticate() that fails, and
 # every log-in, whichever view asked.
-def on_login_failed(sender: object, credentials: dict, request: HttpRequest | None = None,
-                    **kwargs: object) -> None:
+def on_login_failed(
+    sender: object, credentials: dict, request: HttpRequest | None = None, **kwargs: object
+) -> None:
     login_failure_record(request=request, username=credentials.get("username"))
 
 
-def on_logged_in(sender: object, request: HttpRequest | None, user: object,
-                 **kwargs: object) -> None:
+def on_logged_in(
+    sender: object, request: HttpRequest | None, user: object, **kwargs: object
+) -> None:
     login_failures_reset(username=user.get_username())
 
 
@@ -138,8 +140,9 @@ class LoginThrottleBackend:
     has no get_user on purpose: it never logs anyone in, so Django (force_login, login()
     without a backend) must never pick it as a user's backend."""
 
-    def authenticate(self, request: HttpRequest | None, username: str | None = None,
-                     **credentials: object) -> None:
+    def authenticate(
+        self, request: HttpRequest | None, username: str | None = None, **credentials: object
+    ) -> None:
         if login_locked_for(request=request, username=username):
             raise PermissionDenied(THROTTLED)
         return None

@@ -20,4 +20,3 @@ def stored_bytes(file: FieldFile) -> bytes:
     """The whole content, for readers that need all of it (the small tables, a GT version)."""
     with stored_open(file) as stored:
         return stored.read()
-

@@ -115,9 +115,19 @@ class TableEntry(models.Model):
         indexes = [
             models.Index(fields=[field], name=f"table_{field}")
             for field in (
-                "ate_mean", "rpe_translation", "rpe_rotation", "me_abs_mean", "sle_mean",
-                "rec_realtime_factor", "ate_groundtruth", "ate_gps", "ate_extended",
-                "submitted_at", "title", "environment", "sensors",
+                "ate_mean",
+                "rpe_translation",
+                "rpe_rotation",
+                "me_abs_mean",
+                "sle_mean",
+                "rec_realtime_factor",
+                "ate_groundtruth",
+                "ate_gps",
+                "ate_extended",
+                "submitted_at",
+                "title",
+                "environment",
+                "sensors",
             )
         ] + [
             models.Index(fields=["published", "bp", "dataset"], name="table_published_bp_dataset"),

@@ -41,8 +41,7 @@ def submission_scores(submission: Submission) -> list[Score]:
     return list(
         submission.scores.prefetch_related(
             "gt_versions__series__location", "gt_versions__series__dataset"
-        )
-        .order_by("measure", "-headline", "gt_source", "-created_at")
+        ).order_by("measure", "-headline", "gt_source", "-created_at")
     )
 
 

@@ -245,9 +245,7 @@ class RequestKey(models.Model):
     created_at = models.DateTimeField(auto_now_add=True, db_index=True)
 
     class Meta:
-        constraints = [
-            models.UniqueConstraint(fields=["owner", "key"], name="one_request_per_key")
-        ]
+        constraints = [models.UniqueConstraint(fields=["owner", "key"], name="one_request_per_key")]
 
     def __str__(self) -> str:
         return f"request key {self.key!r} of {self.submission}"

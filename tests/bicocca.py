@@ -72,6 +72,7 @@ def laser_draft(user, files: dict[str, tuple[str, bytes]]) -> Submission:
         )
     return submission
 
+
 ATE_GROUNDTRUTH_M = 0.05452
 ATE_EXTENDED_M = 0.3858
 _DOC = Upload("doc.md", b"# GraphSLAM\n\nEnough to replicate.\n")

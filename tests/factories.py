@@ -69,6 +69,8 @@ class SubmissionFactory(factory.django.DjangoModelFactory):
     corresponding_email = "ada@example.org"
     status = Status.QUEUED
     submitted_at = factory.LazyFunction(timezone.now)
+
+
 def failed_submission(owner, solution, *, failure: str, **details):
     """`owner`'s BS of a demo solution (portal.demo) with every item and SLE run, ended
     `failed` with `failure` as a worker leaves it. Made without submitting: no scoring task

@@ -95,13 +95,31 @@ def start_worker(shared_media, tmp_path) -> Iterator[Callable[..., Worker]]:
             **extra_env,
         }
         command = [
-            sys.executable, "-m", "celery", "-A", "portal", "worker", "-B",
-            "--concurrency", "1", "--loglevel", "INFO", "--without-gossip", "--without-mingle",
-            "--schedule", str(tmp_path / f"beat-{number}"), "-n", f"test{number}@%h",
+            sys.executable,
+            "-m",
+            "celery",
+            "-A",
+            "portal",
+            "worker",
+            "-B",
+            "--concurrency",
+            "1",
+            "--loglevel",
+            "INFO",
+            "--without-gossip",
+            "--without-mingle",
+            "--schedule",
+            str(tmp_path / f"beat-{number}"),
+            "-n",
+            f"test{number}@%h",
         ]
         with log.open("wb") as out:
             process = subprocess.Popen(
-                command, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT,
+                command,
+                cwd=ROOT,
+                env=env,
+                stdout=out,
+                stderr=subprocess.STDOUT,
                 start_new_session=True,
             )
         worker = Worker(process, log)

@@ -5,65 +5,109 @@ from django.db import migrations, models
 
 
 class Migration(migrations.Migration):
-
     dependencies = [
-        ('catalog', '0002_rawseeds_catalog'),
+        ("catalog", "0002_rawseeds_catalog"),
     ]
 
     operations = [
         migrations.AddField(
-            model_name='benchmarkproblem',
-            name='multirobot',
-            field=models.BooleanField(default=False, help_text='Solved on multi-robot datasets.'),
+            model_name="benchmarkproblem",
+            name="multirobot",
+            field=models.BooleanField(default=False, help_text="Solved on multi-robot datasets."),
         ),
         migrations.AddField(
-            model_name='dataset',
-            name='consistency_cell_m',
+            model_name="dataset",
+            name="consistency_cell_m",
             field=models.FloatField(blank=True, null=True),
         ),
         migrations.AddField(
-            model_name='dataset',
-            name='consistency_checked_at',
+            model_name="dataset",
+            name="consistency_checked_at",
             field=models.DateTimeField(blank=True, null=True),
         ),
         migrations.AddField(
-            model_name='dataset',
-            name='consistency_conflicts',
+            model_name="dataset",
+            name="consistency_conflicts",
             field=models.PositiveIntegerField(blank=True, null=True),
         ),
         migrations.AddField(
-            model_name='dataset',
-            name='consistency_note',
-            field=models.CharField(blank=True, help_text='Why the latest check could not run, if it could not.', max_length=500),
+            model_name="dataset",
+            name="consistency_note",
+            field=models.CharField(
+                blank=True,
+                help_text="Why the latest check could not run, if it could not.",
+                max_length=500,
+            ),
         ),
         migrations.AddField(
-            model_name='dataset',
-            name='consistency_verdict',
-            field=models.CharField(blank=True, choices=[('consistent', 'consistent'), ('inconsistent', 'inconsistent'), ('unchecked', 'not checked')], max_length=12),
+            model_name="dataset",
+            name="consistency_verdict",
+            field=models.CharField(
+                blank=True,
+                choices=[
+                    ("consistent", "consistent"),
+                    ("inconsistent", "inconsistent"),
+                    ("unchecked", "not checked"),
+                ],
+                max_length=12,
+            ),
         ),
         migrations.AddField(
-            model_name='dataset',
-            name='consistency_window_s',
+            model_name="dataset",
+            name="consistency_window_s",
             field=models.FloatField(blank=True, null=True),
         ),
         migrations.AddField(
-            model_name='dataset',
-            name='multirobot',
-            field=models.BooleanField(default=False, help_text='Made of time-shifted component datasets (D4.1, multi-robot).'),
+            model_name="dataset",
+            name="multirobot",
+            field=models.BooleanField(
+                default=False,
+                help_text="Made of time-shifted component datasets (D4.1, multi-robot).",
+            ),
         ),
         migrations.CreateModel(
-            name='DatasetComponent',
+            name="DatasetComponent",
             fields=[
-                ('id', models.BigAutoField(auto_created=True, primary_key=True, serialize=False, verbose_name='ID')),
-                ('order', models.PositiveSmallIntegerField(help_text="1, 2, ...: the robot's number.")),
-                ('shift_s', models.FloatField(default=0.0)),
-                ('range_m', models.FloatField()),
-                ('dataset', models.ForeignKey(on_delete=django.db.models.deletion.PROTECT, related_name='memberships', to='catalog.dataset')),
-                ('multirobot', models.ForeignKey(on_delete=django.db.models.deletion.CASCADE, related_name='components', to='catalog.dataset')),
+                (
+                    "id",
+                    models.BigAutoField(
+                        auto_created=True, primary_key=True, serialize=False, verbose_name="ID"
+                    ),
+                ),
+                (
+                    "order",
+                    models.PositiveSmallIntegerField(help_text="1, 2, ...: the robot's number."),
+                ),
+                ("shift_s", models.FloatField(default=0.0)),
+                ("range_m", models.FloatField()),
+                (
+                    "dataset",
+                    models.ForeignKey(
+                        on_delete=django.db.models.deletion.PROTECT,
+                        related_name="memberships",
+                        to="catalog.dataset",
+                    ),
+                ),
+                (
+                    "multirobot",
+                    models.ForeignKey(
+                        on_delete=django.db.models.deletion.CASCADE,
+                        related_name="components",
+                        to="catalog.dataset",
+                    ),
+                ),
             ],
             options={
-                'ordering': ['multirobot', 'order'],
-                'constraints': [models.UniqueConstraint(fields=('multirobot', 'order'), name='one_component_order'), models.CheckConstraint(condition=models.Q(('multirobot', models.F('dataset')), _negated=True), name='component_is_another_dataset')],
+                "ordering": ["multirobot", "order"],
+                "constraints": [
+                    models.UniqueConstraint(
+                        fields=("multirobot", "order"), name="one_component_order"
+                    ),
+                    models.CheckConstraint(
+                        condition=models.Q(("multirobot", models.F("dataset")), _negated=True),
+                        name="component_is_another_dataset",
+                    ),
+                ],
             },
         ),
     ]

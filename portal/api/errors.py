@@ -270,8 +270,7 @@ ERROR_DESCRIPTIONS = {
     "403": "Not allowed (permission_denied): another user's BS, a curator's or reviewer's "
     "endpoint.",
     "404": "No such object that you may see (not_found).",
-    "409": "The BS is in the wrong state (not_draft, not_scored, not_admissible, "
-    "not_copyable).",
+    "409": "The BS is in the wrong state (not_draft, not_scored, not_admissible, not_copyable).",
     "413": "The request is above REQUEST_MAX_BYTES, or its JSON body above "
     "API_JSON_MAX_BYTES (too_large): refused before it was read.",
     "415": "The body's content type is not one the endpoint reads.",

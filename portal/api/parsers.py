@@ -99,7 +99,9 @@ class JSONParser(parsers.JSONParser):
     """DRF's JSONParser with json_loads's bounds, and a JSON object as the body."""
 
     def parse(
-        self, stream: IO[bytes], media_type: str | None = None,
+        self,
+        stream: IO[bytes],
+        media_type: str | None = None,
         parser_context: Mapping[str, Any] | None = None,
     ) -> Any:
         # Not at module level: DRF reads its settings, and so imports this module, while

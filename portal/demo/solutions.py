@@ -212,8 +212,7 @@ def _solutions(dataset_key: str) -> tuple[DemoSolution, ...]:
     ]
     localization_key = others[0] if others else None
     return tuple(
-        _solution(algorithm, spec, data.path, corners, localization_key)
-        for algorithm in ALGORITHMS
+        _solution(algorithm, spec, data.path, corners, localization_key) for algorithm in ALGORITHMS
     )
 
 

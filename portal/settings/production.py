@@ -14,7 +14,7 @@ SECRET_KEY = env("SECRET_KEY")
 if SECRET_KEY.startswith(EMBEDDED_SECRET_KEY[:27]):
     raise environ.ImproperlyConfigured(
         "SECRET_KEY is the embedded default's, which is public: set a random one of 50+ "
-        "characters (python3 -c \"import secrets; print(secrets.token_urlsafe(64))\")"
+        'characters (python3 -c "import secrets; print(secrets.token_urlsafe(64))")'
     )
 if len(SECRET_KEY) < 50 or len(set(SECRET_KEY)) < 5 or SECRET_KEY.startswith("django-insecure-"):
     raise environ.ImproperlyConfigured(

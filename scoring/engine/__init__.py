@@ -51,6 +51,7 @@ def __getattr__(name: str) -> object:
         return getattr(maps, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
+
 __all__ = [
     "ENGINE_VERSION",
     "RT",

@@ -78,4 +78,3 @@ def visible(text: str, *, keep_newlines: bool = True) -> str:
     if keep_newlines:
         return _UNSAFE.sub(lambda m: "\n" if m.group() == "\n" else _escaped(m.group()), text)
     return _UNSAFE.sub(lambda m: _escaped(m.group()), text)
-

@@ -5,26 +5,34 @@ from django.db import migrations, models
 
 
 class Migration(migrations.Migration):
-
     initial = True
 
     dependencies = [
-        ('scoring', '0001_initial'),
-        ('submissions', '0001_initial'),
+        ("scoring", "0001_initial"),
+        ("submissions", "0001_initial"),
     ]
 
     operations = [
         migrations.AddField(
-            model_name='score',
-            name='submission',
-            field=models.ForeignKey(on_delete=django.db.models.deletion.CASCADE, related_name='scores', to='submissions.submission'),
+            model_name="score",
+            name="submission",
+            field=models.ForeignKey(
+                on_delete=django.db.models.deletion.CASCADE,
+                related_name="scores",
+                to="submissions.submission",
+            ),
         ),
         migrations.AddIndex(
-            model_name='score',
-            index=models.Index(fields=['submission', 'measure', 'headline'], name='scoring_sco_submiss_62b5dd_idx'),
+            model_name="score",
+            index=models.Index(
+                fields=["submission", "measure", "headline"], name="scoring_sco_submiss_62b5dd_idx"
+            ),
         ),
         migrations.AddConstraint(
-            model_name='score',
-            constraint=models.UniqueConstraint(fields=('submission', 'measure', 'gt_source', 'gt_key', 'engine_version'), name='one_score_per_gt_and_engine'),
+            model_name="score",
+            constraint=models.UniqueConstraint(
+                fields=("submission", "measure", "gt_source", "gt_key", "engine_version"),
+                name="one_score_per_gt_and_engine",
+            ),
         ),
     ]

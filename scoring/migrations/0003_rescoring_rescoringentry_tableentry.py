@@ -5,78 +5,197 @@ from django.db import migrations, models
 
 
 class Migration(migrations.Migration):
-
     dependencies = [
-        ('catalog', '0002_rawseeds_catalog'),
-        ('groundtruth', '0001_initial'),
-        ('scoring', '0002_initial'),
-        ('submissions', '0001_initial'),
+        ("catalog", "0002_rawseeds_catalog"),
+        ("groundtruth", "0001_initial"),
+        ("scoring", "0002_initial"),
+        ("submissions", "0001_initial"),
     ]
 
     operations = [
         migrations.CreateModel(
-            name='Rescoring',
+            name="Rescoring",
             fields=[
-                ('id', models.BigAutoField(auto_created=True, primary_key=True, serialize=False, verbose_name='ID')),
-                ('started_by', models.CharField(blank=True, max_length=150)),
-                ('created_at', models.DateTimeField(auto_now_add=True)),
-                ('total', models.PositiveIntegerField(default=0)),
-                ('version', models.OneToOneField(on_delete=django.db.models.deletion.PROTECT, related_name='rescoring', to='groundtruth.groundtruthversion')),
+                (
+                    "id",
+                    models.BigAutoField(
+                        auto_created=True, primary_key=True, serialize=False, verbose_name="ID"
+                    ),
+                ),
+                ("started_by", models.CharField(blank=True, max_length=150)),
+                ("created_at", models.DateTimeField(auto_now_add=True)),
+                ("total", models.PositiveIntegerField(default=0)),
+                (
+                    "version",
+                    models.OneToOneField(
+                        on_delete=django.db.models.deletion.PROTECT,
+                        related_name="rescoring",
+                        to="groundtruth.groundtruthversion",
+                    ),
+                ),
             ],
             options={
-                'ordering': ['-created_at'],
+                "ordering": ["-created_at"],
             },
         ),
         migrations.CreateModel(
-            name='RescoringEntry',
+            name="RescoringEntry",
             fields=[
-                ('id', models.BigAutoField(auto_created=True, primary_key=True, serialize=False, verbose_name='ID')),
-                ('status', models.CharField(choices=[('pending', 'pending'), ('running', 'running'), ('done', 'done'), ('failed', 'failed')], default='pending', max_length=10)),
-                ('attempts', models.PositiveSmallIntegerField(default=0)),
-                ('lease_until', models.DateTimeField(blank=True, null=True)),
-                ('before', models.JSONField(default=dict, help_text='Headline figures and rank before.')),
-                ('after', models.JSONField(default=dict, help_text='Headline figures and rank after.')),
-                ('message', models.TextField(blank=True)),
-                ('finished_at', models.DateTimeField(blank=True, null=True)),
-                ('rescoring', models.ForeignKey(on_delete=django.db.models.deletion.CASCADE, related_name='entries', to='scoring.rescoring')),
-                ('submission', models.ForeignKey(on_delete=django.db.models.deletion.CASCADE, related_name='+', to='submissions.submission')),
+                (
+                    "id",
+                    models.BigAutoField(
+                        auto_created=True, primary_key=True, serialize=False, verbose_name="ID"
+                    ),
+                ),
+                (
+                    "status",
+                    models.CharField(
+                        choices=[
+                            ("pending", "pending"),
+                            ("running", "running"),
+                            ("done", "done"),
+                            ("failed", "failed"),
+                        ],
+                        default="pending",
+                        max_length=10,
+                    ),
+                ),
+                ("attempts", models.PositiveSmallIntegerField(default=0)),
+                ("lease_until", models.DateTimeField(blank=True, null=True)),
+                (
+                    "before",
+                    models.JSONField(default=dict, help_text="Headline figures and rank before."),
+                ),
+                (
+                    "after",
+                    models.JSONField(default=dict, help_text="Headline figures and rank after."),
+                ),
+                ("message", models.TextField(blank=True)),
+                ("finished_at", models.DateTimeField(blank=True, null=True)),
+                (
+                    "rescoring",
+                    models.ForeignKey(
+                        on_delete=django.db.models.deletion.CASCADE,
+                        related_name="entries",
+                        to="scoring.rescoring",
+                    ),
+                ),
+                (
+                    "submission",
+                    models.ForeignKey(
+                        on_delete=django.db.models.deletion.CASCADE,
+                        related_name="+",
+                        to="submissions.submission",
+                    ),
+                ),
             ],
             options={
-                'ordering': ['rescoring', 'submission_id'],
-                'indexes': [models.Index(fields=['status', 'lease_until'], name='rescoring_status_lease')],
-                'constraints': [models.UniqueConstraint(fields=('rescoring', 'submission'), name='one_entry_per_bs_and_rescoring')],
+                "ordering": ["rescoring", "submission_id"],
+                "indexes": [
+                    models.Index(fields=["status", "lease_until"], name="rescoring_status_lease")
+                ],
+                "constraints": [
+                    models.UniqueConstraint(
+                        fields=("rescoring", "submission"), name="one_entry_per_bs_and_rescoring"
+                    )
+                ],
             },
         ),
         migrations.CreateModel(
-            name='TableEntry',
+            name="TableEntry",
             fields=[
-                ('submission', models.OneToOneField(on_delete=django.db.models.deletion.CASCADE, primary_key=True, related_name='table_entry', serialize=False, to='submissions.submission')),
-                ('owner_id_copy', models.BigIntegerField(db_index=True, help_text='For visibility filters.')),
-                ('published', models.BooleanField(default=False)),
-                ('environment', models.CharField(max_length=10)),
-                ('sensors', models.CharField(help_text="Sensor streams used, sorted, '+'-joined.", max_length=200)),
-                ('title', models.CharField(max_length=200)),
-                ('authors', models.CharField(max_length=500)),
-                ('submitted_at', models.DateTimeField(null=True)),
-                ('ate_mean', models.FloatField(null=True)),
-                ('rpe_translation', models.FloatField(null=True)),
-                ('rpe_rotation', models.FloatField(null=True)),
-                ('me_mean', models.FloatField(null=True)),
-                ('me_abs_mean', models.FloatField(help_text="|ME mean|: what 'better' sorts on.", null=True)),
-                ('sle_mean', models.FloatField(null=True)),
-                ('rec_realtime_factor', models.FloatField(null=True)),
-                ('rec_shape', models.CharField(blank=True, max_length=20)),
-                ('admissible', models.BooleanField(default=False)),
-                ('vectors', models.JSONField(default=dict, help_text='The D4.1 vector behind each figure.')),
-                ('gt_versions', models.JSONField(default=list, help_text='Labels of the GT versions used.')),
-                ('rescoring', models.BooleanField(default=False, help_text='A re-scoring is running.')),
-                ('updated_at', models.DateTimeField(auto_now=True)),
-                ('bp', models.ForeignKey(on_delete=django.db.models.deletion.PROTECT, related_name='+', to='catalog.benchmarkproblem')),
-                ('dataset', models.ForeignKey(on_delete=django.db.models.deletion.PROTECT, related_name='+', to='catalog.dataset')),
-                ('location', models.ForeignKey(on_delete=django.db.models.deletion.PROTECT, related_name='+', to='catalog.location')),
+                (
+                    "submission",
+                    models.OneToOneField(
+                        on_delete=django.db.models.deletion.CASCADE,
+                        primary_key=True,
+                        related_name="table_entry",
+                        serialize=False,
+                        to="submissions.submission",
+                    ),
+                ),
+                (
+                    "owner_id_copy",
+                    models.BigIntegerField(db_index=True, help_text="For visibility filters."),
+                ),
+                ("published", models.BooleanField(default=False)),
+                ("environment", models.CharField(max_length=10)),
+                (
+                    "sensors",
+                    models.CharField(
+                        help_text="Sensor streams used, sorted, '+'-joined.", max_length=200
+                    ),
+                ),
+                ("title", models.CharField(max_length=200)),
+                ("authors", models.CharField(max_length=500)),
+                ("submitted_at", models.DateTimeField(null=True)),
+                ("ate_mean", models.FloatField(null=True)),
+                ("rpe_translation", models.FloatField(null=True)),
+                ("rpe_rotation", models.FloatField(null=True)),
+                ("me_mean", models.FloatField(null=True)),
+                (
+                    "me_abs_mean",
+                    models.FloatField(help_text="|ME mean|: what 'better' sorts on.", null=True),
+                ),
+                ("sle_mean", models.FloatField(null=True)),
+                ("rec_realtime_factor", models.FloatField(null=True)),
+                ("rec_shape", models.CharField(blank=True, max_length=20)),
+                ("admissible", models.BooleanField(default=False)),
+                (
+                    "vectors",
+                    models.JSONField(default=dict, help_text="The D4.1 vector behind each figure."),
+                ),
+                (
+                    "gt_versions",
+                    models.JSONField(default=list, help_text="Labels of the GT versions used."),
+                ),
+                (
+                    "rescoring",
+                    models.BooleanField(default=False, help_text="A re-scoring is running."),
+                ),
+                ("updated_at", models.DateTimeField(auto_now=True)),
+                (
+                    "bp",
+                    models.ForeignKey(
+                        on_delete=django.db.models.deletion.PROTECT,
+                        related_name="+",
+                        to="catalog.benchmarkproblem",
+                    ),
+                ),
+                (
+                    "dataset",
+                    models.ForeignKey(
+                        on_delete=django.db.models.deletion.PROTECT,
+                        related_name="+",
+                        to="catalog.dataset",
+                    ),
+                ),
+                (
+                    "location",
+                    models.ForeignKey(
+                        on_delete=django.db.models.deletion.PROTECT,
+                        related_name="+",
+                        to="catalog.location",
+                    ),
+                ),
             ],
             options={
-                'indexes': [models.Index(fields=['ate_mean'], name='table_ate_mean'), models.Index(fields=['rpe_translation'], name='table_rpe_translation'), models.Index(fields=['rpe_rotation'], name='table_rpe_rotation'), models.Index(fields=['me_abs_mean'], name='table_me_abs_mean'), models.Index(fields=['sle_mean'], name='table_sle_mean'), models.Index(fields=['rec_realtime_factor'], name='table_rec_realtime_factor'), models.Index(fields=['submitted_at'], name='table_submitted_at'), models.Index(fields=['title'], name='table_title'), models.Index(fields=['environment'], name='table_environment'), models.Index(fields=['sensors'], name='table_sensors'), models.Index(fields=['published', 'bp', 'dataset'], name='table_published_bp_dataset'), models.Index(fields=['location', 'dataset'], name='table_location_dataset')],
+                "indexes": [
+                    models.Index(fields=["ate_mean"], name="table_ate_mean"),
+                    models.Index(fields=["rpe_translation"], name="table_rpe_translation"),
+                    models.Index(fields=["rpe_rotation"], name="table_rpe_rotation"),
+                    models.Index(fields=["me_abs_mean"], name="table_me_abs_mean"),
+                    models.Index(fields=["sle_mean"], name="table_sle_mean"),
+                    models.Index(fields=["rec_realtime_factor"], name="table_rec_realtime_factor"),
+                    models.Index(fields=["submitted_at"], name="table_submitted_at"),
+                    models.Index(fields=["title"], name="table_title"),
+                    models.Index(fields=["environment"], name="table_environment"),
+                    models.Index(fields=["sensors"], name="table_sensors"),
+                    models.Index(
+                        fields=["published", "bp", "dataset"], name="table_published_bp_dataset"
+                    ),
+                    models.Index(fields=["location", "dataset"], name="table_location_dataset"),
+                ],
             },
         ),
     ]

@@ -37,7 +37,6 @@ def fill_ate_per_source(apps, schema_editor):
 
 
 class Migration(migrations.Migration):
-
     dependencies = [
         ("scoring", "0003_rescoring_rescoringentry_tableentry"),
     ]

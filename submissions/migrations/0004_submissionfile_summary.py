@@ -4,15 +4,14 @@ from django.db import migrations, models
 
 
 class Migration(migrations.Migration):
-
     dependencies = [
-        ('submissions', '0003_request_key'),
+        ("submissions", "0003_request_key"),
     ]
 
     operations = [
         migrations.AddField(
-            model_name='submissionfile',
-            name='summary',
+            model_name="submissionfile",
+            name="summary",
             field=models.JSONField(blank=True, default=dict),
         ),
     ]

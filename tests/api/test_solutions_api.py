@@ -801,9 +801,7 @@ def test_a_draft_or_a_queued_bs_is_a_conflict(clients, world):
     Submission.objects.filter(pk=world.hidden.pk).update(status=Status.QUEUED)
     response = clients["owner"].post(_url(world.hidden, "copy/"))
     assert response.status_code == 409
-    assert error_of(response)["message"] == (
-        "the BS is queued: wait until its scoring has ended"
-    )
+    assert error_of(response)["message"] == ("the BS is queued: wait until its scoring has ended")
 
 
 def test_details_with_two_problems_list_both(users, laser, capture, settings):

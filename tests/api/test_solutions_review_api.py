@@ -30,8 +30,12 @@ def bss():
     }
     out = {
         name: SubmissionFactory(
-            owner=owner, status=status, published=published, authors=authors,
-            title=f"{name} SLAM", submitted_at=start + timedelta(days=day),
+            owner=owner,
+            status=status,
+            published=published,
+            authors=authors,
+            title=f"{name} SLAM",
+            submitted_at=start + timedelta(days=day),
         )
         for name, (owner, status, published, authors, day) in specs.items()
     }

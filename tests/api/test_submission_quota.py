@@ -102,9 +102,7 @@ def test_concurrent_submissions_through_the_api_and_the_form_pass_exactly_the_qu
     passed = form_codes.count(302) + submit_codes.count(200) + create_codes.count(201)
     assert passed == QUOTA
     # A refused create leaves nothing: only the drafts made above and the quota's BSs.
-    assert Submission.objects.filter(owner=owner).count() == 2 * PER_PATH + create_codes.count(
-        201
-    )
+    assert Submission.objects.filter(owner=owner).count() == 2 * PER_PATH + create_codes.count(201)
 
 
 @pytest.mark.django_db
@@ -113,9 +111,12 @@ def test_the_form_s_submit_obeys_the_quota_and_says_why(users, laser, settings, 
     owner = users["owner"]
     api = client_for(owner)
     with capture():
-        assert api.post(
-            "/api/v1/solutions/", multipart(laser, details_json(laser)), format="multipart"
-        ).status_code == 201
+        assert (
+            api.post(
+                "/api/v1/solutions/", multipart(laser, details_json(laser)), format="multipart"
+            ).status_code
+            == 201
+        )
     body = multipart(laser, details_json(laser, title="held back", draft=True))
     pk = api.post("/api/v1/solutions/", body, format="multipart").json()["id"]
 

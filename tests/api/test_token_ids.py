@@ -41,9 +41,9 @@ def test_a_bs_with_token_ids_is_scored_as_the_same_bs_with_numbers(
     assert {type(value) for value in arrays["gt_a"]} == {str}
     csv = client.get(reverse("submissions:score_csv", args=[tokens.pk, me_tokens.pk]))
     assert csv.status_code == 200
-    header, first = b"".join(getattr(csv, "streaming_content", None) or [csv.content]).split(
-        b"\n"
-    )[:2]
+    header, first = b"".join(getattr(csv, "streaming_content", None) or [csv.content]).split(b"\n")[
+        :2
+    ]
     assert header.startswith(b"gt_id_a,gt_id_b,")
     assert first.split(b",")[0].decode() in set(arrays["gt_a"])
 

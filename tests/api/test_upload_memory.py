@@ -54,8 +54,8 @@ def _trajectory(path: Path, *, poses: int) -> tuple[float, float]:
 def _multipart_file(path: Path, body: Path, *, field: str, name: str) -> int:
     """Write a multipart body holding `path` as the file part `field`; its length."""
     head = (
-        f"--{BOUNDARY}\r\nContent-Disposition: form-data; name=\"{field}\"; "
-        f"filename=\"{name}\"\r\nContent-Type: text/csv\r\n\r\n"
+        f'--{BOUNDARY}\r\nContent-Disposition: form-data; name="{field}"; '
+        f'filename="{name}"\r\nContent-Type: text/csv\r\n\r\n'
     ).encode()
     with body.open("wb") as out, path.open("rb") as content:
         out.write(head)

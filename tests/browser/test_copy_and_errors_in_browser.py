@@ -23,8 +23,6 @@ SCORED_TIMEOUT_MS = 120_000
 FAILURE = "ATE: fewer than 2 ground-truth timestamps fall inside the estimate's time span"
 
 
-
-
 def test_copy_a_failed_bs_into_a_draft_and_submit_it_again(
     page: Page, live_server, start_worker, artifacts
 ):

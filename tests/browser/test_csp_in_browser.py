@@ -56,8 +56,9 @@ def _plots_drawn(page: Page) -> int:
     return count
 
 
-def test_every_page_works_under_the_content_security_policy(page: Page, live_server, settings,
-                                                            tmp_path):
+def test_every_page_works_under_the_content_security_policy(
+    page: Page, live_server, settings, tmp_path
+):
     page.set_default_timeout(STEP_TIMEOUT_MS)
     settings.MEDIA_ROOT = tmp_path / "media"
     demo_benchmark_seed()

@@ -213,8 +213,10 @@ def _table_views(bs: Submission) -> list[Visit]:
         Visit("table-filtered", f"{table}?text=laser&bp=laser", fits=True),
         Visit("table-small-pages", f"{table}?size=25&page=2"),
         Visit("table-bad-parameter", f"{table}?group=colour", status=400),
-        *[Visit(f"table-source-{source}", f"{table}?source={source}", fits=True)
-          for source in ("groundtruth", "extended")],
+        *[
+            Visit(f"table-source-{source}", f"{table}?source={source}", fits=True)
+            for source in ("groundtruth", "extended")
+        ],
         Visit("table-source-by-dataset", f"{table}?source=extended&group=dataset", fits=True),
     ]
     instance = bs.bp_instance
@@ -271,8 +273,10 @@ def _visits(world: World) -> dict[str, list[Visit]]:
         ],
         "submitter": [
             *signed_in,
-            *[Visit(f"draft-{step}", reverse("submissions:edit", args=[draft.pk, step]))
-              for step in STEPS],
+            *[
+                Visit(f"draft-{step}", reverse("submissions:edit", args=[draft.pk, step]))
+                for step in STEPS
+            ],
             Visit("draft-delete", reverse("submissions:delete", args=[draft.pk])),
             Visit("bs-draft", draft.get_absolute_url()),
             Visit("bs-failed", bs["failed"].get_absolute_url()),
@@ -415,8 +419,9 @@ def _session_cookie(user, base: str) -> dict[str, object]:
 # The test
 
 
-def test_every_page_at_both_widths_for_every_role(browser: Browser, live_server, settings,
-                                                  tmp_path, page_rates_lifted):
+def test_every_page_at_both_widths_for_every_role(
+    browser: Browser, live_server, settings, tmp_path, page_rates_lifted
+):
     settings.MEDIA_ROOT = tmp_path / "media"
     world = _world()
     base = live_server.url
@@ -448,8 +453,9 @@ def test_every_page_at_both_widths_for_every_role(browser: Browser, live_server,
             for visit in role_visits:
                 found = _look(page, base, visit, watch, width, exports)
                 problems += [f"{role} {visit.label} @{width}: {p}" for p in found]
-                page.screenshot(path=str(folder / f"{role}-{visit.label}-{width}.png"),
-                                full_page=True)
+                page.screenshot(
+                    path=str(folder / f"{role}-{visit.label}-{width}.png"), full_page=True
+                )
         fetches = [base + url for url in _fetches(world)] if role == "submitter" else []
         for url in fetches + sorted(exports):
             answer = context.request.get(url)

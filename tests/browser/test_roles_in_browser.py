@@ -41,7 +41,6 @@ def _counts(message) -> bool:
     return message.type == "error"
 
 
-
 def _keep(page: Page, artifacts, name: str) -> None:
     """Screenshots at both widths; the page never needs sideways scrolling."""
     for label, size in WIDTHS.items():
@@ -69,8 +68,11 @@ def test_a_curator_appoints_a_reviewer_who_then_opens_a_hidden_bs_from_the_list(
     hidden = submitted(bob, laser, title="Bob's hidden laser SLAM")
     published = submitted(bob, laser, title="Bob's published laser SLAM", publish=True)
     failed = SubmissionFactory(
-        owner=bob, status=Status.FAILED, bp_instance=hidden.bp_instance,
-        title="Bob's failed laser SLAM", failure="no ground truth covers the trajectory",
+        owner=bob,
+        status=Status.FAILED,
+        bp_instance=hidden.bp_instance,
+        title="Bob's failed laser SLAM",
+        failure="no ground truth covers the trajectory",
     )
     _account(CuratorFactory, "carla")
     rita = _account(UserFactory, "rita")

@@ -24,9 +24,6 @@ from tests.factories import UserFactory
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
 
-
-
-
 def test_a_look_alike_username_is_refused_at_sign_up(page: Page, live_server, artifacts):
     page.set_default_timeout(STEP_TIMEOUT_MS)
     UserFactory(username="alice")
@@ -40,9 +37,7 @@ def test_a_look_alike_username_is_refused_at_sign_up(page: Page, live_server, ar
     screenshots(page, artifacts, "signup-lookalike")
 
 
-def test_a_control_character_in_the_title_is_refused_next_to_it(
-    page: Page, live_server, artifacts
-):
+def test_a_control_character_in_the_title_is_refused_next_to_it(page: Page, live_server, artifacts):
     page.set_default_timeout(STEP_TIMEOUT_MS)
     demo_benchmark_seed()
     user = UserFactory()

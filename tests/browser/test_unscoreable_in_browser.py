@@ -33,7 +33,6 @@ DOC = b"# A document\n\nEnough to replicate the BS.\n"
 REC_UNIX = b"".join(f"{T0 + k:.6f} {0.5 * k:.6f}\n".encode() for k in range(1, 21))
 
 
-
 def test_a_trajectory_counted_from_zero_is_refused_before_submit_with_both_spans(
     page: Page, live_server, shared_media, rawseeds, tmp_path, artifacts
 ):

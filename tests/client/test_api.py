@@ -613,8 +613,14 @@ def test_a_failed_upload_ends_its_progress_line():
 
 
 def test_list_all_asks_for_every_bs_the_user_may_see_with_the_filters(portal, logged_in, capsys):
-    row = {"id": 7, "status": "scored", "published": False, "bp": "laser",
-           "dataset": "Bicocca_2009-02-25b", "title": "Their SLAM"}
+    row = {
+        "id": 7,
+        "status": "scored",
+        "published": False,
+        "bp": "laser",
+        "dataset": "Bicocca_2009-02-25b",
+        "title": "Their SLAM",
+    }
     portal.answer(200, {"count": 1, "next": None, "results": [row]})
     argv = ["list", "--all", "--status", "hidden", "--submitter", "bob", "--q", "slam"]
     assert cli.main(argv) == 0
@@ -622,7 +628,13 @@ def test_list_all_asks_for_every_bs_the_user_may_see_with_the_filters(portal, lo
         "/api/v1/solutions/?status=hidden&submitter=bob&q=slam"
     ]
     assert capsys.readouterr().out.splitlines()[1].split() == [
-        "7", "scored", "no", "laser", "Bicocca_2009-02-25b", "Their", "SLAM"
+        "7",
+        "scored",
+        "no",
+        "laser",
+        "Bicocca_2009-02-25b",
+        "Their",
+        "SLAM",
     ]
     portal.answer(200, {"count": 0, "next": None, "results": []})
     assert cli.main(["list", "--status", "failed"]) == 0
@@ -642,11 +654,15 @@ def _raw_controls(text: str) -> set[str]:
     )
 
 
-def test_server_text_reaches_the_terminal_with_its_controls_made_visible(
-    portal, logged_in, capsys
-):
-    row = {"id": 7, "status": "scored", "published": True, "bp": "laser",
-           "dataset": "Bicocca_2009-02-25b", "title": HOSTILE}
+def test_server_text_reaches_the_terminal_with_its_controls_made_visible(portal, logged_in, capsys):
+    row = {
+        "id": 7,
+        "status": "scored",
+        "published": True,
+        "bp": "laser",
+        "dataset": "Bicocca_2009-02-25b",
+        "title": HOSTILE,
+    }
     portal.answer(200, {"count": 1, "next": None, "results": [row]})
     assert cli.main(["list", "--all"]) == 0
     out = capsys.readouterr().out

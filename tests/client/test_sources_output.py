@@ -58,7 +58,12 @@ def test_show_and_table_print_every_source(live_server, rawseeds, tmp_path):
 
     def run(*args: str, stdin: str = "") -> str:
         done = subprocess.run(
-            [*client, *args], cwd=ROOT, env=env, input=stdin, capture_output=True, text=True,
+            [*client, *args],
+            cwd=ROOT,
+            env=env,
+            input=stdin,
+            capture_output=True,
+            text=True,
             timeout=120,
         )
         assert done.returncode == 0, done.stderr

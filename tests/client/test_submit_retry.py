@@ -59,9 +59,11 @@ def proxy(live_server) -> Iterator[LosingProxy]:
                 state.keys.append(self.headers.get("Idempotency-Key"))
             if submission and len(state.lost) < state.lose:
                 state.lost.append(answer.status_code)
-                status, content, extra = 503, b'{"error": {"code": "unavailable"}}', {
-                    "Retry-After": "0"
-                }
+                status, content, extra = (
+                    503,
+                    b'{"error": {"code": "unavailable"}}',
+                    {"Retry-After": "0"},
+                )
             else:
                 status, content, extra = answer.status_code, answer.content, {}
             self.send_response(status)

@@ -164,7 +164,7 @@ def test_an_l_with_a_gap_gives_its_corner():
     segments = Segments(ends=[[[0.0, 0.0], [5.0, 0.0]], [[5.2, 0.3], [5.2, 4.0]]])
     result = corners_from_segments(segments)
     np.testing.assert_allclose(result.corners.xy, [[5.2, 0.0]], atol=1e-12)
-    assert result.corners.ids.tolist() == ['1']
+    assert result.corners.ids.tolist() == ["1"]
     assert result.segment_pairs.tolist() == [[0, 1]]
     assert result.segment_pairs.dtype == np.int64
     np.testing.assert_allclose(result.angles_deg, [90.0])
@@ -184,7 +184,7 @@ def test_an_oblique_corner_is_the_intersection_of_the_support_lines():
 
 def test_a_rectangle_room_gives_its_four_corners():
     result = corners_from_segments(Segments(ends=ROOM))
-    assert result.corners.ids.tolist() == ['1', '2', '3', '4']
+    assert result.corners.ids.tolist() == ["1", "2", "3", "4"]
     assert result.segment_pairs.tolist() == ROOM_PAIRS
     np.testing.assert_allclose(result.corners.xy, ROOM_CORNERS, atol=1e-12)
     assert result.adjacent_pairs == 4
@@ -298,8 +298,8 @@ def test_a_zero_length_segment_is_refused_with_its_line():
 
 
 @pytest.mark.parametrize(
-    "options", [{"tolerance": -0.1}, {"tolerance": np.inf}, {"min_angle_deg": 0.0},
-                {"min_angle_deg": 91.0}]
+    "options",
+    [{"tolerance": -0.1}, {"tolerance": np.inf}, {"min_angle_deg": 0.0}, {"min_angle_deg": 91.0}],
 )
 def test_corners_from_segments_refuses_bad_options(options):
     with pytest.raises(ValueError):
@@ -368,8 +368,9 @@ def test_the_largest_accepted_map_costs_megabytes():
     # Within every bound: the most segments, spread so that the corners stay under the bound.
     segments = Segments(ends=_random_walls(MAX_SEGMENTS, 4000.0))
     result = []
-    peak = _peak_bytes(lambda: result.append(corners_from_segments(segments, tolerance=10.0,
-                                                                   min_angle_deg=1.0)))
+    peak = _peak_bytes(
+        lambda: result.append(corners_from_segments(segments, tolerance=10.0, min_angle_deg=1.0))
+    )
     assert 0 < len(result[0]) <= MAX_CORNERS
     assert peak < 50 * 1024 * 1024
 
@@ -390,8 +391,9 @@ def _room_points(noise=0.01):
         _noisy_line([6.0, 4.0], [-1.0, 0.0], np.linspace(0.5, 5.5, 11), noise),
         _noisy_line([0.0, 4.0], [0.0, -1.0], np.linspace(0.5, 3.5, 7), noise),
     ]
-    labels = np.concatenate([np.full(len(w), label) for w, label in zip(walls, [30, 10, 20, 40],
-                                                                         strict=True)])
+    labels = np.concatenate(
+        [np.full(len(w), label) for w, label in zip(walls, [30, 10, 20, 40], strict=True)]
+    )
     return np.concatenate(walls), labels
 
 
@@ -402,7 +404,7 @@ def test_clusters_of_a_closed_room_give_its_four_corners():
     points, labels = _room_points()
     result = corners_from_clusters(points, labels, closed=True)
     np.testing.assert_allclose(result.corners.xy, CLUSTER_CORNERS, atol=1e-12)
-    assert result.corners.ids.tolist() == ['1', '2', '3', '4']
+    assert result.corners.ids.tolist() == ["1", "2", "3", "4"]
     assert result.labels.tolist() == [30, 10, 20, 40]
     assert result.cluster_pairs.tolist() == [[30, 10], [10, 20], [20, 40], [40, 30]]
     np.testing.assert_allclose(result.angles_deg, 90.0)
@@ -445,7 +447,7 @@ def test_near_parallel_consecutive_clusters_are_skipped_and_reported():
     result = corners_from_clusters(points, labels)
     assert result.cluster_pairs.tolist() == [[2, 3]]
     np.testing.assert_allclose(result.corners.xy, [[6.0, 0.0]], atol=1e-12)
-    assert result.corners.ids.tolist() == ['1']
+    assert result.corners.ids.tolist() == ["1"]
     assert result.summary()["skipped"] == [{"clusters": [1, 2], "angle_deg": pytest.approx(0.0)}]
 
 
@@ -499,7 +501,7 @@ def test_corners_text_known_answer():
 def test_corners_of_segments_round_trip_through_read_landmarks():
     result = corners_from_segments(Segments(ends=ROOM))
     back = read_landmarks(corners_text(result.corners).encode(), name="corners.txt")
-    assert back.ids.tolist() == ['1', '2', '3', '4']
+    assert back.ids.tolist() == ["1", "2", "3", "4"]
     np.testing.assert_allclose(back.xy, ROOM_CORNERS, atol=5e-7)
 
 
@@ -523,13 +525,17 @@ def wall_chains(draw):
     """(N, 2, 2) segments along a random polyline, each end jittered: consecutive walls have
     ends within 0.43 m, so they are adjacent at the default tolerance (0.5 m)."""
     n = draw(st.integers(3, 7))
-    vertices = np.array(draw(st.lists(st.tuples(coordinate, coordinate), min_size=n,
-                                      max_size=n)))
+    vertices = np.array(draw(st.lists(st.tuples(coordinate, coordinate), min_size=n, max_size=n)))
     if draw(st.booleans()):
         vertices = np.vstack([vertices, vertices[:1]])  # a closed room
     offsets = np.array(
-        draw(st.lists(st.tuples(jitter, jitter), min_size=2 * (len(vertices) - 1),
-                      max_size=2 * (len(vertices) - 1)))
+        draw(
+            st.lists(
+                st.tuples(jitter, jitter),
+                min_size=2 * (len(vertices) - 1),
+                max_size=2 * (len(vertices) - 1),
+            )
+        )
     ).reshape(-1, 2, 2)
     ends = np.stack([vertices[:-1], vertices[1:]], axis=1) + offsets
     return ends

@@ -95,9 +95,7 @@ def test_me_and_the_rt_fit_with_token_ids_equal_them_with_numbers(data, n, scale
         Landmarks(ids=corner_ids, xy=corner_xy),
         Associations(gt_ids=corner_ids[:n], rec_ids=feature_ids),
     )
-    drawn = data.draw(
-        st.lists(_TOKEN, min_size=2 * n + 3, max_size=2 * n + 3, unique_by=canonical)
-    )
+    drawn = data.draw(st.lists(_TOKEN, min_size=2 * n + 3, max_size=2 * n + 3, unique_by=canonical))
     tokens = [canonical(token) for token in drawn]  # `007` is the id `7`
     corner_name = dict(zip(corner_ids.astype(str), tokens[: n + 3], strict=True))
     feature_name = dict(zip(feature_ids.astype(str), tokens[n + 3 :], strict=True))

@@ -126,6 +126,7 @@ def skip_id_field(kind: str, column: int) -> None:
     if column in ID_FIELDS.get(kind, ()):
         pytest.skip("an id is any token: this field takes a word")
 
+
 GPS_LINES = [
     gga(1.0),
     gst(1.01),
@@ -1164,9 +1165,7 @@ def test_timestamps_from_zero_in_the_first_column_are_left_to_the_span_checks():
 
 
 def test_rec_with_unix_time_in_the_second_column_is_recognised():
-    refused(
-        readers.read_rec, text("0.5 1235640000.0", "1.5 1235640001.0"), 1, "does not look like"
-    )
+    refused(readers.read_rec, text("0.5 1235640000.0", "1.5 1235640001.0"), 1, "does not look like")
 
 
 @pytest.mark.parametrize("kind", ["trajectory", "tum"])

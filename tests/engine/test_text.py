@@ -32,8 +32,10 @@ def test_exactly_controls_bidi_and_line_separators_are_refused():
     [
         ("Ben\x1b[2J", "title: holds the control character U+001B (ESC) at character 4"),
         ("ok\r=cmd", "title: holds the control character U+000D (carriage return) at character 3"),
-        ("\u202etxet", "title: holds the control character U+202E (RIGHT-TO-LEFT OVERRIDE) at "
-         "character 1"),
+        (
+            "\u202etxet",
+            "title: holds the control character U+202E (RIGHT-TO-LEFT OVERRIDE) at character 1",
+        ),
     ],
 )
 def test_the_refusal_names_the_item_the_character_and_where(text, expected):

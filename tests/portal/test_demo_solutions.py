@@ -29,8 +29,7 @@ def test_seed_demo_twice_leaves_one_scored_published_copy_of_each_demo_bs():
         assert {"ate", "rec", "rpe", "me"} <= measures
     office = submissions.filter(bp_instance__dataset__key="DemoOffice_2026-01-05a")
     ate = {
-        s.title.split(" on ")[0]: s.scores.get(measure="ate", headline=True).summary
-        for s in office
+        s.title.split(" on ")[0]: s.scores.get(measure="ate", headline=True).summary for s in office
     }
     laser, dead = ate["Demo laser SLAM"], ate["Demo dead reckoning"]
     assert laser["translation"]["mean"] < dead["translation"]["mean"]

@@ -90,8 +90,13 @@ def test_production_refuses_any_host(tmp_path: Path) -> None:
         assert result.returncode != 0, (hosts, result.stdout)
         assert "ALLOWED_HOSTS may not be '*'" in result.stderr
     # A leading dot is a domain and its subdomains, not any host: still accepted.
-    result = manage(production_env(tmp_path, ALLOWED_HOSTS=".example.org"), "check", "--deploy",
-                    "--fail-level", "WARNING")
+    result = manage(
+        production_env(tmp_path, ALLOWED_HOSTS=".example.org"),
+        "check",
+        "--deploy",
+        "--fail-level",
+        "WARNING",
+    )
     assert result.returncode == 0, result.stdout + result.stderr
 
 
@@ -103,8 +108,14 @@ def test_production_reads_the_proxies_in_front_from_the_environment(tmp_path: Pa
     )
     for value, expected in ((None, "1 1"), ("0", "0 0"), ("2", "2 2")):
         env = production_env(tmp_path, NUM_PROXIES=value)
-        result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env,
-                                capture_output=True, text=True, timeout=120)
+        result = subprocess.run(
+            [sys.executable, "-c", code],
+            cwd=ROOT,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert result.returncode == 0, result.stderr
         assert result.stdout.split()[-2:] == expected.split()
 

@@ -103,8 +103,17 @@ def _paths_with_odd_parameters(draft):
                 if not route.startswith("^"):
                     yield prefix + route, entry.callback
 
-    real = {"pk": str(draft.pk), "item": "algorithm", "step": "details", "key": "laser",
-            "bp": "laser", "dataset": "x", "run": "1", "score": "1", "number": "1"}
+    real = {
+        "pk": str(draft.pk),
+        "item": "algorithm",
+        "step": "details",
+        "key": "laser",
+        "bp": "laser",
+        "dataset": "x",
+        "run": "1",
+        "score": "1",
+        "number": "1",
+    }
     for route, callback in walk(get_resolver()):
         names = [m.group(0) for m in PARAMETER.finditer(route)]
         for index, _ in enumerate(names):
@@ -140,8 +149,11 @@ def test_odd_path_parameters_are_a_4xx_on_every_url_pattern(sweep_world):
 
 
 def test_a_nul_in_the_path_of_a_page_is_a_404_page(sweep_world):
-    for path in ("/benchmark/datasets/a%00b/", "/benchmark/instances/laser/a%00b/",
-                 "/table/compare/laser/a%00b/"):
+    for path in (
+        "/benchmark/datasets/a%00b/",
+        "/benchmark/instances/laser/a%00b/",
+        "/table/compare/laser/a%00b/",
+    ):
         response = Client().get(path)
         assert response.status_code == 404, path
         assert response["Content-Type"].startswith("text/html")
@@ -208,14 +220,16 @@ def test_odd_json_bodies_are_the_api_s_error_shape_on_every_json_endpoint(sweep_
     signed_in = APIClient(raise_request_exception=False)
     signed_in.credentials(HTTP_AUTHORIZATION=f"Token {key}")
     endpoints = list(_json_endpoints(draft, token.pk))
-    assert {name for name, _, _ in endpoints} >= {"api:solutions", "api:solution",
-                                                  "api:token-create"}
+    assert {name for name, _, _ in endpoints} >= {
+        "api:solutions",
+        "api:solution",
+        "api:token-create",
+    }
     problems = []
     for _, path, method in endpoints:
         for client in (APIClient(raise_request_exception=False), signed_in):
             for label, body in ODD_BODIES.items():
-                response = _send(client, method, path, data=body,
-                                 content_type="application/json")
+                response = _send(client, method, path, data=body, content_type="application/json")
                 problem = _problem(method, path, response)
                 if problem:
                     problems.append(f"{label}: {problem}")
@@ -256,8 +270,7 @@ def test_a_json_body_that_is_no_object_is_a_400_on_solutions(sweep_world, body):
 def test_a_json_body_above_the_limit_is_a_413_before_it_is_decoded(sweep_world, settings):
     settings.API_JSON_MAX_BYTES = 1000
     body = b'{"username": "' + b"a" * 1000 + b'", "password": "x"}'
-    response = APIClient().post("/api/v1/auth/token/", data=body,
-                                content_type="application/json")
+    response = APIClient().post("/api/v1/auth/token/", data=body, content_type="application/json")
     assert response.status_code == 413
     assert response.json()["error"]["code"] == "too_large"
     curator, _ = sweep_world
@@ -272,9 +285,16 @@ def test_a_json_body_above_the_limit_is_a_413_before_it_is_decoded(sweep_world, 
 
 
 def test_json_nesting_is_counted_on_the_bytes_outside_strings():
-    for text, depth in [('[1, "a\\\\"]', 1), ('["\\"[", [[]]]', 3), ('{"a": "\\\\\\"[[["}', 1),
-                        ("[]", 1), ('"x"', 0), ('[[["]]]"]]]', 3), ('{"a": [{"b": []}]}', 4),
-                        ("[" * 40 + "]" * 40, 40)]:
+    for text, depth in [
+        ('[1, "a\\\\"]', 1),
+        ('["\\"[", [[]]]', 3),
+        ('{"a": "\\\\\\"[[["}', 1),
+        ("[]", 1),
+        ('"x"', 0),
+        ('[[["]]]"]]]', 3),
+        ('{"a": [{"b": []}]}', 4),
+        ("[" * 40 + "]" * 40, 40),
+    ]:
         assert json_depth(text.encode()) == depth, text
 
 

@@ -93,8 +93,9 @@ def seen(kind, ok=200, hidden=404):
 
 
 def owner_only(kind, ok, anonymous=LOGIN):
-    out = {role: (ok if role == "owner" else (403 if role in SEES[kind] else 404))
-           for role in ROLES}
+    out = {
+        role: (ok if role == "owner" else (403 if role in SEES[kind] else 404)) for role in ROLES
+    }
     out["anonymous"] = anonymous
     return out
 
@@ -106,10 +107,20 @@ def _file(name, content):
 def _multirobot_body(action):
     rows = {}
     for i, (key, shift) in enumerate(((OFFICE, 0), ("DemoOffice_2026-01-05b", 1000))):
-        rows |= {f"components-{i}-dataset": key, f"components-{i}-shift_s": shift,
-                 f"components-{i}-range_m": 30}
-    return {"key": "DemoOffice_multi", "window_s": 10, "cell_m": 1, "action": action,
-            "components-TOTAL_FORMS": 2, "components-INITIAL_FORMS": 0, **rows}
+        rows |= {
+            f"components-{i}-dataset": key,
+            f"components-{i}-shift_s": shift,
+            f"components-{i}-range_m": 30,
+        }
+    return {
+        "key": "DemoOffice_multi",
+        "window_s": 10,
+        "cell_m": 1,
+        "action": action,
+        "components-TOTAL_FORMS": 2,
+        "components-INITIAL_FORMS": 0,
+        **rows,
+    }
 
 
 MATRIX: list[Entry] = [
@@ -128,71 +139,144 @@ MATRIX: list[Entry] = [
     Entry("signup", lambda w: "/accounts/signup/", "POST", {**every(302), "anonymous": 200}),
     Entry("profile", lambda w: "/accounts/profile/", "GET", signed_in(200)),
     # Making a token is every signed-in user's; the new key is on the answer (200).
-    Entry("profile", lambda w: "/accounts/profile/", "POST", signed_in(200),
-          lambda w: {"action": "create", "name": "matrix"}),
+    Entry(
+        "profile",
+        lambda w: "/accounts/profile/",
+        "POST",
+        signed_in(200),
+        lambda w: {"action": "create", "name": "matrix"},
+    ),
     # Roles: curators appoint and remove reviewers; nobody else may even look.
     Entry("roles", lambda w: "/accounts/roles/", "GET", {**signed_in(403), "staff": 200}),
     # An empty change: nothing changed, said on the page it redirects to.
     Entry("roles", lambda w: "/accounts/roles/", "POST", {**signed_in(403), "staff": 302}),
-    Entry("roles", lambda w: "/accounts/roles/", "POST", {**signed_in(403), "staff": 302},
-          lambda w: {"user": w.users["other"].pk, "action": "grant"}),
-    Entry("roles", lambda w: "/accounts/roles/", "POST", {**signed_in(403), "staff": 302},
-          lambda w: {"user": w.users["reviewer"].pk, "action": "revoke"}),
+    Entry(
+        "roles",
+        lambda w: "/accounts/roles/",
+        "POST",
+        {**signed_in(403), "staff": 302},
+        lambda w: {"user": w.users["other"].pk, "action": "grant"},
+    ),
+    Entry(
+        "roles",
+        lambda w: "/accounts/roles/",
+        "POST",
+        {**signed_in(403), "staff": 302},
+        lambda w: {"user": w.users["reviewer"].pk, "action": "revoke"},
+    ),
     Entry("roles", lambda w: "/accounts/roles/", "PUT", signed_in(405)),
     Entry("catalog:bps", lambda w: "/benchmark/problems/", "GET", every(200)),
     Entry("catalog:bp", lambda w: "/benchmark/problems/laser/", "GET", every(200)),
     Entry("catalog:datasets", lambda w: "/benchmark/datasets/", "GET", every(200)),
     Entry("catalog:dataset", lambda w: f"/benchmark/datasets/{OFFICE}/", "GET", every(200)),
     Entry("catalog:location", lambda w: "/benchmark/locations/demo-office/", "GET", every(200)),
-    Entry("catalog:instance", lambda w: f"/benchmark/instances/laser/{OFFICE}/", "GET",
-          every(200)),
+    Entry("catalog:instance", lambda w: f"/benchmark/instances/laser/{OFFICE}/", "GET", every(200)),
     Entry("groundtruth:index", lambda w: "/ground-truth/", "GET", every(200)),
     Entry("groundtruth:create", lambda w: "/ground-truth/new/", "GET", signed_in(405)),
-    Entry("groundtruth:create", lambda w: "/ground-truth/new/", "POST",
-          {**signed_in(403), "staff": 404}),  # staff: no such dataset (an empty form)
+    Entry(
+        "groundtruth:create",
+        lambda w: "/ground-truth/new/",
+        "POST",
+        {**signed_in(403), "staff": 404},
+    ),  # staff: no such dataset (an empty form)
     # A real next version of the office's corner list: stored (and redirected to) for staff.
-    Entry("groundtruth:create", lambda w: "/ground-truth/new/", "POST",
-          {**signed_in(403), "staff": 302},
-          lambda w: {"location": "demo-office", "kind": "corners", "justification": "moved",
-                     "file": _file("corners.txt", w.moved_corners)}),
+    Entry(
+        "groundtruth:create",
+        lambda w: "/ground-truth/new/",
+        "POST",
+        {**signed_in(403), "staff": 302},
+        lambda w: {
+            "location": "demo-office",
+            "kind": "corners",
+            "justification": "moved",
+            "file": _file("corners.txt", w.moved_corners),
+        },
+    ),
     # Multi-robot datasets: curators build, check and save them; nobody else may look.
-    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "GET",
-          {**signed_in(403), "staff": 200}),
+    Entry(
+        "groundtruth:multirobot",
+        lambda w: "/ground-truth/multirobot/",
+        "GET",
+        {**signed_in(403), "staff": 200},
+    ),
     # An empty form: its errors for staff.
-    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "POST",
-          {**signed_in(403), "staff": 400}),
+    Entry(
+        "groundtruth:multirobot",
+        lambda w: "/ground-truth/multirobot/",
+        "POST",
+        {**signed_in(403), "staff": 400},
+    ),
     # The two office sessions, the second after the first: checked (200), then saved (302).
-    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "POST",
-          {**signed_in(403), "staff": 200}, lambda w: _multirobot_body("check")),
-    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "POST",
-          {**signed_in(403), "staff": 302}, lambda w: _multirobot_body("save")),
-    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "PUT",
-          signed_in(405)),
-    Entry("groundtruth:series", lambda w: f"/ground-truth/{w.version.series_id}/", "GET",
-          every(200)),
-    Entry("groundtruth:amend", lambda w: f"/ground-truth/{w.version.series_id}/amend/", "POST",
-          {**signed_in(403), "staff": 400}),
-    Entry("groundtruth:amend", lambda w: f"/ground-truth/{w.corners.pk}/amend/", "POST",
-          {**signed_in(403), "staff": 302},
-          lambda w: {"justification": "moved", "file": _file("corners.txt", w.moved_corners)}),
-    Entry("groundtruth:amend", lambda w: f"/ground-truth/{w.corners.pk}/amend/", "PUT",
-          signed_in(405)),
+    Entry(
+        "groundtruth:multirobot",
+        lambda w: "/ground-truth/multirobot/",
+        "POST",
+        {**signed_in(403), "staff": 200},
+        lambda w: _multirobot_body("check"),
+    ),
+    Entry(
+        "groundtruth:multirobot",
+        lambda w: "/ground-truth/multirobot/",
+        "POST",
+        {**signed_in(403), "staff": 302},
+        lambda w: _multirobot_body("save"),
+    ),
+    Entry("groundtruth:multirobot", lambda w: "/ground-truth/multirobot/", "PUT", signed_in(405)),
+    Entry(
+        "groundtruth:series", lambda w: f"/ground-truth/{w.version.series_id}/", "GET", every(200)
+    ),
+    Entry(
+        "groundtruth:amend",
+        lambda w: f"/ground-truth/{w.version.series_id}/amend/",
+        "POST",
+        {**signed_in(403), "staff": 400},
+    ),
+    Entry(
+        "groundtruth:amend",
+        lambda w: f"/ground-truth/{w.corners.pk}/amend/",
+        "POST",
+        {**signed_in(403), "staff": 302},
+        lambda w: {"justification": "moved", "file": _file("corners.txt", w.moved_corners)},
+    ),
+    Entry(
+        "groundtruth:amend", lambda w: f"/ground-truth/{w.corners.pk}/amend/", "PUT", signed_in(405)
+    ),
     Entry("groundtruth:version", lambda w: w.gt("/"), "GET", every(200)),
     Entry("groundtruth:download", lambda w: w.gt("/download/"), "GET", every(200)),
-    Entry("groundtruth:rescoring", lambda w: w.gt("/rescoring/"), "GET",
-          {**signed_in(403), "reviewer": 404, "staff": 404}),  # 404: this version started none
+    Entry(
+        "groundtruth:rescoring",
+        lambda w: w.gt("/rescoring/"),
+        "GET",
+        {**signed_in(403), "reviewer": 404, "staff": 404},
+    ),  # 404: this version started none
     # The re-scoring the world's amendment started, with its hidden and published BSs.
-    Entry("groundtruth:rescoring", lambda w: w.rescoring_page, "GET",
-          {**signed_in(403), "reviewer": 200, "staff": 200}),
+    Entry(
+        "groundtruth:rescoring",
+        lambda w: w.rescoring_page,
+        "GET",
+        {**signed_in(403), "reviewer": 200, "staff": 200},
+    ),
     Entry("submissions:list", lambda w: "/solutions/", "GET", signed_in(200)),
     # The reviewer's list: every submitted BS, hidden ones included, for reviewers and staff.
-    Entry("submissions:review", lambda w: "/solutions/review/", "GET",
-          {**signed_in(403), "reviewer": 200, "staff": 200}),
-    Entry("submissions:review", lambda w: "/solutions/review/?status=hidden", "HEAD",
-          {**signed_in(403), "reviewer": 200, "staff": 200}),
+    Entry(
+        "submissions:review",
+        lambda w: "/solutions/review/",
+        "GET",
+        {**signed_in(403), "reviewer": 200, "staff": 200},
+    ),
+    Entry(
+        "submissions:review",
+        lambda w: "/solutions/review/?status=hidden",
+        "HEAD",
+        {**signed_in(403), "reviewer": 200, "staff": 200},
+    ),
     # A bad filter is the form's 400 for those who may use the list, and tells nobody else.
-    Entry("submissions:review", lambda w: "/solutions/review/?status=nonsense", "GET",
-          {**signed_in(403), "reviewer": 400, "staff": 400}),
+    Entry(
+        "submissions:review",
+        lambda w: "/solutions/review/?status=nonsense",
+        "GET",
+        {**signed_in(403), "reviewer": 400, "staff": 400},
+    ),
     Entry("submissions:review", lambda w: "/solutions/review/", "POST", signed_in(405)),
     Entry("submissions:new", lambda w: "/solutions/new/", "GET", signed_in(200)),
     # An empty details step: the form again, with its errors, for anyone signed in.
@@ -200,14 +284,22 @@ MATRIX: list[Entry] = [
     Entry("submissions:helpers", lambda w: "/solutions/helpers/", "GET", signed_in(200)),
     # Nothing to compute from: 400 with the form's errors, for anyone signed in.
     Entry("submissions:helpers", lambda w: "/solutions/helpers/", "POST", signed_in(400)),
-    Entry("submissions:helpers", lambda w: "/solutions/helpers/", "POST", signed_in(400),
-          lambda w: {"helper": "rt"}),
+    Entry(
+        "submissions:helpers",
+        lambda w: "/solutions/helpers/",
+        "POST",
+        signed_in(400),
+        lambda w: {"helper": "rt"},
+    ),
     Entry("submissions:plotly_js", lambda w: "/solutions/plotly.min.js", "GET", every(200)),
     Entry("scoring:table", lambda w: "/table/", "GET", every(200)),
     Entry("scoring:table", lambda w: "/table/", "POST", every(405)),
-    Entry("scoring:compare",
-          lambda w: f"/table/compare/laser/{OFFICE}/?bs={w.solutions['published'].pk}", "GET",
-          every(200)),
+    Entry(
+        "scoring:compare",
+        lambda w: f"/table/compare/laser/{OFFICE}/?bs={w.solutions['published'].pk}",
+        "GET",
+        every(200),
+    ),
 ]
 for kind in KINDS:
     MATRIX += [
@@ -215,151 +307,300 @@ for kind in KINDS:
         Entry("submissions:detail", lambda w, k=kind: w.bs(k, "/"), "HEAD", seen(kind)),
         Entry("submissions:status", lambda w, k=kind: w.bs(k, "/status/"), "GET", seen(kind)),
         # The draft has no files yet: 404 to its owner too.
-        Entry("submissions:download", lambda w, k=kind: w.bs(k, "/files/algorithm/"), "GET",
-              seen(kind, ok=404 if kind == "draft" else 200)),
+        Entry(
+            "submissions:download",
+            lambda w, k=kind: w.bs(k, "/files/algorithm/"),
+            "GET",
+            seen(kind, ok=404 if kind == "draft" else 200),
+        ),
         Entry("api:solution", lambda w, k=kind: "/api/v1" + w.bs(k, "/"), "GET", seen(kind)),
-        Entry("api:solution-status", lambda w, k=kind: "/api/v1" + w.bs(k, "/status/"), "GET",
-              seen(kind)),
-        Entry("api:solution-file", lambda w, k=kind: "/api/v1" + w.bs(k, "/files/algorithm/"),
-              "GET", seen(kind, ok=404 if kind == "draft" else 200)),
-        Entry("api:solution-runs", lambda w, k=kind: "/api/v1" + w.bs(k, "/runs/"), "GET",
-              seen(kind)),
+        Entry(
+            "api:solution-status",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/status/"),
+            "GET",
+            seen(kind),
+        ),
+        Entry(
+            "api:solution-file",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/files/algorithm/"),
+            "GET",
+            seen(kind, ok=404 if kind == "draft" else 200),
+        ),
+        Entry(
+            "api:solution-runs", lambda w, k=kind: "/api/v1" + w.bs(k, "/runs/"), "GET", seen(kind)
+        ),
         # Editing is the owner's, of a draft; a submitted BS sends its owner to its page.
-        Entry("submissions:delete", lambda w, k=kind: w.bs(k, "/delete/"), "GET",
-              {**signed_in(404), "owner": 200 if kind == "draft" else 302}),
+        Entry(
+            "submissions:delete",
+            lambda w, k=kind: w.bs(k, "/delete/"),
+            "GET",
+            {**signed_in(404), "owner": 200 if kind == "draft" else 302},
+        ),
         # The owner's draft goes (to the list, 302); anyone else's is not found.
-        Entry("submissions:delete", lambda w, k=kind: w.bs(k, "/delete/"), "POST",
-              {**signed_in(404), "owner": 302}),
+        Entry(
+            "submissions:delete",
+            lambda w, k=kind: w.bs(k, "/delete/"),
+            "POST",
+            {**signed_in(404), "owner": 302},
+        ),
         # A draft's owner gets the review with what is missing (200); the others' is a 302
         # to the BS's page (not editable) for its owner, and not found for anyone else.
-        Entry("submissions:submit", lambda w, k=kind: w.bs(k, "/submit/"), "POST",
-              {**signed_in(404), "owner": 200 if kind == "draft" else 302}),
+        Entry(
+            "submissions:submit",
+            lambda w, k=kind: w.bs(k, "/submit/"),
+            "POST",
+            {**signed_in(404), "owner": 200 if kind == "draft" else 302},
+        ),
         # The page's publish and hide: no one but the owner; a draft is nobody else's to see.
-        Entry("submissions:publish", lambda w, k=kind: w.bs(k, "/publish/"), "POST",
-              {**owner_only(kind, 302)}),
-        Entry("submissions:hide", lambda w, k=kind: w.bs(k, "/hide/"), "POST",
-              {**owner_only(kind, 302)}),
+        Entry(
+            "submissions:publish",
+            lambda w, k=kind: w.bs(k, "/publish/"),
+            "POST",
+            {**owner_only(kind, 302)},
+        ),
+        Entry(
+            "submissions:hide",
+            lambda w, k=kind: w.bs(k, "/hide/"),
+            "POST",
+            {**owner_only(kind, 302)},
+        ),
         # Copying into a new draft: the owner's, of a scored (or failed) BS; a draft is
         # refused with a message on its page (302 all the same).
-        Entry("submissions:copy", lambda w, k=kind: w.bs(k, "/copy/"), "POST",
-              {**owner_only(kind, 302)}),
+        Entry(
+            "submissions:copy",
+            lambda w, k=kind: w.bs(k, "/copy/"),
+            "POST",
+            {**owner_only(kind, 302)},
+        ),
         # The API: details (PATCH), deleting, files and runs are the owner's, of a draft;
         # others who see the BS are refused (403), the owner of a submitted one gets 409.
-        Entry("api:solution", lambda w, k=kind: "/api/v1" + w.bs(k, "/"), "PATCH",
-              owner_only(kind, 200 if kind == "draft" else 409, anonymous=401),
-              lambda w: {"title": "Renamed"}),
-        Entry("api:solution", lambda w, k=kind: "/api/v1" + w.bs(k, "/"), "DELETE",
-              owner_only(kind, 204 if kind == "draft" else 409, anonymous=401)),
-        Entry("api:solution", lambda w, k=kind: "/api/v1" + w.bs(k, "/"), "PUT",
-              {**every(405), "anonymous": 401}),
-        Entry("api:solution-file", lambda w, k=kind: "/api/v1" + w.bs(k, "/files/algorithm/"),
-              "PUT", owner_only(kind, 200 if kind == "draft" else 409, anonymous=401),
-              lambda w: {"file": _file(*w.laser.uploads()["algorithm"])}),
-        Entry("api:solution-file", lambda w, k=kind: "/api/v1" + w.bs(k, "/files/algorithm/"),
-              "POST", {**every(405), "anonymous": 401},
-              lambda w: {"file": _file(*w.laser.uploads()["algorithm"])}),
-        Entry("api:solution-runs", lambda w, k=kind: "/api/v1" + w.bs(k, "/runs/"), "POST",
-              owner_only(kind, 201 if kind == "draft" else 409, anonymous=401),
-              lambda w: w.run_body()),
-        Entry("api:solution-submit", lambda w, k=kind: "/api/v1" + w.bs(k, "/submit/"), "POST",
-              owner_only(kind, 400 if kind == "draft" else 409, anonymous=401)),
-        Entry("api:solution-publish", lambda w, k=kind: "/api/v1" + w.bs(k, "/publish/"),
-              "POST", owner_only(kind, 409 if kind == "draft" else 200, anonymous=401)),
-        Entry("api:solution-copy", lambda w, k=kind: "/api/v1" + w.bs(k, "/copy/"), "POST",
-              owner_only(kind, 409 if kind == "draft" else 201, anonymous=401)),
+        Entry(
+            "api:solution",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/"),
+            "PATCH",
+            owner_only(kind, 200 if kind == "draft" else 409, anonymous=401),
+            lambda w: {"title": "Renamed"},
+        ),
+        Entry(
+            "api:solution",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/"),
+            "DELETE",
+            owner_only(kind, 204 if kind == "draft" else 409, anonymous=401),
+        ),
+        Entry(
+            "api:solution",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/"),
+            "PUT",
+            {**every(405), "anonymous": 401},
+        ),
+        Entry(
+            "api:solution-file",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/files/algorithm/"),
+            "PUT",
+            owner_only(kind, 200 if kind == "draft" else 409, anonymous=401),
+            lambda w: {"file": _file(*w.laser.uploads()["algorithm"])},
+        ),
+        Entry(
+            "api:solution-file",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/files/algorithm/"),
+            "POST",
+            {**every(405), "anonymous": 401},
+            lambda w: {"file": _file(*w.laser.uploads()["algorithm"])},
+        ),
+        Entry(
+            "api:solution-runs",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/runs/"),
+            "POST",
+            owner_only(kind, 201 if kind == "draft" else 409, anonymous=401),
+            lambda w: w.run_body(),
+        ),
+        Entry(
+            "api:solution-submit",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/submit/"),
+            "POST",
+            owner_only(kind, 400 if kind == "draft" else 409, anonymous=401),
+        ),
+        Entry(
+            "api:solution-publish",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/publish/"),
+            "POST",
+            owner_only(kind, 409 if kind == "draft" else 200, anonymous=401),
+        ),
+        Entry(
+            "api:solution-copy",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/copy/"),
+            "POST",
+            owner_only(kind, 409 if kind == "draft" else 201, anonymous=401),
+        ),
         # Hiding a draft leaves it as it is, unpublished (200); publishing it is a conflict.
-        Entry("api:solution-hide", lambda w, k=kind: "/api/v1" + w.bs(k, "/hide/"), "POST",
-              owner_only(kind, 200, anonymous=401)),
+        Entry(
+            "api:solution-hide",
+            lambda w, k=kind: "/api/v1" + w.bs(k, "/hide/"),
+            "POST",
+            owner_only(kind, 200, anonymous=401),
+        ),
     ]
     for step in STEPS:
         MATRIX += [
-            Entry("submissions:edit", lambda w, k=kind, s=step: w.bs(k, f"/edit/{s}/"), "GET",
-                  {**signed_in(404), "owner": 200 if kind == "draft" else 302}),
+            Entry(
+                "submissions:edit",
+                lambda w, k=kind, s=step: w.bs(k, f"/edit/{s}/"),
+                "GET",
+                {**signed_in(404), "owner": 200 if kind == "draft" else 302},
+            ),
             # An empty save of a draft's step: the step again with its errors (200) where it
             # has required fields, else saved (nothing new) and redirected (302); others 404.
-            Entry("submissions:edit", lambda w, k=kind, s=step: w.bs(k, f"/edit/{s}/"), "POST",
-                  {**signed_in(404),
-                   "owner": 200 if kind == "draft" and step in REQUIRED_STEPS else 302}),
+            Entry(
+                "submissions:edit",
+                lambda w, k=kind, s=step: w.bs(k, f"/edit/{s}/"),
+                "POST",
+                {
+                    **signed_in(404),
+                    "owner": 200 if kind == "draft" and step in REQUIRED_STEPS else 302,
+                },
+            ),
         ]
 for kind in ("hidden", "published"):
     MATRIX += [
-        Entry("submissions:run_download", lambda w, k=kind: w.bs(k, f"/runs/{w.run(k)}/"),
-              "GET", seen(kind)),
-        Entry("submissions:score_csv", lambda w, k=kind: w.bs(k, f"/scores/{w.score(k)}.csv"),
-              "GET", seen(kind)),
-        Entry("api:solution-run", lambda w, k=kind: "/api/v1" + w.bs(k, f"/runs/{w.run(k)}/"),
-              "GET", seen(kind)),
-        Entry("api:score-arrays",
-              lambda w, k=kind: "/api/v1" + w.bs(k, f"/scores/{w.score(k)}/arrays/"), "GET",
-              seen(kind)),
+        Entry(
+            "submissions:run_download",
+            lambda w, k=kind: w.bs(k, f"/runs/{w.run(k)}/"),
+            "GET",
+            seen(kind),
+        ),
+        Entry(
+            "submissions:score_csv",
+            lambda w, k=kind: w.bs(k, f"/scores/{w.score(k)}.csv"),
+            "GET",
+            seen(kind),
+        ),
+        Entry(
+            "api:solution-run",
+            lambda w, k=kind: "/api/v1" + w.bs(k, f"/runs/{w.run(k)}/"),
+            "GET",
+            seen(kind),
+        ),
+        Entry(
+            "api:score-arrays",
+            lambda w, k=kind: "/api/v1" + w.bs(k, f"/scores/{w.score(k)}/arrays/"),
+            "GET",
+            seen(kind),
+        ),
     ]
 MATRIX += [
     Entry("submissions:detail", lambda w: w.bs("published", "/"), "OPTIONS", every(405)),
     Entry("submissions:detail", lambda w: w.bs("published", "/"), "DELETE", every(405)),
     Entry("submissions:publish", lambda w: w.bs("hidden", "/publish/"), "PUT", signed_in(405)),
-    Entry("submissions:edit", lambda w: w.bs("draft", "/edit/nothing/"), "GET",
-          signed_in(404)),
+    Entry("submissions:edit", lambda w: w.bs("draft", "/edit/nothing/"), "GET", signed_in(404)),
     # An empty body: refused before anything is stored, for anyone signed in.
-    Entry("api:solutions", lambda w: "/api/v1/solutions/", "POST",
-          {**every(400), "anonymous": 401}),
+    Entry(
+        "api:solutions", lambda w: "/api/v1/solutions/", "POST", {**every(400), "anonymous": 401}
+    ),
     # A draft with valid details: anyone signed in makes their own.
-    Entry("api:solutions", lambda w: "/api/v1/solutions/", "POST",
-          {**every(201), "anonymous": 401},
-          lambda w: {"details": json.dumps(details_json(w.laser, draft=True))}),
+    Entry(
+        "api:solutions",
+        lambda w: "/api/v1/solutions/",
+        "POST",
+        {**every(201), "anonymous": 401},
+        lambda w: {"details": json.dumps(details_json(w.laser, draft=True))},
+    ),
     Entry("api:solutions", lambda w: "/api/v1/solutions/", "OPTIONS", every(200)),
-    Entry("api:gt-versions",
-          lambda w: f"/api/v1/ground-truth/series/{w.version.series_id}/versions/", "POST",
-          {**every(403), "anonymous": 401, "staff": 400}),
-    Entry("api:gt-versions", lambda w: f"/api/v1/ground-truth/series/{w.corners.pk}/versions/",
-          "POST", {**every(403), "anonymous": 401, "staff": 201},
-          lambda w: {"justification": "moved", "file": _file("corners.txt", w.moved_corners)}),
+    Entry(
+        "api:gt-versions",
+        lambda w: f"/api/v1/ground-truth/series/{w.version.series_id}/versions/",
+        "POST",
+        {**every(403), "anonymous": 401, "staff": 400},
+    ),
+    Entry(
+        "api:gt-versions",
+        lambda w: f"/api/v1/ground-truth/series/{w.corners.pk}/versions/",
+        "POST",
+        {**every(403), "anonymous": 401, "staff": 201},
+        lambda w: {"justification": "moved", "file": _file("corners.txt", w.moved_corners)},
+    ),
     Entry("api:schema", lambda w: "/api/v1/schema/", "GET", every(200)),
     Entry("api:docs", lambda w: "/api/v1/docs/", "GET", every(200)),
     Entry("api:token-create", lambda w: "/api/v1/auth/token/", "POST", every(400)),
     # The owner's own credentials give a token to whoever sends them (no session needed).
-    Entry("api:token-create", lambda w: "/api/v1/auth/token/", "POST", every(201),
-          lambda w: {"username": w.users["owner"].username, "password": PASSWORD,
-                     "name": "matrix"}),
+    Entry(
+        "api:token-create",
+        lambda w: "/api/v1/auth/token/",
+        "POST",
+        every(201),
+        lambda w: {"username": w.users["owner"].username, "password": PASSWORD, "name": "matrix"},
+    ),
     Entry("api:token-create", lambda w: "/api/v1/auth/token/", "DELETE", every(405)),
     Entry("api:tokens", lambda w: "/api/v1/auth/tokens/", "GET", {**every(200), "anonymous": 401}),
     Entry("api:tokens", lambda w: "/api/v1/auth/tokens/", "POST", {**every(405), "anonymous": 401}),
-    Entry("api:token", lambda w: f"/api/v1/auth/tokens/{w.owner_token}/", "DELETE",
-          {**every(404), "anonymous": 401, "owner": 204}),
-    Entry("api:token", lambda w: f"/api/v1/auth/tokens/{w.owner_token}/", "GET",
-          {**every(405), "anonymous": 401}),
+    Entry(
+        "api:token",
+        lambda w: f"/api/v1/auth/tokens/{w.owner_token}/",
+        "DELETE",
+        {**every(404), "anonymous": 401, "owner": 204},
+    ),
+    Entry(
+        "api:token",
+        lambda w: f"/api/v1/auth/tokens/{w.owner_token}/",
+        "GET",
+        {**every(405), "anonymous": 401},
+    ),
     Entry("api:bps", lambda w: "/api/v1/bps/", "GET", every(200)),
     Entry("api:bp", lambda w: "/api/v1/bps/laser/", "GET", every(200)),
     Entry("api:datasets", lambda w: "/api/v1/datasets/", "GET", every(200)),
     Entry("api:dataset", lambda w: f"/api/v1/datasets/{OFFICE}/", "GET", every(200)),
     Entry("api:instances", lambda w: "/api/v1/instances/", "GET", every(200)),
     Entry("api:gt-series-list", lambda w: "/api/v1/ground-truth/series/", "GET", every(200)),
-    Entry("api:gt-series", lambda w: f"/api/v1/ground-truth/series/{w.version.series_id}/",
-          "GET", every(200)),
-    Entry("api:rescoring", lambda w: "/api/v1/rescorings/999999/", "GET",
-          {**every(403), "anonymous": 401, "reviewer": 404, "staff": 404}),
-    Entry("api:rescoring", lambda w: f"/api/v1/rescorings/{w.rescoring.pk}/", "GET",
-          {**every(403), "anonymous": 401, "reviewer": 200, "staff": 200}),
+    Entry(
+        "api:gt-series",
+        lambda w: f"/api/v1/ground-truth/series/{w.version.series_id}/",
+        "GET",
+        every(200),
+    ),
+    Entry(
+        "api:rescoring",
+        lambda w: "/api/v1/rescorings/999999/",
+        "GET",
+        {**every(403), "anonymous": 401, "reviewer": 404, "staff": 404},
+    ),
+    Entry(
+        "api:rescoring",
+        lambda w: f"/api/v1/rescorings/{w.rescoring.pk}/",
+        "GET",
+        {**every(403), "anonymous": 401, "reviewer": 200, "staff": 200},
+    ),
     Entry("api:table", lambda w: "/api/v1/table/", "GET", every(200)),
     Entry("api:solutions", lambda w: "/api/v1/solutions/", "GET", every(200)),
     Entry("api:solutions", lambda w: "/api/v1/solutions/?status=hidden", "GET", every(200)),
     # Who submitted a BS is not public: only reviewers and staff ask by submitter.
-    Entry("api:solutions", lambda w: "/api/v1/solutions/?submitter=nobody", "GET",
-          {**every(400), "reviewer": 200, "staff": 200}),
+    Entry(
+        "api:solutions",
+        lambda w: "/api/v1/solutions/?submitter=nobody",
+        "GET",
+        {**every(400), "reviewer": 200, "staff": 200},
+    ),
     Entry("api:quota", lambda w: "/api/v1/quota/", "GET", {**every(200), "anonymous": 401}),
     # The admin: its log-in, its index, one changelist and one change page.
-    Entry("admin:login", lambda w: "/admin/login/", "GET",
-          {**every(200), "staff": 302}),
+    Entry("admin:login", lambda w: "/admin/login/", "GET", {**every(200), "staff": 302}),
     Entry("admin:login", lambda w: "/admin/login/", "POST", every(200)),
     Entry("admin:login", lambda w: "/admin/login/", "PUT", every(200)),
     Entry("admin:index", lambda w: "/admin/", "GET", {**every(LOGIN), "staff": 200}),
     # Curators (the curators group) view accounts, never change them.
-    Entry("admin:changelist", lambda w: "/admin/auth/group/", "GET",
-          {**every(LOGIN), "staff": 200}),
-    Entry("admin:change", lambda w: f"/admin/auth/user/{w.users['owner'].pk}/change/", "GET",
-          {**every(LOGIN), "staff": 200}),
-    Entry("admin:change", lambda w: f"/admin/auth/user/{w.users['owner'].pk}/change/", "POST",
-          {**every(LOGIN), "staff": 403},
-          lambda w: {"username": w.users["owner"].username, "is_superuser": "on"}),
+    Entry(
+        "admin:changelist", lambda w: "/admin/auth/group/", "GET", {**every(LOGIN), "staff": 200}
+    ),
+    Entry(
+        "admin:change",
+        lambda w: f"/admin/auth/user/{w.users['owner'].pk}/change/",
+        "GET",
+        {**every(LOGIN), "staff": 200},
+    ),
+    Entry(
+        "admin:change",
+        lambda w: f"/admin/auth/user/{w.users['owner'].pk}/change/",
+        "POST",
+        {**every(LOGIN), "staff": 403},
+        lambda w: {"username": w.users["owner"].username, "is_superuser": "on"},
+    ),
 ]
 # Anything else under /api/v1/ is the API's 404, whatever the method.
 MATRIX += [
@@ -462,9 +703,7 @@ def _routes(resolver=None, prefix="", namespace=""):
             if route.startswith("^"):
                 path = "/" + prefix + "unknown/"  # the API's catch-all
             else:
-                path = "/" + prefix + PARAMETER.sub(
-                    lambda m: SAMPLE[m.group(1) or "str"], route
-                )
+                path = "/" + prefix + PARAMETER.sub(lambda m: SAMPLE[m.group(1) or "str"], route)
             if route == "admin/login/":
                 name = "admin:login"  # portal/security.py's, in front of the admin's own
             elif namespace:
@@ -547,8 +786,7 @@ def _send(who, method, path, body, api):
     return call(path, body)
 
 
-def test_the_permission_matrix(django_capture_on_commit_callbacks, settings, tmp_path,
-                               monkeypatch):
+def test_the_permission_matrix(django_capture_on_commit_callbacks, settings, tmp_path, monkeypatch):
     # The world's files and everything a request stores go to a folder of this test's own.
     settings.MEDIA_ROOT = tmp_path / "media"
     # Hundreds of API requests per role: the rates are not what this test is about.

@@ -31,7 +31,11 @@ def test_a_curator_appoints_a_reviewer_and_the_change_is_recorded():
     assert is_reviewer(get_user_model().objects.get(pk=ada.pk))
     assert record is not None
     assert (record.user, record.role, record.action, record.actor, record.actor_name) == (
-        ada, Role.REVIEWER, RoleChange.Action.GRANTED, curator, curator.username
+        ada,
+        Role.REVIEWER,
+        RoleChange.Action.GRANTED,
+        curator,
+        curator.username,
     )
     assert RoleChange.objects.count() == 1
 
@@ -90,8 +94,7 @@ def test_a_superuser_and_the_command_line_change_curators():
 
 def test_nobody_grants_the_submitter_role():
     with pytest.raises(RoleError, match="everyone who signs up"):
-        role_grant(user=UserFactory(), role=Role.SUBMITTER, actor=None,
-                   via=RoleChange.Via.COMMAND)
+        role_grant(user=UserFactory(), role=Role.SUBMITTER, actor=None, via=RoleChange.Via.COMMAND)
 
 
 # --------------------------------------------------------------------------------------------

@@ -116,8 +116,12 @@ def test_behind_a_proxy_the_address_is_the_one_the_proxy_saw(limits, settings):
     UserFactory(username="ada")
     for number in range(5):
         # Each client sends its own forged X-Forwarded-For; the proxy appends the real one.
-        _login(Client(), f"nobody{number}", "wrong",
-               HTTP_X_FORWARDED_FOR=f"192.0.2.{number}, 203.0.113.9")
+        _login(
+            Client(),
+            f"nobody{number}",
+            "wrong",
+            HTTP_X_FORWARDED_FOR=f"192.0.2.{number}, 203.0.113.9",
+        )
     locked = _login(Client(), "ada", "password", HTTP_X_FORWARDED_FOR="203.0.113.9")
     assert locked.status_code == 429
     free = _login(Client(), "ada", "password", HTTP_X_FORWARDED_FOR="203.0.113.10")
@@ -144,8 +148,9 @@ def test_the_api_token_endpoint_locks_a_username_per_guesses(limits):
         response = api.post(TOKEN, body, format="json", REMOTE_ADDR=f"10.0.5.{number}")
         assert response.status_code == 400
         assert response.json()["error"]["code"] == "invalid_credentials"
-    response = api.post(TOKEN, {**body, "password": "password"}, format="json",
-                        REMOTE_ADDR="10.0.5.9")
+    response = api.post(
+        TOKEN, {**body, "password": "password"}, format="json", REMOTE_ADDR="10.0.5.9"
+    )
     assert response.status_code == 429
     error = response.json()["error"]
     assert error["code"] == "throttled" and "Too many failed sign-in attempts" in error["message"]
@@ -164,8 +169,9 @@ def test_a_rotating_x_forwarded_for_does_not_pass_the_anonymous_api_rate(setting
     limit = _rate(settings, "anon")
     api = APIClient()
     statuses = [
-        api.get("/api/v1/bps/", HTTP_X_FORWARDED_FOR=f"198.51.100.{number % 250}, 10.0.0.1")
-        .status_code
+        api.get(
+            "/api/v1/bps/", HTTP_X_FORWARDED_FOR=f"198.51.100.{number % 250}, 10.0.0.1"
+        ).status_code
         for number in range(limit + 1)
     ]
     assert statuses == [200] * limit + [429]
@@ -175,8 +181,12 @@ def test_a_rotating_x_forwarded_for_does_not_pass_the_token_rate(settings):
     limit = _rate(settings, "token_create")
     api = APIClient()
     statuses = [
-        api.post(TOKEN, {"username": f"nobody{number}", "password": "wrong", "name": "x"},
-                 format="json", HTTP_X_FORWARDED_FOR=f"198.51.100.{number}").status_code
+        api.post(
+            TOKEN,
+            {"username": f"nobody{number}", "password": "wrong", "name": "x"},
+            format="json",
+            HTTP_X_FORWARDED_FOR=f"198.51.100.{number}",
+        ).status_code
         for number in range(limit + 1)
     ]
     assert statuses == [400] * limit + [429]
@@ -326,12 +336,16 @@ HOSTILE_SVG = (
 
 def test_html_and_svg_documents_are_refused_on_upload(laser):
     files = {item: Upload(name, content) for item, (name, content) in laser.uploads().items()}
-    for item, upload in (("algorithm", Upload("a.html", HOSTILE_HTML)),
-                         ("rt_explanation", Upload("rt.svg", HOSTILE_SVG))):
+    for item, upload in (
+        ("algorithm", Upload("a.html", HOSTILE_HTML)),
+        ("rt_explanation", Upload("rt.svg", HOSTILE_SVG)),
+    ):
         with pytest.raises(UploadRefused, match="HTML, SVG or XML is not accepted"):
             submission_create_complete(
-                owner=UserFactory(), details=service_details(laser, title="Hostile"),
-                files={**files, item: upload}, runs=[],
+                owner=UserFactory(),
+                details=service_details(laser, title="Hostile"),
+                files={**files, item: upload},
+                runs=[],
             )
 
 
@@ -340,8 +354,10 @@ def test_stored_files_are_never_served_inline(laser, settings):
     every download is an attachment, nosniff, with a type a browser does not render."""
     owner = UserFactory()
     bs = submitted(owner, laser, title="Hostile", score=False)
-    for item, name, content in (("algorithm", "algorithm.html", HOSTILE_HTML),
-                                ("rt_explanation", "rt.svg", HOSTILE_SVG)):
+    for item, name, content in (
+        ("algorithm", "algorithm.html", HOSTILE_HTML),
+        ("rt_explanation", "rt.svg", HOSTILE_SVG),
+    ):
         record = bs.files.get(item=item)
         with record.file.storage.open(record.file.name, "wb") as stored:
             stored.write(content)

@@ -14,9 +14,7 @@ from django.template.base import Lexer, TokenType
 from django.template.loader import render_to_string
 
 TEMPLATES = sorted(
-    path
-    for folder in settings.TEMPLATES[0]["DIRS"]
-    for path in Path(folder).rglob("*.html")
+    path for folder in settings.TEMPLATES[0]["DIRS"] for path in Path(folder).rglob("*.html")
 )
 SYNTAX = re.compile(r"\{#|\{%|\{\{|#\}")
 

@@ -74,9 +74,7 @@ def test_a_session_save_without_database_is_a_503_page(signed_in, monkeypatch, e
     _assert_page_503(signed_in.get(PAGE))
 
 
-def test_a_session_save_without_database_is_a_503_in_the_api_s_error_shape(
-    signed_in, monkeypatch
-):
+def test_a_session_save_without_database_is_a_503_in_the_api_s_error_shape(signed_in, monkeypatch):
     _session_save_raises(monkeypatch, OperationalError("server closed the connection"))
     _assert_api_503(signed_in.get(API))
 

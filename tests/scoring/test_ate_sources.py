@@ -134,9 +134,19 @@ def test_csv_has_the_d41_vectors_and_every_source(client, three):
     text = client.get(TABLE, {"format": "csv", "source": "extended"}).content.decode()
     rows = list(csv.DictReader(io.StringIO(text)))
     assert list(rows[0]) == list(csv_header())
-    for name in ("ate_mean_std", "ate_mean_ci3_low", "ate_mean_ci3_high", "me_mean_std",
-                 "rpe_translation_ci3_high", "sle_mean_ci3_low", "rec_total_s",
-                 "rec_growth_exponent", "ate_source", "ate_groundtruth", "ate_extended"):
+    for name in (
+        "ate_mean_std",
+        "ate_mean_ci3_low",
+        "ate_mean_ci3_high",
+        "me_mean_std",
+        "rpe_translation_ci3_high",
+        "sle_mean_ci3_low",
+        "rec_total_s",
+        "rec_growth_exponent",
+        "ate_source",
+        "ate_groundtruth",
+        "ate_extended",
+    ):
         assert name in rows[0]
     b = next(row for row in rows if row["title"] == "b")
     # The factory's vector: std = mean / 2, mean ∓ 3 std; the view's source in ate_mean.

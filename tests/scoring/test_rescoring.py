@@ -239,7 +239,9 @@ def test_the_progress_page_shows_counts_and_before_after_for_curators_only(
         amendment, rescoring = ground_truth_amend_and_rescore(
             series=series,
             content=_moved(version_content(series.versions.get(number=1)), corner, 1.0),
-            file_name="v2.txt", author=None, justification="moved",
+            file_name="v2.txt",
+            author=None,
+            justification="moved",
         )
     url = reverse("groundtruth:rescoring", args=[series.pk, 2])
     client.force_login(UserFactory())

@@ -775,8 +775,7 @@ def test_the_demo_data_in_the_table_and_the_comparison(client, settings, tmp_pat
     page = client.get(TABLE, {"group": ["dataset", "bp"]})
     assert page.status_code == 200 and laser_slam.title not in page.content.decode()
     assert (
-        latex_text(laser_slam.title)
-        not in client.get(TABLE, {"format": "latex"}).content.decode()
+        latex_text(laser_slam.title) not in client.get(TABLE, {"format": "latex"}).content.decode()
     )
 
     # The comparison: one trajectory and one error line per chosen BS, over the poseGT.
@@ -852,9 +851,10 @@ def test_a_nul_character_in_a_parameter_is_a_400_not_a_database_error(client):
 
 
 def _headers(table_html: str) -> list[str]:
-    return [re.sub(r"<[^>]+>|\s+", " ", th).strip() for th in re.findall(
-        r"<th\b.*?</th>", table_html, re.S
-    )]
+    return [
+        re.sub(r"<[^>]+>|\s+", " ", th).strip()
+        for th in re.findall(r"<th\b.*?</th>", table_html, re.S)
+    ]
 
 
 def test_a_grouped_by_column_is_left_out_inside_its_groups(client):

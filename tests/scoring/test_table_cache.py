@@ -109,8 +109,7 @@ def _reads_rows(sql: list[str]) -> bool:
     return any('FROM "scoring_tableentry"' in q and "COUNT(" not in q for q in sql)
 
 
-def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client,
-                                                                         page_rates_lifted):
+def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client, page_rates_lifted):
     entry = scored_bs(title="first title")
     text, sql = _export(client)
     assert "first title" in text and _reads_rows(sql)

@@ -250,8 +250,9 @@ def _worst_accepted_map() -> bytes:
     stairs = MAX_CORNERS + 1
     step = np.where((np.arange(stairs) % 2 == 0)[:, None], [1.0, 0.0], [0.0, 1.0])
     start = np.vstack([[0.0, 0.0], np.cumsum(step, axis=0)[:-1]])
-    lone = np.column_stack([np.zeros(MAX_SEGMENTS - stairs), -10.0 - 2.0 * np.arange(
-        MAX_SEGMENTS - stairs)])
+    lone = np.column_stack(
+        [np.zeros(MAX_SEGMENTS - stairs), -10.0 - 2.0 * np.arange(MAX_SEGMENTS - stairs)]
+    )
     ends = np.vstack([np.hstack([start, start + step]), np.hstack([lone, lone + [1.0, 0.0]])])
     return "".join(f"{a:g} {b:g} {c:g} {d:g}\n" for a, b, c, d in ends).encode()
 

@@ -133,8 +133,11 @@ def test_a_reviewer_opens_another_users_failed_and_hidden_bs_from_the_list(clien
 
 
 def test_the_navigation_links_the_list_for_reviewers_and_curators_only(client):
-    for user, linked in ((ReviewerFactory(), True), (CuratorFactory(), True),
-                         (UserFactory(), False)):
+    for user, linked in (
+        (ReviewerFactory(), True),
+        (CuratorFactory(), True),
+        (UserFactory(), False),
+    ):
         client.force_login(user)
         assert ('id="nav-review"' in client.get(reverse("home")).content.decode()) is linked
 

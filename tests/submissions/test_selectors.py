@@ -107,9 +107,7 @@ def test_only_reviewers_list_by_submitter(world, submitter):
         submissions_list(user=world["ada"], filters=SubmissionFilters(submitter=submitter))
 
 
-def test_what_a_row_shows_comes_in_the_one_query_of_the_list(
-    world, django_assert_num_queries
-):
+def test_what_a_row_shows_comes_in_the_one_query_of_the_list(world, django_assert_num_queries):
     reviewer = ReviewerFactory()
     listed = submissions_list(user=reviewer, filters=SubmissionFilters())
     with django_assert_num_queries(1):

@@ -82,6 +82,8 @@ def _said(name: str, role: Role, action: str, *, changed: bool) -> str:
     if not changed:
         was = "already" if action == "grant" else "not"
         return f"{name} is {was} a {role.value}: nothing changed"
-    return f"{name} is now a {role.value}" if action == "grant" else (
-        f"{name} is no longer a {role.value}"
+    return (
+        f"{name} is now a {role.value}"
+        if action == "grant"
+        else (f"{name} is no longer a {role.value}")
     )
