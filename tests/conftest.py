@@ -48,3 +48,17 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         raise pytest.UsageError(
             "transactional tests without serialized_rollback=True: " + ", ".join(careless)
         )
+    # Playwright runs every test that asks for one of its fixtures (`page`, `browser`, ...)
+    # among the browser tests, after their flush: a test outside tests/browser that does so by
+    # a chance name (a parameter called `page`) finds the catalog empty, and so do the tests
+    # after it. Refused here, where the name is found, not as errors far away.
+    astray = [
+        item.nodeid
+        for item in items
+        if "browser_name" in getattr(getattr(item, "callspec", None), "params", {})
+        and not item.nodeid.startswith("tests/browser/")
+    ]
+    if astray:
+        raise pytest.UsageError(
+            "tests outside tests/browser ask for a Playwright fixture: " + ", ".join(astray)
+        )

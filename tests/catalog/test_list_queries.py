@@ -128,9 +128,11 @@ ENDPOINTS = {
 }
 
 
-@pytest.mark.parametrize("page", PAGES)
-def test_a_catalog_page_lists_without_n_plus_1(page, client, django_assert_max_num_queries):
-    url, seed, row = PAGES[page]
+# Not `page`: that name is Playwright's fixture, and a test asking for it is run among the
+# browser tests (after their flush, without the catalog).
+@pytest.mark.parametrize("listing", PAGES)
+def test_a_catalog_page_lists_without_n_plus_1(listing, client, django_assert_max_num_queries):
+    url, seed, row = PAGES[listing]
     assert_flat_queries(
         lambda: client.get(url()),
         seed,
