@@ -91,7 +91,7 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
     from django.contrib.auth.models import Group
     from django.db import connection
 
-    from catalog.models import BPInstance
+    from catalog.models import BPInstance, SensorStream
     from portal.roles import REVIEWERS_GROUP
     from scoring.models import TableEntry
 
@@ -102,7 +102,14 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
     )
     reviewer = users.objects.create(username="bench-reviewer")
     reviewer.groups.add(Group.objects.get(name=REVIEWERS_GROUP))
-    instances = list(BPInstance.objects.select_related("bp", "dataset__location"))
+    # The SLAM BPs' instances (a BP named by its sensor stream, or multisensor), as the
+    # figures of issue #15 were measured on; the further BPs (mapping, ...) name no stream.
+    stream_keys = set(SensorStream.objects.values_list("key", flat=True))
+    instances = [
+        instance
+        for instance in BPInstance.objects.select_related("bp", "dataset__location")
+        if instance.bp.key in stream_keys or instance.bp.key == "multisensor"
+    ]
     plans = [_plan(instances[number % len(instances)], rng) for number in range(count)]
     submissions = _submissions(plans, owners)
     entries = [
