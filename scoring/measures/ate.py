@@ -17,11 +17,11 @@ from scoring.engine.align import RT
 from scoring.engine.ate import ate
 from scoring.engine.data import Trajectory
 from scoring.measures.base import (
+    POSE_ERROR_BLOCKS,
     ChartInput,
     CsvColumn,
     MeasureColumn,
     MeasureSpec,
-    StatsBlock,
     stats_vector,
     version_of,
 )
@@ -132,10 +132,7 @@ SPEC = MeasureSpec(
     figures=figures,
     vectors=vectors,
     columns=(MeasureColumn("ate_mean", "ATE mean", "m", 3, "ATE [m]", vector="ate"),),
-    stats_blocks=(
-        StatsBlock("translation", "translation error", "m"),
-        StatsBlock("rotation", "orientation error", "rad"),
-    ),
+    stats_blocks=POSE_ERROR_BLOCKS,
     csv_columns=(
         CsvColumn("timestamp", "t", "%.6f"),
         CsvColumn("d_j", "errors", "%.12g"),

@@ -80,6 +80,13 @@ class StatsBlock:
     unit: str = ""
 
 
+# ATE and SLE: the error of a pose against its poseGT, in translation and orientation.
+POSE_ERROR_BLOCKS = (
+    StatsBlock("translation", "translation error", "m"),
+    StatsBlock("rotation", "orientation error", "rad"),
+)
+
+
 @dataclass(frozen=True)
 class CsvColumn:
     """A column of a score's per-item CSV: its header, the array it reads, its printf format

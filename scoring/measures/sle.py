@@ -13,11 +13,11 @@ from scoring.engine.sle import LocalizationRun as EngineRun
 from scoring.engine.sle import sle
 from scoring.material import GroundTruth, current_ground_truth
 from scoring.measures.base import (
+    POSE_ERROR_BLOCKS,
     ChartInput,
     CsvColumn,
     MeasureColumn,
     MeasureSpec,
-    StatsBlock,
     stats_vector,
 )
 from scoring.measures.run import Computed, MeasureRun
@@ -95,10 +95,7 @@ SPEC = MeasureSpec(
     figures=figures,
     vectors=vectors,
     columns=(MeasureColumn("sle_mean", "SLE mean", "m", 3, "SLE [m]", vector="sle"),),
-    stats_blocks=(
-        StatsBlock("translation", "translation error", "m"),
-        StatsBlock("rotation", "orientation error", "rad"),
-    ),
+    stats_blocks=POSE_ERROR_BLOCKS,
     csv_columns=(
         CsvColumn("run", "run", "%d", offset=1),  # runs numbered from 1, as on the page
         CsvColumn("timestamp", "t", "%.6f"),
