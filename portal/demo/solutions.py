@@ -321,7 +321,7 @@ def _documents(
 ) -> Mapping[int, bytes]:
     banner = (
         "> **Synthetic demo.** This Benchmark Solution was made by the portal's demo generator "
-        "from a simulated algorithm of the scoring engine (`scoring/engine/synthetic.py`); it "
+        "from a simulated algorithm of the scoring engine (`scoring/engine/synthetic/`); it "
         "is not the output of a real algorithm, and the dataset is not RAWSEEDS data.\n"
     )
     title = f"Demo {algorithm.name} on {spec.key} (synthetic)"

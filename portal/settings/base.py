@@ -205,6 +205,10 @@ SUBMISSION_REQUEST_KEY_RETENTION_S = env.int("SUBMISSION_REQUEST_KEY_RETENTION_S
 API_TOKEN_REVOKED_RETENTION_DAYS = env.int("API_TOKEN_REVOKED_RETENTION_DAYS", default=30)
 
 EMAIL_BACKEND = env("EMAIL_BACKEND", default="django.core.mail.backends.console.EmailBackend")
+# The portal's public address (`https://rawseeds.example.org`): a BS's citation and the LaTeX
+# export name their URLs on it. Empty: the address the request came to (its host checked
+# against ALLOWED_HOSTS).
+PORTAL_URL = env("PORTAL_URL", default="")
 DEFAULT_FROM_EMAIL = env("DEFAULT_FROM_EMAIL", default="portal@rawseeds.invalid")
 SERVER_EMAIL = env("SERVER_EMAIL", default=DEFAULT_FROM_EMAIL)
 EMAIL_SUBJECT_PREFIX = "[RAWSEEDS] "

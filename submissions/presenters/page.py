@@ -10,6 +10,7 @@ from django.db.models import prefetch_related_objects
 from scoring.admissibility import mandatory_measures_of
 from scoring.selectors import submission_scores
 from submissions.models import Item, Status, Submission
+from submissions.presenters.citation import citation_of
 from submissions.presenters.items import item_rows
 from submissions.presenters.scores import score_groups
 from submissions.selectors import can_change
@@ -22,9 +23,10 @@ def status_context(submission: Submission) -> dict[str, object]:
 
 
 def page_context(
-    *, user: AbstractBaseUser | AnonymousUser, submission: Submission
+    *, user: AbstractBaseUser | AnonymousUser, submission: Submission, page_url: str = ""
 ) -> dict[str, object]:
-    """Everything submissions/detail.html shows of `submission` to `user`."""
+    """Everything submissions/detail.html shows of `submission` to `user`; a published BS's
+    citation names `page_url`, its page's absolute URL."""
     prefetch_related_objects(
         [submission],
         "files",
@@ -56,4 +58,9 @@ def page_context(
         "can_hide": owner and submission.published,
         "can_copy": owner and submission.status in COPYABLE,
         "is_owner": owner,
+        "citation": (
+            citation_of(submission=submission, scores=scores, url=page_url)
+            if submission.published and page_url
+            else None
+        ),
     }

@@ -28,6 +28,7 @@ from portal.ratelimits import rate_limited
 from scoring.selectors import score_arrays
 from submissions.downloads import item_attachment, run_attachment
 from submissions.models import Submission
+from submissions.presenters.citation import absolute_url
 from submissions.presenters.page import page_context, status_context
 from submissions.presenters.score_csv import score_csv_text
 from submissions.selectors import SubmissionNotFound, submission_get
@@ -53,9 +54,12 @@ def _visible_submission(request: HttpRequest, pk: int) -> Submission:
 @rate_limited("solution_page")  # its plots cost; the status block it polls is not counted
 def submission_detail(request: HttpRequest, pk: int) -> HttpResponse:
     submission = _visible_submission(request, pk)
-    return render(
-        request, "submissions/detail.html", page_context(user=request.user, submission=submission)
+    context = page_context(
+        user=request.user,
+        submission=submission,
+        page_url=absolute_url(request, submission.get_absolute_url()),
     )
+    return render(request, "submissions/detail.html", context)
 
 
 @never_cache

@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 import io
 import re
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -640,3 +642,76 @@ def test_the_status_line_names_the_state_once(client, scored):
     text = _status_text(client, scored)
     assert text.startswith("failed"), text
     assert "scoring failed" not in text and "failed failed" not in text
+
+
+# --------------------------------------------------------------------------------------------
+# Citations (issue #16): a published BS's "cite this" block
+
+
+def _cite_block(html: str) -> str:
+    match = re.search(r'<section class="citation" id="cite">(.*?)</section>', html, re.S)
+    assert match, "no citation block"
+    return match.group(1)
+
+
+def test_a_published_bs_is_cited_with_its_authors_instance_and_the_versions_behind_its_scores(
+    client, scored
+):
+    from scoring.engine import ENGINE_VERSION
+    from scoring.latex import latex_text
+    from scoring.selectors import current_scores, submission_scores
+
+    assert 'id="cite"' not in _page(client.__class__(), scored).content.decode()  # 404 page
+    client.force_login(scored.owner)
+    assert 'id="cite"' not in _page(client, scored).content.decode()  # not published yet
+    scored = _publish(scored)
+    client.logout()
+    block = _cite_block(_page(client, scored).content.decode())
+    url = "http://testserver" + scored.get_absolute_url()
+    current = current_scores(submission_scores(scored)).values()
+    labels = sorted({str(v) for score in current for v in score.gt_versions.all()})
+    assert labels, "the scored BS has GT versions behind its scores"
+    bibtex = re.search(r'<pre id="cite-bibtex">(.*?)</pre>', block, re.S).group(1)
+    assert bibtex.startswith(f"@misc{{rawseeds-bs{scored.pk},")
+    assert f"author       = {{{scored.authors[0]} and A. N. Other}}" in bibtex
+    assert f"title        = {{{{{latex_text(scored.title)}}}}}" in bibtex
+    assert f"url          = {{{url}}}" in bibtex
+    assert latex_text(str(scored.bp_instance)) in bibtex
+    assert latex_text(f"engine {ENGINE_VERSION} against " + "; ".join(labels)) in bibtex
+    text = re.search(r'<p id="cite-text">(.*?)</p>', block, re.S).group(1)
+    assert text.startswith(escape(f"{scored.authors[0]}, A. N. Other ({scored.published_at.year}"))
+    assert text.endswith(url)
+
+
+def test_the_citation_names_the_portals_public_address_when_it_is_set(client, scored, settings):
+    settings.PORTAL_URL = "https://rawseeds.example.org/"
+    _publish(scored)
+    block = _cite_block(_page(client, scored).content.decode())
+    assert "https://rawseeds.example.org" + scored.get_absolute_url() in block
+    assert "testserver" not in block
+
+
+@pytest.mark.skipif(shutil.which("bibtex") is None, reason="bibtex is not installed")
+def test_a_hostile_title_and_authors_give_an_entry_bibtex_reads_without_a_warning(scored, tmp_path):
+    from scoring.selectors import submission_scores
+    from submissions.presenters.citation import citation_of
+
+    scored.title = "SLAM {with} 100% of $cores & #tags_{x}^~ \\ end"
+    scored.authors = ["Jörg Müller", "Smith and Sons", "Ōno, Taro"]
+    scored.published_at = scored.submitted_at
+    citation = citation_of(
+        submission=scored, scores=submission_scores(scored), url="https://x.org/solutions/1/"
+    )
+    (tmp_path / "bs.bib").write_text(citation.bibtex, encoding="ascii")
+    (tmp_path / "paper.aux").write_text(
+        f"\\citation{{{citation.key}}}\n\\bibstyle{{plain}}\n\\bibdata{{bs}}\n"
+    )
+    result = subprocess.run(
+        ["bibtex", "paper"], cwd=tmp_path, capture_output=True, text=True, timeout=30
+    )
+    assert result.returncode == 0, result.stdout
+    assert "Warning" not in result.stdout and "error" not in result.stdout.lower()
+    bbl = (tmp_path / "paper.bbl").read_text()
+    # three authors, not four: "Smith and Sons" is one
+    assert 'M{\\"u}ller' in bbl or 'M\\"{u}ller' in bbl
+    assert "Smith and Sons" in bbl and bbl.count(" and ") == 2
