@@ -123,7 +123,48 @@ services:
     deploy:
       replicas: 1
 
+  # Object storage for uploads and ground truth (docs/scaling.md): with it, workers can run
+  # on other hosts, which need no media volume. Off unless asked for:
+  #   docker compose --profile objectstore up -d minio minio-bucket
+  # then in .env: STORAGE_BACKEND=s3, S3_ENDPOINT_URL=http://minio:9000, S3_BUCKET=rawseeds,
+  # S3_ACCESS_KEY_ID / S3_SECRET_ACCESS_KEY = MINIO_ROOT_USER / MINIO_ROOT_PASSWORD.
+  minio:
+    image: minio/minio:RELEASE.2025-04-22T22-12-26Z
+    profiles: ["objectstore"]
+    command: ["server", "/data", "--console-address", ":9001"]
+    environment:
+      MINIO_ROOT_USER: ${MINIO_ROOT_USER:-rawseeds}
+      MINIO_ROOT_PASSWORD: ${MINIO_ROOT_PASSWORD:?set MINIO_ROOT_PASSWORD in .env}
+    volumes:
+      - objectdata:/data
+    healthcheck:
+      test: ["CMD", "mc", "ready", "local"]
+      interval: 5s
+      timeout: 5s
+      retries: 10
+    restart: unless-stopped
+
+  # One-shot: the bucket exists, private (the portal serves every download itself).
+  minio-bucket:
+    image: minio/mc:RELEASE.2025-04-16T18-13-26Z
+    profiles: ["objectstore"]
+    depends_on:
+      minio:
+        condition: service_healthy
+    entrypoint: ["/bin/sh", "-c"]
+    command:
+      - >-
+        mc alias set store http://minio:9000 "$${MINIO_ROOT_USER}" "$${MINIO_ROOT_PASSWORD}" &&
+        mc mb --ignore-existing "store/$${S3_BUCKET:-rawseeds}" &&
+        mc anonymous set none "store/$${S3_BUCKET:-rawseeds}"
+    environment:
+      MINIO_ROOT_USER: ${MINIO_ROOT_USER:-rawseeds}
+      MINIO_ROOT_PASSWORD: ${MINIO_ROOT_PASSWORD:?set MINIO_ROOT_PASSWORD in .env}
+      S3_BUCKET: ${S3_BUCKET:-rawseeds}
+    restart: "no"
+
 volumes:
   pgdata:
   redisdata:
   media:
+  objectdata:

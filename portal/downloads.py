@@ -9,7 +9,7 @@ from __future__ import annotations
 from django.db.models.fields.files import FieldFile
 from django.http import FileResponse
 
-from portal.stored import stored_open
+from portal.stored import stored_stream
 
 TEXT = "text/plain; charset=utf-8"
 # What a stored file may be served as; anything else (text/html, image/svg+xml, whatever a
@@ -35,10 +35,12 @@ def safe_content_type(content_type: str) -> str:
 
 def attachment(file: FieldFile, *, filename: str, content_type: str = TEXT) -> FileResponse:
     response = FileResponse(
-        stored_open(file),
+        stored_stream(file),
         as_attachment=True,
         filename=filename,
         content_type=safe_content_type(content_type),
     )
+    if not response.has_header("Content-Length"):  # a stream from the object store
+        response["Content-Length"] = str(file.size)
     response["X-Content-Type-Options"] = "nosniff"
     return response

@@ -9,6 +9,7 @@ from django.core.cache import cache
 from django.db import transaction
 from django.test import override_settings
 
+from tests.object_store import object_store, object_store_server  # noqa: F401 - fixtures
 from tests.workers import shared_media, start_worker  # noqa: F401 - fixtures for every test
 
 

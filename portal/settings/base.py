@@ -10,6 +10,7 @@ from pathlib import Path
 import environ
 
 from portal.settings.addresses import admins_parse
+from portal.settings.storage import default_storage_of
 
 BASE_DIR = Path(__file__).resolve().parents[2]
 env = environ.Env()
@@ -151,12 +152,13 @@ STATIC_ROOT.mkdir(parents=True, exist_ok=True)  # whitenoise warns about a missi
 MEDIA_ROOT = Path(env("MEDIA_ROOT", default=str(VAR_DIR / "media")))
 MEDIA_URL = "media/"  # never routed: files are downloaded through views, as attachments
 
+# Django spills an upload to disk above this size (and a file read from object storage).
+FILE_UPLOAD_MAX_MEMORY_SIZE = 2 * 1024 * 1024
+
 # Files go through Django's storage API only, so that workers on other machines can read
 # them; STORAGE_BACKEND names an object-storage backend (django-storages) in production.
 STORAGES = {
-    "default": {
-        "BACKEND": env("STORAGE_BACKEND", default="django.core.files.storage.FileSystemStorage")
-    },
+    "default": default_storage_of(env, spool_bytes=FILE_UPLOAD_MAX_MEMORY_SIZE),
     "staticfiles": {
         "BACKEND": env(
             "STATICFILES_BACKEND",
@@ -166,7 +168,6 @@ STORAGES = {
 }
 
 # Upload bounds: Django spills to disk above the memory limit; views refuse above the caps.
-FILE_UPLOAD_MAX_MEMORY_SIZE = 2 * 1024 * 1024
 DATA_UPLOAD_MAX_MEMORY_SIZE = 5 * 1024 * 1024
 # A JSON body of the API, or a JSON field of a multipart one (details, sle_runs): a BS's
 # details are a few kilobytes (portal/api/parsers.py also bounds the nesting).
