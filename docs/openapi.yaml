@@ -2874,6 +2874,38 @@ components:
     BlankEnum:
       enum:
       - ''
+    Citation:
+      type: object
+      properties:
+        url:
+          type: string
+          format: uri
+          description: 'The BS page: its permanent address.'
+        key:
+          type: string
+          description: The BibTeX key.
+        bibtex:
+          type: string
+        text:
+          type: string
+          description: The same as one line of plain text.
+        gt_versions:
+          type: array
+          items:
+            type: string
+          description: The GT versions of its current scores.
+        engine_versions:
+          type: array
+          items:
+            type: string
+          description: The engine versions of its current scores.
+      required:
+      - bibtex
+      - engine_versions
+      - gt_versions
+      - key
+      - text
+      - url
     Component:
       type: object
       properties:
@@ -4230,10 +4262,16 @@ components:
           items:
             $ref: '#/components/schemas/ScoreHistory'
           readOnly: true
+        citation:
+          allOf:
+          - $ref: '#/components/schemas/Citation'
+          nullable: true
+          readOnly: true
       required:
       - attempts
       - authors
       - bp
+      - citation
       - copied_from
       - created_at
       - current_measure

@@ -40,6 +40,7 @@ from rawseeds_client.commands import (
     WAIT_TIMEOUT_S,
     Stop,
     cmd_bps,
+    cmd_cite,
     cmd_copy,
     cmd_datasets,
     cmd_list,
@@ -168,6 +169,10 @@ def _add_solution_commands(commands: argparse._SubParsersAction) -> None:
     p.add_argument("id", type=_positive_id, metavar="ID", help="the BS's id (see list)")
     p.add_argument("--json", action="store_true", help="the API's JSON")
     p.set_defaults(handler=cmd_show)
+    p = commands.add_parser("cite", help="how to cite a published BS: BibTeX or one line")
+    p.add_argument("id", type=_positive_id, metavar="ID", help="the BS's id (see list)")
+    p.add_argument("--text", action="store_true", help="one line of plain text, not BibTeX")
+    p.set_defaults(handler=cmd_cite)
 
     p = commands.add_parser("publish", help="show a scored BS in the score table")
     p.add_argument("id", type=_positive_id, metavar="ID", help="the BS's id (see list)")

@@ -256,6 +256,18 @@ def cmd_show(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_cite(args: argparse.Namespace) -> int:
+    """The citation the BS page shows; a BS that is not published has none (exit 1)."""
+    portal, _ = _portal()
+    solution = portal.solution(args.id)
+    citation = solution.get("citation")
+    if not isinstance(citation, dict):
+        stderr_line(f"BS {args.id} is not published: only a published BS can be cited")
+        return EXIT_FAILED
+    stdout_line(str(citation.get("text" if args.text else "bibtex", "")))
+    return EXIT_OK
+
+
 def failed_text(solution_id: int, status: dict) -> str:
     """A failed BS in plain words: why, that no retry is coming, and the way forward."""
     # A status carries it as `message`, a whole BS as `failure_notice`.

@@ -3,6 +3,8 @@ the quota, as serializers and JSON."""
 
 from __future__ import annotations
 
+import dataclasses
+
 from django.urls import reverse
 from drf_spectacular.utils import (
     extend_schema_field,
@@ -23,6 +25,7 @@ from submissions.models import (
     Submission,
     SubmissionFile,
 )
+from submissions.presenters.citation import absolute_url, citation_of
 from submissions.services import (
     missing_items,
 )
@@ -197,6 +200,19 @@ class SolutionSummarySerializer(serializers.Serializer):
         return _absolute(self.context.get("request"), submission.get_absolute_url())
 
 
+class CitationSerializer(serializers.Serializer):
+    url = serializers.URLField(help_text="The BS page: its permanent address.")
+    key = serializers.CharField(help_text="The BibTeX key.")
+    bibtex = serializers.CharField()
+    text = serializers.CharField(help_text="The same as one line of plain text.")
+    gt_versions = serializers.ListField(
+        child=serializers.CharField(), help_text="The GT versions of its current scores."
+    )
+    engine_versions = serializers.ListField(
+        child=serializers.CharField(), help_text="The engine versions of its current scores."
+    )
+
+
 class SolutionSerializer(SolutionSummarySerializer):
     failure = serializers.CharField(allow_blank=True, help_text="Why scoring failed.")
     failure_notice = serializers.CharField(
@@ -215,6 +231,18 @@ class SolutionSerializer(SolutionSummarySerializer):
     scores = serializers.SerializerMethodField()
     scores_by_source = serializers.SerializerMethodField()
     score_history = serializers.SerializerMethodField()
+    citation = serializers.SerializerMethodField()
+
+    @extend_schema_field(CitationSerializer(allow_null=True))
+    def get_citation(self, submission: Submission) -> dict[str, object] | None:
+        """How to cite the BS (as its page's "cite this" block); null until it is published."""
+        if not submission.published:
+            return None
+        request = self.context.get("request")
+        path = submission.get_absolute_url()
+        url = absolute_url(request, path) if request is not None else path
+        citation = citation_of(submission=submission, scores=submission_scores(submission), url=url)
+        return CitationSerializer(dataclasses.asdict(citation)).data
 
     @extend_schema_field(SolutionDetailsSerializer)
     def get_details(self, submission: Submission) -> dict[str, object]:

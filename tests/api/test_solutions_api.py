@@ -14,6 +14,7 @@ from django.core.files.uploadedfile import SimpleUploadedFile
 from django.urls import reverse
 
 from scoring.models import Score
+from scoring.selectors import current_scores, submission_scores
 from submissions.models import LocalizationRun, Status, Submission, SubmissionFile
 from tests.api.conftest import (
     ROLES,
@@ -535,6 +536,21 @@ def test_a_hidden_bs_and_a_draft_are_the_same_404_as_a_missing_one(clients, worl
     assert error_of(missing) == error_of(hidden)
     huge = clients["other"].get(f"{SOLUTIONS}{2**70}/")
     assert huge.status_code == 404
+
+
+def test_a_published_bs_carries_its_citation_and_a_hidden_one_none(clients, world, settings):
+    settings.PORTAL_URL = "https://rawseeds.example.org"
+    body = clients["anonymous"].get(_url(world.published)).json()
+    citation = body["citation"]
+    page = "https://rawseeds.example.org" + world.published.get_absolute_url()
+    assert citation["url"] == page and citation["text"].endswith(page)
+    assert citation["bibtex"].startswith(f"@misc{{{citation['key']},")
+    engines = {h["engine_version"] for h in body["score_history"] if h["current"]}
+    assert citation["engine_versions"] == sorted(engines)
+    current = current_scores(submission_scores(world.published)).values()
+    versions = sorted({str(v) for score in current for v in score.gt_versions.all()})
+    assert versions and citation["gt_versions"] == versions
+    assert clients["owner"].get(_url(world.hidden)).json()["citation"] is None
 
 
 # --------------------------------------------------------------------------------------------

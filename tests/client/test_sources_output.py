@@ -16,6 +16,7 @@ from rest_framework.test import APIClient
 
 from portal.tokens import token_create
 from rawseeds_client.output import scores_text
+from submissions.services import submission_hide, submission_publish
 from tests.bicocca import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, graphslam_scored
 from tests.client.conftest import ROOT
 from tests.factories import UserFactory
@@ -56,7 +57,7 @@ def test_show_and_table_print_every_source(live_server, rawseeds, tmp_path):
     env.pop("DJANGO_SETTINGS_MODULE", None)
     client = [sys.executable, "-m", "rawseeds_client"]
 
-    def run(*args: str, stdin: str = "") -> str:
+    def run(*args: str, stdin: str = "", exit_code: int = 0) -> str:
         done = subprocess.run(
             [*client, *args],
             cwd=ROOT,
@@ -66,8 +67,8 @@ def test_show_and_table_print_every_source(live_server, rawseeds, tmp_path):
             text=True,
             timeout=120,
         )
-        assert done.returncode == 0, done.stderr
-        return done.stdout
+        assert done.returncode == exit_code, done.stderr
+        return done.stdout if exit_code == 0 else done.stderr
 
     run("login", "--url", live_server.url, "--token-stdin", stdin=key + "\n")
     shown = run("show", str(submission.pk))
@@ -83,3 +84,13 @@ def test_show_and_table_print_every_source(live_server, rawseeds, tmp_path):
     headline = list(csv.DictReader(io.StringIO(run("table"))))
     assert headline[0]["ate_source"] == "groundtruth"
     assert float(headline[0]["ate_mean"]) == pytest.approx(ATE_GROUNDTRUTH_M, abs=5e-6)
+
+    # `cite`: only a published BS has a citation (the page's and the API's).
+    submission_hide(submission=submission, user=owner)
+    assert "not published" in run("cite", str(submission.pk), exit_code=1)
+    submission_publish(submission=submission, user=owner)
+    bibtex = run("cite", str(submission.pk))
+    assert bibtex.startswith(f"@misc{{rawseeds-bs{submission.pk},")
+    assert "title        = {{GraphSLAM Laser}}" in bibtex
+    line = run("cite", "--text", str(submission.pk)).strip()
+    assert line.endswith(f"{live_server.url}/solutions/{submission.pk}/")
