@@ -8,7 +8,7 @@ RUN_STAMP := $(VENV)/.installed-run
 RUN_HOST ?= 127.0.0.1
 RUN_PORT ?= 8000
 
-.PHONY: run test lint bench bench-load clean services browser latex
+.PHONY: run test lint bench bench-load clean services browser latex dist
 
 # The suite's services: PostgreSQL and Redis at their URLs (the local servers by default).
 # On the project's machines they run before the session and for CI; elsewhere, on Debian with
@@ -60,6 +60,12 @@ lint: $(STAMP)
 test: $(STAMP) lint services browser latex
 	$(PY) -m pytest
 
+# The three wheels (rawseeds-scoring, rawseeds-client, rawseeds-portal) into dist/, each built
+# from the repository's own files by packages/build.py (which says what goes where).
+dist: $(STAMP)
+	rm -rf dist
+	$(PY) packages/build.py --out dist
+
 bench: $(STAMP)
 	$(PY) benchmarks/scoring.py
 
@@ -69,4 +75,4 @@ bench-load: $(STAMP) services
 	$(PY) benchmarks/load.py
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis dist

@@ -28,6 +28,7 @@ from scoring.engine.data import (
     Trajectory,
 )
 from scoring.engine.errors import FormatError, MeasureError, ScoringError
+from scoring.engine.gps import GPSConvention, gps_frame
 from scoring.engine.me import MEResult, me
 from scoring.engine.rec import RECResult, Shape, rec
 from scoring.engine.rpe import RPEResult, relations_from_ground_truth, rpe
@@ -59,6 +60,7 @@ __all__ = [
     "Associations",
     "Fit",
     "FormatError",
+    "GPSConvention",
     "Landmarks",
     "LocalizationRun",
     "MEResult",
@@ -83,6 +85,7 @@ __all__ = [
     "fit_line",
     "fit_points",
     "fit_trajectory",
+    "gps_frame",
     "intersect_lines",
     "me",
     "rec",

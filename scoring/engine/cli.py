@@ -20,6 +20,7 @@ from scoring.engine.align import RT, ScaleMode, fit_corners
 from scoring.engine.ate import ate
 from scoring.engine.cli_consistency import add_consistency_command
 from scoring.engine.errors import ScoringError
+from scoring.engine.gps import GPSConvention, gps_frame
 from scoring.engine.me import me
 from scoring.engine.rec import rec
 from scoring.engine.rpe import relations_from_ground_truth, rpe
@@ -82,8 +83,9 @@ def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
     interval = None
     if args.align_interval is not None:
         interval = _floats(args.align_interval, 2, "--align-interval")
-    gt = r.read_ground_truth(args.gt, args.gt_format)
+    gt = r.read_ground_truth(args.gt, args.gt_format, gps_convention=args.gps_convention)
     est = r.read_estimate(args.est, args.est_format)
+    gt = gps_frame(gt, est, args.gps_convention)
     result = ate(est, gt, rt=rt, fit_interval=interval, scale=_scale(args), max_gap=args.max_gap)
     if args.errors_out:
         _write_columns(
@@ -91,6 +93,8 @@ def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
         )
     summary = result.summary()
     summary["gt_source"] = gt.kind
+    if gt.kind == "gps":
+        summary["gps_convention"] = args.gps_convention.value
     return summary
 
 
@@ -260,6 +264,16 @@ def _ate_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--align-interval", metavar="T0,T1", help="fit over GT timestamps in [T0, T1]")
     p.add_argument("--unknown-scale", action="store_true", help="fit a scale too (monocular)")
+    p.add_argument(
+        "--gps-convention",
+        type=GPSConvention,
+        default=GPSConvention.PORTAL,
+        choices=GPSConvention,
+        metavar="{portal,toolkit}",
+        help="RTK-GPS poseGT: portal (default: stamped at $GPGGA, origin at the file's first "
+        "kept fix) or toolkit (as the RAWSEEDS toolkit: stamped at $GPGST, origin at the "
+        "first kept fix inside the estimate's time span)",
+    )
     _add_max_gap(p)
     p.add_argument("--errors-out", metavar="FILE", help="write per-instant `timestamp d_j`")
     p.set_defaults(handler=_cmd_ate)

@@ -12,6 +12,7 @@ from scoring.engine.data import (
     Trajectory,
 )
 from scoring.engine.errors import FormatError
+from scoring.engine.gps import GPSConvention
 from scoring.engine.readers.formats import (
     read_associations,
     read_gps,
@@ -172,7 +173,12 @@ def _expected_of(allowed: tuple[Format, ...]) -> str:
 
 
 def _read_one_of(
-    source: Source, fmt: Format, allowed: tuple[Format, ...], what: str, name: str | None
+    source: Source,
+    fmt: Format,
+    allowed: tuple[Format, ...],
+    what: str,
+    name: str | None,
+    gps_convention: GPSConvention = GPSConvention.PORTAL,
 ) -> Trajectory:
     """Read a file that must be a `what` (a trajectory, a poseGT) in one of `allowed` formats.
 
@@ -205,8 +211,9 @@ def _read_one_of(
     elif fmt not in allowed:
         names = ", ".join(str(f) for f in allowed)
         raise FormatError(f"a {what} is not read as {fmt} (it is {names})", file=name, line=1)
+    options = {"convention": gps_convention} if fmt is Format.GPS else {}
     try:
-        result = _READERS[fmt](data, name=name)
+        result = _READERS[fmt](data, name=name, **options)
     except FormatError as error:
         if fmt is Format.TUM and error.reason.startswith("quaternion is not unit"):
             # 8 columns that are not TUM are most likely a RAWSEEDS relations file.
@@ -222,10 +229,15 @@ def _read_one_of(
 
 
 def read_ground_truth(
-    source: Source, fmt: Format = Format.AUTO, *, name: str | None = None
+    source: Source,
+    fmt: Format = Format.AUTO,
+    *,
+    name: str | None = None,
+    gps_convention: GPSConvention = GPSConvention.PORTAL,
 ) -> Trajectory:
-    """A poseGT in any format the engine reads: trajectory/GT-extended, GROUNDTRUTH, GPS, TUM."""
-    return _read_one_of(source, fmt, GROUND_TRUTH_FORMATS, "poseGT", name)
+    """A poseGT in any format the engine reads: trajectory/GT-extended, GROUNDTRUTH, GPS, TUM;
+    RTK-GPS read in `gps_convention`'s clock (`scoring.engine.gps`)."""
+    return _read_one_of(source, fmt, GROUND_TRUTH_FORMATS, "poseGT", name, gps_convention)
 
 
 def read_estimate(

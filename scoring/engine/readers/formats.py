@@ -19,6 +19,7 @@ from scoring.engine.data import (
     id_array,
 )
 from scoring.engine.errors import FormatError
+from scoring.engine.gps import GPSConvention
 from scoring.engine.readers.layouts import (
     ASSOCIATIONS_LAYOUT,
     GPS_MAX_STD_M,
@@ -233,14 +234,17 @@ def _nmea_degrees(value: str, hemisphere: str, positive: str, negative: str) -> 
     return result if hemisphere == positive else -result
 
 
-def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
+def read_gps(
+    source: Source, *, name: str | None = None, convention: GPSConvention = GPSConvention.PORTAL
+) -> Trajectory:
     """RAWSEEDS `SESSION-GPS.csv`: each line `unix_time, $GPGGA,...` or `unix_time, $GPGST,...`.
 
-    As the RAWSEEDS toolkit does: keep a fix when its $GPGST latitude and longitude standard
-    deviations are both below `GPS_MAX_STD_M`, pair it with the preceding $GPGGA position,
-    convert to UTM (zone of the first kept fix) and subtract the first kept fix. Returns
-    positions only (theta None) with per-fix standard deviations (x east, y north), at the
-    Unix timestamps of the paired $GPGGA lines.
+    Keep a fix when its $GPGST latitude and longitude standard deviations are both below
+    `GPS_MAX_STD_M` (as the RAWSEEDS toolkit does), pair it with the preceding $GPGGA
+    position, convert to UTM (zone of the first kept fix) and subtract the first kept fix.
+    Returns positions only (theta None) with per-fix standard deviations (x east, y north),
+    at the Unix timestamps of the paired $GPGGA lines, or of the $GPGST lines under
+    `GPSConvention.TOOLKIT` (`scoring.engine.gps` says how the two conventions differ).
 
     The file has a few tens of thousands of lines at most (5 Hz); the per-line parse is of
     NMEA sentences, which numpy's reader cannot split, and the projection is vectorised.
@@ -263,7 +267,7 @@ def read_gps(source: Source, *, name: str | None = None) -> Trajectory:
             lat_std, lon_std = _gst_deviations(fields, name, number)
             if lat_std < GPS_MAX_STD_M and lon_std < GPS_MAX_STD_M and last_gga is not None:
                 gga_time, la, lo, gga_line = last_gga
-                times.append(gga_time)
+                times.append(unix_time if convention is GPSConvention.TOOLKIT else gga_time)
                 lat.append(la)
                 lon.append(lo)
                 std.append((lon_std, lat_std))
