@@ -207,8 +207,10 @@ def _count(text: str) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
+    # The same parser answers as the engine wheel's command and as `python -m scoring`.
+    command = Path(sys.argv[0]).name
     parser = argparse.ArgumentParser(
-        prog="python -m scoring",
+        prog=command if command == "rawseeds-score" else "python -m scoring",
         description="Score RAWSEEDS Benchmark Solution files with the portal's engine (D4.1).",
     )
     parser.add_argument("--version", action="version", version=f"scoring engine {ENGINE_VERSION}")
