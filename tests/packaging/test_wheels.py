@@ -64,8 +64,9 @@ def wheels(tmp_path_factory) -> dict[str, Path]:
 
 
 @pytest.fixture(scope="module")
-def wheelhouse(request) -> Path:
-    folder = Path(request.config.cache.mkdir("wheelhouse"))
+def wheelhouse(request, tmp_path_factory) -> Path:
+    cache = request.config.cache  # None under `-p no:cacheprovider`: then downloaded each run
+    folder = Path(cache.mkdir("wheelhouse")) if cache else tmp_path_factory.mktemp("wheelhouse")
     pins = [f"{name}=={importlib.metadata.version(name)}" for name in THIRD_PARTY]
     stamp = folder / "pins.txt"
     if not stamp.exists() or stamp.read_text() != "\n".join(pins):
