@@ -159,7 +159,7 @@ MULTIROBOT_BENCHMARK_PROBLEMS = [
     (
         "multirobot-mapping",
         "Multi-robot mapping",
-        ["me"],
+        ["me?corners", "ate?no-corners"],
         ["ate", "rpe", "sle", "rec"],
         "Cooperative mapping: the same multi-robot datasets as multi-robot SLAM, without the "
         "requirement of online execution (the whole of every robot's sensor data may be used). "

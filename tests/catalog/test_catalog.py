@@ -71,7 +71,9 @@ def test_the_multirobot_bps_say_their_measures_on_their_page(client):
     assert slam.mandatory_measures == ["ate", "rec"]
     assert set(slam.recommended_measures) == {"me", "sle", "rpe"}
     # ME where the location has a corner list, else ATE (the description says it).
-    assert mapping.mandatory_measures == ["me"]
+    assert mapping.mandatory_measures == ["me?corners", "ate?no-corners"]
+    assert mapping.mandatory_on(has_corners=True) == {"me"}
+    assert mapping.mandatory_on(has_corners=False) == {"ate"}
     assert set(mapping.recommended_measures) == {"ate", "rpe", "sle", "rec"}
     page = client.get(reverse("catalog:bp", args=["multirobot-mapping"])).content.decode()
     assert "Multi-robot mapping" in page
