@@ -8,11 +8,17 @@ from functools import cached_property
 from catalog.models import POSE_SOURCE_PRIORITY, Dataset
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
-from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
+from groundtruth.selectors import (
+    ShiftedPose,
+    dataset_time_span,
+    multirobot_ground_truth,
+    series_current_version,
+    version_parse,
+)
 from portal.stored import stored_bytes
 from scoring.engine import readers
 from scoring.engine.data import Associations, Landmarks, RecLog, Relations, Trajectory
-from submissions.models import Item, LocalizationRun, Submission
+from submissions.models import Item, LocalizationRun, RobotTrajectory, Submission
 from submissions.validation import read_rec
 
 
@@ -39,6 +45,20 @@ class GroundTruth:
         )
         self.kidnaps_version = _current(series.get((GroundTruthKind.KIDNAPS, "")))
         self._parsed: dict[int, object] = {}
+        self._dataset = dataset
+        self._robots: list[ShiftedPose] | None = None
+
+    @property
+    def multirobot(self) -> bool:
+        return self._dataset.multirobot
+
+    def robots(self) -> list[ShiftedPose]:
+        """Each component's current headline poseGT shifted onto the common timeline, in the
+        components' order ([] while a component has none): a multi-robot dataset's ground
+        truth, whose versions its scores name (and re-scoring finds). Parsed once."""
+        if self._robots is None:
+            self._robots = multirobot_ground_truth(self._dataset) or []
+        return list(self._robots)
 
     def _parse(self, version: GroundTruthVersion, kind: type) -> object:
         if version.pk not in self._parsed:
@@ -105,6 +125,18 @@ class Material:
     @cached_property
     def run_records(self) -> list[LocalizationRun]:
         return list(self._submission.localization_runs.select_related("dataset__location"))
+
+    @cached_property
+    def robot_records(self) -> list[RobotTrajectory]:
+        """A multi-robot BS's trajectories, in the components' order."""
+        return list(
+            self._submission.robot_trajectories.select_related("component__dataset").order_by(
+                "component__order"
+            )
+        )
+
+    def robot_trajectory(self, record: RobotTrajectory) -> Trajectory:
+        return readers.read_estimate(stored_bytes(record.file), name=record.original_name)
 
     def run_trajectory(self, run: LocalizationRun) -> Trajectory:
         return readers.read_estimate(stored_bytes(run.file), name=run.original_name)

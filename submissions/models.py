@@ -13,7 +13,7 @@ from django.db import models
 from django.db.models import Q
 from django.urls import reverse
 
-from catalog.models import BPInstance, Dataset, SensorStream
+from catalog.models import BPInstance, Dataset, DatasetComponent, SensorStream
 from groundtruth.models import GroundTruthVersion
 
 
@@ -226,6 +226,48 @@ class LocalizationRun(models.Model):
 
     def __str__(self) -> str:
         return f"SLE run {self.dataset.key}@{self.kidnap}"
+
+
+def _robot_file_name(instance: RobotTrajectory, filename: str) -> str:
+    return f"submissions/{instance.submission_id}/robot-{instance.sha256[:16]}"
+
+
+class RobotTrajectory(models.Model):
+    """Item 13 of one robot of a multi-robot BS: the trajectory of one component dataset, on
+    the multi-robot dataset's common timeline, with its own item 15 (how its RT to the GT
+    frame was found, and its value)."""
+
+    submission = models.ForeignKey(
+        Submission, on_delete=models.CASCADE, related_name="robot_trajectories"
+    )
+    component = models.ForeignKey(DatasetComponent, on_delete=models.PROTECT, related_name="+")
+    file = models.FileField(upload_to=_robot_file_name, max_length=255)
+    original_name = models.CharField(max_length=255)
+    sha256 = models.CharField(max_length=64)
+    size = models.PositiveBigIntegerField()
+    summary = models.JSONField(default=dict, blank=True)
+    rt_source = models.CharField(
+        max_length=20, choices=RTSource.choices, default=RTSource.FIT_TRAJECTORY
+    )
+    rt_x = models.FloatField(null=True, blank=True)
+    rt_y = models.FloatField(null=True, blank=True)
+    rt_theta = models.FloatField(null=True, blank=True)
+
+    class Meta:
+        ordering = ["submission", "component__order"]
+        constraints = [
+            models.UniqueConstraint(
+                fields=["submission", "component"], name="one_trajectory_per_robot"
+            ),
+            models.CheckConstraint(
+                condition=~Q(rt_source="value")
+                | Q(rt_x__isnull=False, rt_y__isnull=False, rt_theta__isnull=False),
+                name="robot_rt_value_given",
+            ),
+        ]
+
+    def __str__(self) -> str:
+        return f"trajectory of {self.component.name}"
 
 
 class RequestKey(models.Model):

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from catalog.models import BPInstance, Measure
+from catalog.models import BPInstance, Dataset, Measure
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import dataset_pose_covers
 from portal.stored import stored_bytes, stored_open
@@ -64,6 +64,15 @@ def _needs(instance: BPInstance, *, has_corners: bool) -> tuple[bool, bool]:
     return Measure.ATE in mandatory, Measure.ME in mandatory
 
 
+def _has_pose(dataset: Dataset, pose: set[tuple[int, str]]) -> bool:
+    """Whether the dataset has a poseGT: a multi-robot one when each component has one (its
+    ground truth is theirs, shifted onto the common timeline)."""
+    if dataset.multirobot:
+        components = [c.dataset for c in dataset.components.select_related("dataset")]
+        return bool(components) and all(_has_pose(c, pose) for c in components)
+    return any((dataset.pk, s) in pose for s in dataset.pose_sources)
+
+
 def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, str]:
     """A short note for each instance lacking ground truth its mandatory measures need.
 
@@ -84,10 +93,9 @@ def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, st
         needs_pose, needs_corners = _needs(
             instance, has_corners=instance.dataset.location_id in corners
         )
-        dataset = instance.dataset
-        if needs_pose and not any((dataset.pk, s) in pose for s in dataset.pose_sources):
+        if needs_pose and not _has_pose(instance.dataset, pose):
             notes[instance.pk] = NO_POSE_NOTE
-        elif needs_corners and dataset.location_id not in corners:
+        elif needs_corners and instance.dataset.location_id not in corners:
             notes[instance.pk] = NO_CORNERS_NOTE
     return notes
 

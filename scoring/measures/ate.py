@@ -16,6 +16,7 @@ from scoring.charts import Chart, ate_chart, break_gaps, every, trajectory_chart
 from scoring.engine.align import RT
 from scoring.engine.ate import ate
 from scoring.engine.data import Trajectory
+from scoring.measures import multirobot
 from scoring.measures.base import (
     POSE_ERROR_BLOCKS,
     ChartInput,
@@ -30,7 +31,11 @@ from submissions.models import Item, RTSource, Submission
 
 
 def score(run: MeasureRun) -> None:
-    """ATE against every poseGT source; keeps the headline source's RT on the run."""
+    """ATE against every poseGT source; keeps the headline source's RT on the run. A
+    multi-robot BS: per robot and pooled (`scoring.measures.multirobot`)."""
+    if run.truth.multirobot:
+        multirobot.score_ate(run)
+        return
     if not run.material.has(Item.TRAJECTORY):
         return  # a mapping BS, whose map is the product, may give none
     corner_fit_versions = run.rt_versions()

@@ -9,6 +9,7 @@ from catalog.models import Measure
 from groundtruth.models import GroundTruthKind
 from scoring.charts import Chart, rpe_chart
 from scoring.engine.rpe import relations_from_ground_truth, rpe
+from scoring.measures import multirobot
 from scoring.measures.base import (
     ChartInput,
     CsvColumn,
@@ -24,6 +25,9 @@ from submissions.models import Item
 def score(run: MeasureRun) -> None:
     """Its scale is the headline ATE's when the BS cannot know it."""
     truth, headline_rt = run.truth, run.headline_rt
+    if truth.multirobot:
+        multirobot.score_rpe(run)
+        return
     if not run.material.has(Item.TRAJECTORY):
         return
     if truth.relations_version is not None:

@@ -27,13 +27,15 @@ from submissions.models import (
 )
 from submissions.services import (
     Details,
+    RobotUpload,
     RunUpload,
     Upload,
 )
 
 TAG = "solutions"
 RUN_FIELD = re.compile(r"sle_run_(0|[1-9][0-9]{0,3})")
-TEXT_FIELDS = ("details", "sle_runs")
+ROBOT_FIELD = re.compile(r"robot_(0|[1-9][0-9]?)")
+TEXT_FIELDS = ("details", "sle_runs", "robots")
 
 
 # --------------------------------------------------------------------------------------------
@@ -130,6 +132,19 @@ class RunSpecSerializer(_Strict):
     kidnap = _Finite(help_text="The kidnap timestamp the run starts at (Unix seconds).")
 
 
+class RobotSpecSerializer(_Strict):
+    component = serializers.CharField(
+        max_length=200, help_text="The robot: its component's number, R1, R2, ... (or 1, 2, ...)."
+    )
+    rt = RTSerializer(
+        required=False,
+        default=None,
+        allow_null=True,
+        help_text="Item 15 of this robot (default: fitted to its poseGT); "
+        '{"source": "value", "x": 0, "y": 0, "theta": 0}: given in the GT frame.',
+    )
+
+
 class RunUploadSerializer(serializers.Serializer):
     file = serializers.FileField(allow_empty_file=True, help_text="The localization trajectory.")
     dataset = serializers.CharField()
@@ -162,6 +177,14 @@ NewSolutionSerializer = type(
         ),
         "sle_run_0": serializers.FileField(
             required=False, help_text="The first SLE run's file (then sle_run_1, ...)."
+        ),
+        "robots": serializers.CharField(
+            required=False,
+            help_text='A multi-robot BS: JSON [{"component": "R1", "rt": {...}}, ...]; entry i '
+            "describes the file field robot_i, that robot's trajectory (item 13).",
+        ),
+        "robot_0": serializers.FileField(
+            required=False, help_text="The first robot's trajectory (then robot_1, ...)."
         ),
     },
 )
@@ -262,6 +285,11 @@ def upload_received(upload: UploadedFile, item: str, field: str) -> Upload:
         raise ApiError.from_scoring_error(error, field=field) from error
 
 
+def _item_and_run_fields(request: Request) -> list[str]:
+    """The file fields of items and SLE runs (robots' are `request_robots`')."""
+    return [n for n in request.FILES if n not in TEXT_FIELDS and not ROBOT_FIELD.fullmatch(n)]
+
+
 def request_uploads(
     request: Request, specs: object
 ) -> tuple[dict[str, Upload], list[RunUpload], dict[str, str]]:
@@ -277,9 +305,7 @@ def request_uploads(
     run_files: dict[int, object] = {}
     files: dict[str, Upload] = {}
     fields: dict[str, str] = {}
-    for name in request.FILES:
-        if name in TEXT_FIELDS:
-            continue
+    for name in _item_and_run_fields(request):
         uploads = request.FILES.getlist(name)
         if len(uploads) != 1:
             raise ApiError(f"{name}: give one file, not {len(uploads)}", field=name)
@@ -315,6 +341,57 @@ def request_uploads(
         fields.setdefault(safe_display_name(run_files[index].name), name)
         runs.append(RunUpload(dataset=spec["dataset"], kidnap=spec["kidnap"], upload=upload))
     return files, runs, fields
+
+
+def robots_field(request: Request) -> object:
+    """The robots field's JSON (read once: a file part cannot be read again)."""
+    return json_field(request, "robots") if "robots" in request.data else []
+
+
+def request_robots(request: Request, specs: object, fields: dict[str, str]) -> list[RobotUpload]:
+    """The robots' trajectories of a multi-robot BS (`specs`: the robots field's JSON,
+    entry i describing the file field robot_i); `fields` learns which field each file name
+    came from."""
+    if not isinstance(specs, list):
+        raise ApiError("robots: a JSON list of {component, rt}", field="robots")
+    given = RobotSpecSerializer(data=specs, many=True)
+    if not given.is_valid():
+        raise exceptions.ValidationError({"robots": given.errors})
+    files = {int(n.split("_")[1]): n for n in request.FILES if ROBOT_FIELD.fullmatch(n)}
+    if sorted(files) != list(range(len(specs))):
+        raise ApiError(
+            f"robots describes {len(specs)} robot{pluralize(len(specs))}: give the files "
+            f"robot_0 … robot_{len(specs) - 1} (got {len(files)})"
+            if specs
+            else f"{len(files)} robot trajectory files without robots to describe them",
+            field="robots",
+        )
+    robots = []
+    for index, spec in enumerate(given.validated_data):
+        name = f"robot_{index}"
+        uploads = request.FILES.getlist(name)
+        if len(uploads) != 1:
+            raise ApiError(f"{name}: give one file, not {len(uploads)}", field=name)
+        fields.setdefault(safe_display_name(uploads[0].name), name)
+        rt = spec.get("rt") or {"source": RTSource.FIT_TRAJECTORY}
+        values = (rt.get("x"), rt.get("y"), rt.get("theta"))
+        robots.append(
+            RobotUpload(
+                component=spec["component"],
+                upload=upload_received(uploads[0], Item.TRAJECTORY, name),
+                rt_source=rt["source"],
+                rt_value=values if None not in values else None,
+            )
+        )
+    return robots
+
+
+def request_specs(request: Request) -> object:
+    """What the fingerprint of a request holds beside its details: its SLE runs, and its
+    robots when it gives some (a request without robots fingerprints as before)."""
+    runs = sle_runs_field(request)
+    robots = robots_field(request)
+    return {"sle_runs": runs, "robots": robots} if robots else runs
 
 
 IDEMPOTENCY_HEADER = "Idempotency-Key"
@@ -384,8 +461,11 @@ def received_fields(request: Request) -> dict[str, list[Upload]]:
     }
 
 
-def created_fields(files: Mapping[str, Upload], runs: list[RunUpload]) -> dict[str, list[Upload]]:
-    """The file fields of a new BS as `request_uploads` took them."""
+def created_fields(
+    files: Mapping[str, Upload], runs: list[RunUpload], robots: Sequence[RobotUpload] = ()
+) -> dict[str, list[Upload]]:
+    """The file fields of a new BS as `request_uploads` and `request_robots` took them."""
     fields = {item: [upload] for item, upload in files.items()}
     fields.update({f"sle_run_{index}": [run.upload] for index, run in enumerate(runs)})
+    fields.update({f"robot_{index}": [robot.upload] for index, robot in enumerate(robots)})
     return fields

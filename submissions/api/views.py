@@ -39,8 +39,10 @@ from submissions.api.inputs import (
     json_field,
     received_fields,
     request_fingerprint,
+    request_robots,
+    request_specs,
     request_uploads,
-    sle_runs_field,
+    robots_field,
     upload_received,
     validated_data_of,
 )
@@ -238,7 +240,7 @@ class SolutionListView(NoNulMixin, GenericAPIView):
                 owner=request.user,
                 key=key,
                 fingerprint=lambda: request_fingerprint(
-                    given, sle_runs_field(request), field_sha256s(received_fields(request))
+                    given, request_specs(request), field_sha256s(received_fields(request))
                 ),
             )
             if first is not None:
@@ -246,12 +248,14 @@ class SolutionListView(NoNulMixin, GenericAPIView):
         data = validated_data_of(NewSolutionDetailsSerializer(data=given))
         if not data["draft"]:
             submission_quota_check(user=request.user)  # before any file is read
-        specs = sle_runs_field(request)
-        files, runs, fields = request_uploads(request, specs)
+        specs = request_specs(request)
+        runs_spec = specs["sle_runs"] if isinstance(specs, dict) else specs
+        files, runs, fields = request_uploads(request, runs_spec)
+        robots = request_robots(request, robots_field(request), fields)
         details = details_of(data)
         idempotency_key = None
         if key is not None:
-            sha256s = field_sha256s(created_fields(files, runs))
+            sha256s = field_sha256s(created_fields(files, runs, robots))
             fingerprint = request_fingerprint(given, specs, sha256s)
             idempotency_key = IdempotencyKey(key=key, fingerprint=fingerprint)
         try:
@@ -261,6 +265,7 @@ class SolutionListView(NoNulMixin, GenericAPIView):
                 details=details,
                 files=files,
                 runs=runs,
+                robots=robots,
                 idempotency_key=idempotency_key,
             )
         except RequestAnswered as answered:  # a concurrent request with the key came first

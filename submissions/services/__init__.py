@@ -44,6 +44,7 @@ from submissions.services.request_keys import (
     request_key_claim,
     request_keys_prune,
 )
+from submissions.services.robots import ROBOTS_FIELD, RobotUpload
 from submissions.services.submit import (
     SubmissionQuotaExceeded,
     missing_items,
@@ -56,11 +57,13 @@ __all__ = [
     "CORRESPONDING",
     "KIDNAP_TOLERANCE_S",
     "NO_FILES",
+    "ROBOTS_FIELD",
     "Attached",
     "Details",
     "IdempotencyKey",
     "RequestAnswered",
     "RequestKeyReused",
+    "RobotUpload",
     "RunUpload",
     "SubmissionError",
     "SubmissionInvalid",

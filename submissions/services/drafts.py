@@ -10,7 +10,13 @@ from django.core.files.base import File
 from django.db import transaction
 
 from portal.stored import stored_open
-from submissions.models import LocalizationRun, Status, Submission, SubmissionFile
+from submissions.models import (
+    LocalizationRun,
+    RobotTrajectory,
+    Status,
+    Submission,
+    SubmissionFile,
+)
 from submissions.services.details import Details, apply_details
 from submissions.services.errors import SubmissionError
 from submissions.services.files import (
@@ -23,6 +29,7 @@ from submissions.services.files import (
 )
 from submissions.services.ownership import locked_own
 from submissions.services.request_keys import IdempotencyKey, request_key_claim
+from submissions.services.robots import RobotUpload, attach_robots
 from submissions.services.submit import submission_submit
 
 
@@ -62,11 +69,13 @@ def _create_with_uploads(
     runs: Iterable[RunUpload],
     idempotency_key: IdempotencyKey | None,
     stored: list[tuple[object, str]],
+    robots: Iterable[RobotUpload] = (),
 ) -> Submission:
     submission = submission_create(owner=owner, details=details)
     if idempotency_key is not None:  # before the files: a duplicate waits, unread
         request_key_claim(submission=submission, idempotency_key=idempotency_key)
     attach_uploads(submission, files, runs, stored)
+    attach_robots(submission, robots, stored)
     return submission
 
 
@@ -76,6 +85,7 @@ def submission_create_draft(
     details: Details,
     files: Mapping[str, Upload] = NO_FILES,
     runs: Iterable[RunUpload] = (),
+    robots: Iterable[RobotUpload] = (),
     idempotency_key: IdempotencyKey | None = None,
 ) -> Submission:
     """A new draft with the files (item → upload) and SLE runs given, in one transaction: all
@@ -89,6 +99,7 @@ def submission_create_draft(
             details=details,
             files=files,
             runs=runs,
+            robots=robots,
             idempotency_key=idempotency_key,
             stored=stored,
         )
@@ -100,6 +111,7 @@ def submission_create_complete(
     details: Details,
     files: Mapping[str, Upload],
     runs: Iterable[RunUpload] = (),
+    robots: Iterable[RobotUpload] = (),
     idempotency_key: IdempotencyKey | None = None,
 ) -> Submission:
     """Create, fill and submit a BS in one transaction: all of it is stored, or nothing.
@@ -112,6 +124,7 @@ def submission_create_complete(
             details=details,
             files=files,
             runs=runs,
+            robots=robots,
             idempotency_key=idempotency_key,
             stored=stored,
         )
@@ -124,6 +137,7 @@ def submission_delete_draft(*, submission: Submission, user: AbstractBaseUser) -
         locked = locked_own(submission, user, draft=True)
         names = [(f.file.storage, f.file.name) for f in locked.files.all()]
         names += [(r.file.storage, r.file.name) for r in locked.localization_runs.all()]
+        names += [(r.file.storage, r.file.name) for r in locked.robot_trajectories.all()]
         locked.delete()
         transaction.on_commit(lambda: [storage.delete(name) for storage, name in names])
 
@@ -148,7 +162,7 @@ _FRESH_DRAFT = {
 
 
 def _copy_record(
-    record: SubmissionFile | LocalizationRun,
+    record: SubmissionFile | LocalizationRun | RobotTrajectory,
     submission: Submission,
     stored: list[tuple[object, str]],
 ) -> None:
@@ -191,6 +205,11 @@ def submission_copy(*, user: AbstractBaseUser, submission: Submission) -> Submis
         copy.copied_from = original
         copy.save()
         copy.sensor_streams.set(original.sensor_streams.all())
-        for record in [*original.files.all(), *original.localization_runs.all()]:
+        records = [
+            *original.files.all(),
+            *original.localization_runs.all(),
+            *original.robot_trajectories.all(),
+        ]
+        for record in records:
             _copy_record(record, copy, stored)
         return copy

@@ -19,6 +19,7 @@ from submissions.selectors import Quota, quota_of
 from submissions.services.details import text_problems
 from submissions.services.errors import SubmissionError, SubmissionInvalid
 from submissions.services.ownership import locked_own
+from submissions.services.robots import missing_robots, robots_fit_corners
 from submissions.signals import submission_queued
 
 
@@ -71,7 +72,8 @@ def missing_items(submission: Submission) -> list[tuple[str, str]]:
         (Item.FULL_OUTPUT, "item 7 is required"),
         (Item.OUTPUT_FORMAT, "item 8 is required"),
     ]
-    if Measure.ATE in mandatory:
+    multirobot = submission.bp_instance.dataset.multirobot
+    if Measure.ATE in mandatory and not multirobot:
         required.append((Item.TRAJECTORY, "item 13 is required: ATE is mandatory"))
     required.append((Item.RT_EXPLANATION, "item 15 is required"))
     if Measure.REC in mandatory:
@@ -90,9 +92,13 @@ def missing_items(submission: Submission) -> list[tuple[str, str]]:
         )
     if submission.localization_runs.all():
         required.append((Item.SLE_ALGORITHM, "SLE runs need the localization algorithm's document"))
-    if submission.rt_source == RTSource.FIT_CORNERS:
+    if submission.rt_source == RTSource.FIT_CORNERS or (
+        multirobot and robots_fit_corners(submission)
+    ):
         required.append((Item.FEATURES, "an RT fitted to the corners needs the features"))
         required.append((Item.ASSOCIATIONS, "an RT fitted to the corners needs the associations"))
+    if multirobot:
+        required += missing_robots(submission, needed=Measure.ATE in mandatory)
     seen: set[str] = set()
     missing = []
     for item, why in required:
