@@ -1,0 +1,153 @@
+"""A multi-robot BS on the real Bicocca_2009-02-25b twice (the second robot shifted by more
+than the session's length: consistent), submitted through the API with the real `GraphSLAM
+Laser.csv` as both robots' trajectories: each robot's ATE is the single-robot ATE of the same
+file on 25b, the pooled one the stats of both robots' errors together."""
+
+from __future__ import annotations
+
+import io
+import json
+
+import numpy as np
+import pytest
+from django.core.management import call_command
+
+from catalog.models import Dataset
+from groundtruth.multirobot import ComponentSpec, multirobot_dataset_create
+from groundtruth.selectors import multirobot_ground_truth, version_parse
+from scoring.engine import readers
+from scoring.engine.ate import ate
+from scoring.models import Score
+from scoring.services import submission_score
+from submissions.models import Status, Submission
+from tests.api.conftest import client_for
+from tests.factories import CuratorFactory, UserFactory
+from tests.uploads import tar_gz
+
+BICOCCA = "Bicocca_2009-02-25b"
+SHIFT_S = 2000.0  # more than the session's 1,755 s
+
+
+@pytest.fixture
+def twice(rawseeds) -> Dataset:
+    call_command("import_rawseeds", str(rawseeds / BICOCCA), stdout=io.StringIO())
+    session = Dataset.objects.get(key=BICOCCA)
+    return multirobot_dataset_create(
+        curator=CuratorFactory(),
+        key="Bicocca_25b-twice",
+        components=[
+            ComponentSpec(dataset=session),
+            ComponentSpec(dataset=session, shift_s=SHIFT_S),
+        ],
+    )
+
+
+def _shifted(trajectory, offset: float) -> bytes:
+    rows = np.column_stack([trajectory.t + offset, trajectory.xy, trajectory.theta])
+    return "".join(f"{t:.6f} {x:.6f} {y:.6f} {th:.6f}\n" for t, x, y, th in rows).encode()
+
+
+def multirobot_request(rawseeds, dataset: Dataset, *, bp: str = "multirobot-slam") -> dict:
+    """The multipart body of a multi-robot BS: GraphSLAM Laser.csv moved onto the common
+    timeline as each robot's trajectory (its RT fitted to its poseGT)."""
+    estimate = readers.read_estimate(rawseeds / BICOCCA / "GraphSLAM Laser.csv")
+    shifted = multirobot_ground_truth(dataset)
+    doc = b"# A document\n\nEnough to replicate.\n"
+    seconds = int(SHIFT_S + 1760)
+    rec = "".join(f"{t} {0.004 * t:.6f}\n" for t in range(1, seconds + 1)).encode()
+    details = {
+        "title": "GraphSLAM twice",
+        "authors": ["G. Grisetti"],
+        "corresponding": {"name": "G. Grisetti", "email": "g@example.org"},
+        "bp": bp,
+        "dataset": dataset.key,
+        "sensors": ["laser", "odometry"],
+    }
+    body = {
+        "details": json.dumps(details),
+        "robots": json.dumps([{"component": "R1"}, {"component": "R2", "rt": None}]),
+        "algorithm": io.BytesIO(doc),
+        "full_output": io.BytesIO(tar_gz()),
+        "output_format": io.BytesIO(doc),
+        "rt_explanation": io.BytesIO(doc),
+        "rec": io.BytesIO(rec),
+    }
+    for index, one in enumerate(shifted):
+        content = _shifted(estimate, one.offset_s)
+        body[f"robot_{index}"] = _named(content, f"robot{index + 1}.txt")
+    for name in ("algorithm", "output_format", "rt_explanation"):
+        body[name].name = f"{name}.md"
+    body["full_output"].name = "output.tar.gz"
+    body["rec"].name = "rec.txt"
+    return body
+
+
+def _named(content: bytes, name: str) -> io.BytesIO:
+    stream = io.BytesIO(content)
+    stream.name = name
+    return stream
+
+
+def expected_figures(rawseeds, dataset: Dataset) -> tuple[float, np.ndarray]:
+    """The single-robot ATE of GraphSLAM Laser.csv on 25b's headline poseGT (its RT fitted),
+    and its errors: each robot's figures, and twice over the pooled ones'."""
+    estimate = readers.read_estimate(rawseeds / BICOCCA / "GraphSLAM Laser.csv")
+    truth = version_parse(multirobot_ground_truth(dataset)[0].version)
+    alone = ate(estimate, truth)
+    return alone.translation.mean, alone.errors
+
+
+def check_scores(submission: Submission, rawseeds, dataset: Dataset) -> None:
+    mean, errors = expected_figures(rawseeds, dataset)
+    score = Score.objects.get(submission=submission, measure="ate")
+    robots = score.summary["robots"]
+    assert [r["name"] for r in robots] == [f"R1 {BICOCCA}", f"R2 {BICOCCA}"]
+    for robot in robots:
+        assert robot["translation"]["mean"] == pytest.approx(mean, rel=1e-6)
+        assert robot["translation"]["n"] == len(errors)
+    pooled = np.concatenate([errors, errors])
+    assert score.summary["translation"]["n"] == 2 * len(errors)
+    assert score.summary["translation"]["mean"] == pytest.approx(pooled.mean(), rel=1e-6)
+    assert score.summary["translation"]["std"] == pytest.approx(pooled.std(ddof=1), rel=1e-6)
+    rpe = Score.objects.get(submission=submission, measure="rpe")
+    assert len(rpe.summary["robots"]) == 2 and rpe.ok
+    entry = submission.table_entry
+    assert entry.ate_mean == pytest.approx(pooled.mean(), rel=1e-6)
+
+
+@pytest.mark.django_db
+def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice):
+    owner = UserFactory()
+    response = client_for(owner).post(
+        "/api/v1/solutions/", multirobot_request(rawseeds, twice), format="multipart"
+    )
+    assert response.status_code == 201, response.json()
+    body = response.json()
+    submission = Submission.objects.get(pk=body["id"])
+    assert submission.robot_trajectories.count() == 2
+    submission_score(submission_id=submission.pk)
+    submission.refresh_from_db()
+    assert submission.status == Status.SCORED, submission.failure
+    check_scores(submission, rawseeds, twice)
+
+
+@pytest.mark.django_db
+def test_a_bad_robot_file_names_the_robot_file_and_line_and_stores_nothing(rawseeds, twice):
+    body = multirobot_request(rawseeds, twice)
+    body["robot_1"] = _named(b"1.0 2.0 3.0 0.0\n0.5 2.0 3.0 0.0\n", "r2.txt")
+    response = client_for(UserFactory()).post("/api/v1/solutions/", body, format="multipart")
+    assert response.status_code == 400
+    text = json.dumps(response.json())
+    assert "r2.txt:2" in text and "robot R2" in text
+    assert not Submission.objects.exists()
+
+
+@pytest.mark.django_db
+def test_a_missing_robot_is_refused(rawseeds, twice):
+    body = multirobot_request(rawseeds, twice)
+    del body["robot_1"]
+    body["robots"] = json.dumps([{"component": "R1"}])
+    response = client_for(UserFactory()).post("/api/v1/solutions/", body, format="multipart")
+    assert response.status_code == 400
+    assert "robot R2" in json.dumps(response.json())
+    assert not Submission.objects.exists()
