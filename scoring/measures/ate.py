@@ -95,6 +95,8 @@ def vectors(summary: dict) -> dict[str, object]:
 def charts(chart_input: ChartInput) -> list[Chart]:
     """The estimate over its poseGT (when the score names the version), then the errors."""
     score_, arrays, key = chart_input.score, chart_input.arrays, chart_input.div_key
+    if "robot" in arrays:
+        return multirobot.ate_charts(chart_input)
     drawn = []
     pose = version_of(score_, GroundTruthKind.POSE)
     if pose is not None and "estimate_xy" in arrays:

@@ -7,14 +7,19 @@ and the admissibility read it unchanged) and `robots`, each robot's summary, for
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import partial
+
+import numpy as np
 
 from catalog.models import Measure
 from groundtruth.models import GroundTruthVersion
+from scoring.charts import Chart, ate_chart, break_gaps, every, rpe_chart, trajectory_chart
 from scoring.engine.align import RT
 from scoring.engine.errors import MeasureError
 from scoring.engine.multirobot import Robot, multirobot_ate, multirobot_rpe
 from scoring.engine.rpe import relations_from_ground_truth
+from scoring.measures.base import ChartInput
 from scoring.measures.run import Computed, MeasureRun
 from submissions.models import RTSource
 
@@ -92,3 +97,50 @@ def _compute_rpe(run: MeasureRun) -> Computed:
     relations = [relations_from_ground_truth(robot.ground_truth) for robot in robots]
     result = multirobot_rpe(robots, relations)
     return result.summary(), result.arrays()
+
+
+def _of_robot(arrays: dict[str, np.ndarray], index: int) -> dict[str, np.ndarray]:
+    mine = arrays["robot"] == index
+    return {name: values[mine] for name, values in arrays.items()}
+
+
+def _titled(chart: Chart, name: str) -> Chart:
+    return replace(chart, title=f"{name}: {chart.title}")
+
+
+def ate_charts(chart_input: ChartInput) -> list[Chart]:
+    """Per robot: its estimate after its RT over its poseGT at the scored instants, and its
+    errors over the common timeline."""
+    arrays, key = chart_input.arrays, chart_input.div_key
+    drawn = []
+    for index, robot in enumerate(chart_input.score.summary.get("robots") or []):
+        own = _of_robot(arrays, index)
+        if not len(own["t"]):
+            continue
+        truth = own["ground_truth_xy"][every(len(own["t"]))]
+        _, x, y = break_gaps(own["t"][every(len(own["t"]))], truth[:, 0], truth[:, 1])
+        name = robot["name"]
+        drawn.append(
+            _titled(
+                trajectory_chart(
+                    own,
+                    (x, y),
+                    pose_source="of its component",
+                    pose_number=0,
+                    div_id=f"{key}-r{index}-trajectory",
+                ),
+                name,
+            )
+        )
+        drawn.append(_titled(ate_chart(own, div_id=f"{key}-r{index}-errors"), name))
+    return drawn
+
+
+def rpe_charts(chart_input: ChartInput) -> list[Chart]:
+    """Per robot: its relation errors."""
+    arrays, key = chart_input.arrays, chart_input.div_key
+    return [
+        _titled(rpe_chart(_of_robot(arrays, index), div_id=f"{key}-r{index}-errors"), robot["name"])
+        for index, robot in enumerate(chart_input.score.summary.get("robots") or [])
+        if (arrays["robot"] == index).any()
+    ]

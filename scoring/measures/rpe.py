@@ -69,6 +69,8 @@ def vectors(summary: dict) -> dict[str, object]:
 
 
 def charts(chart_input: ChartInput) -> list[Chart]:
+    if "robot" in chart_input.arrays:
+        return multirobot.rpe_charts(chart_input)
     return [rpe_chart(chart_input.arrays, div_id=f"{chart_input.div_key}-errors")]
 
 

@@ -117,8 +117,8 @@ def score_groups(
                 if measure == Measure.ATE and submission.rt_source == RTSource.FIT_CORNERS:
                     _corner_fit_facts(block)
                 _add_charts(block, submission, files, ate_rt=ate_rt)
-                if measure == Measure.ATE and score.headline:
-                    ate_rt = RT(**score.summary["rt"])
+                if measure == Measure.ATE and score.headline and "rt" in score.summary:
+                    ate_rt = RT(**score.summary["rt"])  # a multi-robot ATE has one per robot
             blocks.append(block)
         groups.append(MeasureGroup(measure, spec.label, spec.name, blocks))
     return groups
@@ -152,9 +152,16 @@ def score_block(score: Score, *, current: bool, rt_source: str) -> ScoreBlock:
     if not score.ok or not isinstance(summary, dict):
         return block
     spec = measures.get(score.measure)
+    robots = summary.get("robots") or []
     for stats in spec.stats_blocks:
         if isinstance(summary.get(stats.key), dict):
-            block.stats.append(stats_row(stats.label, stats.unit, summary[stats.key]))
+            label = f"pooled over the robots · {stats.label}" if robots else stats.label
+            block.stats.append(stats_row(label, stats.unit, summary[stats.key]))
+    for robot in robots:  # a multi-robot BS: each robot's own figures under the pooled ones
+        for stats in spec.stats_blocks:
+            if isinstance(robot.get(stats.key), dict):
+                label = f"{robot['name']} · {stats.label}"
+                block.stats.append(stats_row(label, stats.unit, robot[stats.key]))
     if score.measure == Measure.ATE:
         _ate_facts(block, summary, rt_source=rt_source)
     elif score.measure in _FACTS:

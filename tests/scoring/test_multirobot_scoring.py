@@ -116,7 +116,7 @@ def check_scores(submission: Submission, rawseeds, dataset: Dataset) -> None:
 
 
 @pytest.mark.django_db
-def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice):
+def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice, client):
     owner = UserFactory()
     response = client_for(owner).post(
         "/api/v1/solutions/", multirobot_request(rawseeds, twice), format="multipart"
@@ -129,6 +129,15 @@ def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice):
     submission.refresh_from_db()
     assert submission.status == Status.SCORED, submission.failure
     check_scores(submission, rawseeds, twice)
+    # The BS page: the pooled figures, then each robot's, and each robot's plots.
+    client.force_login(owner)
+    page = client.get(submission.get_absolute_url()).content.decode()
+    assert "pooled over the robots · translation error" in page
+    for robot in (f"R1 {BICOCCA}", f"R2 {BICOCCA}"):
+        assert f"{robot} · translation error" in page
+        assert f"{robot}: Trajectory over the poseGT" in page
+    mean = Score.objects.get(submission=submission, measure="ate").summary["robots"][1]
+    assert f"{mean['translation']['mean']:.3f}"[:4] in page
 
 
 @pytest.mark.django_db
