@@ -3487,6 +3487,16 @@ components:
           type: string
           format: binary
           description: The first SLE run's file (then sle_run_1, ...).
+        robots:
+          type: string
+          minLength: 1
+          description: 'A multi-robot BS: JSON [{"component": "R1", "rt": {...}},
+            ...]; entry i describes the file field robot_i, that robot''s trajectory
+            (item 13).'
+        robot_0:
+          type: string
+          format: binary
+          description: The first robot's trajectory (then robot_1, ...).
       required:
       - details
     NewToken:
