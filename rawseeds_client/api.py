@@ -343,11 +343,14 @@ class Portal:
         details: Mapping[str, object],
         files: Sequence[tuple[str, Path]],
         sle_runs: Sequence[Mapping[str, object]] = (),
+        robots: Sequence[Mapping[str, object]] = (),
         progress: Progress | None = None,
     ) -> dict:
         fields = [("details", json.dumps(details))]
         if sle_runs:
             fields.append(("sle_runs", json.dumps(list(sle_runs))))
+        if robots:
+            fields.append(("robots", json.dumps(list(robots))))
         body = MultipartBody(fields, files, progress)
         # One key per submission, the same on each retry of it (see `request`).
         key = str(uuid.uuid4())

@@ -203,6 +203,7 @@ def cmd_submit(args: argparse.Namespace) -> int:
             details=manifest.details(),
             files=[(name, manifest.path(relative)) for name, relative in uploads],
             sle_runs=manifest.sle_runs_field(),
+            robots=manifest.robots_field(),
             progress=progress,
         )
     except ClientError as error:

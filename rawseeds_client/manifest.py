@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from rawseeds_client.manifest_reader import ManifestReader, Person, Problem, shown_path
+from rawseeds_client.manifest_robots import MULTIROBOT_BPS, Robot, read_robots
 
 MANIFEST = "manifest.toml"
 
@@ -42,6 +43,7 @@ BENCHMARK_PROBLEMS = (
     "multisensor",
     "mapping",
     "localization",
+    *MULTIROBOT_BPS,
 )
 RT_SOURCES = ("value", "fit-trajectory", "fit-corners")
 
@@ -83,6 +85,7 @@ _TOP_KEYS = (
     "rt",
     "files",
     "sle",
+    "robots",
 )
 _CONTACT_KEYS = ("corresponding", "faculty")
 
@@ -132,6 +135,11 @@ class Manifest:
     files: dict[str, str] = field(default_factory=dict)  # item → path relative to the folder
     sle_algorithm: str | None = None
     sle_runs: list[SLERun] = field(default_factory=list)
+    robots: list[Robot] = field(default_factory=list)  # a multi-robot BS: one per component
+
+    @property
+    def multirobot(self) -> bool:
+        return self.bp in MULTIROBOT_BPS
 
     def path(self, relative: str) -> Path:
         return self.folder / relative
@@ -172,7 +180,12 @@ class Manifest:
         if self.sle_algorithm is not None:
             fields.append((SLE_ALGORITHM_ITEM, self.sle_algorithm))
         fields += [(f"sle_run_{n}", run.trajectory) for n, run in enumerate(self.sle_runs)]
+        fields += [(f"robot_{n}", robot.trajectory) for n, robot in enumerate(self.robots)]
         return fields
+
+    def robots_field(self) -> list[dict[str, object]]:
+        """The API's `robots` field, in the order of the `robot_N` files."""
+        return [robot.field() for robot in self.robots]
 
     def sle_runs_field(self) -> list[dict[str, object]]:
         """The API's `sle_runs` field, in the order of the `sle_run_N` files."""
@@ -252,7 +265,9 @@ def _read(reader: ManifestReader, data: dict, folder: Path) -> Manifest:
         m.corresponding = reader.person(contact, "corresponding", required=True)
         m.faculty = reader.person(contact, "faculty", required=False)
 
-    m.rt = _read_rt(reader, data, scale_known=m.scale_known)
+    # A multi-robot BS gives each robot's item 15 with its trajectory ([[robots]]).
+    m.rt = _read_rt(reader, data, scale_known=m.scale_known, required=not m.multirobot)
+    m.robots = read_robots(reader, data, bp=m.bp)
 
     files = reader.table(data, "files", "", required=True)
     given: set[str] = set()
@@ -269,8 +284,10 @@ def _read(reader: ManifestReader, data: dict, folder: Path) -> Manifest:
     return m
 
 
-def _read_rt(reader: ManifestReader, data: dict, *, scale_known: bool) -> RTChoice | None:
-    rt = reader.table(data, "rt", "", required=True)
+def _read_rt(
+    reader: ManifestReader, data: dict, *, scale_known: bool, required: bool = True
+) -> RTChoice | None:
+    rt = reader.table(data, "rt", "", required=required)
     if rt is None:
         return None
     reader.unknown_keys(rt, _RT_KEYS, "rt")
@@ -310,6 +327,8 @@ def _check_items(
 ) -> None:
     if have_files:
         for item in REQUIRED_ITEMS:
+            if item == "trajectory" and m.multirobot:
+                continue  # one per robot, in [[robots]]
             if item not in given:
                 number = ITEMS[item][0]
                 reader.problem("files", f"files.{item} ({number}) is required")

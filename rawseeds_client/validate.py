@@ -111,6 +111,7 @@ def validate_folder(
     if manifest.sle_algorithm is not None:
         named.append((SLE_ALGORITHM_ITEM, "document", manifest.sle_algorithm))
     named += [("sle_run", "run", run.trajectory) for run in manifest.sle_runs]
+    named += [("robot", "run", robot.trajectory) for robot in manifest.robots]
     for item, kind, relative in named:
         name = manifest.display(relative)
         try:
