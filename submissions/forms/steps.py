@@ -8,6 +8,7 @@ from django.template.defaultfilters import filesizeformat
 
 from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from submissions.forms.robots import add_robot_fields
 from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item, RTSource, Submission
 from submissions.scoreability import instance_ground_truth_notes
 from submissions.validation import item_limit
@@ -333,6 +334,8 @@ class TrajectoryForm(StepForm):
 
     def __init__(self, *args: object, submission: Submission, **kwargs: object) -> None:
         super().__init__(*args, **kwargs)
+        # A multi-robot BS: one upload and item 15 per component instead of item 13.
+        self.components = add_robot_fields(self, submission)
         if submission.trajectory_interpolated:
             self.fields["interpolation"] = ItemFileField(
                 Item.INTERPOLATION,

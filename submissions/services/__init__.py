@@ -44,7 +44,12 @@ from submissions.services.request_keys import (
     request_key_claim,
     request_keys_prune,
 )
-from submissions.services.robots import ROBOTS_FIELD, RobotUpload
+from submissions.services.robots import (
+    ROBOTS_FIELD,
+    RobotUpload,
+    submission_robot_attach,
+    submission_robot_rt_update,
+)
 from submissions.services.submit import (
     SubmissionQuotaExceeded,
     missing_items,
@@ -84,6 +89,8 @@ __all__ = [
     "submission_hide",
     "submission_publish",
     "submission_quota_check",
+    "submission_robot_attach",
+    "submission_robot_rt_update",
     "submission_run_attach",
     "submission_submit",
     "submission_update",

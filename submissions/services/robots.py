@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from django.contrib.auth.models import AbstractBaseUser
 from django.core.files.base import File
 from django.db import transaction
 
@@ -15,7 +16,8 @@ from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
 from submissions.models import Item, RobotTrajectory, RTSource, Submission
 from submissions.services.errors import SubmissionError
-from submissions.services.files import Upload
+from submissions.services.files import Upload, all_or_nothing
+from submissions.services.ownership import locked_own
 from submissions.validation import check_item
 
 ROBOTS_FIELD = "robots"
@@ -137,3 +139,35 @@ def missing_robots(submission: Submission, *, needed: bool) -> list[tuple[str, s
         for c in components.order_by("order")
         if c.pk not in given
     ]
+
+
+def submission_robot_attach(
+    *, submission: Submission, user: AbstractBaseUser, robot: RobotUpload
+) -> RobotTrajectory:
+    """Check and store one robot's trajectory and item 15 in the owner's draft (the form's
+    trajectory step), replacing that robot's previous one; nothing is stored if refused."""
+    with all_or_nothing() as stored:
+        locked = locked_own(submission, user, draft=True)
+        return attach_robots(locked, [robot], stored)[0]
+
+
+@transaction.atomic
+def submission_robot_rt_update(
+    *,
+    submission: Submission,
+    user: AbstractBaseUser,
+    component: str,
+    rt_source: str,
+    rt_value: tuple[float, float, float] | None,
+) -> RobotTrajectory | None:
+    """Change the item 15 of a robot whose trajectory is stored (None: none is stored yet)."""
+    locked = locked_own(submission, user, draft=True)
+    target = component_named(locked, component)
+    record = locked.robot_trajectories.filter(component=target).first()
+    if record is None:
+        return None
+    fields = _rt_fields(RobotUpload(component, Upload(name="", content=b""), rt_source, rt_value))
+    for name, value in fields.items():
+        setattr(record, name, value)
+    record.save()
+    return record

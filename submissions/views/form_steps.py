@@ -20,6 +20,7 @@ from submissions.forms import (
 )
 from submissions.models import Item, RTSource, Submission
 from submissions.views.form_layout import posted_data, posted_files, render_step
+from submissions.views.form_robots import robot_rows, save_robots
 from submissions.views.form_saving import after_save, save_step
 
 
@@ -128,6 +129,7 @@ def step_trajectory(request: HttpRequest, submission: Submission) -> HttpRespons
     saved: list[str] = []
     if request.method == "POST":
         saved = save_step(request, submission, form)
+        saved += save_robots(request, submission, form)
         response = after_save(request, submission, "trajectory", form, saved)
         if response is not None:
             return response
@@ -139,6 +141,7 @@ def step_trajectory(request: HttpRequest, submission: Submission) -> HttpRespons
         form,
         saved=saved,
         unasked_interpolation=None if "interpolation" in form.fields else stored_interpolation,
+        robots=robot_rows(form, submission),
     )
 
 
