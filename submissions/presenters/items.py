@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from submissions.models import Item, RTSource, Submission, SubmissionFile
+from django.template.defaultfilters import filesizeformat
+
+from submissions.models import Item, RobotTrajectory, RTSource, Submission, SubmissionFile
 
 NO_MAP = "not applicable: the BS gives no map (no ME)"
 
@@ -43,7 +45,7 @@ def item_rows(submission: Submission, files: dict[str, SubmissionFile]) -> list[
         file_row("7", "Full output of the algorithm", files, Item.FULL_OUTPUT),
         file_row("8", "Format of the full output", files, Item.OUTPUT_FORMAT),
         *_map_rows(submission, files),
-        file_row("13", "Trajectory (timestamp x y theta)", files, Item.TRAJECTORY),
+        _trajectory_row(submission, files),
         _optional_row(
             submission.trajectory_interpolated,
             file_row("14", "How poses were interpolated", files, Item.INTERPOLATION),
@@ -110,6 +112,42 @@ def _map_rows(submission: Submission, files: dict[str, SubmissionFile]) -> list[
     ]
 
 
+def _robots(submission: Submission) -> list[RobotTrajectory]:
+    if not submission.bp_instance.dataset.multirobot:
+        return []
+    return list(
+        submission.robot_trajectories.select_related("component__dataset").order_by(
+            "component__order"
+        )
+    )
+
+
+def _trajectory_row(submission: Submission, files: dict[str, SubmissionFile]) -> ItemRow:
+    """Item 13; of a multi-robot BS, one trajectory per component."""
+    label = "Trajectory (timestamp x y theta)"
+    robots = _robots(submission)
+    if not robots:
+        return file_row("13", label, files, Item.TRAJECTORY)
+    return ItemRow(
+        "13",
+        label,
+        text=f"one per robot ({len(robots)}), on the common timeline",
+        details=tuple(
+            f"{r.component.name}: {r.original_name} ({filesizeformat(r.size)})" for r in robots
+        ),
+    )
+
+
+def _rt_text(record: Submission | RobotTrajectory) -> str:
+    rt = f"RT source: {record.get_rt_source_display()}"
+    if record.rt_source == RTSource.VALUE:
+        rt += (
+            f"; value x = {record.rt_x:.6g} m, y = {record.rt_y:.6g} m, "
+            f"theta = {record.rt_theta:.6g} rad"
+        )
+    return rt
+
+
 def _optional_row(applies: bool, row: ItemRow, not_applicable: str) -> ItemRow:
     """An item D4.1 asks for only in some cases: its row, or why it does not apply."""
     return row if applies else ItemRow(row.number, row.label, absent=not_applicable)
@@ -117,12 +155,8 @@ def _optional_row(applies: bool, row: ItemRow, not_applicable: str) -> ItemRow:
 
 def _rt_row(submission: Submission, files: dict[str, SubmissionFile]) -> ItemRow:
     """Item 15: how RT(1st pose → GT frame) was determined, its value, and the scale."""
-    rt = f"RT source: {submission.get_rt_source_display()}"
-    if submission.rt_source == RTSource.VALUE:
-        rt += (
-            f"; value x = {submission.rt_x:.6g} m, y = {submission.rt_y:.6g} m, "
-            f"theta = {submission.rt_theta:.6g} rad"
-        )
+    robots = _robots(submission)
+    rts = tuple(f"{r.component.name}: {_rt_text(r)}" for r in robots) or (_rt_text(submission),)
     scale = (
         "scale known (metric)"
         if submission.scale_known
@@ -133,5 +167,5 @@ def _rt_row(submission: Submission, files: dict[str, SubmissionFile]) -> ItemRow
         "How RT(1st pose → GT frame) was determined",
         files,
         Item.RT_EXPLANATION,
-        details=(rt, scale),
+        details=(*rts, scale),
     )

@@ -13,6 +13,7 @@ from scoring.charts import Chart
 from scoring.engine.align import RT
 from scoring.engine.errors import ScoringError
 from scoring.measures.base import version_of
+from scoring.measures.multirobot import SOURCE as MULTIROBOT_SOURCE
 from scoring.models import Score
 from scoring.selectors import current_scores, source_rank
 from submissions.models import RTSource, Submission, SubmissionFile
@@ -50,6 +51,8 @@ class ScoreBlock:
         source = self.score.gt_source
         if not source:
             return ""
+        if source == MULTIROBOT_SOURCE:
+            return "against each robot's component poseGT on the common timeline, pooled"
         if self.score.measure == Measure.RPE:
             if source == "relations":
                 return "against the dataset's stored relations"
@@ -177,11 +180,12 @@ def score_block(score: Score, *, current: bool, rt_source: str) -> ScoreBlock:
     return block
 
 
-def _ate_facts(block: ScoreBlock, summary: dict[str, object], *, rt_source: str) -> None:
+def _rt_facts(block: ScoreBlock, summary: dict, *, rt_source: str, name: str = "") -> None:
     rt = summary.get("rt") or {}
+    lead = f"{name}: " if name else ""
     block.facts.append(
         fact(
-            "RT applied: x, y, theta, scale",
+            f"{lead}RT applied: x, y, theta, scale",
             (rt.get("x"), "m"),
             (rt.get("y"), "m"),
             (rt.get("theta"), "rad"),
@@ -189,10 +193,20 @@ def _ate_facts(block: ScoreBlock, summary: dict[str, object], *, rt_source: str)
         )
     )
     alignment = summary.get("alignment")
-    if isinstance(alignment, dict):
+    if isinstance(alignment, dict) and not name:
         _alignment_facts(block, alignment)
-    else:
-        block.facts.append(Fact("RT fit to the poseGT", (Value(f"none: RT from {rt_source}"),)))
+    elif not isinstance(alignment, dict):
+        block.facts.append(
+            Fact(f"{lead}RT fit to the poseGT", (Value(f"none: RT from {rt_source}"),))
+        )
+
+
+def _ate_facts(block: ScoreBlock, summary: dict[str, object], *, rt_source: str) -> None:
+    robots = summary.get("robots") or []
+    if not robots:
+        _rt_facts(block, summary, rt_source=rt_source)
+    for robot in robots:  # a multi-robot BS: each robot's own RT (its item 15)
+        _rt_facts(block, robot, rt_source="the submitted value", name=robot["name"])
     coverage = summary.get("coverage") or {}
     share = coverage.get("share")
     block.facts.append(

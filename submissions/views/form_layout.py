@@ -61,6 +61,7 @@ FIELD_STEP = {
     Item.INTERPOLATION: "trajectory",
     Item.SLE_ALGORITHM: "sle",
     "sle_runs": "sle",
+    "robots": "trajectory",  # a multi-robot BS's trajectories, one per component
 }
 STEP_ITEMS = {
     slug: {key for key, where in FIELD_STEP.items() if where == slug} for slug in STEP_BY_SLUG
@@ -106,6 +107,7 @@ def label_of(key: str) -> str:
     return {
         "mapping_gt_version": "9 · mappingGT version",
         "sle_runs": "SLE runs",
+        "robots": "13 · the robots' trajectories",
         "bp_instance": "4 · BP instance",
     }.get(key, key.replace("_", " "))
 
