@@ -13,11 +13,19 @@ import pytest
 from django.core.management import call_command
 
 from catalog.models import Dataset
+from groundtruth.models import GroundTruthKind, GroundTruthSeries
 from groundtruth.multirobot import ComponentSpec, multirobot_dataset_create
-from groundtruth.selectors import multirobot_ground_truth, version_parse
+from groundtruth.selectors import (
+    multirobot_ground_truth,
+    series_current_version,
+    version_content,
+    version_parse,
+)
+from groundtruth.services import ground_truth_amend
 from scoring.engine import readers
 from scoring.engine.ate import ate
 from scoring.models import Score
+from scoring.rescoring import rescoring_run_entry, rescoring_start
 from scoring.services import submission_score
 from submissions.models import Status, Submission
 from tests.api.conftest import client_for
@@ -160,3 +168,37 @@ def test_a_missing_robot_is_refused(rawseeds, twice):
     assert response.status_code == 400
     assert "robot R2" in json.dumps(response.json())
     assert not Submission.objects.exists()
+
+
+@pytest.mark.django_db
+def test_amending_a_components_posegt_rescores_each_robot(rawseeds, twice):
+    owner = UserFactory()
+    response = client_for(owner).post(
+        "/api/v1/solutions/", multirobot_request(rawseeds, twice), format="multipart"
+    )
+    submission = Submission.objects.get(pk=response.json()["id"])
+    submission_score(submission_id=submission.pk)
+    before = Score.objects.get(submission=submission, measure="ate")
+    # The component's headline poseGT amended: its first half only.
+    series = GroundTruthSeries.objects.get(
+        kind=GroundTruthKind.POSE, dataset__key=BICOCCA, source="groundtruth"
+    )
+    lines = version_content(series_current_version(series)).decode().splitlines(keepends=True)
+    half = "".join(lines[: len(lines) // 2]).encode()
+    version = ground_truth_amend(
+        series=series, content=half, file_name="half.csv", author=None, justification="half"
+    ).version
+    rescoring = rescoring_start(version=version)
+    assert rescoring is not None
+    for entry in rescoring.entries.filter(submission=submission):
+        rescoring_run_entry(entry_id=entry.pk)
+    after = Score.objects.filter(submission=submission, measure="ate").exclude(pk=before.pk).get()
+    assert version in after.gt_versions.all() and before.gt_versions.get() != version
+    robots = after.summary["robots"]
+    assert all(
+        r["translation"]["n"] < b["translation"]["n"]
+        for r, b in zip(robots, before.summary["robots"], strict=True)
+    )
+    assert after.summary["translation"]["n"] == sum(r["translation"]["n"] for r in robots)
+    submission.table_entry.refresh_from_db()
+    assert submission.table_entry.ate_mean == pytest.approx(after.summary["translation"]["mean"])
