@@ -150,6 +150,7 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
                     minimum=minimum,
                 )
             ]
+    problems += _robot_problems(submission)
     rec = files.get(Item.REC)
     if rec is not None:
         # Checked on upload against the BP instance's dataset then; the choice may have changed.
@@ -157,4 +158,36 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
             read_rec(stored_bytes(rec.file), name=rec.original_name, dataset_span=dataset_span)
         except ScoringError as error:
             problems.append(Unscoreable(Item.REC, str(error)))
+    return problems
+
+
+def _robot_problems(submission: Submission) -> list[Unscoreable]:
+    """A multi-robot BS: each robot's trajectory must meet its component's poseGT on the
+    common timeline (read from the stored spans, as for a single trajectory)."""
+    dataset = submission.bp_instance.dataset
+    if not dataset.multirobot:
+        return []
+    components = list(dataset.components.select_related("dataset"))
+    if not components:
+        return []
+    lowest = min(c.shift_s for c in components)
+    problems = []
+    for record in submission.robot_trajectories.select_related("component__dataset"):
+        stored = record.summary.get("time_span")
+        covers = dataset_pose_covers(record.component.dataset)
+        if stored is None or not covers:
+            continue  # no poseGT: the instance's own note says it
+        estimate, own = Span(float(stored[0]), float(stored[1])), covers[0].span
+        offset = record.component.shift_s - lowest - own.start
+        shifted = Span(own.start + offset, own.end + offset)
+        if not estimate.overlaps(shifted):
+            problems.append(
+                Unscoreable(
+                    "robots",
+                    f"{record.original_name}: robot {record.component.name}: its timestamps "
+                    f"span {estimate} s, but its component's poseGT spans {shifted} s on the "
+                    "multi-robot dataset's common timeline (seconds from the earliest "
+                    "shifted start)",
+                )
+            )
     return problems

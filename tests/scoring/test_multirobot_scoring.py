@@ -202,3 +202,19 @@ def test_amending_a_components_posegt_rescores_each_robot(rawseeds, twice):
     assert after.summary["translation"]["n"] == sum(r["translation"]["n"] for r in robots)
     submission.table_entry.refresh_from_db()
     assert submission.table_entry.ate_mean == pytest.approx(after.summary["translation"]["mean"])
+
+
+@pytest.mark.django_db
+def test_a_robot_in_its_components_unix_time_is_refused_at_submit(rawseeds, twice):
+    body = multirobot_request(rawseeds, twice)
+    # The file as the session publishes it (Unix seconds), not on the common timeline.
+    body["robot_1"] = _named(
+        (rawseeds / BICOCCA / "GraphSLAM Laser.csv").read_bytes(), "GraphSLAM Laser.csv"
+    )
+    response = client_for(UserFactory()).post("/api/v1/solutions/", body, format="multipart")
+    assert response.status_code == 400
+    error = response.json()["error"]
+    assert error["code"] == "not_scoreable", error
+    assert error["message"].startswith(f"GraphSLAM Laser.csv: robot R2 {BICOCCA}: its timestamps")
+    assert "common timeline" in error["message"]
+    assert not Submission.objects.exists()
