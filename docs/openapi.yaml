@@ -3845,6 +3845,29 @@ components:
       - status
       - submission_id
       - title
+    Robot:
+      type: object
+      description: A multi-robot BS's trajectory of one component, with its item 15.
+      properties:
+        component:
+          type: string
+          description: 'The robot: R1 <dataset>, R2 <dataset>, ...'
+        name:
+          type: string
+        size:
+          type: integer
+        sha256:
+          type: string
+        rt:
+          type: object
+          additionalProperties: {}
+          description: 'Item 15: source, and x, y, theta for a value.'
+      required:
+      - component
+      - name
+      - rt
+      - sha256
+      - size
     Run:
       type: object
       properties:
@@ -4103,6 +4126,11 @@ components:
           items:
             $ref: '#/components/schemas/Run'
           readOnly: true
+        robots:
+          type: array
+          items:
+            $ref: '#/components/schemas/Robot'
+          readOnly: true
         missing:
           type: array
           items:
@@ -4258,6 +4286,7 @@ components:
       - missing
       - page_url
       - published
+      - robots
       - runs
       - score_history
       - scored_at

@@ -50,6 +50,16 @@ class RunSerializer(serializers.Serializer):
     download_url = serializers.URLField()
 
 
+class RobotSerializer(serializers.Serializer):
+    """A multi-robot BS's trajectory of one component, with its item 15."""
+
+    component = serializers.CharField(help_text="The robot: R1 <dataset>, R2 <dataset>, ...")
+    name = serializers.CharField()
+    size = serializers.IntegerField()
+    sha256 = serializers.CharField()
+    rt = serializers.DictField(help_text="Item 15: source, and x, y, theta for a value.")
+
+
 class MissingSerializer(serializers.Serializer):
     item = serializers.CharField()
     reason = serializers.CharField()
@@ -211,6 +221,7 @@ class SolutionSerializer(SolutionSummarySerializer):
     details = serializers.SerializerMethodField()
     items = serializers.SerializerMethodField()
     runs = serializers.SerializerMethodField()
+    robots = serializers.SerializerMethodField()
     missing = serializers.SerializerMethodField()
     scores = serializers.SerializerMethodField()
     scores_by_source = serializers.SerializerMethodField()
@@ -243,6 +254,26 @@ class SolutionSerializer(SolutionSummarySerializer):
         return [
             run_json(run, self.context.get("request"))
             for run in submission.localization_runs.select_related("dataset")
+        ]
+
+    @extend_schema_field(RobotSerializer(many=True))
+    def get_robots(self, submission: Submission) -> list[dict[str, object]]:
+        """A multi-robot BS: one trajectory per component, in the robots' order ([] else)."""
+        records = submission.robot_trajectories.select_related("component__dataset")
+        return [
+            {
+                "component": record.component.name,
+                "name": record.original_name,
+                "size": record.size,
+                "sha256": record.sha256,
+                "rt": {
+                    "source": record.rt_source,
+                    "x": record.rt_x,
+                    "y": record.rt_y,
+                    "theta": record.rt_theta,
+                },
+            }
+            for record in records.order_by("component__order")
         ]
 
     @extend_schema_field(MissingSerializer(many=True))

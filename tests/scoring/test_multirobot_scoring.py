@@ -132,7 +132,8 @@ def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice, client)
     assert response.status_code == 201, response.json()
     body = response.json()
     submission = Submission.objects.get(pk=body["id"])
-    assert submission.robot_trajectories.count() == 2
+    assert [robot["component"] for robot in body["robots"]] == [f"R1 {BICOCCA}", f"R2 {BICOCCA}"]
+    assert body["robots"][0]["rt"]["source"] == "fit-trajectory"
     submission_score(submission_id=submission.pk)
     submission.refresh_from_db()
     assert submission.status == Status.SCORED, submission.failure
