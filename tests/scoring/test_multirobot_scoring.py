@@ -11,6 +11,7 @@ import json
 import numpy as np
 import pytest
 from django.core.management import call_command
+from django.urls import reverse
 
 from catalog.models import Dataset
 from groundtruth.models import GroundTruthKind, GroundTruthSeries
@@ -28,6 +29,7 @@ from scoring.models import Score
 from scoring.rescoring import rescoring_run_entry, rescoring_start
 from scoring.services import submission_score
 from submissions.models import Status, Submission
+from submissions.services import submission_publish
 from tests.api.conftest import client_for
 from tests.factories import CuratorFactory, UserFactory
 from tests.uploads import tar_gz
@@ -105,6 +107,10 @@ def expected_figures(rawseeds, dataset: Dataset) -> tuple[float, np.ndarray]:
     return alone.translation.mean, alone.errors
 
 
+def score_mean(submission: Submission) -> float:
+    return Score.objects.get(submission=submission, measure="ate").summary["translation"]["mean"]
+
+
 def check_scores(submission: Submission, rawseeds, dataset: Dataset) -> None:
     mean, errors = expected_figures(rawseeds, dataset)
     score = Score.objects.get(submission=submission, measure="ate")
@@ -147,6 +153,15 @@ def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice, client)
         assert f"{robot}: Trajectory over the poseGT" in page
     mean = Score.objects.get(submission=submission, measure="ate").summary["robots"][1]
     assert f"{mean['translation']['mean']:.3f}"[:4] in page
+    # Admissible (pooled ATE and REC): published, one row of the table with the pooled figure.
+    submission_publish(submission=submission, user=owner)
+    rows = json.loads(client.get(reverse("scoring:table") + "?format=json").content)
+    [row] = [r for r in rows["rows"] if r["title"] == "GraphSLAM twice"]
+    assert row["bp"] == "multirobot-slam" and row["admissible"]
+    assert row["ate_mean"] == pytest.approx(score_mean(submission))
+    assert row["vectors"]["ate"][1] == pytest.approx(
+        Score.objects.get(submission=submission, measure="ate").summary["translation"]["std"]
+    )
 
 
 @pytest.mark.django_db
