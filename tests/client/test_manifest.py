@@ -217,7 +217,7 @@ def test_every_required_fact(folder, key, reason):
             'bp = "lidar"',
             "bp 'lidar' is not a Benchmark Problem (laser, "
             "monocular, stereo, trinocular, omnidirectional, sonar, multisensor, mapping, "
-            "localization)",
+            "localization, multirobot-slam, multirobot-mapping)",
         ),
         (
             'sensors = ["laser", "odometry", "imu"]',
