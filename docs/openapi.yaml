@@ -3519,6 +3519,16 @@ components:
           type: string
           format: binary
           description: The first SLE run's file (then sle_run_1, ...).
+        robots:
+          type: string
+          minLength: 1
+          description: 'A multi-robot BS: JSON [{"component": "R1", "rt": {...}},
+            ...]; entry i describes the file field robot_i, that robot''s trajectory
+            (item 13).'
+        robot_0:
+          type: string
+          format: binary
+          description: The first robot's trajectory (then robot_1, ...).
       required:
       - details
     NewToken:
@@ -3867,6 +3877,29 @@ components:
       - status
       - submission_id
       - title
+    Robot:
+      type: object
+      description: A multi-robot BS's trajectory of one component, with its item 15.
+      properties:
+        component:
+          type: string
+          description: 'The robot: R1 <dataset>, R2 <dataset>, ...'
+        name:
+          type: string
+        size:
+          type: integer
+        sha256:
+          type: string
+        rt:
+          type: object
+          additionalProperties: {}
+          description: 'Item 15: source, and x, y, theta for a value.'
+      required:
+      - component
+      - name
+      - rt
+      - sha256
+      - size
     Run:
       type: object
       properties:
@@ -4125,6 +4158,11 @@ components:
           items:
             $ref: '#/components/schemas/Run'
           readOnly: true
+        robots:
+          type: array
+          items:
+            $ref: '#/components/schemas/Robot'
+          readOnly: true
         missing:
           type: array
           items:
@@ -4286,6 +4324,7 @@ components:
       - missing
       - page_url
       - published
+      - robots
       - runs
       - score_history
       - scored_at

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from catalog.models import BPInstance, Measure
+from catalog.models import BPInstance, Dataset, Measure
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import dataset_pose_covers
 from portal.stored import stored_bytes, stored_open
@@ -64,6 +64,15 @@ def _needs(instance: BPInstance, *, has_corners: bool) -> tuple[bool, bool]:
     return Measure.ATE in mandatory, Measure.ME in mandatory
 
 
+def _has_pose(dataset: Dataset, pose: set[tuple[int, str]]) -> bool:
+    """Whether the dataset has a poseGT: a multi-robot one when each component has one (its
+    ground truth is theirs, shifted onto the common timeline)."""
+    if dataset.multirobot:
+        components = [c.dataset for c in dataset.components.select_related("dataset")]
+        return bool(components) and all(_has_pose(c, pose) for c in components)
+    return any((dataset.pk, s) in pose for s in dataset.pose_sources)
+
+
 def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, str]:
     """A short note for each instance lacking ground truth its mandatory measures need.
 
@@ -84,10 +93,9 @@ def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, st
         needs_pose, needs_corners = _needs(
             instance, has_corners=instance.dataset.location_id in corners
         )
-        dataset = instance.dataset
-        if needs_pose and not any((dataset.pk, s) in pose for s in dataset.pose_sources):
+        if needs_pose and not _has_pose(instance.dataset, pose):
             notes[instance.pk] = NO_POSE_NOTE
-        elif needs_corners and dataset.location_id not in corners:
+        elif needs_corners and instance.dataset.location_id not in corners:
             notes[instance.pk] = NO_CORNERS_NOTE
     return notes
 
@@ -142,6 +150,7 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
                     minimum=minimum,
                 )
             ]
+    problems += _robot_problems(submission)
     rec = files.get(Item.REC)
     if rec is not None:
         # Checked on upload against the BP instance's dataset then; the choice may have changed.
@@ -149,4 +158,36 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
             read_rec(stored_bytes(rec.file), name=rec.original_name, dataset_span=dataset_span)
         except ScoringError as error:
             problems.append(Unscoreable(Item.REC, str(error)))
+    return problems
+
+
+def _robot_problems(submission: Submission) -> list[Unscoreable]:
+    """A multi-robot BS: each robot's trajectory must meet its component's poseGT on the
+    common timeline (read from the stored spans, as for a single trajectory)."""
+    dataset = submission.bp_instance.dataset
+    if not dataset.multirobot:
+        return []
+    components = list(dataset.components.select_related("dataset"))
+    if not components:
+        return []
+    lowest = min(c.shift_s for c in components)
+    problems = []
+    for record in submission.robot_trajectories.select_related("component__dataset"):
+        stored = record.summary.get("time_span")
+        covers = dataset_pose_covers(record.component.dataset)
+        if stored is None or not covers:
+            continue  # no poseGT: the instance's own note says it
+        estimate, own = Span(float(stored[0]), float(stored[1])), covers[0].span
+        offset = record.component.shift_s - lowest - own.start
+        shifted = Span(own.start + offset, own.end + offset)
+        if not estimate.overlaps(shifted):
+            problems.append(
+                Unscoreable(
+                    "robots",
+                    f"{record.original_name}: robot {record.component.name}: its timestamps "
+                    f"span {estimate} s, but its component's poseGT spans {shifted} s on the "
+                    "multi-robot dataset's common timeline (seconds from the earliest "
+                    "shifted start)",
+                )
+            )
     return problems

@@ -13,6 +13,7 @@ from scoring.charts import Chart
 from scoring.engine.align import RT
 from scoring.engine.errors import ScoringError
 from scoring.measures.base import version_of
+from scoring.measures.multirobot import SOURCE as MULTIROBOT_SOURCE
 from scoring.models import Score
 from scoring.selectors import current_scores, source_rank
 from submissions.models import RTSource, Submission, SubmissionFile
@@ -50,6 +51,8 @@ class ScoreBlock:
         source = self.score.gt_source
         if not source:
             return ""
+        if source == MULTIROBOT_SOURCE:
+            return "against each robot's component poseGT on the common timeline, pooled"
         if self.score.measure == Measure.RPE:
             if source == "relations":
                 return "against the dataset's stored relations"
@@ -117,8 +120,8 @@ def score_groups(
                 if measure == Measure.ATE and submission.rt_source == RTSource.FIT_CORNERS:
                     _corner_fit_facts(block)
                 _add_charts(block, submission, files, ate_rt=ate_rt)
-                if measure == Measure.ATE and score.headline:
-                    ate_rt = RT(**score.summary["rt"])
+                if measure == Measure.ATE and score.headline and "rt" in score.summary:
+                    ate_rt = RT(**score.summary["rt"])  # a multi-robot ATE has one per robot
             blocks.append(block)
         groups.append(MeasureGroup(measure, spec.label, spec.name, blocks))
     return groups
@@ -152,9 +155,16 @@ def score_block(score: Score, *, current: bool, rt_source: str) -> ScoreBlock:
     if not score.ok or not isinstance(summary, dict):
         return block
     spec = measures.get(score.measure)
+    robots = summary.get("robots") or []
     for stats in spec.stats_blocks:
         if isinstance(summary.get(stats.key), dict):
-            block.stats.append(stats_row(stats.label, stats.unit, summary[stats.key]))
+            label = f"pooled over the robots · {stats.label}" if robots else stats.label
+            block.stats.append(stats_row(label, stats.unit, summary[stats.key]))
+    for robot in robots:  # a multi-robot BS: each robot's own figures under the pooled ones
+        for stats in spec.stats_blocks:
+            if isinstance(robot.get(stats.key), dict):
+                label = f"{robot['name']} · {stats.label}"
+                block.stats.append(stats_row(label, stats.unit, robot[stats.key]))
     if score.measure == Measure.ATE:
         _ate_facts(block, summary, rt_source=rt_source)
     elif score.measure in _FACTS:
@@ -170,11 +180,12 @@ def score_block(score: Score, *, current: bool, rt_source: str) -> ScoreBlock:
     return block
 
 
-def _ate_facts(block: ScoreBlock, summary: dict[str, object], *, rt_source: str) -> None:
+def _rt_facts(block: ScoreBlock, summary: dict, *, rt_source: str, name: str = "") -> None:
     rt = summary.get("rt") or {}
+    lead = f"{name}: " if name else ""
     block.facts.append(
         fact(
-            "RT applied: x, y, theta, scale",
+            f"{lead}RT applied: x, y, theta, scale",
             (rt.get("x"), "m"),
             (rt.get("y"), "m"),
             (rt.get("theta"), "rad"),
@@ -182,10 +193,20 @@ def _ate_facts(block: ScoreBlock, summary: dict[str, object], *, rt_source: str)
         )
     )
     alignment = summary.get("alignment")
-    if isinstance(alignment, dict):
+    if isinstance(alignment, dict) and not name:
         _alignment_facts(block, alignment)
-    else:
-        block.facts.append(Fact("RT fit to the poseGT", (Value(f"none: RT from {rt_source}"),)))
+    elif not isinstance(alignment, dict):
+        block.facts.append(
+            Fact(f"{lead}RT fit to the poseGT", (Value(f"none: RT from {rt_source}"),))
+        )
+
+
+def _ate_facts(block: ScoreBlock, summary: dict[str, object], *, rt_source: str) -> None:
+    robots = summary.get("robots") or []
+    if not robots:
+        _rt_facts(block, summary, rt_source=rt_source)
+    for robot in robots:  # a multi-robot BS: each robot's own RT (its item 15)
+        _rt_facts(block, robot, rt_source="the submitted value", name=robot["name"])
     coverage = summary.get("coverage") or {}
     share = coverage.get("share")
     block.facts.append(
