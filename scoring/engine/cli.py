@@ -14,13 +14,23 @@ from pathlib import Path
 
 import numpy as np
 
-from scoring.engine import ENGINE_VERSION
+from scoring.engine import ENGINE_VERSION, cli_outputs
 from scoring.engine import readers as r
 from scoring.engine.align import RT, ScaleMode, fit_corners
 from scoring.engine.ate import ate
+from scoring.engine.cli_compare import add_compare_command
 from scoring.engine.cli_consistency import add_consistency_command
-from scoring.engine.errors import ScoringError
+from scoring.engine.cli_outputs import add_output_options, keep, wants_plot
+from scoring.engine.errors import MeasureError, ScoringError
 from scoring.engine.me import me
+from scoring.engine.outputs import (
+    MeasureOutput,
+    ate_output,
+    me_output,
+    rec_arrays,
+    rpe_arrays,
+    sle_arrays,
+)
 from scoring.engine.rec import rec
 from scoring.engine.rpe import relations_from_ground_truth, rpe
 from scoring.engine.sle import LocalizationRun, sle
@@ -91,6 +101,7 @@ def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
         )
     summary = result.summary()
     summary["gt_source"] = gt.kind
+    keep(args, ate_output(result, gt, summary))
     return summary
 
 
@@ -108,7 +119,9 @@ def _cmd_rpe(args: argparse.Namespace) -> dict[str, object]:
             [result.t1, result.t2, result.translation_errors, result.rotation_errors],
             ["%.6f", "%.6f", "%.9f", "%.9f"],
         )
-    return result.summary()
+    summary = result.summary()
+    keep(args, MeasureOutput("rpe", summary, rpe_arrays(result)))
+    return summary
 
 
 def _map_inputs(args: argparse.Namespace) -> tuple[object, object, object]:
@@ -129,7 +142,22 @@ def _cmd_me(args: argparse.Namespace) -> dict[str, object]:
             [result.gt_a, result.gt_b, result.d_gt, result.d, result.normalized_values],
             ["%s", "%s", "%.9f", "%.9f", "%.12f"],
         )
-    return result.summary()
+    summary = result.summary()
+    rt = _map_rt(args, features, corners, associations) if wants_plot(args) else None
+    output = me_output(
+        result, summary, features=features, corners=corners, associations=associations, rt=rt
+    )
+    keep(args, output)
+    return summary
+
+
+def _map_rt(args: argparse.Namespace, features, corners, associations) -> RT | None:
+    """The map chart moves the features with a fit to the corners (ME itself needs none);
+    a fit that cannot be made leaves the chart out, not the score."""
+    try:
+        return fit_corners(features, corners, associations, scale=_scale(args)).rt
+    except MeasureError:
+        return None
 
 
 def _cmd_align(args: argparse.Namespace) -> dict[str, object]:
@@ -159,12 +187,18 @@ def _cmd_sle(args: argparse.Namespace) -> dict[str, object]:
         runs.append(
             LocalizationRun(kidnap=kidnap, trajectory=r.read_estimate(path), ground_truth=gt)
         )
-    return sle(runs, rt=rt, runs_expected=args.expected_runs, max_gap=args.max_gap).summary()
+    result = sle(runs, rt=rt, runs_expected=args.expected_runs, max_gap=args.max_gap)
+    summary = result.summary()
+    keep(args, MeasureOutput("sle", summary, sle_arrays(result)))
+    return summary
 
 
 def _cmd_rec(args: argparse.Namespace) -> dict[str, object]:
     log = r.read_rec(args.rec, dataset_start=args.dataset_start, dataset_end=args.dataset_end)
-    return rec(log).summary()
+    result = rec(log)
+    summary = result.summary()
+    keep(args, MeasureOutput("rec", summary, rec_arrays(result)))
+    return summary
 
 
 def _cmd_corners(args: argparse.Namespace) -> dict[str, object]:
@@ -219,6 +253,9 @@ def _parser() -> argparse.ArgumentParser:
         commands.add_parser("corners", help="derive corners from a segment map (helper)")
     )
     add_consistency_command(commands, positive=_positive)
+    add_compare_command(commands)
+    for name in ("ate", "rpe", "me", "sle", "rec"):
+        add_output_options(commands.choices[name])
     return parser
 
 
@@ -379,9 +416,12 @@ def _json_default(value: object) -> object:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser().parse_args(argv)
     try:
+        cli_outputs.prepare(args)
         result = args.handler(args)
+        cli_outputs.finish(args, result, argv)
     except ScoringError as error:
         print(str(error), file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -389,8 +429,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{error.filename or '?'}: cannot read: {error.strerror}", file=sys.stderr)
         return EXIT_BAD_INPUT
     try:
-        json.dump(result, sys.stdout, indent=2, default=_json_default, allow_nan=False)
-        sys.stdout.write("\n")
+        if isinstance(result, str):  # a table (`compare`), printed as it is
+            sys.stdout.write(result)
+        else:
+            json.dump(result, sys.stdout, indent=2, default=_json_default, allow_nan=False)
+            sys.stdout.write("\n")
         sys.stdout.flush()
     except BrokenPipeError:
         sys.stderr.close()  # the reader went away (`| head`): nothing left to say

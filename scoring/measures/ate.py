@@ -12,10 +12,12 @@ import numpy as np
 from catalog.models import Measure, pose_source_name
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
-from scoring.charts import Chart, ate_chart, break_gaps, every, trajectory_chart
+from scoring.charts import Chart, ate_chart, trajectory_chart
 from scoring.engine.align import RT
 from scoring.engine.ate import ate
 from scoring.engine.data import Trajectory
+from scoring.engine.figures import pose_line
+from scoring.engine.outputs import ate_arrays
 from scoring.measures.base import (
     POSE_ERROR_BLOCKS,
     ChartInput,
@@ -57,14 +59,7 @@ def _compute(run: MeasureRun, source: str) -> Computed:
         fit, dropped = run.corner_fit()
         applied = fit.rt
     result = ate(run.material.trajectory, run.truth.pose(source), rt=applied, scale=run.scale)
-    arrays = {
-        "t": result.t,
-        "errors": result.errors,
-        "estimate_xy": result.estimate_xy,
-        "ground_truth_xy": result.ground_truth_xy,
-    }
-    if result.rotation_errors is not None:
-        arrays["rotation_errors"] = result.rotation_errors
+    arrays = ate_arrays(result)
     summary = result.summary()
     if fit is not None:
         details = fit.to_dict()
@@ -114,8 +109,7 @@ def _pose_line(pk: int, sha256: str) -> tuple[np.ndarray, np.ndarray]:
     version = GroundTruthVersion.objects.select_related("series").get(pk=pk)
     trajectory = version_parse(version)
     assert isinstance(trajectory, Trajectory)
-    keep = every(len(trajectory))
-    _, x, y = break_gaps(trajectory.t[keep], trajectory.xy[keep, 0], trajectory.xy[keep, 1])
+    x, y = pose_line(trajectory.t, trajectory.xy)
     for array in (x, y):
         array.setflags(write=False)
     return x, y

@@ -14,6 +14,7 @@ from scoring.engine import readers
 from scoring.engine.align import ScaleMode, fit_corners, usable_associations
 from scoring.engine.data import Associations, Landmarks
 from scoring.engine.me import me
+from scoring.engine.outputs import me_arrays
 from scoring.measures.base import (
     ChartInput,
     CsvColumn,
@@ -42,13 +43,7 @@ def _compute(run: MeasureRun) -> Computed:
     result = me(run.material.features, corners, usable, scale=run.scale)
     summary = result.summary()
     summary["dropped_associations"] = dropped
-    return summary, {
-        "gt_a": result.gt_a,
-        "gt_b": result.gt_b,
-        "d_gt": result.d_gt,
-        "d": result.d,
-        "normalized": result.normalized_values,
-    }
+    return summary, me_arrays(result)
 
 
 def figures(summary: dict) -> dict[str, object]:

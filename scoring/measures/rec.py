@@ -9,6 +9,7 @@ from functools import partial
 
 from catalog.models import Measure
 from scoring.charts import Chart, rec_chart
+from scoring.engine.outputs import rec_arrays
 from scoring.engine.rec import rec
 from scoring.material import Material
 from scoring.measures.base import ChartInput, CsvColumn, MeasureColumn, MeasureSpec
@@ -24,11 +25,7 @@ def score(run: MeasureRun) -> None:
 
 def _compute(material: Material) -> Computed:
     result = rec(material.rec)
-    return result.summary(), {
-        "t": result.t,
-        "running_time": result.running_time,
-        "fitted": result.fitted(result.t),
-    }
+    return result.summary(), rec_arrays(result)
 
 
 def figures(summary: dict) -> dict[str, object]:

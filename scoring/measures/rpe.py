@@ -8,6 +8,7 @@ from functools import partial
 from catalog.models import Measure
 from groundtruth.models import GroundTruthKind
 from scoring.charts import Chart, rpe_chart
+from scoring.engine.outputs import rpe_arrays
 from scoring.engine.rpe import relations_from_ground_truth, rpe
 from scoring.measures.base import (
     ChartInput,
@@ -42,12 +43,7 @@ def _compute(run: MeasureRun, source: str, scale: float) -> Computed:
     else:
         relations = relations_from_ground_truth(run.truth.pose(source))
     result = rpe(run.material.trajectory, relations, scale=scale)
-    return result.summary(), {
-        "t1": result.t1,
-        "t2": result.t2,
-        "translation_errors": result.translation_errors,
-        "rotation_errors": result.rotation_errors,
-    }
+    return result.summary(), rpe_arrays(result)
 
 
 def figures(summary: dict) -> dict[str, object]:

@@ -9,6 +9,7 @@ from catalog.models import Measure
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from scoring.charts import Chart, sle_chart
 from scoring.engine.align import RT
+from scoring.engine.outputs import sle_arrays
 from scoring.engine.sle import LocalizationRun as EngineRun
 from scoring.engine.sle import sle
 from scoring.material import GroundTruth, current_ground_truth
@@ -67,10 +68,7 @@ def _compute(
     ]
     expected = sum(truth.kidnap_count() for truth in localization)
     result = sle(runs, rt=rt, runs_expected=expected or None)
-    arrays = {"t": result.t, "errors": result.errors, "run": result.run_of_error}
-    if result.rotation_errors is not None:
-        arrays["rotation_errors"] = result.rotation_errors
-    return result.summary(), arrays
+    return result.summary(), sle_arrays(result)
 
 
 def figures(summary: dict) -> dict[str, object]:

@@ -18,7 +18,7 @@ from catalog.models import (
 )
 from portal.errors import DomainError
 from scoring import measures
-from scoring.latex import latex_text
+from scoring.engine.latex import latex_text
 from scoring.measures.base import MeasureColumn
 from scoring.table import has_figure_field
 

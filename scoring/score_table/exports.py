@@ -11,7 +11,7 @@ import re
 from catalog.models import (
     POSE_SOURCE_NAMES,
 )
-from scoring.latex import latex_text
+from scoring.engine.latex import latex_text
 from scoring.numbers import figure_latex
 from scoring.score_table.columns import (
     ATE_SOURCES,

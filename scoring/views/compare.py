@@ -17,6 +17,7 @@ from django.views.decorators.http import require_safe
 from catalog.models import POSE_SOURCE_NAMES, BPInstance
 from groundtruth.models import GroundTruthKind
 from scoring.charts import error_figure, figure_html, trajectory_figure
+from scoring.engine.figures import COMPARE_PALETTE as PALETTE
 from scoring.score_table import (
     ATE_SOURCES,
     HEADLINE_SOURCE_LABEL,
@@ -33,18 +34,6 @@ from scoring.score_table import (
 from scoring.selectors import score_arrays
 from scoring.views.cells import Cell, RowView, ate_label, row_view, source_name
 from scoring.views.table import bad_params_response
-
-# One colour per compared BS (MAX_COMPARE of them), the poseGT in grey beneath.
-PALETTE = (
-    "#0b5cad",
-    "#d9480f",
-    "#2b8a3e",
-    "#862e9c",
-    "#c2255c",
-    "#1098ad",
-    "#e67700",
-    "#5c940d",
-)
 
 
 @dataclass

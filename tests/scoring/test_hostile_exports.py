@@ -11,7 +11,7 @@ import subprocess
 
 import pytest
 
-from scoring.latex import latex_text
+from scoring.engine.latex import latex_text
 from scoring.models import TableEntry
 from scoring.score_table import EXPORT_MAX_ROWS, score_table, table_csv, table_latex
 from tests.scoring.factories_table import scored_bs

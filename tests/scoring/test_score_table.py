@@ -15,7 +15,7 @@ from django.test.utils import CaptureQueriesContext
 from django.urls import reverse
 
 from scoring.charts import MAX_COMPARE_POINTS, error_figure, trajectory_figure
-from scoring.latex import latex_text
+from scoring.engine.latex import latex_text
 from scoring.models import TableEntry
 from scoring.score_table import (
     EXPORT_MAX_ROWS,
