@@ -240,7 +240,9 @@ def _plot(path: str, saved: Sequence[SavedResults], names: Sequence[str], table:
     ]
     labels = table.header[1:]
     printed = {name: dict(zip(labels, values, strict=True)) for name, values in table.rows}
-    write_plot(path, drawn, title=f"rawseeds-score compare: {len(saved)} results", printed=printed)
+    title = f"rawseeds-score compare: {len(saved)} results"
+    subtitle = "the portal's comparison charts, one line per results file"
+    write_plot(path, drawn, title=title, subtitle=subtitle, printed=printed)
 
 
 def _line(name: str, result: SavedResults, color: str) -> _Line:

@@ -101,13 +101,19 @@ def _map(context: Mapping[str, object]) -> Drawn:
 
 
 def write_plot(
-    path: str, drawn: Sequence[Drawn], *, title: str, printed: Mapping[str, object]
+    path: str,
+    drawn: Sequence[Drawn],
+    *,
+    title: str,
+    printed: Mapping[str, object],
+    subtitle: str = "the charts of the portal's BS page",
 ) -> list[Path]:
     """Write the charts to `path` (HTML page or static images); the files written."""
     target = Path(path)
     try:
         if target.suffix.lower() in HTML_SUFFIXES:
-            target.write_text(_page(drawn, title=title, printed=printed), encoding="utf-8")
+            page = _page(drawn, title=title, subtitle=subtitle, printed=printed)
+            target.write_text(page, encoding="utf-8")
             return [target]
         return _images(target, drawn)
     except OSError as error:
@@ -145,7 +151,9 @@ for (const [id, figure] of Object.entries(JSON.parse(
 """
 
 
-def _page(drawn: Sequence[Drawn], *, title: str, printed: Mapping[str, object]) -> str:
+def _page(
+    drawn: Sequence[Drawn], *, title: str, subtitle: str, printed: Mapping[str, object]
+) -> str:
     """One HTML page: the charts (their JSON in a data block, drawn by the inlined plotly.js)
     and the printed figures."""
     from plotly.offline import get_plotlyjs
@@ -168,8 +176,8 @@ def _page(drawn: Sequence[Drawn], *, title: str, printed: Mapping[str, object]) 
         f"<title>{html.escape(title)}</title><style>{_STYLE}</style>"
         f"<script>{get_plotlyjs()}</script></head><body>"
         f"<header><h1>{html.escape(title)}</h1>"
-        "<p>written offline by the RAWSEEDS scoring engine: the charts of the portal's BS page"
-        "</p></header><main>"
+        f"<p>written offline by the RAWSEEDS scoring engine: {html.escape(subtitle)}</p>"
+        "</header><main>"
         + "".join(sections)
         + f"<section><h2>Figures</h2><pre>{figures_text}</pre></section></main>"
         + f'<script type="application/json" id="figures">{{{",".join(specs)}}}</script>'

@@ -40,9 +40,7 @@ def bicocca(rawseeds):
     return folder / f"{BICOCCA}-GT-extended.csv", folder / "GraphSLAM Laser.csv"
 
 
-def test_ate_plot_is_one_page_with_plotly_inlined_and_the_bs_page_charts(
-    bicocca, tmp_path, capsys
-):
+def test_ate_plot_is_one_page_with_plotly_inlined_and_the_bs_page_charts(bicocca, tmp_path, capsys):
     gt, est = bicocca
     target = tmp_path / "ate.html"
     assert main(["ate", "--gt", str(gt), "--est", str(est), "--plot", str(target)]) == 0
