@@ -81,7 +81,8 @@ def save_results(
     header = {"format": FORMAT, "format_version": FORMAT_VERSION, **settings}
     header["measures"] = [output.measure for output in outputs]
     header["created_utc"] = datetime.now(UTC).isoformat(timespec="seconds")
-    with zipfile.ZipFile(partial, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+    # Level 1, the fastest: float arrays hardly compress at any level.
+    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
         archive.writestr("results.json", _json(printed))
         archive.writestr("settings.json", _json(header))
         for output in outputs:
