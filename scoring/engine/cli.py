@@ -26,6 +26,7 @@ from scoring.engine.me import me
 from scoring.engine.outputs import (
     MeasureOutput,
     ate_output,
+    json_default,
     me_output,
     rec_arrays,
     rpe_arrays,
@@ -405,16 +406,6 @@ def _corners_arguments(p: argparse.ArgumentParser) -> None:
     p.set_defaults(handler=_cmd_corners)
 
 
-def _json_default(value: object) -> object:
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.floating):
-        return float(value)
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser().parse_args(argv)
@@ -432,7 +423,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if isinstance(result, str):  # a table (`compare`), printed as it is
             sys.stdout.write(result)
         else:
-            json.dump(result, sys.stdout, indent=2, default=_json_default, allow_nan=False)
+            json.dump(result, sys.stdout, indent=2, default=json_default, allow_nan=False)
             sys.stdout.write("\n")
         sys.stdout.flush()
     except BrokenPipeError:

@@ -47,6 +47,17 @@ class MeasureOutput:
     context: Mapping[str, object] = field(default_factory=dict)
 
 
+def json_default(value: object) -> object:
+    """numpy numbers and arrays as JSON (`json.dump(..., default=json_default)`)."""
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
 def ate_arrays(result: ATEResult) -> dict[str, np.ndarray]:
     arrays = {
         "t": result.t,

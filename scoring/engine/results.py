@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from scoring.engine.errors import FormatError
-from scoring.engine.outputs import MEASURES, MeasureOutput
+from scoring.engine.outputs import MEASURES, MeasureOutput, json_default
 from scoring.engine.uploads import check_archive
 
 FORMAT = "rawseeds-results"
@@ -96,17 +96,7 @@ def save_results(
 
 
 def _json(value: object) -> str:
-    return json.dumps(value, indent=2, default=_json_default, allow_nan=False) + "\n"
-
-
-def _json_default(value: object) -> object:
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.floating):
-        return float(value)
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+    return json.dumps(value, indent=2, default=json_default, allow_nan=False) + "\n"
 
 
 def _plain(array: np.ndarray) -> np.ndarray:
