@@ -96,7 +96,7 @@ def compare_command(args: argparse.Namespace) -> str:
     saved = [load_results(path) for path in args.results]
     names = _names([s.name for s in saved])
     table = compare_table(saved, names, measures=args.measure)
-    sources = {_gt_digest(s) for s in saved}
+    sources = {_gt_digest(s) for s in saved} - {None}  # None: scored without --gt (rpe)
     if len(sources) > 1:
         note = "note: these results were scored against different ground-truth files"
         print(note, file=sys.stderr)

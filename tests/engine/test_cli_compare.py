@@ -62,7 +62,9 @@ def test_text_and_latex_show_both_rows(saved, capsys):
     capsys.readouterr()
     paths, expected = saved
     assert main(["compare", *paths]) == 0
-    text = capsys.readouterr().out.splitlines()
+    out, err = capsys.readouterr()
+    assert err == ""  # one poseGT file: no note that they differ
+    text = out.splitlines()
     assert text[0].split()[:3] == ["results", "ATE", "n"]
     assert text[2].split()[:2] == ["graphslam.zip", str(expected[0].translation.n)]
     assert text[2].split()[2] == f"{expected[0].translation.mean:.6g}"
@@ -88,6 +90,18 @@ def test_the_overlay_plot_draws_each_result_over_one_posegt(saved, tmp_path, cap
     assert [t["name"] for t in trajectories[1:]] == ["graphslam.zip", "noisy_laser.zip"]
     assert trajectories[0]["name"] == f"poseGT {BICOCCA}-GT-extended.csv"
     assert len(figures["chart-2-ate-errors"]["data"]) == 2
+
+
+def test_results_against_other_ground_truth_are_noted(saved, rawseeds, tmp_path, capsys):
+    paths, _ = saved
+    other = tmp_path / "against-groundtruth.zip"
+    gt = rawseeds / BICOCCA / f"{BICOCCA}-GROUNDTRUTH.csv"
+    est = rawseeds / BICOCCA / "GraphSLAM Laser.csv"
+    assert main(["ate", "--gt", str(gt), "--est", str(est), "--save-results", str(other)]) == 0
+    capsys.readouterr()
+    assert main(["compare", paths[0], str(other)]) == 0
+    err = capsys.readouterr().err
+    assert err == "note: these results were scored against different ground-truth files\n"
 
 
 def test_what_cannot_be_compared_exits_2(saved, tmp_path, capsys):

@@ -9,6 +9,7 @@ import json
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -130,3 +131,34 @@ def test_the_command_line_imports_plotly_only_for_a_plot(bicocca):
     )
     run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
+
+
+def test_static_images_are_one_file_per_chart_named_as_evo_does(
+    bicocca, tmp_path, capsys, monkeypatch
+):
+    # A stand-in for kaleido (not installed here): what is tested is our naming and our
+    # handling of the backend's failure, not the backend.
+    import types
+
+    import plotly.graph_objects as go
+
+    written: list[tuple[str, int, int]] = []
+
+    def write_image(figure, path, width, height):
+        written.append((path, width, height))
+        if "fail" in path:
+            raise ValueError("Chrome not found")
+        Path(path).write_bytes(b"\x89PNG")
+
+    monkeypatch.setitem(sys.modules, "kaleido", types.ModuleType("kaleido"))
+    monkeypatch.setattr(go.Figure, "write_image", write_image)
+    gt, est = bicocca
+    assert main(["ate", "--gt", str(gt), "--est", str(est), "--plot", str(tmp_path / "a.png")]) == 0
+    capsys.readouterr()
+    names = [Path(path).name for path, _, _ in written]
+    assert names == ["a-trajectory.png", "a-ate-errors.png"]
+    assert [height for _, _, height in written] == [520, 380]
+    target = tmp_path / "fail.png"
+    assert main(["ate", "--gt", str(gt), "--est", str(est), "--plot", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path / 'fail-trajectory.png'}: the static-image backend failed: Chrome" in err
