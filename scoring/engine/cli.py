@@ -37,6 +37,7 @@ from scoring.engine.rpe import relations_from_ground_truth, rpe
 from scoring.engine.sle import LocalizationRun, sle
 
 EXIT_BAD_INPUT = 2
+SCORING_COMMANDS = ("ate", "rpe", "me", "sle", "rec", "all")
 
 
 class _UsageError(ScoringError):
@@ -255,8 +256,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     add_consistency_command(commands, positive=_positive)
     add_compare_command(commands)
-    for name in ("ate", "rpe", "me", "sle", "rec"):
-        add_output_options(commands.choices[name])
+    # --plot and --save-results: on every subcommand that scores (`all` too, when there).
+    for name in SCORING_COMMANDS:
+        if name in commands.choices:
+            add_output_options(commands.choices[name])
     return parser
 
 

@@ -10,20 +10,21 @@ from __future__ import annotations
 
 import argparse
 import csv
-import html
 import io
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from scoring.engine import ENGINE_VERSION
 from scoring.engine.errors import ScoringError
-from scoring.engine.latex import latex_text
 from scoring.engine.outputs import MEASURES
-from scoring.engine.results import SavedResults, load_results
+
+if TYPE_CHECKING:  # `rawseeds-score ate` imports this module: zip reading loads on use
+    from scoring.engine.results import SavedResults
 
 MAX_COMPARED = 8  # the portal's comparison holds as many, one colour each
 
@@ -93,6 +94,8 @@ def add_compare_command(commands: argparse._SubParsersAction) -> None:
 def compare_command(args: argparse.Namespace) -> str:
     if len(args.results) > MAX_COMPARED:
         raise CompareError(f"compare takes at most {MAX_COMPARED} results files")
+    from scoring.engine.results import load_results
+
     saved = [load_results(path) for path in args.results]
     names = _names([s.name for s in saved])
     table = compare_table(saved, names, measures=args.measure)
@@ -174,6 +177,8 @@ def format_csv(table: Table) -> str:
 
 
 def format_latex(table: Table) -> str:
+    from scoring.engine.latex import latex_text
+
     spec = "l" + "r" * (len(table.header) - 1)
     lines = [
         f"% rawseeds-score compare (engine {ENGINE_VERSION}); needs \\usepackage{{booktabs}}",
@@ -246,6 +251,8 @@ def _plot(path: str, saved: Sequence[SavedResults], names: Sequence[str], table:
 
 
 def _line(name: str, result: SavedResults, color: str) -> _Line:
+    import html  # lazily: `rawseeds-score ate` imports this module
+
     gt_file = Path(str(_gt_input(result).get("path", ""))).name
     return _Line(
         name=html.escape(name, quote=False),  # plotly.js reads a few tags in legend names

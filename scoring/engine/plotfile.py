@@ -12,7 +12,6 @@ imports it (and `scoring.engine.figures`) only when a plot is written.
 
 from __future__ import annotations
 
-import html
 import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -156,6 +155,8 @@ def _page(
 ) -> str:
     """One HTML page: the charts (their JSON in a data block, drawn by the inlined plotly.js)
     and the printed figures."""
+    import html  # lazily: `rawseeds-score ate` imports this module
+
     from plotly.offline import get_plotlyjs
 
     from scoring.engine import figures
