@@ -32,7 +32,7 @@ def add_output_options(command: argparse.ArgumentParser) -> None:
         "--plot",
         metavar="FILE",
         help="write the BS page's charts: FILE.html (one offline page; needs the plot extra, "
-        "pip install 'rawseeds-score[plot]') or FILE.png/.svg/.pdf (needs kaleido too)",
+        "pip install 'rawseeds-scoring[plot]') or FILE.png/.svg/.pdf (needs kaleido too)",
     )
     command.add_argument(
         "--save-results",

@@ -3,7 +3,7 @@
 The portal's pages (`scoring.charts` wraps each figure in its page's HTML) and the command
 line's `--plot` (`scoring.engine.plotfile` writes them into one offline HTML file or static
 images) draw the same figures from here. plotly is the `plot` extra of the engine
-(`pip install 'rawseeds-score[plot]'`): the rest of the engine never imports this module, and
+(`pip install 'rawseeds-scoring[plot]'`): the rest of the engine never imports this module, and
 the command line imports it only when `--plot` is given.
 
 The arrays are the ones the portal stores with a score (`scoring.engine.outputs`): ATE's `t`,

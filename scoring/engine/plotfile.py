@@ -6,7 +6,7 @@ one per chart (`FILE-<chart>.png` when there are several, as evo's `--save_plot`
 written through plotly's static-image backend, kaleido, which is not a requirement: without it
 the command says so and exits 2 before scoring anything.
 
-plotly itself is the engine's `plot` extra (`pip install 'rawseeds-score[plot]'`); this module
+plotly itself is the engine's `plot` extra (`pip install 'rawseeds-scoring[plot]'`); this module
 imports it (and `scoring.engine.figures`) only when a plot is written.
 """
 
@@ -25,7 +25,7 @@ if TYPE_CHECKING:
 
 HTML_SUFFIXES = (".html", ".htm")
 IMAGE_SUFFIXES = (".png", ".svg", ".pdf")
-PLOT_EXTRA = "pip install 'rawseeds-score[plot]'"
+PLOT_EXTRA = "pip install 'rawseeds-scoring[plot]'"
 IMAGE_WIDTH_PX = 1200
 
 

@@ -95,7 +95,7 @@ def test_without_plotly_the_message_names_the_extra_and_nothing_is_scored(
     assert main(["ate", "--gt", str(gt), "--est", str(est), "--plot", str(target)]) == 2
     out, err = capsys.readouterr()
     assert out == "" and not target.exists()
-    assert "pip install 'rawseeds-score[plot]'" in err
+    assert "pip install 'rawseeds-scoring[plot]'" in err
 
 
 @pytest.mark.parametrize("suffix", [".png", ".svg", ".pdf"])
