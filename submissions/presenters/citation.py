@@ -17,7 +17,7 @@ from datetime import datetime
 from django.conf import settings
 from django.http import HttpRequest
 
-from scoring.latex import latex_text
+from scoring.engine.latex import latex_text
 from scoring.models import Score
 from scoring.selectors import current_scores
 from submissions.models import Submission

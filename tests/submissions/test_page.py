@@ -658,7 +658,7 @@ def test_a_published_bs_is_cited_with_its_authors_instance_and_the_versions_behi
     client, scored
 ):
     from scoring.engine import ENGINE_VERSION
-    from scoring.latex import latex_text
+    from scoring.engine.latex import latex_text
     from scoring.selectors import current_scores, submission_scores
 
     assert 'id="cite"' not in _page(client.__class__(), scored).content.decode()  # 404 page
