@@ -164,7 +164,12 @@ def test_each_wheel_ships_its_own_files_and_names_its_dependencies(wheels):
         n in ("scoring/__init__.py", "scoring/__main__.py") or n.startswith("scoring/engine/")
         for n in engine
     )
-    assert {r.name for r in _requires(wheels["rawseeds_scoring"])} == {"numpy", "scipy", "pyproj"}
+    engine_requires = _requires(wheels["rawseeds_scoring"])
+    assert {r.name for r in engine_requires if r.marker is None} == {"numpy", "scipy", "pyproj"}
+    # plotly only with the `plot` extra (`rawseeds-score … --plot`)
+    extras = [r for r in engine_requires if r.marker is not None]
+    assert {r.name for r in extras} == {"plotly"}
+    assert all(r.marker.evaluate({"extra": "plot"}) for r in extras)
     assert wheels["rawseeds_scoring"].name.startswith(f"rawseeds_scoring-{ENGINE_VERSION}-")
 
     client = _wheel_files(wheels["rawseeds_client"])
