@@ -18,6 +18,8 @@ from django.core.exceptions import ValidationError
 from django.db import models
 from django.urls import reverse
 
+from catalog import rawseeds
+
 
 class EnvironmentType(models.TextChoices):
     INDOOR = "indoor", "indoor"
@@ -261,6 +263,11 @@ class BenchmarkProblem(models.Model):
     @property
     def mandatory_labels(self) -> list[str]:
         return [mandatory_rule_label(entry) for entry in self.mandatory_measures]
+
+    @property
+    def in_given_map(self) -> bool:
+        """Solved in a given map (self-localization): a BS names it (`Submission.given_map`)."""
+        return self.key in rawseeds.GIVEN_MAP_BPS
 
     @property
     def mandatory_depends_on_corners(self) -> bool:

@@ -136,6 +136,10 @@ FURTHER_BENCHMARK_PROBLEMS = [
     ),
 ]
 
+# The BPs solved in a map given to the algorithm (D4.1's self-localization BP): the BS says
+# which map it was, the mappingGT drawings of the location or its own (items 9-11 follow).
+GIVEN_MAP_BPS = frozenset({"localization"})
+
 # The multi-robot BPs of D4.1 ("Further BPs"): cooperative SLAM and mapping on a multi-robot
 # dataset (component datasets of one location, shifted in time so that the explorations
 # appear simultaneous). Their instances are made with each multi-robot dataset, never for a

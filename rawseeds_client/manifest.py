@@ -11,6 +11,13 @@ Decisions:
   `interpolation`) is given. Set to true, the document is required.
 - `mapping_gt_version` (item 9) goes with the features and associations (items 10, 11): all
   three or none.
+- What is required follows the BP: the trajectory (item 13) and the REC file for every BP but
+  `mapping`, whose trajectory is mandatory only where the location has no corner list and
+  whose REC is informative (the portal's rule; `validate` asks the portal for the instance's
+  resolved `mandatory_measures` when it can, `PortalFacts`). `bp = "localization"` names its
+  map: `given_map = "mapping-gt"` (the mappingGT drawings, their version as
+  `mapping_gt_version`; items 10-12 are then not applicable and must be left out) or `"own"`
+  (the BS's map as item 10; with item 11, ME is computed).
 - Paths are relative to the folder, written with `/`, and must stay inside it: no `..`, no
   absolute path, no symbolic link that leads out.
 - A file is shown as FOLDER/path, each part of it as the portal shows a file name
@@ -67,6 +74,13 @@ REQUIRED_ITEMS = (
     "rt_explanation",
     "rec",
 )
+# The BPs whose rule leaves required items to the dataset (mapping: the trajectory where the
+# location has no corner list) or makes them informative (mapping's REC): not required here.
+NOT_ALWAYS_REQUIRED = {"mapping": ("trajectory", "rec")}
+# The BPs solved in a given map (the portal's catalog.rawseeds.GIVEN_MAP_BPS) and its choices.
+GIVEN_MAP_BPS = ("localization",)
+GIVEN_MAPS = ("mapping-gt", "own")
+MAP_ITEMS = ("features", "associations", "feature_procedure")
 SLE_ALGORITHM_ITEM = "sle_algorithm"  # the API's field for [sle].algorithm
 
 _TOP_KEYS = (
@@ -79,6 +93,7 @@ _TOP_KEYS = (
     "features_derived",
     "trajectory_interpolated",
     "mapping_gt_version",
+    "given_map",
     "contact",
     "rt",
     "files",
@@ -126,6 +141,7 @@ class Manifest:
     features_derived: bool = False
     trajectory_interpolated: bool = False
     mapping_gt_version: int | None = None
+    given_map: str = ""
     corresponding: Person | None = None
     faculty: Person | None = None
     rt: RTChoice | None = None
@@ -143,7 +159,7 @@ class Manifest:
     def details(self) -> dict[str, object]:
         """The API's `details` field."""
         rt = self.rt or RTChoice("fit-trajectory")
-        return {
+        details = {
             "title": self.title,
             "authors": list(self.authors),
             "corresponding": (
@@ -164,6 +180,9 @@ class Manifest:
             "mapping_gt_version": self.mapping_gt_version,
             "draft": False,
         }
+        if self.given_map:  # only a self-localization BS names it
+            details["given_map"] = self.given_map
+        return details
 
     def uploads(self) -> list[tuple[str, str]]:
         """(API field, path relative to the folder) of every file to upload, items first,
@@ -245,6 +264,7 @@ def _read(reader: ManifestReader, data: dict, folder: Path) -> Manifest:
         )
         version = None
     m.mapping_gt_version = version
+    m.given_map = _read_given_map(reader, data, m.bp)
 
     contact = reader.table(data, "contact", "", required=True)
     if contact is not None:
@@ -267,6 +287,28 @@ def _read(reader: ManifestReader, data: dict, folder: Path) -> Manifest:
     _check_items(reader, data, m, given, files is not None)
     _read_sle(reader, data, m)
     return m
+
+
+def _read_given_map(reader: ManifestReader, data: dict, bp: str) -> str:
+    """The map a self-localization BS localized in; no other BP names one."""
+    given_map = reader.string(data, "given_map", "", required=False)
+    if given_map is None:
+        if bp in GIVEN_MAP_BPS and "given_map" not in data:
+            reader.problem(
+                "bp",
+                f'bp = "{bp}" names the map the robot localized in: given_map = "mapping-gt" '
+                '(the mappingGT drawings) or "own" (a map the BS supplies)',
+            )
+        return ""
+    if given_map not in GIVEN_MAPS:
+        reader.problem(
+            "given_map", f"given_map {given_map!r} is not one of {', '.join(GIVEN_MAPS)}"
+        )
+        return ""
+    if bp not in GIVEN_MAP_BPS:
+        reader.problem("given_map", f'bp = "{bp}" is not solved in a given map: omit given_map')
+        return ""
+    return given_map
 
 
 def _read_rt(reader: ManifestReader, data: dict, *, scale_known: bool) -> RTChoice | None:
@@ -310,7 +352,7 @@ def _check_items(
 ) -> None:
     if have_files:
         for item in REQUIRED_ITEMS:
-            if item not in given:
+            if item not in given and item not in NOT_ALWAYS_REQUIRED.get(m.bp, ()):
                 number = ITEMS[item][0]
                 reader.problem("files", f"files.{item} ({number}) is required")
     _check_map_items(reader, data, m, given)
@@ -318,7 +360,11 @@ def _check_items(
 
 
 def _check_map_items(reader: ManifestReader, data: dict, m: Manifest, given: set[str]) -> None:
-    """Items 9, 10 and 11 go together, and an RT fitted to the corners needs them."""
+    """Items 9, 10 and 11 go together, and an RT fitted to the corners needs them; with the
+    mappingGT drawings as the given map, item 9 alone."""
+    if m.given_map == "mapping-gt":
+        _check_mappinggt_map(reader, data, m, given)
+        return
     features, associations = "features" in given, "associations" in given
     if features and not associations:
         reader.problem(
@@ -347,6 +393,29 @@ def _check_map_items(reader: ManifestReader, data: dict, m: Manifest, given: set
     if m.rt is not None and m.rt.source == "fit-corners" and not (features and associations):
         reader.problem(
             "rt.source", "an RT fitted to the corners needs files.features and files.associations"
+        )
+
+
+def _check_mappinggt_map(reader: ManifestReader, data: dict, m: Manifest, given: set[str]) -> None:
+    """The mappingGT drawings as the map: their version named, items 10-12 left out."""
+    for item in MAP_ITEMS:
+        if item in given:
+            reader.problem(
+                f"files.{item}",
+                f"files.{item} ({ITEMS[item][0]}) is not applicable: the mappingGT drawings "
+                'are the map (given_map = "mapping-gt"), ME is not computed; leave it out',
+            )
+    if m.mapping_gt_version is None and "mapping_gt_version" not in data:
+        reader.problem(
+            "given_map",
+            'given_map = "mapping-gt": mapping_gt_version (item 9) names the version that '
+            "was the map",
+        )
+    if m.rt is not None and m.rt.source == "fit-corners":
+        reader.problem(
+            "rt.source",
+            "an RT fitted to the corners needs items 10 and 11, not applicable with "
+            'given_map = "mapping-gt"',
         )
 
 

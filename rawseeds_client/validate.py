@@ -26,6 +26,8 @@ import numpy as np
 
 from rawseeds_client.manifest import (
     ITEMS,
+    NOT_ALWAYS_REQUIRED,
+    REQUIRED_ITEMS,
     SLE_ALGORITHM_ITEM,
     Manifest,
     Problem,
@@ -55,6 +57,9 @@ class PortalFacts:
     dataset_span: Span | None  # None: the dataset has no poseGT yet
     headline: PoseCover | None  # the poseGT the mandatory ATE is scored against
     cannot_be_scored: str | None  # the BP instance lacks ground truth (the portal's text)
+    # The measures the BP's rule makes mandatory on this dataset (`mandatory_measures` of the
+    # instance: mapping's ME or ATE follows the location's corner list); None: not said.
+    mandatory: tuple[str, ...] | None = None
 
     @classmethod
     def from_dataset(cls, detail: dict, *, bp: str) -> PortalFacts:
@@ -74,6 +79,11 @@ class PortalFacts:
             dataset_span=Span(float(times["start"]), float(times["end"])) if times else None,
             headline=covers[0] if covers else None,
             cannot_be_scored=instances[0].get("cannot_be_scored") if instances else None,
+            mandatory=(
+                tuple(instances[0]["mandatory_measures"])
+                if instances and instances[0].get("mandatory_measures") is not None
+                else None
+            ),
         )
 
 
@@ -135,7 +145,7 @@ def validate_folder(
 
 def _unscoreable(manifest: Manifest, known: PortalFacts, trajectory: object) -> list[Problem]:
     """What the portal's review page would refuse as never scoreable, in its words."""
-    problems = []
+    problems = _mandatory_missing(manifest, known)
     if known.cannot_be_scored:
         problems.append(Problem(manifest.display("manifest.toml"), None, known.cannot_be_scored))
     if isinstance(trajectory, Trajectory):
@@ -150,6 +160,32 @@ def _unscoreable(manifest: Manifest, known: PortalFacts, trajectory: object) -> 
         shown = manifest.display(manifest.files["trajectory"])
         problems += [Problem(shown, None, reason) for reason in reasons]
     return problems
+
+
+# The items each mandatory measure needs (the portal's `missing_items`, in its words).
+_MANDATORY_ITEMS = {
+    "ate": (("trajectory", "item 13"),),
+    "rec": (("rec", "the REC file"),),
+    "me": (("features", "item 10"), ("associations", "item 11")),
+}
+
+
+def _mandatory_missing(manifest: Manifest, known: PortalFacts) -> list[Problem]:
+    """The items the instance's mandatory measures need that the manifest does not name."""
+    shown = manifest.display("manifest.toml")
+    # What the manifest itself requires of every BS of the BP is said by read_manifest.
+    always = set(REQUIRED_ITEMS) - set(NOT_ALWAYS_REQUIRED.get(manifest.bp, ()))
+    return [
+        Problem(
+            shown,
+            None,
+            f"files.{item} ({number}) is required: {measure.upper()} is mandatory for "
+            f"{manifest.bp} on {manifest.dataset}",
+        )
+        for measure in known.mandatory or ()
+        for item, number in _MANDATORY_ITEMS.get(measure, ())
+        if item not in manifest.files and item not in always
+    ]
 
 
 def _read_rec(data: bytes, name: str, known: PortalFacts | None) -> object:

@@ -38,6 +38,14 @@ class RTSource(models.TextChoices):
     FIT_CORNERS = "fit-corners", "fit of the features to the mappingGT corners"
 
 
+class GivenMap(models.TextChoices):
+    """The map a BS of a BP solved in a given map (self-localization) localized the robot in.
+    Blank for every other BP."""
+
+    MAPPING_GT = "mapping-gt", "the mappingGT drawings of the location (item 9)"
+    OWN = "own", "a map the BS supplies (item 10)"
+
+
 class Item(models.TextChoices):
     """The uploaded items, named by their number in D4.1's list."""
 
@@ -97,6 +105,13 @@ class Submission(models.Model):
     )
     rt_source = models.CharField(
         max_length=20, choices=RTSource.choices, default=RTSource.FIT_TRAJECTORY
+    )
+    given_map = models.CharField(
+        max_length=12,
+        choices=GivenMap.choices,
+        blank=True,
+        default="",
+        help_text="Self-localization: the map the robot localized in (blank for other BPs).",
     )
     rt_x = models.FloatField(null=True, blank=True)
     rt_y = models.FloatField(null=True, blank=True)

@@ -23,7 +23,7 @@ from scoring.engine.align import RT, Fit, ScaleMode, fit_corners, usable_associa
 from scoring.engine.errors import ScoringError
 from scoring.material import GroundTruth, Material
 from scoring.models import Score, gt_key_of
-from submissions.models import Item, RTSource, Submission
+from submissions.models import GivenMap, Item, RTSource, Submission
 
 Computed = tuple[dict[str, object], dict[str, np.ndarray]]  # (summary, per-item arrays)
 
@@ -63,6 +63,10 @@ class MeasureRun:
 
     @property
     def has_map(self) -> bool:
+        """Items 10 and 11 are given and apply (not where the mappingGT drawings were the
+        map a self-localization BS was given: a file stored for them is not scored)."""
+        if self.submission.given_map == GivenMap.MAPPING_GT:
+            return False
         return self.material.has(Item.FEATURES) and self.material.has(Item.ASSOCIATIONS)
 
     def corner_fit(self) -> tuple[Fit, list[str]]:

@@ -21,6 +21,7 @@ from portal.api.parsers import JSONError, JSONTooLarge, json_loads
 from scoring.engine.errors import ScoringError
 from scoring.engine.uploads import safe_display_name
 from submissions.models import (
+    GivenMap,
     Item,
     RTSource,
     Submission,
@@ -103,6 +104,17 @@ class SolutionDetailsSerializer(_Strict):
         min_value=1,
         max_value=2**31 - 1,
         help_text="Item 9: the number of the location's mappingGT version.",
+    )
+    given_map = serializers.ChoiceField(
+        choices=[("", "not solved in a given map"), *GivenMap.choices],
+        required=False,
+        default="",
+        help_text=(
+            "Self-localization only (required there): the map the robot localized in. "
+            "mapping-gt: the mappingGT drawings, whose version is mapping_gt_version (item 9); "
+            "items 10 and 11 are then not applicable and ME is not computed. own: a map the BS "
+            "supplies, as item 10 (with item 11, ME is computed). Blank for every other BP."
+        ),
     )
 
     def validate(self, data: dict[str, object]) -> dict[str, object]:
@@ -221,6 +233,7 @@ def details_of(data: dict[str, object]) -> Details:
         rt_source=rt["source"],
         rt_value=values if given else None,
         mapping_gt_version=data.get("mapping_gt_version"),
+        given_map=data.get("given_map", ""),
     )
 
 
@@ -251,6 +264,7 @@ def details_json(submission: Submission) -> dict[str, object]:
             "theta": submission.rt_theta,
         },
         "mapping_gt_version": version.number if version is not None else None,
+        "given_map": submission.given_map,
     }
 
 

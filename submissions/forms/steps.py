@@ -8,7 +8,15 @@ from django.template.defaultfilters import filesizeformat
 
 from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
-from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item, RTSource, Submission
+from submissions.models import (
+    ARCHIVE_ITEMS,
+    DOCUMENT_ITEMS,
+    GivenMap,
+    Item,
+    RTSource,
+    Submission,
+)
+from submissions.requirements import ItemNeed, instance_item_needs
 from submissions.scoreability import instance_ground_truth_notes
 from submissions.validation import item_limit
 
@@ -70,6 +78,21 @@ class StepForm(forms.Form):
                 form_field.help_text = " ".join(
                     part for part in (form_field.note, _item_help(form_field.item)) if part
                 )
+
+    def follow_needs(self, needs: dict[str, ItemNeed], items: tuple[str, ...]) -> None:
+        """Say on each of `items` what it is for this BP instance (`submissions.requirements`);
+        one that is not applicable is taken off the form and kept in `not_applicable`."""
+        self.need_rows = [(item, Item(item).label, needs[item]) for item in items]
+        self.not_applicable: dict[str, str] = {}
+        for item in items:
+            need = needs[item]
+            if not need.applicable:
+                self.fields.pop(item, None)
+                self.not_applicable[item] = need.why
+            else:
+                field = self.fields[item]
+                field.note = f"{need.need.capitalize()}: {need.why}. {field.note}".strip()
+        self.describe_items()
 
     def file_names(self) -> list[str]:
         return [name for name, f in self.fields.items() if isinstance(f, forms.FileField)]
@@ -291,13 +314,44 @@ class MapForm(StepForm):
                 )
             )
         self.fields["mapping_gt_version"].choices = choices
-        # Item 12 is asked when the features were derived: as saved, or as checked in this POST.
-        if self.is_bound:
-            derived = self.fields["features_derived"].widget.value_from_datadict(
-                self.data, self.files, self.add_prefix("features_derived")
+        self._ask_given_map(submission)
+        if "features_derived" in self.fields:
+            self._ask_procedure(submission)
+
+    def _posted(self, name: str) -> object:
+        return self.fields[name].widget.value_from_datadict(
+            self.data, self.files, self.add_prefix(name)
+        )
+
+    def _ask_given_map(self, submission: Submission) -> None:
+        """The map choice of a BP solved in a given map; items 10 and 11 follow the BP and it
+        (as chosen in this POST, or as saved)."""
+        bp = submission.bp_instance.bp
+        given_map = submission.given_map
+        if bp.in_given_map:
+            self.fields["given_map"] = forms.ChoiceField(
+                label="The map the robot localized in",
+                choices=GivenMap.choices,
+                widget=forms.RadioSelect,
+                required=False,
+                help_text=(
+                    "The mappingGT drawings: name their version (item 9); items 10 and 11 do "
+                    "not apply and ME is not computed. Your own map: give it as item 10, and "
+                    "item 11 to have ME computed."
+                ),
             )
-        else:
-            derived = submission.features_derived
+            if self.is_bound:
+                given_map = self._posted("given_map") or ""
+        if given_map == GivenMap.MAPPING_GT:
+            self.fields["mapping_gt_version"].label = "9 · mappingGT version that was the map"
+        needs = instance_item_needs(submission.bp_instance, given_map=given_map)
+        self.follow_needs(needs, (Item.FEATURES, Item.ASSOCIATIONS))
+        if Item.FEATURES in self.not_applicable:
+            self.fields.pop("features_derived")  # item 12 goes with item 10
+
+    def _ask_procedure(self, submission: Submission) -> None:
+        """Item 12 is asked when the features were derived: as saved, or as checked now."""
+        derived = self._posted("features_derived") if self.is_bound else submission.features_derived
         if derived:
             self.fields["feature_procedure"] = ItemFileField(
                 Item.FEATURE_PROCEDURE,
@@ -312,6 +366,7 @@ class MapForm(StepForm):
         return {
             "mapping_gt_version": version.number if version else "",
             "features_derived": submission.features_derived,
+            "given_map": submission.given_map,
         }
 
 
@@ -328,11 +383,13 @@ class TrajectoryForm(StepForm):
     rec = ItemFileField(
         Item.REC,
         label="REC · Running times",
-        note="Mandatory: the algorithm's cumulated running time, one line per dataset second.",
+        note="The algorithm's cumulated running time, one line per dataset second.",
     )
 
     def __init__(self, *args: object, submission: Submission, **kwargs: object) -> None:
         super().__init__(*args, **kwargs)
+        needs = instance_item_needs(submission.bp_instance, given_map=submission.given_map)
+        self.follow_needs(needs, (Item.TRAJECTORY, Item.REC))
         if submission.trajectory_interpolated:
             self.fields["interpolation"] = ItemFileField(
                 Item.INTERPOLATION,

@@ -7,8 +7,9 @@ from dataclasses import dataclass, field
 
 from catalog.models import BPInstance, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
+from groundtruth.selectors import location_has_corners
 from scoring.engine.text import text_problem
-from submissions.models import RTSource, Submission
+from submissions.models import GivenMap, RTSource, Submission
 from submissions.services.errors import SubmissionError, SubmissionInvalid
 
 
@@ -30,6 +31,7 @@ class Details:
     rt_source: str = RTSource.FIT_TRAJECTORY
     rt_value: tuple[float, float, float] | None = None
     mapping_gt_version: int | None = None
+    given_map: str = ""  # GivenMap, for a BP solved in a given map (self-localization)
 
 
 def details_problems(details: Details) -> list[SubmissionError]:
@@ -69,6 +71,36 @@ def details_problems(details: Details) -> list[SubmissionError]:
             f"item 9: {dataset.location} has no mappingGT version {details.mapping_gt_version}",
             "mapping_gt_version",
         )
+    return problems + _given_map_problems(details)
+
+
+def _given_map_problems(details: Details) -> list[SubmissionError]:
+    """The map choice: a known value, for a BP solved in a given map; the mappingGT drawings
+    only where the location has them, and then no RT fitted to corners (items 10, 11 are not
+    applicable). Left blank it is asked at submit (`missing_items`)."""
+    bp = details.bp_instance.bp
+    if not details.given_map:
+        return []
+    if details.given_map not in GivenMap.values:
+        known = ", ".join(GivenMap.values)
+        message = f"unknown map {details.given_map!r}: it is one of {known}"
+        return [SubmissionError(message, field="given_map")]
+    if not bp.in_given_map:
+        message = f"{bp.name} is not solved in a given map: leave the map choice out"
+        return [SubmissionError(message, field="given_map")]
+    if details.given_map != GivenMap.MAPPING_GT:
+        return []
+    problems = []
+    location = details.bp_instance.dataset.location
+    if not location_has_corners(location):
+        message = f"{location} has no mappingGT corner list: the map must be the BS's own"
+        problems.append(SubmissionError(message, field="given_map"))
+    if details.rt_source == RTSource.FIT_CORNERS:
+        message = (
+            "an RT fitted to the corners needs items 10 and 11, not applicable when the "
+            "mappingGT drawings are the map: give the RT as a value or fit the trajectory"
+        )
+        problems.append(SubmissionError(message, field="rt_source"))
     return problems
 
 
@@ -170,6 +202,7 @@ def apply_details(submission: Submission, details: Details) -> list[SensorStream
     submission.rt_source = details.rt_source
     submission.rt_x, submission.rt_y, submission.rt_theta = details.rt_value or (None,) * 3
     submission.mapping_gt_version = version
+    submission.given_map = details.given_map if details.bp_instance.bp.in_given_map else ""
     return [available[key] for key in details.sensor_streams]
 
 

@@ -13,7 +13,7 @@ from portal.stored import stored_bytes
 from scoring.engine import readers
 from scoring.engine.align import associated_points
 from scoring.engine.errors import ScoringError
-from submissions.models import DATA_ITEMS, Item, RTSource, Status, Submission
+from submissions.models import DATA_ITEMS, GivenMap, Item, RTSource, Status, Submission
 from submissions.scoreability import submission_scoring_problems
 from submissions.selectors import Quota, quota_of
 from submissions.services.details import text_problems
@@ -62,7 +62,11 @@ def _mandatory_measures(submission: Submission) -> frozenset[str]:
 
 
 def missing_items(submission: Submission) -> list[tuple[str, str]]:
-    """(item, why) for every item D4.1 requires that the draft lacks, in item order."""
+    """(item, why) for every item D4.1 requires that the draft lacks, in item order.
+
+    What is mandatory follows the BP's rule, as `submissions.requirements` shows it on the
+    form: the trajectory where ATE is mandatory, REC where REC is, the map where ME is, the
+    map choice (and item 9 for the mappingGT) for a BP solved in a given map."""
     # Read through .all(): a list of drafts prefetches them (submissions_listed_of).
     present = {file.item for file in submission.files.all()}
     mandatory = _mandatory_measures(submission)
@@ -71,11 +75,31 @@ def missing_items(submission: Submission) -> list[tuple[str, str]]:
         (Item.FULL_OUTPUT, "item 7 is required"),
         (Item.OUTPUT_FORMAT, "item 8 is required"),
     ]
+    given_map = _given_map_missing(submission)
+    if given_map is not None:
+        required.append(given_map)
     if Measure.ATE in mandatory:
         required.append((Item.TRAJECTORY, "item 13 is required: ATE is mandatory"))
     required.append((Item.RT_EXPLANATION, "item 15 is required"))
     if Measure.REC in mandatory:
         required.append((Item.REC, "the REC file is required: REC is mandatory"))
+    required += _map_required(submission, mandatory, present)
+    if submission.trajectory_interpolated:
+        required.append(
+            (Item.INTERPOLATION, "item 14 is required: the trajectory was interpolated")
+        )
+    if submission.localization_runs.all():
+        required.append((Item.SLE_ALGORITHM, "SLE runs need the localization algorithm's document"))
+    return _missing(required, present)
+
+
+def _map_required(
+    submission: Submission, mandatory: frozenset[str], present: set[str]
+) -> list[tuple[str, str]]:
+    """Items 10-12 where they apply: for ME when mandatory, as a pair, for a corner RT."""
+    if not _map_applicable(submission):
+        return []
+    required = []
     if Measure.ME in mandatory:
         required.append((Item.FEATURES, "item 10 is required: ME is mandatory"))
         required.append((Item.ASSOCIATIONS, "item 11 is required: ME is mandatory"))
@@ -84,15 +108,13 @@ def missing_items(submission: Submission) -> list[tuple[str, str]]:
         required.append((Item.ASSOCIATIONS, "item 11 goes with the features (item 10)"))
     if submission.features_derived:
         required.append((Item.FEATURE_PROCEDURE, "item 12 is required: the features were derived"))
-    if submission.trajectory_interpolated:
-        required.append(
-            (Item.INTERPOLATION, "item 14 is required: the trajectory was interpolated")
-        )
-    if submission.localization_runs.all():
-        required.append((Item.SLE_ALGORITHM, "SLE runs need the localization algorithm's document"))
     if submission.rt_source == RTSource.FIT_CORNERS:
         required.append((Item.FEATURES, "an RT fitted to the corners needs the features"))
         required.append((Item.ASSOCIATIONS, "an RT fitted to the corners needs the associations"))
+    return required
+
+
+def _missing(required: list[tuple[str, str]], present: set[str]) -> list[tuple[str, str]]:
     seen: set[str] = set()
     missing = []
     for item, why in required:
@@ -102,10 +124,33 @@ def missing_items(submission: Submission) -> list[tuple[str, str]]:
     return missing
 
 
+def _given_map_missing(submission: Submission) -> tuple[str, str] | None:
+    """A BS of a BP solved in a given map must name it; the mappingGT as the map, its version."""
+    if not submission.bp_instance.bp.in_given_map:
+        return None
+    if not submission.given_map:
+        return (
+            "given_map",
+            "the map the robot localized in is required: the mappingGT drawings of the "
+            "location, or a map the BS supplies",
+        )
+    if submission.given_map == GivenMap.MAPPING_GT and submission.mapping_gt_version_id is None:
+        return (
+            "mapping_gt_version",
+            "item 9 is required: name the mappingGT version that was the map",
+        )
+    return None
+
+
+def _map_applicable(submission: Submission) -> bool:
+    """Items 10 and 11 apply, unless the mappingGT drawings are the map (self-localization)."""
+    return submission.given_map != GivenMap.MAPPING_GT
+
+
 def _check_map_material(submission: Submission) -> None:
     """Associations must name known corners and features (D4.1: "each id known")."""
     files = {f.item: f for f in submission.files.filter(item__in=DATA_ITEMS)}
-    if Item.ASSOCIATIONS not in files:
+    if Item.ASSOCIATIONS not in files or not _map_applicable(submission):
         return
     if submission.mapping_gt_version is None:
         raise SubmissionError(

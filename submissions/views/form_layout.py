@@ -52,6 +52,7 @@ FIELD_STEP = {
     Item.OUTPUT_FORMAT: "method",
     Item.RT_EXPLANATION: "method",
     "mapping_gt_version": "map",
+    "given_map": "map",
     "features_derived": "map",
     Item.FEATURES: "map",
     Item.ASSOCIATIONS: "map",
@@ -107,6 +108,7 @@ def label_of(key: str) -> str:
         "mapping_gt_version": "9 · mappingGT version",
         "sle_runs": "SLE runs",
         "bp_instance": "4 · BP instance",
+        "given_map": "the map the robot localized in",
     }.get(key, key.replace("_", " "))
 
 
@@ -166,6 +168,25 @@ def _file_rows(form: StepForm, submission: Submission) -> dict[str, FileRow]:
         for name in form.file_names()
         if isinstance(form.fields[name], ItemFileField)
     }
+
+
+@dataclass(frozen=True)
+class NotApplicableRow:
+    """An item the BP instance makes not applicable, why, and a file stored for it before."""
+
+    item: str
+    label: str
+    why: str
+    stored: SubmissionFile | None
+
+
+def not_applicable_rows(form: StepForm, submission: Submission) -> list[NotApplicableRow]:
+    """The step's items that do not apply (a file stored for one is kept, not scored)."""
+    stored = {record.item: record for record in submission.files.all()}
+    return [
+        NotApplicableRow(item, Item(item).label, why, stored.get(item))
+        for item, why in getattr(form, "not_applicable", {}).items()
+    ]
 
 
 def render_step(

@@ -61,6 +61,7 @@ def _details_of(submission: Submission) -> Details:
         rt_source=submission.rt_source,
         rt_value=None if None in values else values,
         mapping_gt_version=version.number if version is not None else None,
+        given_map=submission.given_map,
     )
 
 

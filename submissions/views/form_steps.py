@@ -19,7 +19,12 @@ from submissions.forms import (
     mapping_versions,
 )
 from submissions.models import Item, RTSource, Submission
-from submissions.views.form_layout import posted_data, posted_files, render_step
+from submissions.views.form_layout import (
+    not_applicable_rows,
+    posted_data,
+    posted_files,
+    render_step,
+)
 from submissions.views.form_saving import after_save, save_step
 
 
@@ -40,6 +45,8 @@ def details_changes(form: DetailsForm, submission: Submission | None) -> dict[st
         if data["bp_instance"].dataset.location_id != old_location:
             # Item 9 names a corner list of the old location: it no longer applies.
             changes["mapping_gt_version"] = None
+    if data["bp_instance"] is not None and not data["bp_instance"].bp.in_given_map:
+        changes["given_map"] = ""  # the map choice is the self-localization BP's alone
     return changes
 
 
@@ -101,10 +108,13 @@ def step_map(request: HttpRequest, submission: Submission) -> HttpResponse:
     if request.method == "POST":
 
         def changes(f: MapForm) -> dict[str, object]:
-            return {
+            chosen = {
                 "mapping_gt_version": f.cleaned_data["mapping_gt_version"],
-                "features_derived": f.cleaned_data["features_derived"],
+                "features_derived": f.cleaned_data.get("features_derived", False),
             }
+            if "given_map" in f.fields:
+                chosen["given_map"] = f.cleaned_data["given_map"]
+            return chosen
 
         saved = save_step(request, submission, form, changes)
         response = after_save(request, submission, "map", form, saved)
@@ -120,6 +130,7 @@ def step_map(request: HttpRequest, submission: Submission) -> HttpResponse:
         saved=saved,
         versions=mapping_versions(submission),
         unasked_procedure=None if "feature_procedure" in form.fields else stored_procedure,
+        not_applicable=not_applicable_rows(form, submission),
     )
 
 
@@ -139,6 +150,7 @@ def step_trajectory(request: HttpRequest, submission: Submission) -> HttpRespons
         form,
         saved=saved,
         unasked_interpolation=None if "interpolation" in form.fields else stored_interpolation,
+        not_applicable=not_applicable_rows(form, submission),
     )
 
 

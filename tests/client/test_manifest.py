@@ -569,3 +569,58 @@ def test_control_and_bidi_characters_are_refused_as_the_portal_refuses_them(
     text = edit(old, new)
     problem = only(folder(text))
     assert f"manifest.toml:{line_of(text, new[:12])}: {reason}" in problem
+
+
+# --- The further BPs (D4.1): what each manifest must name -----------------------------------
+
+
+def test_a_mapping_manifest_may_leave_out_the_trajectory_and_rec(folder):
+    text = edit('bp = "laser"', 'bp = "mapping"')
+    for item in ("trajectory", "rec", "interpolation"):
+        text = "\n".join(line for line in text.splitlines() if not line.startswith(f"{item} ="))
+    root = folder(manifest=text)
+    assert problems(root) == []
+    manifest, _ = read_manifest(root)
+    assert manifest.bp == "mapping" and "trajectory" not in manifest.files
+
+
+def test_a_laser_manifest_still_needs_its_trajectory(folder):
+    text = "\n".join(line for line in BASE.splitlines() if not line.startswith("rec ="))
+    assert "files.rec (the REC file) is required" in " ".join(problems(folder(manifest=text)))
+
+
+def test_a_localization_manifest_names_its_map(folder):
+    text = edit('bp = "laser"', 'bp = "localization"')
+    assert 'given_map = "mapping-gt"' in only(folder(manifest=text))
+    own = edit('bp = "localization"', 'bp = "localization"\ngiven_map = "own"', text)
+    root = folder(manifest=own)
+    assert problems(root) == []
+    manifest, _ = read_manifest(root)
+    assert manifest.details()["given_map"] == "own"
+    assert "given_map" not in read_manifest(folder())[0].details()  # the laser BS names none
+
+
+def test_with_the_mappinggt_as_the_map_items_10_to_12_are_not_applicable(folder):
+    text = edit('bp = "laser"', 'bp = "localization"\ngiven_map = "mapping-gt"')
+    found = problems(folder(manifest=text))
+    for item in ("features", "associations", "feature_procedure"):
+        assert any(f"files.{item} (item 1" in p and "is not applicable" in p for p in found)
+    kept = "\n".join(
+        line
+        for line in text.splitlines()
+        if not line.startswith(("features =", "associations =", "feature_procedure ="))
+    )
+    assert problems(folder(manifest=kept)) == []
+    bare = "\n".join(line for line in kept.splitlines() if "mapping_gt_version" not in line)
+    assert "mapping_gt_version (item 9) names the version that was the map" in only(
+        folder(manifest=bare)
+    )
+
+
+def test_only_a_self_localization_manifest_names_a_map(folder):
+    text = edit('bp = "laser"', 'bp = "laser"\ngiven_map = "own"')
+    assert 'bp = "laser" is not solved in a given map: omit given_map' in only(
+        folder(manifest=text)
+    )
+    text = edit('bp = "laser"', 'bp = "localization"\ngiven_map = "drawings"')
+    assert "given_map 'drawings' is not one of mapping-gt, own" in only(folder(manifest=text))

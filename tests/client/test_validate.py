@@ -267,3 +267,28 @@ def test_validation_never_needs_the_folder_to_be_the_working_directory(folder, m
     monkeypatch.chdir(root.parent)
     relative = Path(root.name)
     assert validate_folder(relative).problems == []
+
+
+@pytest.mark.parametrize("name", ["demo-mapping", "demo-localization"])
+def test_the_further_bp_examples_are_valid_and_what_the_script_writes(name):
+    spec = importlib.util.spec_from_file_location(
+        "make_demo_submission", ROOT / "examples" / "make_demo_submission.py"
+    )
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    folder = ROOT / "examples" / name
+    expected = script.further_bp_files(name)
+    committed = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
+    assert sorted(committed) == sorted(expected), "run examples/make_demo_submission.py"
+    assert [n for n in expected if n != "manifest.toml" and committed[n] != expected[n]] == []
+    validation = validate_folder(folder)
+    assert validation.problems == []
+    manifest = validation.manifest
+    if name == "demo-mapping":  # the map is the product: no trajectory, no REC
+        assert manifest.bp == "mapping"
+        assert {"features", "associations"} <= manifest.files.keys()
+        assert not {"trajectory", "rec"} & manifest.files.keys()
+    else:  # in the mappingGT drawings: items 10-12 not applicable
+        assert manifest.details()["given_map"] == "mapping-gt"
+        assert {"trajectory", "rec"} <= manifest.files.keys()
+        assert not {"features", "associations"} & manifest.files.keys()

@@ -10,6 +10,7 @@ from rawseeds_client.cli import main
 from rawseeds_client.manifest import shown_path
 from submissions.scoreability import submission_scoring_problems
 from tests.bicocca import BICOCCA, counted_from_zero, laser_draft, store_pose_ground_truth
+from tests.client.conftest import readme_manifest
 from tests.factories import UserFactory
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
@@ -67,4 +68,24 @@ def test_validate_without_a_portal_says_it_skipped_the_time_checks(
         "skipped the checks against the dataset's time span (trajectory, poseGT overlap, REC in "
         "Unix time, ground truth of the BP instance): no portal URL (give --url, or run "
         "`rawseeds-portal login`); the portal makes them on submit"
+    )
+
+
+def test_validate_asks_the_portal_what_a_mapping_bs_needs_on_its_dataset(
+    live_server, rawseeds, folder, no_config, capsys
+):
+    """Bicocca has no corner list: the mapping BP's rule makes ATE mandatory there, so the
+    trajectory the manifest may leave out offline is required (the portal's rule, resolved)."""
+    store_pose_ground_truth(rawseeds, sources=("extended",))
+    text = readme_manifest().replace('bp = "laser"', 'bp = "mapping"', 1)
+    text = "\n".join(
+        line for line in text.splitlines() if not line.startswith(("trajectory =", "rec ="))
+    )
+    root = folder(manifest=text, **{"trajectory.csv": None, "rec.csv": None})
+    assert main(["validate", str(root)]) == 0  # offline: the manifest's own rules pass
+    capsys.readouterr()
+    assert main(["validate", str(root), "--url", live_server.url]) == 2
+    assert capsys.readouterr().err == (
+        f"{shown_path(root / 'manifest.toml')}: files.trajectory (item 13) is required: ATE is "
+        f"mandatory for mapping on {BICOCCA}\n1 problem\n"
     )

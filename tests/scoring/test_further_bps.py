@@ -49,7 +49,16 @@ def _drop_office_corners() -> None:
     series.delete()
 
 
-def _submit(owner, solution, *, bp: str, with_map: bool = True, with_rec: bool = True):
+def _submit(
+    owner,
+    solution,
+    *,
+    bp: str,
+    with_map: bool = True,
+    with_rec: bool = True,
+    given_map: str = "",
+    version: int | None = None,
+):
     files = {item: Upload(name, content) for item, (name, content) in solution.uploads().items()}
     files.pop("sle_algorithm", None)
     if not with_map:
@@ -71,7 +80,8 @@ def _submit(owner, solution, *, bp: str, with_map: bool = True, with_rec: bool =
         scale_known=solution.scale_known,
         rt_source=solution.rt_source.value,
         rt_value=(solution.rt.x, solution.rt.y, solution.rt.theta),
-        mapping_gt_version=1 if with_map and corners is not None else None,
+        mapping_gt_version=version or (1 if with_map and corners is not None else None),
+        given_map=given_map,
         features_derived=with_map and "feature_procedure" in files,
         trajectory_interpolated="interpolation" in files,
     )
@@ -131,8 +141,8 @@ def test_a_mapping_bs_with_a_corner_list_must_give_its_map(laser):
 def test_a_localization_bs_needs_ate_and_rec(laser):
     owner = UserFactory()
     with pytest.raises(SubmissionError, match="the REC file is required: REC is mandatory"):
-        _submit(owner, laser, bp="localization", with_map=False, with_rec=False)
-    submission = _submit(owner, laser, bp="localization", with_map=False)
+        _submit(owner, laser, bp="localization", with_map=False, with_rec=False, given_map="own")
+    submission = _submit(owner, laser, bp="localization", with_map=False, given_map="own")
     assert mandatory_measures_of(submission.bp_instance) == ("ate", "rec")
     outcome = _scored(submission)
     assert {"ate", "rpe", "rec"} <= {s.measure for s in outcome.stored}
@@ -140,3 +150,41 @@ def test_a_localization_bs_needs_ate_and_rec(laser):
     assert not _drop_score(submission, "rec").admissible
     with pytest.raises(SubmissionError, match="REC is mandatory"):
         submission_publish(submission=submission, user=owner)
+
+
+def test_a_localization_bs_names_its_map(laser):
+    with pytest.raises(SubmissionError, match="the map the robot localized in is required"):
+        _submit(UserFactory(), laser, bp="localization", with_map=False)
+    with pytest.raises(SubmissionError, match="item 9 is required: name the mappingGT version"):
+        _submit(UserFactory(), laser, bp="localization", with_map=False, given_map="mapping-gt")
+
+
+def test_the_mappinggt_as_the_map_makes_items_10_and_11_not_applicable(laser):
+    """Features and associations sent anyway are kept but not scored: ME is not computed."""
+    owner = UserFactory()
+    submission = _submit(owner, laser, bp="localization", given_map="mapping-gt", version=1)
+    assert submission.given_map == "mapping-gt"
+    assert submission.files.filter(item="associations").exists()
+    outcome = _scored(submission)
+    stored = {s.measure for s in outcome.stored}
+    assert {"ate", "rec"} <= stored and "me" not in stored
+    assert TableEntry.objects.get(submission=submission).me_mean is None
+
+
+def test_a_localization_bs_with_its_own_map_has_me_computed(laser):
+    owner = UserFactory()
+    submission = _submit(owner, laser, bp="localization", given_map="own")
+    assert "me" in {s.measure for s in _scored(submission).stored}
+
+
+def test_the_mappinggt_cannot_be_the_map_where_there_is_none(laser):
+    _drop_office_corners()
+    with pytest.raises(SubmissionError, match="has no mappingGT corner list: the map must be"):
+        _submit(UserFactory(), laser, bp="localization", with_map=False, given_map="mapping-gt")
+
+
+def test_only_a_bp_solved_in_a_given_map_names_one(laser):
+    with pytest.raises(SubmissionError, match="Mapping is not solved in a given map"):
+        _submit(UserFactory(), laser, bp="mapping", given_map="own")
+    with pytest.raises(SubmissionError, match="unknown map 'drawings'"):
+        _submit(UserFactory(), laser, bp="localization", given_map="drawings")
