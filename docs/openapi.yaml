@@ -3246,6 +3246,15 @@ components:
       - series
       - source
       - subject
+    GivenMapEnum:
+      enum:
+      - mapping-gt
+      - own
+      type: string
+      description: |-
+        * `` - not solved in a given map
+        * `mapping-gt` - the mappingGT drawings of the location (item 9)
+        * `own` - a map the BS supplies (item 10)
     Group:
       type: object
       properties:
@@ -3590,6 +3599,17 @@ components:
           minimum: 1
           nullable: true
           description: 'Item 9: the number of the location''s mappingGT version.'
+        given_map:
+          default: ''
+          description: |-
+            Self-localization only (required there): the map the robot localized in. mapping-gt: the mappingGT drawings, whose version is mapping_gt_version (item 9); items 10 and 11 are then not applicable and ME is not computed. own: a map the BS supplies, as item 10 (with item 11, ME is computed). Blank for every other BP.
+
+            * `` - not solved in a given map
+            * `mapping-gt` - the mappingGT drawings of the location (item 9)
+            * `own` - a map the BS supplies (item 10)
+          oneOf:
+          - $ref: '#/components/schemas/GivenMapEnum'
+          - $ref: '#/components/schemas/BlankEnum'
     PoseCover:
       type: object
       properties:
@@ -4316,6 +4336,17 @@ components:
           minimum: 1
           nullable: true
           description: 'Item 9: the number of the location''s mappingGT version.'
+        given_map:
+          default: ''
+          description: |-
+            Self-localization only (required there): the map the robot localized in. mapping-gt: the mappingGT drawings, whose version is mapping_gt_version (item 9); items 10 and 11 are then not applicable and ME is not computed. own: a map the BS supplies, as item 10 (with item 11, ME is computed). Blank for every other BP.
+
+            * `` - not solved in a given map
+            * `mapping-gt` - the mappingGT drawings of the location (item 9)
+            * `own` - a map the BS supplies (item 10)
+          oneOf:
+          - $ref: '#/components/schemas/GivenMapEnum'
+          - $ref: '#/components/schemas/BlankEnum'
       required:
       - authors
       - bp

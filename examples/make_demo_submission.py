@@ -51,7 +51,7 @@ FURTHER = {
             'bp = "localization"',
             "# Self-localization in the mappingGT drawings: ATE and REC are mandatory; items",
             "# 10-12 are not applicable (the map is given, ME is not computed).",
-            f'{"given_map = " + chr(34) + "mapping-gt" + chr(34):<52}# the map: the drawings',
+            f"{'given_map = ' + chr(34) + 'mapping-gt' + chr(34):<52}# the map: the drawings",
             f"{'mapping_gt_version = ' + str(MAPPING_GT_VERSION):<52}# item 9: their version",
         ],
         ("value", "the demo knows its RT exactly"),
