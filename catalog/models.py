@@ -225,6 +225,14 @@ def mandatory_rule_label(entry: str) -> str:
     return f"{key.upper()} ({_CONDITION_NOTES[condition]})" if condition else key.upper()
 
 
+class GivenMap(models.TextChoices):
+    """The map a BS of a BP solved in a given map (self-localization, `in_given_map`)
+    localized the robot in (`Submission.given_map`). Blank for every other BP."""
+
+    MAPPING_GT = "mapping-gt", "the mappingGT drawings of the location (item 9)"
+    OWN = "own", "a map the BS supplies (item 10)"
+
+
 class BenchmarkProblem(models.Model):
     """A BP of D4.1 (the 7 SLAM BPs, mapping, self-localization, multi-robot SLAM and
     mapping), with its sensor streams and measures. A multi-robot BP has instances on

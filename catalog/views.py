@@ -6,6 +6,7 @@ from django.views.decorators.http import require_safe
 
 from catalog import selectors
 from catalog.models import BenchmarkProblem, BPInstance, Dataset, Location, PoseSource
+from catalog.requirements import bp_need_rows
 from groundtruth.models import GroundTruthKind
 from groundtruth.selectors import series_list
 
@@ -21,7 +22,9 @@ def bp_index(request: HttpRequest) -> HttpResponse:
 def bp_detail(request: HttpRequest, key: str) -> HttpResponse:
     bp = get_object_or_404(BenchmarkProblem.objects.prefetch_related("sensor_streams"), key=key)
     return render(
-        request, "catalog/bp_detail.html", {"bp": bp, "instances": selectors.bp_instances(bp)}
+        request,
+        "catalog/bp_detail.html",
+        {"bp": bp, "instances": selectors.bp_instances(bp), "need_rows": bp_need_rows(bp)},
     )
 
 

@@ -13,7 +13,7 @@ from django.db import models
 from django.db.models import Q
 from django.urls import reverse
 
-from catalog.models import BPInstance, Dataset, SensorStream
+from catalog.models import BPInstance, Dataset, GivenMap, SensorStream
 from groundtruth.models import GroundTruthVersion
 
 
@@ -36,14 +36,6 @@ class RTSource(models.TextChoices):
     VALUE = "value", "submitted value"
     FIT_TRAJECTORY = "fit-trajectory", "least-squares fit of the trajectory to the poseGT"
     FIT_CORNERS = "fit-corners", "fit of the features to the mappingGT corners"
-
-
-class GivenMap(models.TextChoices):
-    """The map a BS of a BP solved in a given map (self-localization) localized the robot in.
-    Blank for every other BP."""
-
-    MAPPING_GT = "mapping-gt", "the mappingGT drawings of the location (item 9)"
-    OWN = "own", "a map the BS supplies (item 10)"
 
 
 class Item(models.TextChoices):

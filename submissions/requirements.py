@@ -1,116 +1,13 @@
-"""What each item of a BS is for its BP instance: mandatory, recommended, informative or not
-applicable, derived from the BP's admissibility rule (`BenchmarkProblem.mandatory_on`), its
-recommended measures and, for a BP solved in a given map, the map the BS names.
-
-The form's steps say it beside each item, and `missing_items` (submit, the API, the client)
-requires what is mandatory here, so that they agree. Nothing here is written per BP.
-"""
+"""What each item of a BS is for its BP instance (`catalog.requirements`, from the BP's rule),
+on the instance's dataset: the form's steps say it beside each item."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-from catalog.models import BenchmarkProblem, BPInstance, Measure
+from catalog.models import BPInstance
+from catalog.requirements import ItemNeed, Need, item_needs
 from groundtruth.selectors import location_has_corners
-from submissions.models import GivenMap, Item
 
-
-class Need:
-    MANDATORY = "mandatory"
-    RECOMMENDED = "recommended"
-    INFORMATIVE = "informative"
-    NOT_APPLICABLE = "not applicable"
-
-
-@dataclass(frozen=True)
-class ItemNeed:
-    """How much an item counts for a BP instance, and why (a sentence for the form)."""
-
-    need: str
-    why: str
-
-    @property
-    def applicable(self) -> bool:
-        return self.need != Need.NOT_APPLICABLE
-
-
-# The measures each item (or group of items) gives material to, and what the item is called.
-_TRAJECTORY_MEASURES = (Measure.ATE, Measure.RPE)
-_MAP_MEASURES = (Measure.ME,)
-
-
-def _measure_need(bp: BenchmarkProblem, mandatory: frozenset[str], keys: tuple[str, ...]) -> str:
-    if mandatory & set(keys):
-        return Need.MANDATORY
-    if set(bp.recommended_measures) & set(keys):
-        return Need.RECOMMENDED
-    return Need.INFORMATIVE
-
-
-def _labels(keys: set[str] | frozenset[str] | tuple[str, ...]) -> str:
-    return " and ".join(key.upper() for key in sorted(keys))
-
-
-def _trajectory_need(bp: BenchmarkProblem, mandatory: frozenset[str]) -> ItemNeed:
-    need = _measure_need(bp, mandatory, _TRAJECTORY_MEASURES)
-    if need == Need.MANDATORY:
-        return ItemNeed(need, f"{_labels(mandatory & set(_TRAJECTORY_MEASURES))} mandatory")
-    if need == Need.RECOMMENDED:
-        given = set(bp.recommended_measures) & set(_TRAJECTORY_MEASURES)
-        return ItemNeed(need, f"optional here: it gives {_labels(given)}, recommended")
-    return ItemNeed(need, "optional here: ATE and RPE are computed when it is given")
-
-
-def _rec_need(bp: BenchmarkProblem, mandatory: frozenset[str]) -> ItemNeed:
-    need = _measure_need(bp, mandatory, (Measure.REC,))
-    if need == Need.MANDATORY:
-        return ItemNeed(need, "REC mandatory")
-    if need == Need.RECOMMENDED:
-        return ItemNeed(need, "optional here: REC is recommended")
-    return ItemNeed(need, "optional here: REC is informative (no online requirement)")
-
-
-def _map_needs(
-    bp: BenchmarkProblem, mandatory: frozenset[str], *, has_corners: bool, given_map: str
-) -> tuple[ItemNeed, ItemNeed]:
-    """(item 10 features, item 11 associations)."""
-    if bp.in_given_map and given_map == GivenMap.MAPPING_GT:
-        why = "not applicable: the mappingGT drawings are the map (ME is not computed)"
-        return ItemNeed(Need.NOT_APPLICABLE, why), ItemNeed(Need.NOT_APPLICABLE, why)
-    need = _measure_need(bp, mandatory, _MAP_MEASURES)
-    if need == Need.MANDATORY:
-        me = ItemNeed(need, "ME mandatory (the location has a corner list)")
-        return me, me
-    features_why = "the map the BS supplies; " if bp.in_given_map else ""
-    if not has_corners:
-        # Still asked: a corner list may come before the BS is submitted (ME is then scored).
-        why = "optional: ME needs a mappingGT corner list, which the location has not yet"
-        return ItemNeed(Need.INFORMATIVE, features_why + why), ItemNeed(Need.INFORMATIVE, why)
-    why = "optional: with item 11 it gives ME" + (
-        ", recommended" if need == Need.RECOMMENDED else ""
-    )
-    return ItemNeed(need, features_why + why), ItemNeed(need, why)
-
-
-def item_needs(
-    bp: BenchmarkProblem, *, has_corners: bool, given_map: str = ""
-) -> dict[str, ItemNeed]:
-    """The need of the trajectory, REC, features and associations (Item keys), and of the
-    map choice (`given_map`, mandatory for a BP solved in a given map, else not applicable)."""
-    keys = bp.mandatory_on(has_corners=has_corners)
-    mandatory = frozenset((Measure.ATE, Measure.REC)) if keys is None else keys
-    features, associations = _map_needs(bp, mandatory, has_corners=has_corners, given_map=given_map)
-    if bp.in_given_map:
-        choice = ItemNeed(Need.MANDATORY, "the map the robot localized in")
-    else:
-        choice = ItemNeed(Need.NOT_APPLICABLE, f"{bp.name} is not solved in a given map")
-    return {
-        Item.TRAJECTORY: _trajectory_need(bp, mandatory),
-        Item.REC: _rec_need(bp, mandatory),
-        Item.FEATURES: features,
-        Item.ASSOCIATIONS: associations,
-        "given_map": choice,
-    }
+__all__ = ["ItemNeed", "Need", "instance_item_needs", "item_needs"]
 
 
 def instance_item_needs(instance: BPInstance, *, given_map: str = "") -> dict[str, ItemNeed]:

@@ -3,11 +3,14 @@ declared as the catalog declares them)."""
 
 from __future__ import annotations
 
+import re
+
 import pytest
+from django.urls import reverse
 
 from catalog import rawseeds
 from catalog.models import BenchmarkProblem
-from submissions.requirements import Need, item_needs
+from catalog.requirements import Need, bp_need_rows, item_needs
 
 
 def _bp(key: str) -> BenchmarkProblem:
@@ -68,3 +71,26 @@ def test_the_reasons_name_the_measures_of_the_rule():
     assert "informative" in needs["rec"].why
     slam = item_needs(_bp("laser"), has_corners=True)
     assert slam["trajectory"].why == "ATE mandatory" and slam["rec"].why == "REC mandatory"
+
+
+def test_a_bp_page_row_gives_both_kinds_of_location():
+    rows = {row.label: row for row in bp_need_rows(_bp("mapping"))}
+    assert "the map the robot localized in" not in rows  # mapping names no given map
+    assert rows["13 · trajectory"].with_corners.need == Need.RECOMMENDED
+    assert rows["13 · trajectory"].without_corners.need == Need.MANDATORY
+    assert rows["10 · map estimate (features)"].with_corners.need == Need.MANDATORY
+    localization = [row.label for row in bp_need_rows(_bp("localization"))]
+    assert localization[0] == "the map the robot localized in"
+
+
+@pytest.mark.django_db
+def test_each_bp_page_says_what_a_bs_gives_from_its_rule(client):
+    page = client.get(reverse("catalog:bp", args=["mapping"])).content.decode()
+    table = page.split('id="needs-table"')[1].split("</table>")[0]
+    trajectory = table.split("13 · trajectory")[1].split("</tr>")[0]
+    assert re.findall(r'class="need need-([a-z-]+)"', trajectory) == ["recommended", "mandatory"]
+    assert "ME mandatory (the location has a corner list)" in table
+    page = client.get(reverse("catalog:bp", args=["localization"])).content.decode()
+    assert "the map the robot localized in" in page and 'id="given-map-note"' in page
+    page = client.get(reverse("catalog:bp", args=["laser"])).content.decode()
+    assert "ATE mandatory" in page and 'id="given-map-note"' not in page
