@@ -87,7 +87,7 @@ def _map_needs(
     features_why = "the map the BS supplies; " if bp.in_given_map else ""
     if not has_corners:
         # Still asked: a corner list may come before the BS is submitted (ME is then scored).
-        why = "optional: ME needs a mappingGT corner list, which the location has not yet"
+        why = "optional: ME is computed once the location has a mappingGT corner list"
         return ItemNeed(Need.INFORMATIVE, features_why + why), ItemNeed(Need.INFORMATIVE, why)
     why = "optional: with item 11 it gives ME" + (
         ", recommended" if need == Need.RECOMMENDED else ""
@@ -104,7 +104,7 @@ def item_needs(
     mandatory = frozenset((Measure.ATE, Measure.REC)) if keys is None else keys
     features, associations = _map_needs(bp, mandatory, has_corners=has_corners, given_map=given_map)
     if bp.in_given_map:
-        choice = ItemNeed(Need.MANDATORY, "the map the robot localized in")
+        choice = ItemNeed(Need.MANDATORY, "the mappingGT drawings, or a map the BS supplies")
     else:
         choice = ItemNeed(Need.NOT_APPLICABLE, f"{bp.name} is not solved in a given map")
     return {

@@ -16,7 +16,7 @@ from submissions.models import (
     RTSource,
     Submission,
 )
-from submissions.requirements import ItemNeed, instance_item_needs
+from submissions.requirements import ItemNeed, Need, instance_item_needs
 from submissions.scoreability import instance_ground_truth_notes
 from submissions.validation import item_limit
 
@@ -82,16 +82,13 @@ class StepForm(forms.Form):
     def follow_needs(self, needs: dict[str, ItemNeed], items: tuple[str, ...]) -> None:
         """Say on each of `items` what it is for this BP instance (`submissions.requirements`);
         one that is not applicable is taken off the form and kept in `not_applicable`."""
-        self.need_rows = [(item, Item(item).label, needs[item]) for item in items]
+        self.need_rows = [(item, _need_label(item), needs[item]) for item in items]
         self.not_applicable: dict[str, str] = {}
         for item in items:
             need = needs[item]
             if not need.applicable:
                 self.fields.pop(item, None)
                 self.not_applicable[item] = need.why
-            else:
-                field = self.fields[item]
-                field.note = f"{need.need.capitalize()}: {need.why}. {field.note}".strip()
         self.describe_items()
 
     def file_names(self) -> list[str]:
@@ -111,6 +108,10 @@ class StepForm(forms.Form):
             for name in self.file_names()
             if name not in self.errors and self.cleaned_data.get(name) is not None
         }
+
+
+def _need_label(item: str) -> str:
+    return Item(item).label if item in Item.values else "the map the robot localized in"
 
 
 def _checkbox(label: str, help_text: str = "") -> forms.BooleanField:
@@ -281,6 +282,29 @@ def mapping_versions(submission: Submission) -> list[GroundTruthVersion]:
     )
 
 
+def _map_note(submission: Submission, me: ItemNeed, *, given_map: str) -> str:
+    """The map step's first line: what the step is for this BP instance."""
+    instance = submission.bp_instance
+    where = f"{instance.bp.name} on {instance.dataset.key}"
+    if instance.bp.in_given_map and not given_map:
+        return (
+            f"Mandatory for {where}: name the map the robot localized in, the mappingGT "
+            "drawings of the location or a map the BS supplies."
+        )
+    if given_map == GivenMap.MAPPING_GT:
+        return (
+            "The map the robot localized in is the mappingGT: name its version (item 9); "
+            "items 10–12 are not applicable."
+        )
+    if me.need == Need.MANDATORY:
+        return f"Mandatory for {where}: ME (map error) is, so give item 9 with items 10 and 11."
+    weight = "a recommended measure" if me.need == Need.RECOMMENDED else "informative here"
+    return (
+        f"Optional for {where}: this step gives the material of ME (map error), {weight}. "
+        "Give item 9 with items 10 and 11, or nothing."
+    )
+
+
 class MapForm(StepForm):
     mapping_gt_version = forms.TypedChoiceField(
         label="9 · mappingGT (corner list) version the associations refer to",
@@ -345,9 +369,15 @@ class MapForm(StepForm):
         if given_map == GivenMap.MAPPING_GT:
             self.fields["mapping_gt_version"].label = "9 · mappingGT version that was the map"
         needs = instance_item_needs(submission.bp_instance, given_map=given_map)
-        self.follow_needs(needs, (Item.FEATURES, Item.ASSOCIATIONS))
+        items = ("given_map",) if bp.in_given_map else ()
+        self.follow_needs(needs, (*items, Item.FEATURES, Item.ASSOCIATIONS))
         if Item.FEATURES in self.not_applicable:
             self.fields.pop("features_derived")  # item 12 goes with item 10
+        self.note = _map_note(submission, needs[Item.ASSOCIATIONS], given_map=given_map)
+        # Item 9 is asked at submit (missing_items) where the map is mandatory or the drawings.
+        self.item9_needed = given_map == GivenMap.MAPPING_GT or (
+            needs[Item.ASSOCIATIONS].need == Need.MANDATORY
+        )
 
     def _ask_procedure(self, submission: Submission) -> None:
         """Item 12 is asked when the features were derived: as saved, or as checked now."""

@@ -11,6 +11,7 @@ from django.urls import reverse
 
 from submissions.forms import ItemFileField, StepForm
 from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
+from submissions.requirements import Need
 from submissions.services import missing_items
 
 
@@ -189,6 +190,13 @@ def not_applicable_rows(form: StepForm, submission: Submission) -> list[NotAppli
     ]
 
 
+def _step_optional(step: Step, form: StepForm | None) -> bool:
+    """An optional step stays so unless the BP makes one of its items mandatory (the map of
+    a mapping BS where there are corners, the map choice of a self-localization BS)."""
+    rows = getattr(form, "need_rows", [])
+    return step.optional and not any(need.need == Need.MANDATORY for _, _, need in rows)
+
+
 def render_step(
     request: HttpRequest,
     submission: Submission | None,
@@ -207,6 +215,7 @@ def render_step(
             "saved": saved or [],
             "refused": bool(form is not None and form.errors),
             "partial_save_note": PARTIAL_SAVE_NOTE,
+            "step_optional": _step_optional(STEP_BY_SLUG[slug], form),
         }
     )
     if form is not None and submission is not None:
