@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from submissions.models import Item, RTSource, Submission, SubmissionFile
+from submissions.models import GivenMap, Item, RTSource, Submission, SubmissionFile
 
 NO_MAP = "not applicable: the BS gives no map (no ME)"
 
@@ -78,6 +78,8 @@ def _who_rows(submission: Submission) -> list[ItemRow]:
 
 def _map_rows(submission: Submission, files: dict[str, SubmissionFile]) -> list[ItemRow]:
     """Items 9 to 12: the mappingGT, features, associations and how the features came."""
+    if submission.given_map == GivenMap.MAPPING_GT:
+        return _given_drawings_rows(submission)
     has_map = Item.ASSOCIATIONS in files or Item.FEATURES in files
     mapping = submission.mapping_gt_version
     return [
@@ -107,6 +109,24 @@ def _map_rows(submission: Submission, files: dict[str, SubmissionFile]) -> list[
             file_row("12", "How the features were derived", files, Item.FEATURE_PROCEDURE),
             "not applicable: the output is corner-based",
         ),
+    ]
+
+
+def _given_drawings_rows(submission: Submission) -> list[ItemRow]:
+    """Self-localization in the mappingGT drawings: item 9 is the map; 10-12 do not apply."""
+    mapping = submission.mapping_gt_version
+    absent = "not applicable: the mappingGT drawings were the map (ME is not computed)"
+    return [
+        ItemRow(
+            "9",
+            "mappingGT: the map the robot localized in",
+            text=str(mapping) if mapping else "",
+            link=mapping.get_absolute_url() if mapping else "",
+            absent="" if mapping else "not given",
+        ),
+        ItemRow("10", "Map estimate (features id x y)", absent=absent),
+        ItemRow("11", "Associations (gt_id rec_id)", absent=absent),
+        ItemRow("12", "How the features were derived", absent=absent),
     ]
 
 

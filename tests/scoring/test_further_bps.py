@@ -159,7 +159,7 @@ def test_a_localization_bs_names_its_map(laser):
         _submit(UserFactory(), laser, bp="localization", with_map=False, given_map="mapping-gt")
 
 
-def test_the_mappinggt_as_the_map_makes_items_10_and_11_not_applicable(laser):
+def test_the_mappinggt_as_the_map_makes_items_10_and_11_not_applicable(laser, client):
     """Features and associations sent anyway are kept but not scored: ME is not computed."""
     owner = UserFactory()
     submission = _submit(owner, laser, bp="localization", given_map="mapping-gt", version=1)
@@ -169,6 +169,10 @@ def test_the_mappinggt_as_the_map_makes_items_10_and_11_not_applicable(laser):
     stored = {s.measure for s in outcome.stored}
     assert {"ate", "rec"} <= stored and "me" not in stored
     assert TableEntry.objects.get(submission=submission).me_mean is None
+    client.force_login(owner)
+    page = client.get(reverse("submissions:detail", args=[submission.pk])).content.decode()
+    assert "mappingGT: the map the robot localized in" in page
+    assert page.count("not applicable: the mappingGT drawings were the map") == 3
 
 
 def test_a_localization_bs_with_its_own_map_has_me_computed(laser):
