@@ -18,6 +18,8 @@ from django.core.exceptions import ValidationError
 from django.db import models
 from django.urls import reverse
 
+from catalog import rawseeds
+
 
 class EnvironmentType(models.TextChoices):
     INDOOR = "indoor", "indoor"
@@ -223,6 +225,14 @@ def mandatory_rule_label(entry: str) -> str:
     return f"{key.upper()} ({_CONDITION_NOTES[condition]})" if condition else key.upper()
 
 
+class GivenMap(models.TextChoices):
+    """The map a BS of a BP solved in a given map (self-localization, `in_given_map`)
+    localized the robot in (`Submission.given_map`). Blank for every other BP."""
+
+    MAPPING_GT = "mapping-gt", "the mappingGT drawings of the location (item 9)"
+    OWN = "own", "a map the BS supplies (item 10)"
+
+
 class BenchmarkProblem(models.Model):
     """A BP of D4.1 (the 7 SLAM BPs, mapping, self-localization, multi-robot SLAM and
     mapping), with its sensor streams and measures. A multi-robot BP has instances on
@@ -261,6 +271,11 @@ class BenchmarkProblem(models.Model):
     @property
     def mandatory_labels(self) -> list[str]:
         return [mandatory_rule_label(entry) for entry in self.mandatory_measures]
+
+    @property
+    def in_given_map(self) -> bool:
+        """Solved in a given map (self-localization): a BS names it (`Submission.given_map`)."""
+        return self.key in rawseeds.GIVEN_MAP_BPS
 
     @property
     def mandatory_depends_on_corners(self) -> bool:

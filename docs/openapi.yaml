@@ -3278,6 +3278,15 @@ components:
       - series
       - source
       - subject
+    GivenMapEnum:
+      enum:
+      - mapping-gt
+      - own
+      type: string
+      description: |-
+        * `` - not solved in a given map
+        * `mapping-gt` - the mappingGT drawings of the location (item 9)
+        * `own` - a map the BS supplies (item 10)
     Group:
       type: object
       properties:
@@ -3632,6 +3641,17 @@ components:
           minimum: 1
           nullable: true
           description: 'Item 9: the number of the location''s mappingGT version.'
+        given_map:
+          default: ''
+          description: |-
+            Self-localization only (required there): the map the robot localized in. mapping-gt: the mappingGT drawings, whose version is mapping_gt_version (item 9); items 10 and 11 are then not applicable and ME is not computed. own: a map the BS supplies, as item 10 (with item 11, ME is computed). Blank for every other BP.
+
+            * `` - not solved in a given map
+            * `mapping-gt` - the mappingGT drawings of the location (item 9)
+            * `own` - a map the BS supplies (item 10)
+          oneOf:
+          - $ref: '#/components/schemas/GivenMapEnum'
+          - $ref: '#/components/schemas/BlankEnum'
     PoseCover:
       type: object
       properties:
@@ -4393,6 +4413,17 @@ components:
           minimum: 1
           nullable: true
           description: 'Item 9: the number of the location''s mappingGT version.'
+        given_map:
+          default: ''
+          description: |-
+            Self-localization only (required there): the map the robot localized in. mapping-gt: the mappingGT drawings, whose version is mapping_gt_version (item 9); items 10 and 11 are then not applicable and ME is not computed. own: a map the BS supplies, as item 10 (with item 11, ME is computed). Blank for every other BP.
+
+            * `` - not solved in a given map
+            * `mapping-gt` - the mappingGT drawings of the location (item 9)
+            * `own` - a map the BS supplies (item 10)
+          oneOf:
+          - $ref: '#/components/schemas/GivenMapEnum'
+          - $ref: '#/components/schemas/BlankEnum'
       required:
       - authors
       - bp

@@ -13,7 +13,7 @@ from django.db import models
 from django.db.models import Q
 from django.urls import reverse
 
-from catalog.models import BPInstance, Dataset, DatasetComponent, SensorStream
+from catalog.models import BPInstance, Dataset, DatasetComponent, GivenMap, SensorStream
 from groundtruth.models import GroundTruthVersion
 
 
@@ -97,6 +97,13 @@ class Submission(models.Model):
     )
     rt_source = models.CharField(
         max_length=20, choices=RTSource.choices, default=RTSource.FIT_TRAJECTORY
+    )
+    given_map = models.CharField(
+        max_length=12,
+        choices=GivenMap.choices,
+        blank=True,
+        default="",
+        help_text="Self-localization: the map the robot localized in (blank for other BPs).",
     )
     rt_x = models.FloatField(null=True, blank=True)
     rt_y = models.FloatField(null=True, blank=True)

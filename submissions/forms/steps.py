@@ -9,7 +9,15 @@ from django.template.defaultfilters import filesizeformat
 from catalog.models import BPInstance, Dataset, SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from submissions.forms.robots import add_robot_fields
-from submissions.models import ARCHIVE_ITEMS, DOCUMENT_ITEMS, Item, RTSource, Submission
+from submissions.models import (
+    ARCHIVE_ITEMS,
+    DOCUMENT_ITEMS,
+    GivenMap,
+    Item,
+    RTSource,
+    Submission,
+)
+from submissions.requirements import ItemNeed, Need, instance_item_needs
 from submissions.scoreability import instance_ground_truth_notes
 from submissions.validation import item_limit
 
@@ -72,6 +80,18 @@ class StepForm(forms.Form):
                     part for part in (form_field.note, _item_help(form_field.item)) if part
                 )
 
+    def follow_needs(self, needs: dict[str, ItemNeed], items: tuple[str, ...]) -> None:
+        """Say on each of `items` what it is for this BP instance (`submissions.requirements`);
+        one that is not applicable is taken off the form and kept in `not_applicable`."""
+        self.need_rows = [(item, _need_label(item), needs[item]) for item in items]
+        self.not_applicable: dict[str, str] = {}
+        for item in items:
+            need = needs[item]
+            if not need.applicable:
+                self.fields.pop(item, None)
+                self.not_applicable[item] = need.why
+        self.describe_items()
+
     def file_names(self) -> list[str]:
         return [name for name, f in self.fields.items() if isinstance(f, forms.FileField)]
 
@@ -89,6 +109,10 @@ class StepForm(forms.Form):
             for name in self.file_names()
             if name not in self.errors and self.cleaned_data.get(name) is not None
         }
+
+
+def _need_label(item: str) -> str:
+    return Item(item).label if item in Item.values else "the map the robot localized in"
 
 
 def _checkbox(label: str, help_text: str = "") -> forms.BooleanField:
@@ -259,6 +283,29 @@ def mapping_versions(submission: Submission) -> list[GroundTruthVersion]:
     )
 
 
+def _map_note(submission: Submission, me: ItemNeed, *, given_map: str) -> str:
+    """The map step's first line: what the step is for this BP instance."""
+    instance = submission.bp_instance
+    where = f"{instance.bp.name} on {instance.dataset.key}"
+    if instance.bp.in_given_map and not given_map:
+        return (
+            f"Mandatory for {where}: name the map the robot localized in, the mappingGT "
+            "drawings of the location or a map the BS supplies."
+        )
+    if given_map == GivenMap.MAPPING_GT:
+        return (
+            "The map the robot localized in is the mappingGT: name its version (item 9); "
+            "items 10–12 are not applicable."
+        )
+    if me.need == Need.MANDATORY:
+        return f"Mandatory for {where}: ME (map error) is, so give item 9 with items 10 and 11."
+    weight = "a recommended measure" if me.need == Need.RECOMMENDED else "informative here"
+    return (
+        f"Optional for {where}: this step gives the material of ME (map error), {weight}. "
+        "Give item 9 with items 10 and 11, or nothing."
+    )
+
+
 class MapForm(StepForm):
     mapping_gt_version = forms.TypedChoiceField(
         label="9 · mappingGT (corner list) version the associations refer to",
@@ -292,13 +339,50 @@ class MapForm(StepForm):
                 )
             )
         self.fields["mapping_gt_version"].choices = choices
-        # Item 12 is asked when the features were derived: as saved, or as checked in this POST.
-        if self.is_bound:
-            derived = self.fields["features_derived"].widget.value_from_datadict(
-                self.data, self.files, self.add_prefix("features_derived")
+        self._ask_given_map(submission)
+        if "features_derived" in self.fields:
+            self._ask_procedure(submission)
+
+    def _posted(self, name: str) -> object:
+        return self.fields[name].widget.value_from_datadict(
+            self.data, self.files, self.add_prefix(name)
+        )
+
+    def _ask_given_map(self, submission: Submission) -> None:
+        """The map choice of a BP solved in a given map; items 10 and 11 follow the BP and it
+        (as chosen in this POST, or as saved)."""
+        bp = submission.bp_instance.bp
+        given_map = submission.given_map
+        if bp.in_given_map:
+            self.fields["given_map"] = forms.ChoiceField(
+                label="The map the robot localized in",
+                choices=GivenMap.choices,
+                widget=forms.RadioSelect,
+                required=False,
+                help_text=(
+                    "The mappingGT drawings: name their version (item 9); items 10 and 11 do "
+                    "not apply and ME is not computed. Your own map: give it as item 10, and "
+                    "item 11 to have ME computed."
+                ),
             )
-        else:
-            derived = submission.features_derived
+            if self.is_bound:
+                given_map = self._posted("given_map") or ""
+        if given_map == GivenMap.MAPPING_GT:
+            self.fields["mapping_gt_version"].label = "9 · mappingGT version that was the map"
+        needs = instance_item_needs(submission.bp_instance, given_map=given_map)
+        items = ("given_map",) if bp.in_given_map else ()
+        self.follow_needs(needs, (*items, Item.FEATURES, Item.ASSOCIATIONS))
+        if Item.FEATURES in self.not_applicable:
+            self.fields.pop("features_derived")  # item 12 goes with item 10
+        self.note = _map_note(submission, needs[Item.ASSOCIATIONS], given_map=given_map)
+        # Item 9 is asked at submit (missing_items) where the map is mandatory or the drawings.
+        self.item9_needed = given_map == GivenMap.MAPPING_GT or (
+            needs[Item.ASSOCIATIONS].need == Need.MANDATORY
+        )
+
+    def _ask_procedure(self, submission: Submission) -> None:
+        """Item 12 is asked when the features were derived: as saved, or as checked now."""
+        derived = self._posted("features_derived") if self.is_bound else submission.features_derived
         if derived:
             self.fields["feature_procedure"] = ItemFileField(
                 Item.FEATURE_PROCEDURE,
@@ -313,6 +397,7 @@ class MapForm(StepForm):
         return {
             "mapping_gt_version": version.number if version else "",
             "features_derived": submission.features_derived,
+            "given_map": submission.given_map,
         }
 
 
@@ -329,11 +414,13 @@ class TrajectoryForm(StepForm):
     rec = ItemFileField(
         Item.REC,
         label="REC · Running times",
-        note="Mandatory: the algorithm's cumulated running time, one line per dataset second.",
+        note="The algorithm's cumulated running time, one line per dataset second.",
     )
 
     def __init__(self, *args: object, submission: Submission, **kwargs: object) -> None:
         super().__init__(*args, **kwargs)
+        needs = instance_item_needs(submission.bp_instance, given_map=submission.given_map)
+        self.follow_needs(needs, (Item.TRAJECTORY, Item.REC))
         # A multi-robot BS: one upload and item 15 per component instead of item 13.
         self.components = add_robot_fields(self, submission)
         if submission.trajectory_interpolated:

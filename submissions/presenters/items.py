@@ -6,7 +6,14 @@ from dataclasses import dataclass
 
 from django.template.defaultfilters import filesizeformat
 
-from submissions.models import Item, RobotTrajectory, RTSource, Submission, SubmissionFile
+from submissions.models import (
+    GivenMap,
+    Item,
+    RobotTrajectory,
+    RTSource,
+    Submission,
+    SubmissionFile,
+)
 
 NO_MAP = "not applicable: the BS gives no map (no ME)"
 
@@ -80,6 +87,8 @@ def _who_rows(submission: Submission) -> list[ItemRow]:
 
 def _map_rows(submission: Submission, files: dict[str, SubmissionFile]) -> list[ItemRow]:
     """Items 9 to 12: the mappingGT, features, associations and how the features came."""
+    if submission.given_map == GivenMap.MAPPING_GT:
+        return _given_drawings_rows(submission)
     has_map = Item.ASSOCIATIONS in files or Item.FEATURES in files
     mapping = submission.mapping_gt_version
     return [
@@ -146,6 +155,24 @@ def _rt_text(record: Submission | RobotTrajectory) -> str:
             f"theta = {record.rt_theta:.6g} rad"
         )
     return rt
+
+
+def _given_drawings_rows(submission: Submission) -> list[ItemRow]:
+    """Self-localization in the mappingGT drawings: item 9 is the map; 10-12 do not apply."""
+    mapping = submission.mapping_gt_version
+    absent = "not applicable: the mappingGT drawings were the map (ME is not computed)"
+    return [
+        ItemRow(
+            "9",
+            "mappingGT: the map the robot localized in",
+            text=str(mapping) if mapping else "",
+            link=mapping.get_absolute_url() if mapping else "",
+            absent="" if mapping else "not given",
+        ),
+        ItemRow("10", "Map estimate (features id x y)", absent=absent),
+        ItemRow("11", "Associations (gt_id rec_id)", absent=absent),
+        ItemRow("12", "How the features were derived", absent=absent),
+    ]
 
 
 def _optional_row(applies: bool, row: ItemRow, not_applicable: str) -> ItemRow:

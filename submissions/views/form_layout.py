@@ -11,6 +11,7 @@ from django.urls import reverse
 
 from submissions.forms import ItemFileField, StepForm
 from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
+from submissions.requirements import Need
 from submissions.services import missing_items
 
 
@@ -52,6 +53,7 @@ FIELD_STEP = {
     Item.OUTPUT_FORMAT: "method",
     Item.RT_EXPLANATION: "method",
     "mapping_gt_version": "map",
+    "given_map": "map",
     "features_derived": "map",
     Item.FEATURES: "map",
     Item.ASSOCIATIONS: "map",
@@ -109,6 +111,7 @@ def label_of(key: str) -> str:
         "sle_runs": "SLE runs",
         "robots": "13 · the robots' trajectories",
         "bp_instance": "4 · BP instance",
+        "given_map": "the map the robot localized in",
     }.get(key, key.replace("_", " "))
 
 
@@ -170,6 +173,32 @@ def _file_rows(form: StepForm, submission: Submission) -> dict[str, FileRow]:
     }
 
 
+@dataclass(frozen=True)
+class NotApplicableRow:
+    """An item the BP instance makes not applicable, why, and a file stored for it before."""
+
+    item: str
+    label: str
+    why: str
+    stored: SubmissionFile | None
+
+
+def not_applicable_rows(form: StepForm, submission: Submission) -> list[NotApplicableRow]:
+    """The step's items that do not apply (a file stored for one is kept, not scored)."""
+    stored = {record.item: record for record in submission.files.all()}
+    return [
+        NotApplicableRow(item, Item(item).label, why, stored.get(item))
+        for item, why in getattr(form, "not_applicable", {}).items()
+    ]
+
+
+def _step_optional(step: Step, form: StepForm | None) -> bool:
+    """An optional step stays so unless the BP makes one of its items mandatory (the map of
+    a mapping BS where there are corners, the map choice of a self-localization BS)."""
+    rows = getattr(form, "need_rows", [])
+    return step.optional and not any(need.need == Need.MANDATORY for _, _, need in rows)
+
+
 def render_step(
     request: HttpRequest,
     submission: Submission | None,
@@ -188,6 +217,7 @@ def render_step(
             "saved": saved or [],
             "refused": bool(form is not None and form.errors),
             "partial_save_note": PARTIAL_SAVE_NOTE,
+            "step_optional": _step_optional(STEP_BY_SLUG[slug], form),
         }
     )
     if form is not None and submission is not None:
