@@ -190,7 +190,8 @@ def test_every_problem_at_once_on_stderr_with_exit_code_2(folder, tmp_path):
     (root / "manifest.toml").write_text(manifest)
     expected = [
         f"{root}/manifest.toml:3: bp 'lidar' is not a Benchmark Problem (laser, monocular, "
-        "stereo, trinocular, omnidirectional, sonar, multisensor, mapping, localization)",
+        "stereo, trinocular, omnidirectional, sonar, multisensor, mapping, localization, "
+        "multirobot-slam, multirobot-mapping)",
         f"{root}/output.tar.gz:1: not a zip or tar archive (.zip, .tar, .tar.gz, .tar.bz2, "
         ".tar.xz)",
         f"{root}/output-format.md:1: the file is empty",
