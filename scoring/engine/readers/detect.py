@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -71,8 +72,12 @@ def _head(data: bytes, name: str) -> _Head:
     lines = uncommented.split("\n")
     if truncated:
         lines = lines[:-1]  # the last line may be cut in the middle
-    rows = [(i + 1, line_tokens(line)) for i, line in enumerate(lines) if line.strip()]
-    rows = rows[:_DETECT_ROWS]
+    # Only the first rows are looked at: tokenising the whole 64 KiB head cost more than the
+    # parse of a large file's body.
+    content = itertools.islice(
+        ((i, line) for i, line in enumerate(lines) if line.strip()), _DETECT_ROWS
+    )
+    rows = [(i + 1, line_tokens(line)) for i, line in content]
     numeric = [(n, row) for n, row in rows if all(is_number(token) for token in row)]
     if not numeric:
         tokens = [row for _, row in rows]

@@ -12,6 +12,7 @@ import numpy as np
 
 from scoring.engine.data import Origin
 from scoring.engine.errors import FormatError
+from scoring.engine.readers.fast import fast_values
 from scoring.engine.readers.layouts import (
     UNIX_TIME_RANGE_S,
     Layout,
@@ -163,6 +164,12 @@ def read_table(
     layouts = tuple(layouts)
     allowed = _allowed_counts(layouts, ncols)
     data, name = load_bytes(source, name)
+    if not ids:
+        fast = fast_values(data, allowed)
+        if fast is not None:
+            values, lines = fast
+            origin = Origin(name=name, line_of=_RowLines(lines))
+            return _checked_table(values, None, origin, allowed, layouts)
     text = decode(data, name)
     if "#" in text:
         text = COMMENT.sub("", text)
@@ -177,6 +184,18 @@ def read_table(
     except ValueError:
         raise _scan_for_error(lines.all(), name, allowed, skip_header, layouts, ids) from None
     return _checked_table(values, tokens, origin, allowed, layouts)
+
+
+class _RowLines:
+    """The 1-based file line of each row the fast path parsed (as `_Lines.line_of`)."""
+
+    __slots__ = ("_lines",)
+
+    def __init__(self, lines: np.ndarray) -> None:
+        self._lines = lines
+
+    def __call__(self, row: int) -> int:
+        return int(self._lines[row]) if 0 <= row < len(self._lines) else row + 1
 
 
 def _allowed_counts(

@@ -1,0 +1,264 @@
+"""A fast path for numeric tables: a file's bytes parsed by numpy array operations.
+
+`fast_values` takes the bytes of a file of the shared grammar and returns its (N, C) float64
+table, or None whenever the file holds anything outside the plain case: then `read_table`
+takes its exact path (numpy's reader, and the line-by-line scan that names `file:line:
+reason`), so every message stays what it was. The plain case is what instruments and
+programs write: ASCII decimals `-?D+(.D*)?` separated by spaces, tabs and/or commas, one
+record a line, the same count of fields on every line, an optional header line of names;
+no comments, exponents, `+` signs, empty fields, or lines near MAX_LINE_BYTES.
+
+How: the field boundaries come from where the bytes switch between separators and number
+characters; each field's digits are read eight at a time as one uint64 word (SWAR: three
+multiply-and-shift steps turn eight digit bytes into their integer) into an integer mantissa.
+
+Exactness: a decimal of at most 15 significant digits is m / 10^f with m < 2^53 and 10^f
+exact (f ≤ 22), so the IEEE quotient is the correctly rounded value, as strtod's (and numpy's
+reader's) is. A larger mantissa falls back.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from scoring.engine.readers.layouts import MAX_LINE_BYTES
+from scoring.engine.readers.text import is_name, line_tokens
+
+_NL, _MINUS, _DOT, _ZERO = 10, 45, 46, 48
+_PLAIN_BYTES = b"0123456789.-, \t\n"
+_PAD = 24  # bytes around the text, so that every 8-byte word read below lies inside
+_MAX_DIGITS = 16  # of an integer part, and of a fraction (two words each)
+_EXACT_MANTISSA = 2**53
+_BOM = b"\xef\xbb\xbf"
+# Text parsed at once: about 20 bytes of arrays a byte of text are made and dropped again.
+BLOCK_BYTES = 256 * 1024
+_PRINTABLE = re.compile(r"[\t\x20-\x7e]*")
+
+_ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
+_ZEROS = np.uint64(0x3030303030303030)
+# keep_high[k]: the k most significant bytes of a little-endian word (its last k in memory);
+# keep_low[k]: the k least significant (its first k).
+_KEEP_HIGH = np.array([(2**64 - 1) ^ (2 ** (8 * (8 - k)) - 1) for k in range(9)], np.uint64)
+_KEEP_LOW = np.array([2 ** (8 * k) - 1 for k in range(9)], np.uint64)
+
+
+class _NotPlain(Exception):
+    """The file is not in the plain case: the exact path reads it."""
+
+
+def fast_values(data: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray] | None:
+    """(values (N, C) float64, lines (N,) int64 1-based file line of each row), or None.
+
+    allowed: the column counts the table may have; another count falls back (the exact path
+    says what was expected).
+    """
+    try:
+        return _parse_plain(data, allowed)
+    except (_NotPlain, ValueError, IndexError):
+        # Not the plain case; a ValueError or IndexError would be a gap in the checks above,
+        # and the exact path is the authority on every file either way.
+        return None
+
+
+def _parse_plain(data: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    data = data.removeprefix(_BOM)
+    if b"\r" in data:
+        data = data.replace(b"\r\n", b"\n")
+    start = _body_start(data)
+    line = data.count(b"\n", 0, start)  # lines before the body's first
+    blocks, lines = [], []
+    for block in _blocks(data, start):
+        values, rows = _parse_block(block, allowed)
+        allowed = (values.shape[1],)  # every block as the first
+        blocks.append(values)
+        lines.append(rows + line)
+        line += block.count(b"\n")
+    if not blocks:
+        raise _NotPlain
+    return np.concatenate(blocks), np.concatenate(lines)
+
+
+def _blocks(data: bytes, start: int):
+    """Whole-line blocks of about BLOCK_BYTES: their arrays stay in the cache and in memory
+    the allocator reuses (a fresh page costs a fault, and a large array is many pages)."""
+    while start < len(data):
+        end = data.find(b"\n", start + BLOCK_BYTES)
+        end = len(data) if end < 0 else end + 1
+        if data[start:end].strip():
+            yield data[start:end]
+        start = end
+
+
+def _parse_block(body: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """(values, 1-based line of each row within the block) of whole lines."""
+    if body.translate(None, _PLAIN_BYTES):
+        raise _NotPlain  # another character: the exact path says which
+    _check_commas(body)
+    pad = b" " * _PAD
+    u = np.frombuffer(pad + body + b"\n" + pad, dtype=np.uint8)
+    number = u > 44  # digits, '-' and '.'; separators and newlines are below
+    edges = np.flatnonzero(number[1:] != number[:-1]) + 1
+    starts, ends = edges[0::2], edges[1::2]
+    newlines = np.flatnonzero(u == _NL)
+    ncols = _column_count(starts, newlines, allowed)
+    rows = _row_lines(starts, ends, newlines, ncols)
+    negative = _signs(u, starts, body.count(b"-"))
+    point = _points(u, starts, ends, ncols, body.count(b"."))
+    values = np.empty((len(rows), ncols), dtype=np.float64)
+    words = np.ndarray((len(u) - 7,), dtype="<u8", buffer=u, strides=(1,))
+    for column in range(ncols):
+        field = slice(column, None, ncols)
+        values[:, column] = _decimals(
+            words, starts[field] + negative[field], ends[field], point[field], negative[field]
+        )
+    return values, rows
+
+
+def _body_start(data: bytes) -> int:
+    """The offset of the header line's newline, or 0 without a header; a first line that is
+    neither numbers nor a header of names is for the exact path."""
+    stripped = data.lstrip(b" \t\n")
+    if not stripped or stripped[:1] in b"-.0123456789":
+        return 0
+    offset = len(data) - len(stripped)
+    end = data.find(b"\n", offset)
+    end = len(data) if end < 0 else end
+    line = data[offset:end].decode("latin-1")
+    # Printable ASCII only (and tabs): a control or non-ASCII character, a comment or a long
+    # line is for the exact path to judge.
+    if not _PRINTABLE.fullmatch(line) or "#" in line or len(line) > MAX_LINE_BYTES // 2:
+        raise _NotPlain
+    tokens = line_tokens(line)
+    if not tokens or not all(is_name(token) for token in tokens):
+        raise _NotPlain
+    return end
+
+
+def _check_commas(body: bytes) -> None:
+    """No empty field: no comma first on a line, no two commas with only blanks between."""
+    if b"," not in body:
+        return
+    tight = b"\n" + body.translate(None, b" \t")
+    if b",," in tight or b"\n," in tight:
+        raise _NotPlain
+
+
+def _column_count(starts: np.ndarray, newlines: np.ndarray, allowed: tuple[int, ...]) -> int:
+    """The count of fields on the first line with any."""
+    if not starts.size or np.diff(newlines, prepend=0).max() > MAX_LINE_BYTES // 2:
+        raise _NotPlain
+    first_line = np.searchsorted(newlines, starts[0])
+    ncols = int(np.searchsorted(starts, newlines[first_line]))
+    if ncols not in allowed or len(starts) % ncols:
+        raise _NotPlain
+    return ncols
+
+
+def _row_lines(
+    starts: np.ndarray, ends: np.ndarray, newlines: np.ndarray, ncols: int
+) -> np.ndarray:
+    """(N,) the 1-based line of each row of `ncols` fields: each row on one line, one row a
+    line (the padding before the text has no newline, so line k ends at newlines[k - 1])."""
+    first = np.searchsorted(newlines, starts[0::ncols])
+    last = np.searchsorted(newlines, ends[ncols - 1 :: ncols])
+    if np.any(first != last) or np.any(np.diff(first) < 1):
+        raise _NotPlain
+    return first + 1
+
+
+def _signs(u: np.ndarray, starts: np.ndarray, minus_count: int) -> np.ndarray:
+    """(M,) bool: the fields that start with '-', followed by a digit; a '-' anywhere else
+    falls back."""
+    negative = u[starts] == _MINUS
+    if int(np.count_nonzero(negative)) != minus_count:
+        raise _NotPlain
+    if minus_count and np.any(u[starts[negative] + 1] - _ZERO > 9):
+        raise _NotPlain
+    return negative
+
+
+def _points(
+    u: np.ndarray, starts: np.ndarray, ends: np.ndarray, ncols: int, dot_count: int
+) -> np.ndarray:
+    """(M,) offset of each field's decimal point (its end when it has none): at most one a
+    field, after a digit. Fields written with a fixed count of decimals per column (printf)
+    are checked without a pass over the bytes."""
+    point = ends.copy()
+    if dot_count == len(starts):
+        for column in range(ncols):
+            dot = bytes(u[starts[column] : ends[column]]).find(b".")
+            point[column::ncols] = ends[column::ncols] - (ends[column] - starts[column] - dot)
+        if dot_count and np.all(u[point] == _DOT):
+            _check_after_digit(u, point)
+            return point
+        point = ends.copy()
+    if dot_count:
+        dots = np.flatnonzero(u == _DOT)
+        field = np.searchsorted(starts, dots, side="right") - 1
+        if np.any(np.diff(field) == 0):
+            raise _NotPlain
+        _check_after_digit(u, dots)
+        point[field] = dots
+    return point
+
+
+def _check_after_digit(u: np.ndarray, dots: np.ndarray) -> None:
+    if np.any(u[dots - 1] - _ZERO > 9):
+        raise _NotPlain
+
+
+def _decimals(
+    words: np.ndarray,
+    first: np.ndarray,
+    ends: np.ndarray,
+    point: np.ndarray,
+    negative: np.ndarray,
+) -> np.ndarray:
+    """(n,) float64 of n fields: the integer digits from `first` to `point`, the fraction
+    after it. words: the uint64 word at every byte offset of the text."""
+    int_digits = point - first
+    frac_digits = np.maximum(ends - point - 1, 0)
+    width = int(frac_digits.max())
+    if int(int_digits.max()) > _MAX_DIGITS or width > _MAX_DIGITS:
+        raise _NotPlain
+    mantissa = _integer(words, point, int_digits)
+    if width:
+        mantissa *= np.uint64(10**width)
+        mantissa += _fraction(words, point + 1, frac_digits, width)
+    if int(mantissa.max()) >= _EXACT_MANTISSA:
+        raise _NotPlain  # a product may have wrapped around: the check is on digit counts
+    values = mantissa.astype(np.float64)
+    values /= 10.0**width
+    return np.negative(values, out=values, where=negative)
+
+
+def _integer(words: np.ndarray, point: np.ndarray, digits: np.ndarray) -> np.ndarray:
+    """(n,) uint64: the `digits` (≤ 16) bytes before each `point` as an integer."""
+    value = _eight(words[point - 8], _KEEP_HIGH[np.minimum(digits, 8)])
+    if digits.max() > 8:
+        high = _eight(words[point - 16], _KEEP_HIGH[np.maximum(digits - 8, 0)])
+        value += high * np.uint64(10**8)
+    return value
+
+
+def _fraction(words: np.ndarray, first: np.ndarray, digits: np.ndarray, width: int):
+    """(n,) uint64: the `digits` (≤ width ≤ 16) bytes from each `first`, scaled to `width`
+    digits (`5` of width 3 is 500)."""
+    value = _eight(words[first], _KEEP_LOW[np.minimum(digits, 8)])
+    if width <= 8:
+        return value // np.uint64(10 ** (8 - width))
+    low = _eight(words[first + 8], _KEEP_LOW[np.maximum(digits - 8, 0)])
+    return value * np.uint64(10 ** (width - 8)) + low // np.uint64(10 ** (16 - width))
+
+
+def _eight(word: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """The 8 ASCII digits of each little-endian word as an integer (the first byte in memory
+    the most significant), the bytes outside `keep` read as '0'."""
+    word &= keep
+    word |= _ZEROS & (keep ^ _ONES)
+    word -= _ZEROS
+    word = ((word * np.uint64(10)) + (word >> np.uint64(8))) & np.uint64(0x00FF00FF00FF00FF)
+    word = (word * np.uint64(100) + (word >> np.uint64(16))) & np.uint64(0x0000FFFF0000FFFF)
+    return (word * np.uint64(10000) + (word >> np.uint64(32))) & np.uint64(0xFFFFFFFF)
