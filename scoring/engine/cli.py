@@ -7,6 +7,7 @@ to stderr as `file:line: reason` and exits 2, so scripts can tell bad input from
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 from collections.abc import Sequence
@@ -18,7 +19,9 @@ from scoring.engine import ENGINE_VERSION
 from scoring.engine import readers as r
 from scoring.engine.align import RT, ScaleMode, fit_corners
 from scoring.engine.ate import ate
+from scoring.engine.cli_all import add_all_command
 from scoring.engine.cli_consistency import add_consistency_command
+from scoring.engine.data import Trajectory
 from scoring.engine.errors import ScoringError
 from scoring.engine.me import me
 from scoring.engine.rec import rec
@@ -57,6 +60,18 @@ def _format(text: str) -> r.Format:
     return r.Format(text)
 
 
+# A file that several measures of `all` read is parsed once; the engine's arrays are read-only,
+# so sharing them is safe.
+@functools.lru_cache(maxsize=4)
+def _ground_truth(path: str, fmt: r.Format) -> Trajectory:
+    return r.read_ground_truth(path, fmt)
+
+
+@functools.lru_cache(maxsize=4)
+def _estimate(path: str, fmt: r.Format) -> Trajectory:
+    return r.read_estimate(path, fmt)
+
+
 def _write_columns(
     path: str, header: str, columns: Sequence[np.ndarray], formats: Sequence[str]
 ) -> None:
@@ -82,8 +97,8 @@ def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
     interval = None
     if args.align_interval is not None:
         interval = _floats(args.align_interval, 2, "--align-interval")
-    gt = r.read_ground_truth(args.gt, args.gt_format)
-    est = r.read_estimate(args.est, args.est_format)
+    gt = _ground_truth(args.gt, args.gt_format)
+    est = _estimate(args.est, args.est_format)
     result = ate(est, gt, rt=rt, fit_interval=interval, scale=_scale(args), max_gap=args.max_gap)
     if args.errors_out:
         _write_columns(
@@ -95,11 +110,11 @@ def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
 
 
 def _cmd_rpe(args: argparse.Namespace) -> dict[str, object]:
-    est = r.read_estimate(args.est, args.est_format)
+    est = _estimate(args.est, args.est_format)
     if args.relations is not None:
         relations = r.read_relations(args.relations)
     else:
-        relations = relations_from_ground_truth(r.read_ground_truth(args.gt, args.gt_format))
+        relations = relations_from_ground_truth(_ground_truth(args.gt, args.gt_format))
     result = rpe(est, relations, scale=args.scale, max_gap=args.max_gap)
     if args.errors_out:
         _write_columns(
@@ -219,6 +234,7 @@ def _parser() -> argparse.ArgumentParser:
         commands.add_parser("corners", help="derive corners from a segment map (helper)")
     )
     add_consistency_command(commands, positive=_positive)
+    add_all_command(commands, handlers=_HANDLERS, add_ate=_ate_options, positive=_positive)
     return parser
 
 
@@ -248,8 +264,15 @@ def _add_map(command: argparse.ArgumentParser) -> None:
 
 
 def _ate_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--gt", required=True, help="poseGT in any supported format")
-    p.add_argument("--est", required=True, help="BS trajectory `timestamp x y theta` or TUM")
+    _ate_options(p, required=True)
+    p.add_argument("--errors-out", metavar="FILE", help="write per-instant `timestamp d_j`")
+    p.set_defaults(handler=_cmd_ate)
+
+
+def _ate_options(p: argparse.ArgumentParser, *, required: bool = False) -> None:
+    """The inputs and options of ATE, shared by `ate` and `all`."""
+    p.add_argument("--gt", required=required, help="poseGT in any supported format")
+    p.add_argument("--est", required=required, help="BS trajectory `timestamp x y theta` or TUM")
     _add_format(p, "--gt-format", metavar="{" + ",".join(f.value for f in r.Format) + "}")
     _add_format(p, "--est-format")
     p.add_argument("--rt", metavar="X,Y,THETA[,SCALE]", help="the BS's RT to the GT frame")
@@ -261,8 +284,6 @@ def _ate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--align-interval", metavar="T0,T1", help="fit over GT timestamps in [T0, T1]")
     p.add_argument("--unknown-scale", action="store_true", help="fit a scale too (monocular)")
     _add_max_gap(p)
-    p.add_argument("--errors-out", metavar="FILE", help="write per-instant `timestamp d_j`")
-    p.set_defaults(handler=_cmd_ate)
 
 
 def _rpe_arguments(p: argparse.ArgumentParser) -> None:
@@ -368,6 +389,10 @@ def _corners_arguments(p: argparse.ArgumentParser) -> None:
     p.set_defaults(handler=_cmd_corners)
 
 
+# The single subcommands `all` runs, by the name of their JSON block.
+_HANDLERS = {"ate": _cmd_ate, "rpe": _cmd_rpe, "me": _cmd_me, "rec": _cmd_rec}
+
+
 def _json_default(value: object) -> object:
     if isinstance(value, np.integer):
         return int(value)
@@ -388,6 +413,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as error:
         print(f"{error.filename or '?'}: cannot read: {error.strerror}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    finally:
+        # The files are shared within one command only: a file may change between two calls
+        # of main() in one process (tests, a caller's loop).
+        _ground_truth.cache_clear()
+        _estimate.cache_clear()
     try:
         json.dump(result, sys.stdout, indent=2, default=_json_default, allow_nan=False)
         sys.stdout.write("\n")
