@@ -29,7 +29,7 @@ from scoring.engine.readers.text import is_name, line_tokens
 _NL, _MINUS, _DOT, _ZERO = 10, 45, 46, 48
 _PLAIN_BYTES = b"0123456789.-, \t\n"
 _PAD = 24  # bytes around the text, so that every 8-byte word read below lies inside
-_MAX_DIGITS = 16  # of an integer part, and of a fraction (two words each)
+_MAX_DIGITS = 16  # of a field (its integer part and the column's fraction width)
 _EXACT_MANTISSA = 2**53
 _BOM = b"\xef\xbb\xbf"
 # Text parsed at once: about 20 bytes of arrays a byte of text are made and dropped again.
@@ -221,14 +221,14 @@ def _decimals(
     int_digits = point - first
     frac_digits = np.maximum(ends - point - 1, 0)
     width = int(frac_digits.max())
-    if int(int_digits.max()) > _MAX_DIGITS or width > _MAX_DIGITS:
-        raise _NotPlain
+    if int(int_digits.max()) + width > _MAX_DIGITS:
+        raise _NotPlain  # below 10^16 no product wraps around; 2^53 is checked after
     mantissa = _integer(words, point, int_digits)
     if width:
         mantissa *= np.uint64(10**width)
         mantissa += _fraction(words, point + 1, frac_digits, width)
     if int(mantissa.max()) >= _EXACT_MANTISSA:
-        raise _NotPlain  # a product may have wrapped around: the check is on digit counts
+        raise _NotPlain
     values = mantissa.astype(np.float64)
     values /= 10.0**width
     return np.negative(values, out=values, where=negative)
