@@ -90,15 +90,24 @@ def interpolate(
         th0, th1 = trajectory.theta[left], trajectory.theta[right]
         theta = wrap(th0 + weight * wrap(th1 - th0))
     bridging = ~on_sample[keep]
-    gap_intervals = np.unique(left[bridging & (interval > GAP_S)])
+    gap_intervals = _distinct_count(left[bridging & (interval > GAP_S)])
     longest = float(interval[bridging].max()) if bridging.any() else 0.0
     return Sampled(
         index=index,
         t=times[index],
         xy=xy,
         theta=theta,
-        bridged_gaps=int(gap_intervals.size),
+        bridged_gaps=gap_intervals,
         longest_bridged_gap_s=longest,
         refused=refused,
         outside=int(len(times) - len(candidates)),
     )
+
+
+def _distinct_count(values: np.ndarray) -> int:
+    """How many distinct values (N,) int64 holds. Not np.unique: it imports numpy.ma, a
+    tenth of a second of every `python -m scoring ate`."""
+    if not values.size:
+        return 0
+    ordered = np.sort(values)
+    return 1 + int(np.count_nonzero(ordered[1:] != ordered[:-1]))

@@ -86,7 +86,8 @@ def test_plain_tables_parse_as_the_exact_path_does(
     assert_same_as_exact(text.encode(), len(formats), may_fall_back=digits > 15)
 
 
-def test_a_file_of_many_blocks_parses_as_the_exact_path_does():
+def test_a_file_of_many_blocks_parses_as_the_exact_path_does(monkeypatch):
+    monkeypatch.setattr(fast, "BLOCK_BYTES", 64 * 1024)  # blocks end mid-file, 40 of them
     rng = np.random.default_rng(3)
     values = np.column_stack([1.2356e9 + np.arange(60_000) * 0.02, rng.normal(0, 50, (60_000, 3))])
     text = "".join(f"{t:.6f}, {x:.6f}, {y:.6f}, {a:.6f}\n" for t, x, y, a in values)

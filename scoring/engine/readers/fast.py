@@ -32,8 +32,9 @@ _PAD = 24  # bytes around the text, so that every 8-byte word read below lies in
 _MAX_DIGITS = 16  # of a field (its integer part and the column's fraction width)
 _EXACT_MANTISSA = 2**53
 _BOM = b"\xef\xbb\xbf"
-# Text parsed at once: about 20 bytes of arrays a byte of text are made and dropped again.
-BLOCK_BYTES = 256 * 1024
+# Text parsed at once: about 20 bytes of arrays a byte of text are made and dropped again
+# (1 MiB measured a little faster than 256 KiB and than 4 MiB).
+BLOCK_BYTES = 1024 * 1024
 _PRINTABLE = re.compile(r"[\t\x20-\x7e]*")
 
 _ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
@@ -70,11 +71,11 @@ def _parse_plain(data: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.
     line = data.count(b"\n", 0, start)  # lines before the body's first
     blocks, lines = [], []
     for block in _blocks(data, start):
-        values, rows = _parse_block(block, allowed)
+        values, rows, block_lines = _parse_block(block, allowed)
         allowed = (values.shape[1],)  # every block as the first
         blocks.append(values)
         lines.append(rows + line)
-        line += block.count(b"\n")
+        line += block_lines
     if not blocks:
         raise _NotPlain
     return np.concatenate(blocks), np.concatenate(lines)
@@ -91,8 +92,9 @@ def _blocks(data: bytes, start: int):
         start = end
 
 
-def _parse_block(body: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """(values, 1-based line of each row within the block) of whole lines."""
+def _parse_block(body: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, int]:
+    """(values, 1-based line of each row within the block, the block's newlines) of whole
+    lines."""
     if body.translate(None, _PLAIN_BYTES):
         raise _NotPlain  # another character: the exact path says which
     _check_commas(body)
@@ -113,7 +115,7 @@ def _parse_block(body: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.
         values[:, column] = _decimals(
             words, starts[field] + negative[field], ends[field], point[field], negative[field]
         )
-    return values, rows
+    return values, rows, len(newlines) - 1  # the newline after the text is not the file's
 
 
 def _body_start(data: bytes) -> int:
