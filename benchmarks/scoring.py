@@ -4,7 +4,9 @@ Generates the dataset D4.1 sizes call for (one hour of poseGT at 50 Hz, a BS tra
 75 Hz, 2,000 associations) into a temporary folder, then runs each command as its own process,
 as a researcher would, and prints its whole-process wall time and peak memory (the child's
 `ru_maxrss`, from `os.wait4`), with the RMSE each tool reports, side by side. Last come the
-ratios against the targets: evo's ATE + RPE seconds over ours "at least 10x", ME "under 0.5 s".
+figures beside their goals (issue 15): evo's ATE + RPE seconds over ours at least 20x, our peak
+memory at most evo's, `ate` alone at most 0.35 s, and `all` (every measure, one process); ME
+under 0.5 s.
 
 Like with like: evo is given the same poses as TUM files, RPE over consecutive poseGT pairs
 (delta 1 frame; with --all_pairs that is the same N - 1 pairs). With `--sync_method
@@ -32,7 +34,8 @@ from pathlib import Path
 
 BIN = Path(sys.executable).parent  # the virtualenv's bin: python, evo_ape, evo_rpe
 ROOT = Path(__file__).resolve().parents[1]
-ATE_TARGET_RATIO = 10.0
+ATE_TARGET_RATIO = 20.0
+ATE_ALONE_TARGET_S = 0.35
 ME_TARGET_S = 0.5
 
 
@@ -41,7 +44,7 @@ class Command:
     label: str
     argv: list[str]
     tool: str  # "ours" or "evo": how to read the RMSE it prints
-    measure: str  # "ate", "rpe" or "me"
+    measure: str  # "ate", "rpe", "me" or "all"
 
 
 @dataclass(frozen=True)
@@ -87,6 +90,8 @@ def reported_rmse(command: Command, result: Run) -> str:
         match = re.search(r"^\s*rmse\s+([0-9.eE+-]+)", result.stdout, re.MULTILINE)
         return f"rmse {float(match.group(1)):.6f} m" if match else "rmse ?"
     summary = json.loads(result.stdout)
+    if command.measure == "all":
+        return "blocks " + ", ".join(summary)
     if command.measure == "me":
         return f"rmse {summary['normalized']['rmse']:.6f} (normalized)"
     return f"rmse {summary['translation']['rmse']:.6f} m"
@@ -140,6 +145,14 @@ def commands(python: str, evo_ape: str, evo_rpe: str) -> list[Command]:
             "ours",
             "me",
         ),
+        Command(
+            "ours all (ate, rpe, me, rec)",
+            [python, "-m", "scoring", "all", "--gt", "gt.csv", "--est", "estimate.csv"]
+            + ["--features", "features.txt", "--associations", "associations.txt"]
+            + ["--mapping-gt", "corners.txt", "--rec", "rec.csv"],
+            "ours",
+            "all",
+        ),
     ]
 
 
@@ -160,6 +173,26 @@ def generate(folder: Path, args: argparse.Namespace) -> Run:
 def count_lines(path: Path) -> int:
     with path.open("rb") as file:
         return sum(chunk.count(b"\n") for chunk in iter(lambda: file.read(1 << 20), b""))
+
+
+def print_goals(seconds: dict[str, float], cpu: dict[str, float], peaks: dict[str, float]):
+    """The figures of issue 15's engine goal beside it: peak memory, ATE alone, `all`."""
+    ours_peak = max(peaks["ours:ate"], peaks["ours:rpe"])
+    evo_peak = max(peaks["evo:ate"], peaks["evo:rpe"])
+    print(
+        f"peak memory, ours {ours_peak:.0f} MiB vs evo {evo_peak:.0f} MiB "
+        f"(goal: at most evo's) {'met' if ours_peak <= evo_peak else 'NOT met'}"
+    )
+    print(
+        f"ate alone, whole process: {seconds['ours:ate']:.2f} s wall, {cpu['ours:ate']:.2f} s "
+        f"cpu (goal: at most {ATE_ALONE_TARGET_S} s)"
+    )
+    parts = seconds["ours:ate"] + seconds["ours:rpe"] + seconds["ours:me"]
+    print(
+        f"all (ate, rpe, me, rec) in one process: {seconds['ours:all']:.2f} s wall, "
+        f"{cpu['ours:all']:.2f} s cpu, peak {peaks['ours:all']:.0f} MiB "
+        f"(ate + rpe + me as three processes: {parts:.2f} s)"
+    )
 
 
 def main() -> None:
@@ -190,12 +223,13 @@ def main() -> None:
         python = str(BIN / "python")
         seconds: dict[str, float] = {}
         cpu: dict[str, float] = {}
+        peaks: dict[str, float] = {}
         for command in commands(python, str(BIN / "evo_ape"), str(BIN / "evo_rpe")):
             runs = [run(command.argv, folder) for _ in range(args.repeat)]
             key = f"{command.tool}:{command.measure}"
             seconds[key] = statistics.median(result.seconds for result in runs)
             cpu[key] = statistics.median(result.cpu_seconds for result in runs)
-            peak = max(result.peak_mib for result in runs)
+            peak = peaks[key] = max(result.peak_mib for result in runs)
             reported = reported_rmse(command, runs[0])
             print(
                 f"{command.label:<36} {seconds[key]:>8.2f} {cpu[key]:>7.2f} {peak:>9.0f}  "
@@ -208,7 +242,7 @@ def main() -> None:
         print()
         print(
             f"ATE+RPE speed-up, evo {evo:.2f} s / ours {ours:.2f} s = {evo / ours:.1f}x "
-            f"(target: at least {ATE_TARGET_RATIO:.0f}x)"
+            f"(goal: at least {ATE_TARGET_RATIO:.0f}x)"
         )
         print(
             f"  against evo's default nearest_time sync: {evo_nearest:.2f} s / {ours:.2f} s = "
@@ -216,9 +250,10 @@ def main() -> None:
         )
         cpu_ratio = (cpu["evo:ate"] + cpu["evo:rpe"]) / (cpu["ours:ate"] + cpu["ours:rpe"])
         print(f"  in cpu seconds (interpolation): {cpu_ratio:.1f}x")
+        print_goals(seconds, cpu, peaks)
         print(
             f"ME, {args.associations:,} associations, whole process: {seconds['ours:me']:.2f} s "
-            f"wall, {cpu['ours:me']:.2f} s cpu (target: under {ME_TARGET_S} s)"
+            f"wall, {cpu['ours:me']:.2f} s cpu (goal: under {ME_TARGET_S} s)"
         )
         print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
