@@ -5,12 +5,13 @@ and/or white space (runs of spaces, trailing spaces and one trailing comma are f
 starts a comment; one header line of names is allowed before the data. Numbers are decimal
 floats. Anything else is refused with a `FormatError` naming the file, the line and the reason.
 
-Parsing runs in numpy's C reader; the line-by-line Python scan only runs once a file is known
-to be bad, to say exactly where.
+Parsing runs in numpy array operations over a plain file's bytes (`fast`), or else in numpy's
+C reader; the line-by-line Python scan only runs once a file is known to be bad, to say
+exactly where.
 
 `layouts` (formats and their columns), `text` (bytes to text, and a line's tokens), `table`
 (the shared grammar), `formats` (one reader a format), `detect` (formats told by content),
-`blocks` (a large trajectory checked a block at a time).
+`blocks` (a large trajectory checked a block at a time), `fast` (the plain case, vectorised).
 """
 
 from scoring.engine.readers.blocks import (
