@@ -7,6 +7,7 @@ to stderr as `file:line: reason` and exits 2, so scripts can tell bad input from
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 from collections.abc import Sequence
@@ -18,9 +19,11 @@ from scoring.engine import ENGINE_VERSION, cli_outputs
 from scoring.engine import readers as r
 from scoring.engine.align import RT, ScaleMode, fit_corners
 from scoring.engine.ate import ate
+from scoring.engine.cli_all import add_all_command
 from scoring.engine.cli_compare import add_compare_command
 from scoring.engine.cli_consistency import add_consistency_command
 from scoring.engine.cli_outputs import add_output_options, keep, wants_plot
+from scoring.engine.data import Trajectory
 from scoring.engine.errors import MeasureError, ScoringError
 from scoring.engine.gps import GPSConvention, gps_frame
 from scoring.engine.me import me
@@ -70,6 +73,20 @@ def _format(text: str) -> r.Format:
     return r.Format(text)
 
 
+# A file that several measures of `all` read is parsed once; the engine's arrays are read-only,
+# so sharing them is safe.
+@functools.lru_cache(maxsize=4)
+def _ground_truth(
+    path: str, fmt: r.Format, gps_convention: GPSConvention = GPSConvention.PORTAL
+) -> Trajectory:
+    return r.read_ground_truth(path, fmt, gps_convention=gps_convention)
+
+
+@functools.lru_cache(maxsize=4)
+def _estimate(path: str, fmt: r.Format) -> Trajectory:
+    return r.read_estimate(path, fmt)
+
+
 def _write_columns(
     path: str, header: str, columns: Sequence[np.ndarray], formats: Sequence[str]
 ) -> None:
@@ -95,8 +112,8 @@ def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
     interval = None
     if args.align_interval is not None:
         interval = _floats(args.align_interval, 2, "--align-interval")
-    gt = r.read_ground_truth(args.gt, args.gt_format, gps_convention=args.gps_convention)
-    est = r.read_estimate(args.est, args.est_format)
+    gt = _ground_truth(args.gt, args.gt_format, args.gps_convention)
+    est = _estimate(args.est, args.est_format)
     gt = gps_frame(gt, est, args.gps_convention)
     result = ate(est, gt, rt=rt, fit_interval=interval, scale=_scale(args), max_gap=args.max_gap)
     if args.errors_out:
@@ -112,11 +129,11 @@ def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
 
 
 def _cmd_rpe(args: argparse.Namespace) -> dict[str, object]:
-    est = r.read_estimate(args.est, args.est_format)
+    est = _estimate(args.est, args.est_format)
     if args.relations is not None:
         relations = r.read_relations(args.relations)
     else:
-        relations = relations_from_ground_truth(r.read_ground_truth(args.gt, args.gt_format))
+        relations = relations_from_ground_truth(_ground_truth(args.gt, args.gt_format))
     result = rpe(est, relations, scale=args.scale, max_gap=args.max_gap)
     if args.errors_out:
         _write_columns(
@@ -261,8 +278,9 @@ def _parser() -> argparse.ArgumentParser:
         commands.add_parser("corners", help="derive corners from a segment map (helper)")
     )
     add_consistency_command(commands, positive=_positive)
+    add_all_command(commands, handlers=_HANDLERS, add_ate=_ate_options, positive=_positive)
     add_compare_command(commands)
-    # --plot and --save-results: on every subcommand that scores (`all` too, when there).
+    # --plot and --save-results: on every subcommand that scores, `all` among them.
     for name in SCORING_COMMANDS:
         if name in commands.choices:
             add_output_options(commands.choices[name])
@@ -295,8 +313,15 @@ def _add_map(command: argparse.ArgumentParser) -> None:
 
 
 def _ate_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--gt", required=True, help="poseGT in any supported format")
-    p.add_argument("--est", required=True, help="BS trajectory `timestamp x y theta` or TUM")
+    _ate_options(p, required=True)
+    p.add_argument("--errors-out", metavar="FILE", help="write per-instant `timestamp d_j`")
+    p.set_defaults(handler=_cmd_ate)
+
+
+def _ate_options(p: argparse.ArgumentParser, *, required: bool = False) -> None:
+    """The inputs and options of ATE, shared by `ate` and `all`."""
+    p.add_argument("--gt", required=required, help="poseGT in any supported format")
+    p.add_argument("--est", required=required, help="BS trajectory `timestamp x y theta` or TUM")
     _add_format(p, "--gt-format", metavar="{" + ",".join(f.value for f in r.Format) + "}")
     _add_format(p, "--est-format")
     p.add_argument("--rt", metavar="X,Y,THETA[,SCALE]", help="the BS's RT to the GT frame")
@@ -318,8 +343,6 @@ def _ate_arguments(p: argparse.ArgumentParser) -> None:
         "first kept fix inside the estimate's time span)",
     )
     _add_max_gap(p)
-    p.add_argument("--errors-out", metavar="FILE", help="write per-instant `timestamp d_j`")
-    p.set_defaults(handler=_cmd_ate)
 
 
 def _rpe_arguments(p: argparse.ArgumentParser) -> None:
@@ -425,6 +448,10 @@ def _corners_arguments(p: argparse.ArgumentParser) -> None:
     p.set_defaults(handler=_cmd_corners)
 
 
+# The single subcommands `all` runs, by the name of their JSON block.
+_HANDLERS = {"ate": _cmd_ate, "rpe": _cmd_rpe, "me": _cmd_me, "rec": _cmd_rec}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser().parse_args(argv)
@@ -438,6 +465,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as error:
         print(f"{error.filename or '?'}: cannot read: {error.strerror}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    finally:
+        # The files are shared within one command only: a file may change between two calls
+        # of main() in one process (tests, a caller's loop).
+        _ground_truth.cache_clear()
+        _estimate.cache_clear()
     try:
         if isinstance(result, str):  # a table (`compare`), printed as it is
             sys.stdout.write(result)
