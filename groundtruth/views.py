@@ -1,7 +1,6 @@
 """Ground-truth pages: everyone browses and downloads versions; only curators amend, and only
 curators build multi-robot datasets (their consistency check reads the components' poseGT)."""
 
-import plotly
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
 from django.core.exceptions import PermissionDenied
@@ -31,6 +30,7 @@ from groundtruth.services import (
 )
 from portal.downloads import attachment
 from portal.roles import is_curator, is_reviewer
+from scoring.charts import PLOTLY_BUNDLE_VERSION
 from scoring.engine.errors import FormatError
 from scoring.models import Rescoring
 from scoring.rescoring import rescoring_progress, rescoring_rows
@@ -192,7 +192,7 @@ def _multirobot_page(
         "formset": formset,
         "check": check,
         "existing": multirobot_datasets(),
-        "plotly_version": plotly.__version__,
+        "plotly_version": PLOTLY_BUNDLE_VERSION,
     }
     return render(request, "groundtruth/multirobot.html", context, status=status)
 

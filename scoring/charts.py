@@ -23,12 +23,20 @@ from scoring.engine.align import RT, associated_points
 from scoring.engine.consistency import ConsistencyChart
 from scoring.engine.data import Associations, Landmarks
 from scoring.engine.maps import CornersResult
+from scoring.thinning import column_extremes, gap_breaks, path_extremes, with_breaks
 
-# Each plotted line keeps at most this many points (a stride, numpy slicing): on the BS page,
-# and on the comparison page, where up to MAX_COMPARE lines share a chart.
+# The BS page's lines and markers are thinned to screen resolution (scoring.thinning: the
+# extremes of each pixel column). The comparison page's lines, where up to MAX_COMPARE share a
+# chart, and the other plots keep at most this many points each (a stride, numpy slicing).
 MAX_POINTS = 5_000
 MAX_COMPARE_POINTS = 3_000
 CHART_HEIGHT_PX = 380
+# The plotly.js the pages load: a partial bundle of the trace types drawn here (scatter, bar,
+# box), vendored in static/vendor/plotly/ (its README says how it was built). Its version is
+# the `?v=` that lets browsers keep it for a year.
+PLOTLY_BUNDLE = "vendor/plotly/plotly-rawseeds-4.1.1.min.js"
+PLOTLY_BUNDLE_VERSION = "4.1.1-scatter-bar-box"
+PLOTLY_TRACE_TYPES = frozenset({"scatter", "bar", "box"})
 
 
 @dataclass(frozen=True)
@@ -36,6 +44,7 @@ class Chart:
     title: str
     html: str
     note: str = ""
+    thinned: bool = False  # its lines keep each pixel column's extremes only (scoring.thinning)
 
 
 # --------------------------------------------------------------------------------------------
@@ -85,6 +94,12 @@ def style_figure(fig: go.Figure, **extra: object) -> None:
     fig.update_yaxes(**axis)
 
 
+def screen(values: np.ndarray) -> np.ndarray:
+    """A plotted column as float32: its JSON (base64, 4 bytes a value) is half of float64's,
+    and 7 significant digits are far finer than a pixel (0.1 ms over a 1,755 s run)."""
+    return np.asarray(values, dtype=np.float32)
+
+
 # Characters that could end a <script> data block early or open a comment in it, escaped in
 # the JSON as django.utils.html.json_script does.
 _JSON_SCRIPT_ESCAPES = {ord("<"): "\\u003C", ord(">"): "\\u003E", ord("&"): "\\u0026"}
@@ -95,10 +110,13 @@ def figure_html(fig: go.Figure, div_id: str, height: int = CHART_HEIGHT_PX) -> s
     inline script, which the Content-Security-Policy refuses (portal/security.py)."""
     fig.update_layout(height=height)
     spec = fig.to_json().translate(_JSON_SCRIPT_ESCAPES)
+    # The div has the chart's height before it is drawn (static/js/charts.js draws it when it
+    # nears the viewport): the page does not jump, and charts below the fold stay below it.
     return format_html(
-        '<div id="{}" class="plotly-graph-div"></div>'
+        '<div id="{}" class="plotly-graph-div" style="height:{}px"></div>'
         '<script type="application/json" data-plotly-for="{}">{}</script>',
         div_id,
+        height,
         div_id,
         mark_safe(spec),  # JSON with <, > and & escaped above: inert inside the block
     )
@@ -118,15 +136,13 @@ def trajectory_chart(
 ) -> Chart:
     """The estimate after RT (`estimate_xy`, (N, 2) m, at the scored instants `t`) over the
     poseGT line `gt_line` (x, y in m, already thinned); `pose_source` is the source's name."""
-    t = arrays["t"]
-    keep = every(len(t))
-    xy = arrays["estimate_xy"][keep]
-    _, ex, ey = break_gaps(t[keep], xy[:, 0], xy[:, 1])
+    t, xy = arrays["t"], arrays["estimate_xy"]
+    ex, ey = with_breaks(path_extremes(t, xy), gap_breaks(t), xy[:, 0], xy[:, 1])
     fig = go.Figure()
     fig.add_trace(
         go.Scatter(
-            x=gt_line[0],
-            y=gt_line[1],
+            x=screen(gt_line[0]),
+            y=screen(gt_line[1]),
             mode="lines",
             name=f"poseGT {pose_source} v{pose_number}",
             line={"color": "#adb5bd", "width": 4},
@@ -134,8 +150,8 @@ def trajectory_chart(
     )
     fig.add_trace(
         go.Scatter(
-            x=ex,
-            y=ey,
+            x=screen(ex),
+            y=screen(ey),
             mode="lines",
             name="estimate after RT",
             line={"color": "#0b5cad", "width": 1.5},
@@ -147,24 +163,25 @@ def trajectory_chart(
         f"Trajectory over the poseGT {pose_source}, after RT",
         figure_html(fig, div_id, height=520),
         "the estimate is drawn at the poseGT timestamps it was scored at",
+        thinned=True,
     )
 
 
 def ate_chart(arrays: dict[str, np.ndarray], *, div_id: str, against: str = "") -> Chart:
+    """d_j (m) and, when stored, the orientation error (rad) over the scored instants `t`
+    (s), each thinned to its own pixel columns' extremes and broken at the poseGT's gaps."""
     t = arrays["t"]
-    keep = every(len(t))
-    columns = [arrays["errors"][keep]]
+    breaks = gap_breaks(t)
+    fig = go.Figure()
+    x, y = with_breaks(column_extremes(t, arrays["errors"]), breaks, t - t[0], arrays["errors"])
+    fig.add_trace(go.Scatter(x=screen(x), y=screen(y), mode="lines", name="d_j (m)"))
     rotation = arrays.get("rotation_errors")
     if rotation is not None:
-        columns.append(rotation[keep])
-    broken = break_gaps(t[keep] - t[0], *columns)
-    fig = go.Figure()
-    fig.add_trace(go.Scatter(x=broken[0], y=broken[1], mode="lines", name="d_j (m)"))
-    if rotation is not None:
+        x, y = with_breaks(column_extremes(t, rotation), breaks, t - t[0], rotation)
         fig.add_trace(
             go.Scatter(
-                x=broken[0],
-                y=broken[2],
+                x=screen(x),
+                y=screen(y),
                 mode="lines",
                 yaxis="y2",
                 name="orientation error (rad)",
@@ -179,34 +196,30 @@ def ate_chart(arrays: dict[str, np.ndarray], *, div_id: str, against: str = "") 
         yaxis2=right_axis("orientation error (rad)"),
     )
     title = f"ATE error over time, against {against}" if against else "ATE error over time"
-    return Chart(title, figure_html(fig, div_id))
+    return Chart(title, figure_html(fig, div_id), thinned=True)
 
 
 def rpe_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
+    """Each relation's translational (m) and rotational (rad) error at its t1 (s), as markers
+    thinned to each pixel column's extremes."""
     t1 = arrays["t1"]
-    keep = every(len(t1))
     start = float(np.min(t1)) if len(t1) else 0.0
-    x = t1[keep] - start
     fig = go.Figure()
-    fig.add_trace(
-        go.Scatter(
-            x=x,
-            y=arrays["translation_errors"][keep],
-            mode="markers",
-            name="translational ||e.xy|| (m)",
-            marker={"size": 4},
+    for column, name, axis, marker in (
+        ("translation_errors", "translational ||e.xy|| (m)", "y", {"size": 4}),
+        ("rotation_errors", "rotational |e.theta| (rad)", "y2", {"size": 4, "symbol": "x"}),
+    ):
+        keep = column_extremes(t1, arrays[column])
+        fig.add_trace(
+            go.Scatter(
+                x=screen(t1[keep] - start),
+                y=screen(arrays[column][keep]),
+                mode="markers",
+                yaxis=axis,
+                name=name,
+                marker=marker,
+            )
         )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=x,
-            y=arrays["rotation_errors"][keep],
-            mode="markers",
-            yaxis="y2",
-            name="rotational |e.theta| (rad)",
-            marker={"size": 4, "symbol": "x"},
-        )
-    )
     style_figure(
         fig,
         xaxis_title=f"t1 of the relation (s after {start:.6f})",
@@ -214,7 +227,7 @@ def rpe_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
         yaxis_rangemode="tozero",
         yaxis2=right_axis("rotational error (rad)"),
     )
-    return Chart("RPE errors per relation", figure_html(fig, div_id))
+    return Chart("RPE errors per relation", figure_html(fig, div_id), thinned=True)
 
 
 def me_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
@@ -322,20 +335,22 @@ def sle_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
 
 
 def rec_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
+    """The running time (s) against dataset time `t` (s), and its fit when stored, each
+    thinned to its pixel columns' extremes."""
     t = arrays["t"]
-    keep = every(len(t))
     fig = go.Figure()
-    fig.add_trace(
-        go.Scatter(x=t[keep], y=arrays["running_time"][keep], mode="lines", name="running time")
-    )
+    lines = [("running_time", "running time", {})]
     if "fitted" in arrays:
+        lines.append(("fitted", "fitted a·t^b", {"dash": "dash"}))
+    for column, name, line in lines:
+        keep = column_extremes(t, arrays[column])
         fig.add_trace(
             go.Scatter(
-                x=t[keep],
-                y=arrays["fitted"][keep],
+                x=screen(t[keep]),
+                y=screen(arrays[column][keep]),
                 mode="lines",
-                name="fitted a·t^b",
-                line={"dash": "dash"},
+                name=name,
+                line=line,
             )
         )
     end = float(t[-1]) if len(t) else 1.0
@@ -351,7 +366,7 @@ def rec_chart(arrays: dict[str, np.ndarray], *, div_id: str) -> Chart:
     style_figure(
         fig, xaxis_title="dataset time (s from the dataset's start)", yaxis_title="running time (s)"
     )
-    return Chart("REC: running time against dataset time", figure_html(fig, div_id))
+    return Chart("REC: running time against dataset time", figure_html(fig, div_id), thinned=True)
 
 
 def segments_chart(result: CornersResult, *, div_id: str) -> str:

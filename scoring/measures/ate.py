@@ -12,7 +12,7 @@ import numpy as np
 from catalog.models import Measure, pose_source_name
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
-from scoring.charts import Chart, ate_chart, break_gaps, every, trajectory_chart
+from scoring.charts import Chart, ate_chart, trajectory_chart
 from scoring.engine.align import RT
 from scoring.engine.ate import ate
 from scoring.engine.data import Trajectory
@@ -26,6 +26,7 @@ from scoring.measures.base import (
     version_of,
 )
 from scoring.measures.run import Computed, MeasureRun
+from scoring.thinning import gap_breaks, path_extremes, with_breaks
 from submissions.models import Item, RTSource, Submission
 
 
@@ -114,8 +115,8 @@ def _pose_line(pk: int, sha256: str) -> tuple[np.ndarray, np.ndarray]:
     version = GroundTruthVersion.objects.select_related("series").get(pk=pk)
     trajectory = version_parse(version)
     assert isinstance(trajectory, Trajectory)
-    keep = every(len(trajectory))
-    _, x, y = break_gaps(trajectory.t[keep], trajectory.xy[keep, 0], trajectory.xy[keep, 1])
+    t, xy = trajectory.t, trajectory.xy
+    x, y = with_breaks(path_extremes(t, xy), gap_breaks(t), xy[:, 0], xy[:, 1])
     for array in (x, y):
         array.setflags(write=False)
     return x, y

@@ -8,7 +8,6 @@ import html
 from dataclasses import dataclass
 
 import numpy as np
-import plotly
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import get_object_or_404, render
 from django.urls import reverse
@@ -16,7 +15,7 @@ from django.views.decorators.http import require_safe
 
 from catalog.models import POSE_SOURCE_NAMES, BPInstance
 from groundtruth.models import GroundTruthKind
-from scoring.charts import error_figure, figure_html, trajectory_figure
+from scoring.charts import PLOTLY_BUNDLE_VERSION, error_figure, figure_html, trajectory_figure
 from scoring.score_table import (
     ATE_SOURCES,
     HEADLINE_SOURCE_LABEL,
@@ -156,7 +155,7 @@ def compare_view(request: HttpRequest, bp: str, dataset: str) -> HttpResponse:
             "side_by_side": side_by_side(compared, source),
             "source": "" if source == instance.dataset.headline_source else source,
             "source_choices": _compare_source_choices(instance, source),
-            "plotly_version": plotly.__version__,
+            "plotly_version": PLOTLY_BUNDLE_VERSION,
             "max_compare": MAX_COMPARE,
             "table_url": reverse("scoring:table")
             + "?"

@@ -19,9 +19,9 @@ from submissions.models import Submission, SubmissionFile
 # Drawing a score's plots is most of the BS page's time, and they never change: a score is
 # immutable, and so are the BS's files and the GT versions it names. They are kept in the
 # (shared) cache; the version in the key changes with the way they are drawn or the module
-# their Chart class is pickled from (v3: scoring.charts), and the time limit bounds what an
-# older portal's drawing leaves behind.
-CHARTS_CACHE_KEY = "bs-charts:v3"
+# their Chart class is pickled from (v4: thinned to screen columns), and the time limit
+# bounds what an older portal's drawing leaves behind.
+CHARTS_CACHE_KEY = "bs-charts:v4"
 CHARTS_CACHE_S = 3600
 
 

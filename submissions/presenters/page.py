@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import plotly
 from django.conf import settings
 from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
 from django.db.models import prefetch_related_objects
 
 from scoring.admissibility import mandatory_measures_of
+from scoring.charts import PLOTLY_BUNDLE_VERSION
 from scoring.selectors import submission_scores
 from submissions.models import Item, Status, Submission
 from submissions.presenters.items import item_rows
@@ -49,7 +49,7 @@ def page_context(
         "sensor_streams": list(submission.sensor_streams.all()),
         "groups": groups,
         "has_charts": any(b.charts for g in groups for b in g.blocks),
-        "plotly_version": plotly.__version__,
+        "plotly_version": PLOTLY_BUNDLE_VERSION,
         "mandatory_measures": [m.upper() for m in mandatory_measures_of(submission.bp_instance)],
         "failure_lines": [line for line in submission.failure.splitlines() if line.strip()],
         "can_publish": owner and submission.status == Status.SCORED and not submission.published,

@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import plotly
 from django import forms
 from django.conf import settings
 from django.contrib.auth.decorators import login_required
@@ -29,7 +28,7 @@ from catalog.models import Location
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.selectors import version_parse
 from portal.ratelimits import rate_limited
-from scoring.charts import map_figure, segments_chart
+from scoring.charts import PLOTLY_BUNDLE_VERSION, map_figure, segments_chart
 from scoring.engine import readers
 from scoring.engine.align import Fit, ScaleMode, fit_corners
 from scoring.engine.data import Associations, Landmarks
@@ -267,7 +266,7 @@ def helpers_page(request: HttpRequest) -> HttpResponse:
             "rt_form": rt_form,
             "locations": _locations_with_corners(),
             "has_charts": bool(context.get("corners_chart") or context.get("rt_result")),
-            "plotly_version": plotly.__version__,
+            "plotly_version": PLOTLY_BUNDLE_VERSION,
         }
     )
     return render(request, "submissions/helpers.html", context, status=status)

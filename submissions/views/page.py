@@ -4,8 +4,8 @@ Views stay thin: who may see a BS is `submissions.selectors`' answer, every chan
 through `submissions.services`, and domain errors become HTTP here (SubmissionNotFound → 404,
 SubmissionPermissionError → 403, any other SubmissionError → a message and a redirect). What
 the page shows is `submissions.presenters`' (the items, the score blocks, their charts, which
-`scoring.charts` draws server-side with plotly's Python API; plotly.js is served from the
-installed package).
+`scoring.charts` draws server-side with plotly's Python API; plotly.js is the partial bundle
+vendored in static/vendor/plotly/).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import plotly
+from django.conf import settings
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
 from django.core.exceptions import PermissionDenied
@@ -25,6 +25,7 @@ from django.views.decorators.gzip import gzip_page
 from django.views.decorators.http import require_POST, require_safe
 
 from portal.ratelimits import rate_limited
+from scoring.charts import PLOTLY_BUNDLE
 from scoring.selectors import score_arrays
 from submissions.downloads import item_attachment, run_attachment
 from submissions.models import Submission
@@ -39,7 +40,7 @@ from submissions.services import (
     submission_publish,
 )
 
-PLOTLY_JS = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+PLOTLY_JS = Path(settings.BASE_DIR) / "static" / PLOTLY_BUNDLE
 
 
 def _visible_submission(request: HttpRequest, pk: int) -> Submission:
@@ -163,9 +164,10 @@ def submission_copy_view(request: HttpRequest, pk: int) -> HttpResponse:
 @gzip_page
 @require_safe
 def plotly_js(request: HttpRequest) -> FileResponse:
-    """plotly.min.js from the installed plotly package (~4.8 MB: too large to commit).
+    """plotly.js as the vendored partial bundle of the traces the portal draws (1.2 MB, 405 KB
+    gzipped: static/vendor/plotly/README.md), gzipped here whatever serves the static files.
 
-    Pages ask for it with `?v=<plotly version>`, so it can be cached for a year.
+    Pages ask for it with `?v=<bundle version>`, so it can be cached for a year.
     """
     response = FileResponse(
         PLOTLY_JS.open("rb"), content_type="application/javascript; charset=utf-8"

@@ -23,7 +23,7 @@ from tests.submissions.test_page import (  # noqa: F401 - the BS page's module-w
 pytestmark = pytest.mark.django_db
 
 CHART = re.compile(
-    r'<div id="chart-[^"]+" class="plotly-graph-div"></div>'
+    r'<div id="chart-[^"]+" class="plotly-graph-div" style="height:\d+px"></div>'
     r'<script type="application/json" data-plotly-for="[^"]+">.*?</script>',
     re.S,
 )
