@@ -1,6 +1,6 @@
 """Series thinned to screen resolution for the charts: min/max per pixel column.
 
-A chart a few hundred to ~1,200 pixels wide cannot show more than one vertical stroke per pixel
+A chart a few hundred to ~1,000 pixels wide cannot show more than one vertical stroke per pixel
 column, so each column keeps the lowest and the highest of its points: the line drawn from them
 covers the same pixels' vertical extent as the full series, and no spike disappears (a stride
 would skip it). The full-resolution values stay one click away, in the per-item CSV of the
@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-# Pixel columns of a BS page chart: its plot area on a 1,366 px screen is about 1,200 px wide.
-SCREEN_COLUMNS = 1_200
+# Pixel columns of a BS page chart: the page's main column is 72 rem (1,152 px) at most, and
+# a chart's plot area in it, inside its card and axis margins, is about 950-1,000 px wide.
+SCREEN_COLUMNS = 1_000
 
 
 def column_extremes(x: np.ndarray, y: np.ndarray, columns: int = SCREEN_COLUMNS) -> np.ndarray:

@@ -17,6 +17,7 @@ from playwright.sync_api import Page, expect
 from scoring.models import Score
 from scoring.numbers import figure_text
 from tests.bicocca import ATE_EXTENDED_M, ATE_GROUNDTRUTH_M, graphslam_scored
+from tests.browser.journeys import draw_charts
 from tests.factories import UserFactory
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
@@ -89,6 +90,7 @@ def test_the_visitor_picks_gt_extended_and_sees_its_ate_in_the_table(
         expect(cards.nth(0)).to_contain_text("headline")
         expect(cards.nth(0)).to_contain_text("ATE against the poseGT GROUNDTRUTH")
         expect(cards.nth(1)).to_contain_text("ATE against the poseGT GT-extended")
+        assert draw_charts(page, FIRST_DRAW_TIMEOUT_MS) == []  # each drawn once in view
         for index in (0, 1):
             expect(cards.nth(index).locator(".plotly-graph-div .main-svg").first).to_be_visible()
         page.locator("#measure-ate").screenshot(
@@ -110,5 +112,6 @@ def test_the_visitor_picks_gt_extended_and_sees_its_ate_in_the_table(
         expect(page.locator("table.side")).to_contain_text(figure_text(means["extended"]))
         errors = page.locator("h2", has_text="ATE error over time, against GT-extended")
         expect(errors).to_be_visible()
+        assert draw_charts(page) == []
         expect(page.locator(".plotly-graph-div .main-svg").first).to_be_visible()
         page.screenshot(path=str(artifacts / f"ate-sources-compare-{name}.png"), full_page=True)

@@ -52,6 +52,7 @@ def _plots_drawn(page: Page) -> int:
     count = blocks.count()
     for index in range(count):
         div_id = blocks.nth(index).get_attribute("data-plotly-for")
+        page.locator(f"[id='{div_id}']").scroll_into_view_if_needed()  # drawn when in view
         expect(page.locator(f"[id='{div_id}'] svg.main-svg").first).to_be_visible()
     return count
 

@@ -49,6 +49,7 @@ from submissions.models import Status, Submission
 from submissions.services import submission_create
 from tests.api.conftest import OFFICE, service_details, submitted
 from tests.browser.conftest import screenshots_folder
+from tests.browser.journeys import draw_charts
 from tests.factories import (
     CuratorFactory,
     ReviewerFactory,
@@ -396,6 +397,9 @@ def _look(
     icons = page.locator("link[rel~=icon]")
     if icons.count() == 0:
         problems.append("no <link rel=icon>")
+    undrawn = draw_charts(page)  # charts.js draws each chart as it is scrolled into view
+    if undrawn:
+        problems.append("charts not drawn: " + ", ".join(undrawn))
     overflow = page.evaluate(OVERFLOW)
     if overflow:
         problems.append(f"horizontal overflow at {width} px: " + "; ".join(overflow))

@@ -70,6 +70,7 @@ def test_a_curator_checks_fixes_and_saves_a_multirobot_dataset(
     expect(result.locator(".verdict")).to_have_text("inconsistent")
     assert page.locator("#conflicts tbody tr").count() > 0
     chart = page.locator("#consistency-chart")
+    chart.scroll_into_view_if_needed()  # charts.js draws a chart when it nears the viewport
     expect(chart.locator(".main-svg").first).to_be_visible()
     # Both paths and their stretches in conflict, and the crosses of the conflicts.
     assert chart.locator(".scatterlayer .trace").count() == 5

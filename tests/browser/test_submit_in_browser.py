@@ -29,6 +29,7 @@ from portal.demo import demo_benchmark_seed, demo_solutions
 from scoring.models import Score
 from submissions.models import Item, RTSource, Status, Submission, SubmissionFile
 from submissions.presenters.values import value_of
+from tests.browser.journeys import draw_charts
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
@@ -182,7 +183,9 @@ def test_sign_up_submit_the_demo_laser_slam_and_see_it_scored_with_plots(
         Status.SCORED.label, timeout=SCORED_TIMEOUT_MS
     )
     plots = page.locator("div.chart .js-plotly-plot")
-    expect(plots).to_have_count(PLOTS, timeout=STEP_TIMEOUT_MS)  # drawn by plotly.js
+    expect(page.locator("div.chart div[id^=chart-]")).to_have_count(PLOTS)
+    assert draw_charts(page) == []  # each drawn by plotly.js once scrolled into view
+    expect(plots).to_have_count(PLOTS, timeout=STEP_TIMEOUT_MS)
     expect(page.locator("div.chart div[id^=chart-]")).to_have_count(PLOTS)
     expect(page.locator("div.chart .plot-container")).to_have_count(PLOTS)
     print(f"scored and drawn {time.monotonic() - started:.1f} s after submitting")

@@ -13,6 +13,7 @@ from playwright.sync_api import Page, expect
 from portal.demo import demo_benchmark_seed, demo_solutions
 from submissions.models import Status
 from tests.api.conftest import OFFICE, submitted, with_token_ids
+from tests.browser.journeys import draw_charts
 from tests.factories import UserFactory
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
@@ -41,8 +42,7 @@ def test_the_page_of_a_bs_with_token_ids(live_server, page: Page, artifacts):
         page.set_viewport_size({"width": width, "height": height})
         page.goto(live_server.url + submission.get_absolute_url())
         expect(page.locator("#bs-status .state")).to_have_text(Status.SCORED.label)
-        charts = page.locator("div.chart .js-plotly-plot")
-        expect(charts.first).to_be_visible(timeout=20_000)
+        assert draw_charts(page) == []  # charts.js draws each once scrolled into view
         texts = page.evaluate(
             """() => [...document.querySelectorAll('div.chart .js-plotly-plot')]
                  .flatMap(div => div.data || []).map(trace => trace.text || [])"""
