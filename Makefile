@@ -60,8 +60,9 @@ lint: $(STAMP)
 test: $(STAMP) lint services browser latex
 	$(PY) -m pytest
 
-bench: $(STAMP)
+bench: $(STAMP) services browser
 	$(PY) benchmarks/scoring.py
+	$(PY) benchmarks/bs_page.py
 
 # The load scenario (benchmarks/load.py): gunicorn + PostgreSQL + Redis + 2 workers, on loopback,
 # at 20 then 50 users for 60 s each. The test extras include locust.
