@@ -38,8 +38,8 @@ def draw_charts(page: Page, timeout_ms: int = STEP_TIMEOUT_MS) -> list[str]:
     """Scroll each chart of the page into view, wait until it is drawn, scroll back to the top;
     the ids of the charts that did not draw (none, when all is well)."""
     for chart in page.locator(".plotly-graph-div").all():
-        chart.scroll_into_view_if_needed()
         try:
+            chart.scroll_into_view_if_needed(timeout=timeout_ms)
             chart.locator(".main-svg").first.wait_for(state="attached", timeout=timeout_ms)
         except PlaywrightError:
             pass  # reported below, with every other chart that did not draw
