@@ -137,8 +137,9 @@ def test_the_graphslam_bs_page_is_light_and_draws_its_charts_when_scrolled_to(
         figures[visit] = _visit(page, url)
         if visit == "first_ever":
             context.close()
-    figures["plotly"] = page.evaluate(PLOTLY_RESOURCE)[0]
+    # plotly.js arrives once the page is idle: by then, the first chart scrolled to is drawn.
     figures["first_visit"]["scrolled_chart_drawn_ms"] = _scroll_to_first_chart(page)
+    figures["plotly"] = page.evaluate(PLOTLY_RESOURCE)[0]
     figures["warm"] = _visit(page, url)  # the same browser again: plotly.js from its cache
     figures["warm"]["scrolled_chart_drawn_ms"] = _scroll_to_first_chart(page)
     body = figures["warm"]["body"]
