@@ -66,8 +66,9 @@ dist: $(STAMP)
 	rm -rf dist
 	$(PY) packages/build.py --out dist
 
-bench: $(STAMP)
+bench: $(STAMP) services browser
 	$(PY) benchmarks/scoring.py
+	$(PY) benchmarks/bs_page.py
 
 # The load scenario (benchmarks/load.py): gunicorn + PostgreSQL + Redis + 2 workers, on loopback,
 # at 20 then 50 users for 60 s each. The test extras include locust.

@@ -46,21 +46,34 @@ __all__ = [
     "trajectory_figure",
 ]
 
+# The plotly.js the pages load: a partial bundle of the trace types drawn here (scatter, bar,
+# box), vendored in static/vendor/plotly/ (its README says how it was built). Its version is
+# the `?v=` that lets browsers keep it for a year.
+PLOTLY_BUNDLE = "vendor/plotly/plotly-rawseeds-4.1.1.min.js"
+PLOTLY_BUNDLE_VERSION = "4.1.1-scatter-bar-box"
+PLOTLY_TRACE_TYPES = frozenset({"scatter", "bar", "box"})
+
 
 @dataclass(frozen=True)
 class Chart:
     title: str
     html: str
     note: str = ""
+    thinned: bool = (
+        False  # its lines keep each pixel column's extremes only (scoring.engine.thinning)
+    )
 
 
 def figure_html(fig: go.Figure, div_id: str, height: int = CHART_HEIGHT_PX) -> str:
     """The figure's div and its JSON as a data block, which static/js/charts.js draws: no
     inline script, which the Content-Security-Policy refuses (portal/security.py)."""
+    # The div has the chart's height before it is drawn (static/js/charts.js draws it when it
+    # nears the viewport): the page does not jump, and charts below the fold stay below it.
     return format_html(
-        '<div id="{}" class="plotly-graph-div"></div>'
+        '<div id="{}" class="plotly-graph-div" style="height:{}px"></div>'
         '<script type="application/json" data-plotly-for="{}">{}</script>',
         div_id,
+        height,
         div_id,
         # JSON with <, > and & escaped (figure_json): inert inside the block
         mark_safe(figures.figure_json(fig, height)),
@@ -68,7 +81,8 @@ def figure_html(fig: go.Figure, div_id: str, height: int = CHART_HEIGHT_PX) -> s
 
 
 def _chart(drawn: Drawn, div_id: str) -> Chart:
-    return Chart(drawn.title, figure_html(drawn.figure, div_id, height=drawn.height), drawn.note)
+    html = figure_html(drawn.figure, div_id, height=drawn.height)
+    return Chart(drawn.title, html, drawn.note, thinned=drawn.thinned)
 
 
 # --------------------------------------------------------------------------------------------

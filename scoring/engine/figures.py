@@ -24,6 +24,7 @@ import plotly.graph_objects as go
 
 from scoring.engine.align import RT, associated_points
 from scoring.engine.data import Associations, Landmarks
+from scoring.engine.thinning import column_extremes, gap_breaks, path_extremes, with_breaks
 
 # Each plotted line keeps at most this many points (a stride, numpy slicing): on the BS page,
 # and on the comparison page, where up to MAX_COMPARE lines share a chart.
@@ -43,6 +44,7 @@ class Drawn:
     slug: str
     note: str = ""
     height: int = CHART_HEIGHT_PX
+    thinned: bool = False  # its lines keep each pixel column's extremes only (thinning.py)
 
 
 # --------------------------------------------------------------------------------------------
@@ -66,10 +68,9 @@ def break_gaps(t: np.ndarray, *columns: np.ndarray, factor: float = 10.0) -> tup
 
 
 def pose_line(t: np.ndarray, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """x, y (m) of a poseGT (t: (N,) s, xy: (N, 2) m), thinned and broken at its gaps."""
-    keep = every(len(t))
-    _, x, y = break_gaps(t[keep], xy[keep, 0], xy[keep, 1])
-    return x, y
+    """x, y (m) of a poseGT (t: (N,) s, xy: (N, 2) m), thinned to the extremes of x and y of
+    each pixel column of time (`thinning.path_extremes`) and broken at its gaps."""
+    return with_breaks(path_extremes(t, xy), gap_breaks(t), xy[:, 0], xy[:, 1])
 
 
 def right_axis(title: str) -> dict[str, object]:
@@ -101,6 +102,12 @@ def style_figure(fig: go.Figure, **extra: object) -> None:
 
 # Characters that could end a <script> block early or open a comment in it, escaped in the
 # JSON as django.utils.html.json_script does.
+def screen(values: np.ndarray) -> np.ndarray:
+    """A plotted column as float32: its JSON (base64, 4 bytes a value) is half of float64's,
+    and 7 significant digits are far finer than a pixel (0.1 ms over a 1,755 s run)."""
+    return np.asarray(values, dtype=np.float32)
+
+
 _JSON_SCRIPT_ESCAPES = {ord("<"): "\\u003C", ord(">"): "\\u003E", ord("&"): "\\u0026"}
 
 
@@ -123,17 +130,22 @@ def trajectory_drawn(
 ) -> Drawn:
     """The estimate after RT (`estimate_xy`, (N, 2) m, at the scored instants `t`) over the
     poseGT line `gt_line` (x, y in m, already thinned: `pose_line`); `gt_name` names the
-    poseGT in the title, `gt_label` in the legend."""
-    t = arrays["t"]
-    keep = every(len(t))
-    xy = arrays["estimate_xy"][keep]
-    _, ex, ey = break_gaps(t[keep], xy[:, 0], xy[:, 1])
+    poseGT in the title, `gt_label` in the legend. The estimate keeps the extremes of x and y
+    of each pixel column of time (`thinning.path_extremes`), broken at the poseGT's gaps."""
+    t, xy = arrays["t"], arrays["estimate_xy"]
+    ex, ey = with_breaks(path_extremes(t, xy), gap_breaks(t), xy[:, 0], xy[:, 1])
     fig = go.Figure()
     gt_style = {"color": "#adb5bd", "width": 4}
     gx, gy = gt_line
-    fig.add_trace(go.Scatter(x=gx, y=gy, mode="lines", name=gt_label, line=gt_style))
+    fig.add_trace(
+        go.Scatter(x=screen(gx), y=screen(gy), mode="lines", name=gt_label, line=gt_style)
+    )
     est_style = {"color": "#0b5cad", "width": 1.5}
-    fig.add_trace(go.Scatter(x=ex, y=ey, mode="lines", name="estimate after RT", line=est_style))
+    fig.add_trace(
+        go.Scatter(
+            x=screen(ex), y=screen(ey), mode="lines", name="estimate after RT", line=est_style
+        )
+    )
     style_figure(fig, xaxis_title="x (m, GT frame)", yaxis_title="y (m)")
     fig.update_yaxes(scaleanchor="x", scaleratio=1)
     return Drawn(
@@ -142,26 +154,26 @@ def trajectory_drawn(
         "trajectory",
         "the estimate is drawn at the poseGT timestamps it was scored at",
         MAP_HEIGHT_PX,
+        thinned=True,
     )
 
 
 def ate_drawn(arrays: Mapping[str, np.ndarray], *, against: str = "") -> Drawn:
     """ATE's d_j (m) and, where the poseGT has orientation, its orientation error (rad) over
-    time (s after the first scored instant)."""
+    time (s after the first scored instant), each thinned to its own pixel columns' extremes
+    and broken at the poseGT's gaps."""
     t = arrays["t"]
-    keep = every(len(t))
-    columns = [arrays["errors"][keep]]
+    breaks = gap_breaks(t)
+    fig = go.Figure()
+    x, y = with_breaks(column_extremes(t, arrays["errors"]), breaks, t - t[0], arrays["errors"])
+    fig.add_trace(go.Scatter(x=screen(x), y=screen(y), mode="lines", name="d_j (m)"))
     rotation = arrays.get("rotation_errors")
     if rotation is not None:
-        columns.append(rotation[keep])
-    broken = break_gaps(t[keep] - t[0], *columns)
-    fig = go.Figure()
-    fig.add_trace(go.Scatter(x=broken[0], y=broken[1], mode="lines", name="d_j (m)"))
-    if rotation is not None:
+        x, y = with_breaks(column_extremes(t, rotation), breaks, t - t[0], rotation)
         fig.add_trace(
             go.Scatter(
-                x=broken[0],
-                y=broken[2],
+                x=screen(x),
+                y=screen(y),
                 mode="lines",
                 yaxis="y2",
                 name="orientation error (rad)",
@@ -176,35 +188,30 @@ def ate_drawn(arrays: Mapping[str, np.ndarray], *, against: str = "") -> Drawn:
         yaxis2=right_axis("orientation error (rad)"),
     )
     title = f"ATE error over time, against {against}" if against else "ATE error over time"
-    return Drawn(title, fig, "ate-errors")
+    return Drawn(title, fig, "ate-errors", thinned=True)
 
 
 def rpe_drawn(arrays: Mapping[str, np.ndarray]) -> Drawn:
-    """RPE's translational (m) and rotational (rad) error of each relation, at its t1."""
+    """RPE's translational (m) and rotational (rad) error of each relation, at its t1, as
+    markers thinned to each pixel column's extremes."""
     t1 = arrays["t1"]
-    keep = every(len(t1))
     start = float(np.min(t1)) if len(t1) else 0.0
-    x = t1[keep] - start
     fig = go.Figure()
-    fig.add_trace(
-        go.Scatter(
-            x=x,
-            y=arrays["translation_errors"][keep],
-            mode="markers",
-            name="translational ||e.xy|| (m)",
-            marker={"size": 4},
+    for column, name, axis, marker in (
+        ("translation_errors", "translational ||e.xy|| (m)", "y", {"size": 4}),
+        ("rotation_errors", "rotational |e.theta| (rad)", "y2", {"size": 4, "symbol": "x"}),
+    ):
+        keep = column_extremes(t1, arrays[column])
+        fig.add_trace(
+            go.Scatter(
+                x=screen(t1[keep] - start),
+                y=screen(arrays[column][keep]),
+                mode="markers",
+                yaxis=axis,
+                name=name,
+                marker=marker,
+            )
         )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=x,
-            y=arrays["rotation_errors"][keep],
-            mode="markers",
-            yaxis="y2",
-            name="rotational |e.theta| (rad)",
-            marker={"size": 4, "symbol": "x"},
-        )
-    )
     style_figure(
         fig,
         xaxis_title=f"t1 of the relation (s after {start:.6f})",
@@ -212,7 +219,7 @@ def rpe_drawn(arrays: Mapping[str, np.ndarray]) -> Drawn:
         yaxis_rangemode="tozero",
         yaxis2=right_axis("rotational error (rad)"),
     )
-    return Drawn("RPE errors per relation", fig, "rpe-errors")
+    return Drawn("RPE errors per relation", fig, "rpe-errors", thinned=True)
 
 
 def me_drawn(arrays: Mapping[str, np.ndarray]) -> Drawn:
@@ -325,21 +332,22 @@ def sle_drawn(arrays: Mapping[str, np.ndarray]) -> Drawn:
 
 
 def rec_drawn(arrays: Mapping[str, np.ndarray]) -> Drawn:
-    """REC's running time (s) against dataset time (s), its fitted a·t^b and real time."""
+    """REC's running time (s) against dataset time (s), its fitted a·t^b and real time, each
+    thinned to its pixel columns' extremes."""
     t = arrays["t"]
-    keep = every(len(t))
     fig = go.Figure()
-    fig.add_trace(
-        go.Scatter(x=t[keep], y=arrays["running_time"][keep], mode="lines", name="running time")
-    )
+    lines = [("running_time", "running time", {})]
     if "fitted" in arrays:
+        lines.append(("fitted", "fitted a·t^b", {"dash": "dash"}))
+    for column, name, line in lines:
+        keep = column_extremes(t, arrays[column])
         fig.add_trace(
             go.Scatter(
-                x=t[keep],
-                y=arrays["fitted"][keep],
+                x=screen(t[keep]),
+                y=screen(arrays[column][keep]),
                 mode="lines",
-                name="fitted a·t^b",
-                line={"dash": "dash"},
+                name=name,
+                line=line,
             )
         )
     end = float(t[-1]) if len(t) else 1.0
@@ -355,7 +363,7 @@ def rec_drawn(arrays: Mapping[str, np.ndarray]) -> Drawn:
     style_figure(
         fig, xaxis_title="dataset time (s from the dataset's start)", yaxis_title="running time (s)"
     )
-    return Drawn("REC: running time against dataset time", fig, "rec-curve")
+    return Drawn("REC: running time against dataset time", fig, "rec-curve", thinned=True)
 
 
 # --------------------------------------------------------------------------------------------
