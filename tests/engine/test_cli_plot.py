@@ -17,7 +17,7 @@ import pytest
 from scoring.engine import readers
 from scoring.engine.ate import ate
 from scoring.engine.cli import main
-from scoring.engine.figures import MAX_POINTS
+from scoring.engine.thinning import column_extremes
 
 BICOCCA = "Bicocca_2009-02-25b"
 
@@ -54,11 +54,14 @@ def test_ate_plot_is_one_page_with_plotly_inlined_and_the_bs_page_charts(bicocca
     assert list(figures) == ["chart-1-trajectory", "chart-2-ate-errors"]
     trajectory = figures["chart-1-trajectory"]["data"]
     assert [trace["name"] for trace in trajectory] == [gt.name, "estimate after RT"]
-    # The errors drawn are the engine's (thinned to at most MAX_POINTS, the page's stride).
+    # The errors drawn are the engine's, thinned as the BS page thins them (each pixel
+    # column's extremes), in float32.
     expected = ate(readers.read_estimate(est), readers.read_ground_truth(gt))
     drawn = _values(figures["chart-2-ate-errors"]["data"][0]["y"])
-    stride = -(-len(expected.errors) // MAX_POINTS)
-    np.testing.assert_allclose(drawn[~np.isnan(drawn)], expected.errors[::stride], atol=1e-12)
+    kept = column_extremes(expected.t, expected.errors)
+    np.testing.assert_allclose(
+        drawn[~np.isnan(drawn)], expected.errors[kept].astype(np.float32), rtol=0, atol=0
+    )
     assert f"{printed['translation']['mean']}" in page  # the printed figures, under the charts
 
 
