@@ -12,6 +12,7 @@ once another worker has claimed the row they match nothing, and it stops (`Taken
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
@@ -67,6 +68,7 @@ class Hold:
     lease: Lease
     row: models.Model
     attempt: int
+    renewed: list[float] = field(default_factory=lambda: [time.monotonic()], compare=False)
 
     def renew(self, step: str = "") -> None:
         """Extend the lease (and show `step`); raise TakenOver when another worker holds it."""
@@ -77,6 +79,24 @@ class Hold:
             changes[self.lease.step_field] = step
         if not self.lease.held(pk=self.row.pk, attempt=self.attempt).update(**changes):
             raise TakenOver()
+        self.renewed[0] = time.monotonic()
+
+    def renew_when_due(self, step: str = "") -> None:
+        """`renew` once a third of the lease has passed since the claim or the last renewal:
+        for work of many short steps (re-scoring a BS whose measures are mostly stored), whose
+        every step would otherwise cost a write. A takeover is then found at the end
+        (`end_if_held`), and what was stored meanwhile is idempotent."""
+        if time.monotonic() - self.renewed[0] >= settings.SCORING_LEASE_S / 3:
+            self.renew(step)
+
+    def end_if_held(self, status: str, **fields: object) -> bool:
+        """End the row in `status` with `fields` if this attempt still holds it; False (and
+        nothing written) when another worker took over. One fenced UPDATE, whose row lock
+        lasts until the caller's transaction commits: `finish` without a read."""
+        changes: dict[str, object] = {"status": status, "lease_until": None, **fields}
+        changes.update(self.lease.cleared)
+        changes.update({name: timezone.now() for name in self.lease.stamped})
+        return bool(self.lease.held(pk=self.row.pk, attempt=self.attempt).update(**changes))
 
     def release(self) -> None:
         """An unexpected error: give the row back to the queue for another attempt."""

@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from functools import cached_property
 
+from django.db.models import Q
+
 from catalog.models import POSE_SOURCE_PRIORITY, Dataset
-from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
+from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
-from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
+from groundtruth.selectors import dataset_time_span
 from portal.stored import stored_bytes
+from scoring import truth_cache
 from scoring.engine import readers
 from scoring.engine.data import Associations, Landmarks, RecLog, Relations, Trajectory
-from submissions.models import Item, LocalizationRun, Submission
+from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
 from submissions.validation import read_rec
 
 
@@ -20,32 +23,28 @@ class GroundTruth:
     """The current ground-truth versions a BS is scored against, read only when needed.
 
     A re-scoring after a corner amendment finds its ATE already stored: parsing the poseGT
-    for nothing would cost more than the ME it recomputes.
+    for nothing would cost more than the ME it recomputes. Parsed versions come from the
+    worker's bounded cache (`scoring.truth_cache`): versions are immutable.
     """
 
     def __init__(self, dataset: Dataset):
-        series = {(s.kind, s.source): s for s in dataset.gt_series.all()}
+        current = _current_versions(dataset)
         self.pose_versions: dict[str, GroundTruthVersion] = {}
         for source in dataset.pose_sources:
-            version = _current(series.get((GroundTruthKind.POSE, source)))
+            version = current.get((GroundTruthKind.POSE, source))
             if version is not None:
                 self.pose_versions[source] = version
         self.headline_source: str | None = next(
             (s.value for s in POSE_SOURCE_PRIORITY if s.value in self.pose_versions), None
         )
-        self.relations_version = _current(series.get((GroundTruthKind.RELATIONS, "")))
-        self.corners_version = _current(
-            dataset.location.gt_series.filter(kind=GroundTruthKind.CORNERS).first()
-        )
-        self.kidnaps_version = _current(series.get((GroundTruthKind.KIDNAPS, "")))
-        self._parsed: dict[int, object] = {}
+        self.relations_version = current.get((GroundTruthKind.RELATIONS, ""))
+        self.corners_version = current.get((GroundTruthKind.CORNERS, ""))
+        self.kidnaps_version = current.get((GroundTruthKind.KIDNAPS, ""))
 
     def _parse(self, version: GroundTruthVersion, kind: type) -> object:
-        if version.pk not in self._parsed:
-            parsed = version_parse(version)
-            assert isinstance(parsed, kind)
-            self._parsed[version.pk] = parsed
-        return self._parsed[version.pk]
+        parsed = truth_cache.parsed_version(version)
+        assert isinstance(parsed, kind)
+        return parsed
 
     def pose(self, source: str) -> Trajectory:
         return self._parse(self.pose_versions[source], Trajectory)
@@ -62,20 +61,51 @@ class GroundTruth:
         return len(self._parse(self.kidnaps_version, KidnapSet))
 
 
-def _current(series: GroundTruthSeries | None) -> GroundTruthVersion | None:
-    return series_current_version(series) if series is not None else None
+def _current_versions(dataset: Dataset) -> dict[tuple[str, str], GroundTruthVersion]:
+    """The newest version of each series of the dataset, and of its location's corner list,
+    by (kind, source; "" for corners): one query (a series holds a handful of versions)."""
+    versions = (
+        GroundTruthVersion.objects.filter(
+            Q(series__dataset=dataset)
+            | Q(series__location_id=dataset.location_id, series__kind=GroundTruthKind.CORNERS)
+        )
+        .select_related("series__dataset", "series__location")
+        .order_by("series_id", "-number")
+    )
+    current: dict[tuple[str, str], GroundTruthVersion] = {}
+    corners = [v for v in versions if v.series.kind == GroundTruthKind.CORNERS]
+    for version in versions:
+        key = (version.series.kind, version.series.source)
+        if version.series.kind == GroundTruthKind.CORNERS:
+            key = (GroundTruthKind.CORNERS, "")
+            # A location has one corner list; the first series stands, as `.first()` did.
+            if version.series_id != corners[0].series_id:
+                continue
+        current.setdefault(key, version)
+    return current
 
 
 def current_ground_truth(dataset: Dataset) -> GroundTruth:
-    return GroundTruth(dataset)
+    """The dataset's current ground truth; inside `truth_cache.shared_truth()` the one object
+    per dataset that the worker keeps until a GT version is added."""
+    return truth_cache.dataset_truth(dataset, GroundTruth)
 
 
 class Material:
     """A BS's own files, each read by the engine on first use."""
 
-    def __init__(self, submission: Submission):
-        self._files = {f.item: f for f in submission.files.all()}
+    def __init__(
+        self,
+        submission: Submission,
+        *,
+        files: Iterable[SubmissionFile] | None = None,
+        runs: list[LocalizationRun] | None = None,
+    ):
+        """`files` and `runs`, when the caller read them for many BSs at once."""
+        self._files = {f.item: f for f in (submission.files.all() if files is None else files)}
         self._submission = submission
+        if runs is not None:
+            self.run_records = runs
 
     def has(self, item: str) -> bool:
         return item in self._files
@@ -110,5 +140,10 @@ class Material:
         return readers.read_estimate(stored_bytes(run.file), name=run.original_name)
 
 
-def submission_material(submission: Submission) -> Material:
-    return Material(submission)
+def submission_material(
+    submission: Submission,
+    *,
+    files: Iterable[SubmissionFile] | None = None,
+    runs: list[LocalizationRun] | None = None,
+) -> Material:
+    return Material(submission, files=files, runs=runs)

@@ -10,6 +10,7 @@ from collections.abc import Callable
 from scoring import measures
 from scoring.material import GroundTruth, Material
 from scoring.measures.run import MeasureRun, Outcome
+from scoring.models import Score
 from submissions.models import Submission
 
 __all__ = ["Outcome", "score_measures"]
@@ -22,15 +23,19 @@ def score_measures(
     truth: GroundTruth,
     outcome: Outcome,
     step: Callable[[str], None],
+    known: dict[tuple[str, str, str], Score] | None = None,
 ) -> None:
     """Compute and store every registered measure the BS has material for, against `truth`,
     in the registry's order (ATE first: RPE and SLE use its headline RT).
 
     `step(measure)` is called before each measure: it shows progress and renews the caller's
     lease, and raises TakenOver when another worker has taken the work over. Files are parsed
-    only for the measures that are computed.
+    only for the measures that are computed. `known`: the BS's scores with this engine by
+    (measure, poseGT source, GT key), read beforehand (`MeasureRun.known`).
     """
-    run = MeasureRun(submission=submission, material=material, truth=truth, outcome=outcome)
+    run = MeasureRun(
+        submission=submission, material=material, truth=truth, outcome=outcome, known=known
+    )
     for spec in measures.registered():
         step(spec.key)
         spec.score(run)

@@ -10,8 +10,11 @@ in a row, never score a BS twice against the same versions. Old scores stay as h
 from __future__ import annotations
 
 import logging
+import math
+from collections import defaultdict
+from collections.abc import Iterable
+from dataclasses import dataclass
 from datetime import timedelta
-from functools import partial
 
 from django.conf import settings
 from django.core.mail import send_mail
@@ -19,17 +22,34 @@ from django.db import transaction
 from django.db.models import Q, QuerySet
 from django.utils import timezone
 
+from catalog.models import SensorStream
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
-from scoring import measures
+from scoring import measures, truth_cache
 from scoring.admissibility import mandatory_measures_of
-from scoring.lease import Lease, TakenOver, lease_claim, lease_end, lease_sweep
+from scoring.engine import ENGINE_VERSION
+from scoring.lease import Hold, Lease, TakenOver, lease_claim, lease_end, lease_sweep
 from scoring.material import current_ground_truth, submission_material
 from scoring.measuring import Outcome, score_measures
-from scoring.models import Rescoring, RescoringEntry, RescoringStatus, TableEntry
-from scoring.table import table_entry_figure, table_entry_mark_rescoring, table_entry_refresh
-from submissions.models import Item, RTSource, Status, Submission
+from scoring.models import Rescoring, RescoringEntry, RescoringStatus, Score, TableEntry
+from scoring.table import (
+    table_entry_figure,
+    table_entry_mark_rescoring,
+    table_entry_refresh,
+    table_entry_values,
+    table_entry_write,
+)
+from submissions.models import (
+    Item,
+    LocalizationRun,
+    RTSource,
+    Status,
+    Submission,
+    SubmissionFile,
+)
 
 logger = logging.getLogger(__name__)
+
+BATCH = 25  # entries per task: a batch of slow BSs must end well inside the task time limit
 
 RESCORING = Lease(
     model=RescoringEntry, waiting=RescoringStatus.PENDING, running=RescoringStatus.RUNNING
@@ -68,7 +88,7 @@ def _rank(entry: TableEntry | None) -> int | None:
         return None
     better = TableEntry.objects.filter(
         published=True, bp=entry.bp_id, dataset=entry.dataset_id, ate_mean__lt=entry.ate_mean
-    )
+    ).exclude(pk=entry.submission_id)  # its own row may still hold its figures of before
     return better.count() + 1
 
 
@@ -111,48 +131,145 @@ def rescoring_start(*, version: GroundTruthVersion, started_by: str = "") -> Res
 
 
 def _enqueue(entry_ids: list[int]) -> None:
-    from scoring.tasks import rescore_entry
+    """Send the entries in batches (`rescore_entries`): at most `BATCH`, and at least 8 tasks
+    for the workers to share when there are as many entries."""
+    from scoring.tasks import rescore_entries
 
-    for entry_id in entry_ids:
-        rescore_entry.delay(entry_id)
+    size = min(BATCH, max(1, math.ceil(len(entry_ids) / 8)))
+    for start in range(0, len(entry_ids), size):
+        rescore_entries.delay(entry_ids[start : start + size])
 
 
 def _out_of_attempts(entry: RescoringEntry) -> None:
     _finish(entry, failed=True, message=f"re-scoring stopped after {entry.attempts} attempts")
 
 
+@dataclass(frozen=True)
+class _Batch:
+    """What the BSs of a batch are scored with, read for all of them at once, by BS id: their
+    files, SLE runs and sensor streams, and their scores with this engine by identity."""
+
+    files: dict[int, list[SubmissionFile]]
+    runs: dict[int, list[LocalizationRun]]
+    streams: dict[int, list[SensorStream]]
+    known: dict[int, dict[tuple[str, str, str], Score]]
+
+
+def _grouped(rows: Iterable[object], key: str) -> dict[int, list]:
+    grouped: dict[int, list] = defaultdict(list)
+    for row in rows:
+        grouped[getattr(row, key)].append(row)
+    return grouped
+
+
+def _batch_read(entry_ids: list[int]) -> _Batch:
+    ids = list(RescoringEntry.objects.filter(pk__in=entry_ids).values_list("submission", flat=True))
+    links = Submission.sensor_streams.through.objects.filter(submission_id__in=ids)
+    known: dict[int, dict[tuple[str, str, str], Score]] = defaultdict(dict)
+    for score in Score.objects.filter(submission_id__in=ids, engine_version=ENGINE_VERSION):
+        known[score.submission_id][(score.measure, score.gt_source, score.gt_key)] = score
+    return _Batch(
+        files=_grouped(SubmissionFile.objects.filter(submission_id__in=ids), "submission_id"),
+        runs=_grouped(
+            LocalizationRun.objects.filter(submission_id__in=ids).select_related(
+                "dataset__location"
+            ),
+            "submission_id",
+        ),
+        streams={
+            pk: [link.sensorstream for link in group]
+            for pk, group in _grouped(links.select_related("sensorstream"), "submission_id").items()
+        },
+        known=known,
+    )
+
+
+def rescoring_run_entries(*, entry_ids: list[int]) -> list[RescoringEntry]:
+    """Re-score a batch of affected BSs against the current ground truth (the task's body):
+    each entry is claimed, scored and ended under its own lease, in its own transactions,
+    as one entry alone would be; what is the same for all of them is read once (the BSs'
+    files and stored scores) or kept by the worker (the current GT versions, parsed:
+    `scoring.truth_cache`). Returns the entries this call ended."""
+    ended: list[RescoringEntry] = []
+    with truth_cache.shared_truth():
+        batch = _batch_read(entry_ids)
+        for entry_id in entry_ids:
+            entry = _run_entry(entry_id, batch)
+            if entry is not None:
+                ended.append(entry)
+    return ended
+
+
 def rescoring_run_entry(*, entry_id: int) -> RescoringEntry | None:
-    """Re-score one affected BS against the current ground truth (the task's body)."""
+    """Re-score one affected BS (a batch of one)."""
+    ended = rescoring_run_entries(entry_ids=[entry_id])
+    return ended[0] if ended else None
+
+
+_CLAIMED_WITH = (
+    "submission__owner",
+    "submission__bp_instance__bp",
+    "submission__bp_instance__dataset__location",
+    "rescoring__version__series__location",
+    "rescoring__version__series__dataset",
+)
+
+
+def _run_entry(entry_id: int, batch: _Batch) -> RescoringEntry | None:
     hold = lease_claim(
-        lease=RESCORING,
-        pk=entry_id,
-        exhausted=_out_of_attempts,
-        related=("submission", "rescoring__version"),
+        lease=RESCORING, pk=entry_id, exhausted=_out_of_attempts, related=_CLAIMED_WITH
     )
     if hold is None:
         return None
     submission = hold.row.submission
     outcome = Outcome()
+    known = batch.known[submission.pk]
     try:
-        material = submission_material(submission)
+        material = submission_material(
+            submission, files=batch.files.get(submission.pk, []), runs=batch.runs[submission.pk]
+        )
         truth = current_ground_truth(submission.bp_instance.dataset)
         score_measures(
-            submission=submission, material=material, truth=truth, outcome=outcome, step=hold.renew
+            submission=submission,
+            material=material,
+            truth=truth,
+            outcome=outcome,
+            step=hold.renew_when_due,
+            known=known,
         )
     except TakenOver:
         return None
     except Exception:
         hold.release()
         raise
-    return hold.finish(partial(_end, submission=submission, outcome=outcome))
+    for score in outcome.stored:  # the same BS may come twice in a swept batch
+        known[(score.measure, score.gt_source, score.gt_key)] = score
+    streams = batch.streams.get(submission.pk, [])
+    return _end(hold, submission=submission, outcome=outcome, streams=streams)
 
 
-def _end(locked: RescoringEntry, *, submission: Submission, outcome: Outcome) -> RescoringEntry:
+def _end(
+    hold: Hold, *, submission: Submission, outcome: Outcome, streams: list[SensorStream]
+) -> RescoringEntry | None:
+    """End the entry and write the BS's row in one transaction, if this attempt still holds
+    the entry (None, nothing written, when another worker took over)."""
     mandatory = mandatory_measures_of(submission.bp_instance)
-    problems = {m: e for m, e in outcome.errors.items() if m in mandatory}
-    table_entry_refresh(submission=submission)
-    _finish(locked, failed=bool(problems), message=outcome.message())
-    return locked
+    failed = any(m in mandatory for m in outcome.errors)
+    entry = hold.row
+    with transaction.atomic():
+        scored = submission.status == Status.SCORED
+        values = table_entry_values(submission, streams=streams) if scored else None
+        entry.after = _snapshot(TableEntry(submission=submission, **values) if scored else None)
+        entry.message, entry.finished_at = outcome.message(), timezone.now()
+        entry.status = RescoringStatus.FAILED if failed else RescoringStatus.DONE
+        if not hold.end_if_held(
+            entry.status, after=entry.after, message=entry.message, finished_at=entry.finished_at
+        ):
+            return None
+        if not scored or not table_entry_write(submission=submission, values=values):
+            table_entry_refresh(submission=submission)  # no row to update: made afresh
+        _notify(entry)
+    return entry
 
 
 def _finish(entry: RescoringEntry, *, failed: bool, message: str) -> None:

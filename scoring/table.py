@@ -9,15 +9,14 @@ real-time factor and shape, and those of any measure registered after them.
 from __future__ import annotations
 
 from django.db import transaction
-from django.db.models import Count, Max
+from django.db.models import Count, Exists, Max, OuterRef, Subquery
 from django.utils import timezone
 
-from catalog.models import Measure, PoseSource
-from scoring import measures
+from catalog.models import Measure, PoseSource, SensorStream
+from scoring import measures, truth_cache
 from scoring.admissibility import mandatory_measures_of
 from scoring.measures.base import stats_vector
-from scoring.models import Score, TableEntry
-from scoring.selectors import headline_scores
+from scoring.models import RescoringEntry, RescoringStatus, Score, TableEntry
 from submissions.models import Status, Submission
 
 _MODEL_FIELDS = frozenset(field.name for field in TableEntry._meta.get_fields())
@@ -36,17 +35,49 @@ def table_entry_figure(entry: TableEntry, name: str) -> object:
     return (entry.figures or {}).get(name)
 
 
-def _current_ate_by_source(submission: Submission) -> dict[str, Score]:
-    """The newest ATE score against each poseGT source (the headline source among them)."""
-    scores: dict[str, Score] = {}
-    queryset = (
-        Score.objects.filter(submission=submission, measure=Measure.ATE)
-        .prefetch_related("gt_versions__series__dataset", "gt_versions__series__location")
-        .order_by("gt_source", "-created_at", "-pk")
+_SCORE_FIELDS = ("pk", "measure", "gt_source", "headline", "created_at", "summary", "error")
+
+
+def _scores_of(submission: Submission) -> tuple[list[Score], dict[int, list[object]]]:
+    """Every score of the BS, and the GT versions of each by score id: one query (the versions,
+    immutable, come from the worker's cache by id)."""
+    rows = list(
+        Score.objects.filter(submission=submission)
+        .order_by("pk")
+        .values_list(*_SCORE_FIELDS, "gt_versions")
     )
-    for score in queryset:
-        scores.setdefault(score.gt_source, score)
-    return scores
+    versions = truth_cache.versions_by_pk({row[7] for row in rows if row[7] is not None})
+    scores: dict[int, Score] = {}
+    versions_of: dict[int, list[object]] = {}
+    for pk, measure, source, headline, created, summary, error, version_id in rows:
+        if pk not in scores:
+            scores[pk] = Score(
+                pk=pk,
+                submission=submission,
+                measure=measure,
+                gt_source=source,
+                headline=headline,
+                created_at=created,
+                summary=summary,
+                error=error,
+            )
+            versions_of[pk] = []
+        if version_id is not None:
+            versions_of[pk].append(versions[version_id])
+    return list(scores.values()), versions_of
+
+
+def _current(scores: list[Score]) -> tuple[dict[str, Score], dict[str, Score]]:
+    """The newest headline score of each measure (`scoring.selectors.headline_scores`' rule:
+    the last stored on a tie of `created_at`), and the newest ATE score of each source."""
+    headline: dict[str, Score] = {}
+    ate_by_source: dict[str, Score] = {}
+    for score in sorted(scores, key=lambda s: (s.created_at, s.pk), reverse=True):
+        if score.headline:
+            headline.setdefault(score.measure, score)
+        if score.measure == Measure.ATE:
+            ate_by_source.setdefault(score.gt_source, score)
+    return headline, ate_by_source
 
 
 def ate_source_figures(scores: dict[str, Score]) -> dict[str, object]:
@@ -79,8 +110,6 @@ def figures_of(scores: dict[str, Score], *, mandatory: tuple[str, ...]) -> dict[
         admissible = admissible and (ok or spec.key not in mandatory)
     figures["vectors"] = vectors
     figures["admissible"] = admissible
-    labels = sorted({str(v) for score in scores.values() for v in score.gt_versions.all()})
-    figures["gt_versions"] = labels
     return figures
 
 
@@ -95,37 +124,61 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
     if submission.status != Status.SCORED:
         TableEntry.objects.filter(submission=submission).delete()
         return None
+    entry, _ = TableEntry.objects.update_or_create(
+        submission=submission, defaults=table_entry_values(submission)
+    )
+    return entry
+
+
+def table_entry_values(
+    submission: Submission, *, streams: list[SensorStream] | None = None
+) -> dict[str, object]:
+    """The row of a scored BS (`bp_instance`, its dataset and location read with it; its
+    sensor `streams` when the caller read them): every field but the re-scoring flag. One
+    query."""
+    if streams is None:
+        streams = list(submission.sensor_streams.all())
     dataset = submission.bp_instance.dataset
-    headline = headline_scores(submission, with_versions=True)
+    scores, versions_of = _scores_of(submission)
+    headline, ate_by_source = _current(scores)
     values = figures_of(headline, mandatory=mandatory_measures_of(submission.bp_instance))
-    ate_by_source = _current_ate_by_source(submission)
     by_source = ate_source_figures(ate_by_source)
     values["vectors"] = {**values["vectors"], **by_source.pop("vectors")}
     values.update(by_source)
     # The row shows the ATE against every source: it names every source's GT version too.
-    values["gt_versions"] = sorted(
-        {*values["gt_versions"]}
-        | {str(v) for score in ate_by_source.values() if score.ok for v in score.gt_versions.all()}
-    )
+    named = [*headline.values(), *(score for score in ate_by_source.values() if score.ok)]
+    values["gt_versions"] = sorted({str(v) for score in named for v in versions_of[score.pk]})
     values["ate_source"] = headline[Measure.ATE].gt_source if Measure.ATE in headline else ""
-    values = _with_figures_field(values)
-    entry, _ = TableEntry.objects.update_or_create(
-        submission=submission,
-        defaults={
-            "owner_id_copy": submission.owner_id,
-            "published": submission.published,
-            "bp": submission.bp_instance.bp,
-            "dataset": dataset,
-            "location": dataset.location,
-            "environment": dataset.environment,
-            "sensors": "+".join(sorted(s.key for s in submission.sensor_streams.all())),
-            "title": submission.title,
-            "authors": ", ".join(submission.authors),
-            "submitted_at": submission.submitted_at,
-            **values,
-        },
+    return {
+        "owner_id_copy": submission.owner_id,
+        "published": submission.published,
+        "bp": submission.bp_instance.bp,
+        "dataset": dataset,
+        "location": dataset.location,
+        "environment": dataset.environment,
+        "sensors": "+".join(sorted(s.key for s in streams)),
+        "title": submission.title,
+        "authors": ", ".join(submission.authors),
+        "submitted_at": submission.submitted_at,
+        **_with_figures_field(values),
+    }
+
+
+def table_entry_write(*, submission: Submission, values: dict[str, object]) -> bool:
+    """Update the row of a scored BS with `values` in one query (its publication read from the
+    BS as it is then, not as it was read before: a BS hidden meanwhile stays hidden), its
+    re-scoring flag set while any re-scoring entry of it is still to run. False when the BS
+    has no row yet (then `table_entry_refresh` makes it)."""
+    still_rescoring = RescoringEntry.objects.filter(
+        submission_id=OuterRef("submission_id"),
+        status__in=[RescoringStatus.PENDING, RescoringStatus.RUNNING],
     )
-    return entry
+    published = Submission.objects.filter(pk=OuterRef("submission_id")).values("published")
+    changes = {**values, "published": Subquery(published), "rescoring": Exists(still_rescoring)}
+    changed = TableEntry.objects.filter(submission_id=submission.pk).update(
+        **changes, updated_at=timezone.now()
+    )
+    return bool(changed)
 
 
 def _with_figures_field(values: dict[str, object]) -> dict[str, object]:

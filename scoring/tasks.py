@@ -27,11 +27,23 @@ def score_submission(self, submission_id: int) -> None:
 
 
 @shared_task(bind=True, acks_late=True, reject_on_worker_lost=True, max_retries=None)
-def rescore_entry(self, entry_id: int) -> None:
-    from scoring.rescoring import rescoring_run_entry
+def rescore_entries(self, entry_ids: list[int]) -> None:
+    """A batch of re-scoring entries; a retry skips those already ended."""
+    from scoring.rescoring import rescoring_run_entries
 
     try:
-        rescoring_run_entry(entry_id=entry_id)
+        rescoring_run_entries(entry_ids=entry_ids)
+    except Exception as error:
+        raise self.retry(exc=error, countdown=_retry_delay(self.request.retries)) from None
+
+
+@shared_task(bind=True, acks_late=True, reject_on_worker_lost=True, max_retries=None)
+def rescore_entry(self, entry_id: int) -> None:
+    """One entry: what portals before batches sent, still in the queue after an upgrade."""
+    from scoring.rescoring import rescoring_run_entries
+
+    try:
+        rescoring_run_entries(entry_ids=[entry_id])
     except Exception as error:
         raise self.retry(exc=error, countdown=_retry_delay(self.request.retries)) from None
 

@@ -54,6 +54,9 @@ class MeasureRun:
     truth: GroundTruth
     outcome: Outcome
     headline_rt: RT | None = None
+    # The BS's scores with this engine by (measure, source, GT key), when the caller read
+    # them for many BSs at once (re-scoring); None: each is looked up when stored.
+    known: dict[tuple[str, str, str], Score] | None = None
     _corner_fit: tuple[Fit, list[str]] | None = None
     _rt_versions: list[GroundTruthVersion] | None = None
 
@@ -111,7 +114,10 @@ class MeasureRun:
             "gt_key": gt_key_of(versions),
             "engine_version": ENGINE_VERSION,
         }
-        existing = Score.objects.filter(**identity).first()
+        if self.known is None:
+            existing = Score.objects.filter(**identity).first()
+        else:
+            existing = self.known.get((measure, source, identity["gt_key"]))
         if existing is not None:
             # Scored before against the same GT with the same engine: a no-op.
             if existing.error and headline:
@@ -132,7 +138,11 @@ class MeasureRun:
                     score.arrays.save("arrays.npz", _arrays_file(arrays), save=False)
                     stored_name = score.arrays.name
                 score.save()
-                score.gt_versions.set(versions)
+                # A new score has no links yet: insert them, without `set`'s read of the old.
+                Score.gt_versions.through.objects.bulk_create(
+                    Score.gt_versions.through(score_id=score.pk, groundtruthversion_id=v.pk)
+                    for v in versions
+                )
         except IntegrityError:
             # Another worker stored the same score in the meantime: keep theirs.
             if stored_name:
