@@ -4,7 +4,7 @@ Run alone (`python benchmarks/rescore.py`) or from `benchmarks/portal.py`. It cr
 PostgreSQL database and Redis database, builds 1,000 scored BSs by copying one demo BS (same
 files, same scores: what matters is the re-scoring work), amends the office corner list, and
 times real `celery worker` processes until every entry is done. Prints figures, asserts
-nothing. Target: at least 20 BSs a second with 2 workers.
+nothing. Target (issue #15): at least 40 BSs a second with 2 workers, at most 10 queries per BS.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ ADMIN_URL = os.environ.get(
     "BENCH_ADMIN_DATABASE_URL", "postgres://postgres@127.0.0.1:5432/postgres"
 )
 BSS = int(os.environ.get("BENCH_RESCORE_BSS", "1000"))
+OFFICE_LASER = "Demo laser SLAM on DemoOffice_2026-01-05a"
 
 
 def _recreate_database() -> None:
@@ -59,80 +60,12 @@ def _setup(media: Path) -> None:
 
 def _clone_bss(count: int) -> list[int]:
     """`count` copies of the demo laser-SLAM BS of the office: rows only, sharing its files."""
-    from django.db import transaction
-
     from portal.demo import demo_benchmark_seed, demo_solutions_seed
-    from scoring.models import Score, TableEntry
-    from submissions.models import Submission, SubmissionFile
+    from portal.demo.copies import demo_solution_copies
 
     demo_benchmark_seed()
     demo_solutions_seed()
-    template = Submission.objects.get(title__startswith="Demo laser SLAM on DemoOffice_2026-01-05a")
-    files = list(template.files.all())
-    scores = list(template.scores.prefetch_related("gt_versions"))
-    streams = list(template.sensor_streams.all())
-    with transaction.atomic():
-        clones = []
-        for number in range(count):
-            clone = Submission.objects.get(pk=template.pk)
-            clone.pk = None
-            clone.title = f"{template.title} #{number}"
-            clones.append(clone)
-        Submission.objects.bulk_create(clones, batch_size=500)
-        ids = [c.pk for c in clones]
-        through = Submission.sensor_streams.through
-        through.objects.bulk_create(
-            [through(submission_id=pk, sensorstream_id=s.pk) for pk in ids for s in streams]
-        )
-        SubmissionFile.objects.bulk_create(
-            [
-                SubmissionFile(
-                    submission_id=pk,
-                    item=f.item,
-                    file=f.file.name,
-                    original_name=f.original_name,
-                    content_type=f.content_type,
-                    sha256=f.sha256,
-                    size=f.size,
-                )
-                for pk in ids
-                for f in files
-            ],
-            batch_size=2000,
-        )
-        new_scores = [
-            Score(
-                submission_id=pk,
-                measure=s.measure,
-                gt_source=s.gt_source,
-                gt_key=s.gt_key,
-                engine_version=s.engine_version,
-                headline=s.headline,
-                summary=s.summary,
-                error=s.error,
-                arrays=s.arrays.name,
-            )
-            for pk in ids
-            for s in scores
-        ]
-        Score.objects.bulk_create(new_scores, batch_size=2000)
-        links = Score.gt_versions.through
-        versions = {s.measure + s.gt_source: [v.pk for v in s.gt_versions.all()] for s in scores}
-        links.objects.bulk_create(
-            [
-                links(score_id=n.pk, groundtruthversion_id=v)
-                for n in new_scores
-                for v in versions[n.measure + n.gt_source]
-            ],
-            batch_size=5000,
-        )
-        entries = []
-        for pk, clone in zip(ids, clones, strict=True):
-            row = TableEntry.objects.get(pk=template.pk)
-            row.submission_id, row.title = pk, clone.title
-            entries.append(row)
-        TableEntry.objects.bulk_create(entries, batch_size=1000)
-    return ids
+    return demo_solution_copies(title=OFFICE_LASER, count=count)
 
 
 def _amend(delta: float) -> object:
@@ -239,12 +172,32 @@ def run() -> None:
             print(
                 f"{workers_count} worker(s): re-scored {progress['total']:,} BSs "
                 f"({progress['failed']} failed) in {elapsed:.1f} s = {rate:.1f} BSs/s"
-                + ("   (target: at least 20 BSs/s with 2 workers)" if workers_count == 2 else "")
+                + ("   (target: at least 40 BSs/s with 2 workers)" if workers_count == 2 else "")
             )
+        redis.Redis.from_url(BROKER).flushdb()
+        _print_queries_per_bs(_amend(1.0), redis.Redis.from_url(BROKER))
     from django.db import connections
 
     connections.close_all()
     _recreate_database_drop()
+
+
+def _print_queries_per_bs(rescoring, broker) -> None:
+    """The queries of one batch of re-scoring, run in this process (no worker running)."""
+    from django.db import connection
+    from django.test.utils import CaptureQueriesContext
+
+    from scoring.rescoring import BATCH, rescoring_run_entries
+
+    broker.flushdb()  # the amendment's tasks: this process runs one batch itself
+    ids = list(rescoring.entries.order_by("pk").values_list("pk", flat=True)[: BATCH + 1])
+    rescoring_run_entries(entry_ids=ids[:1])  # the worker's caches, as after its first batch
+    with CaptureQueriesContext(connection) as queries:
+        rescoring_run_entries(entry_ids=ids[1:])
+    print(
+        f"queries: {len(queries) / (len(ids) - 1):.1f} per re-scored BS in a batch of "
+        f"{len(ids) - 1} (target: at most 10)"
+    )
 
 
 def _recreate_database_drop() -> None:

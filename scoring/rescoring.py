@@ -163,7 +163,8 @@ def _grouped(rows: Iterable[object], key: str) -> dict[int, list]:
 
 
 def _batch_read(entry_ids: list[int]) -> _Batch:
-    ids = list(RescoringEntry.objects.filter(pk__in=entry_ids).values_list("submission", flat=True))
+    # A subquery in each read, not a query of its own.
+    ids = RescoringEntry.objects.filter(pk__in=entry_ids).values("submission")
     links = Submission.sensor_streams.through.objects.filter(submission_id__in=ids)
     known: dict[int, dict[tuple[str, str, str], Score]] = defaultdict(dict)
     for score in Score.objects.filter(submission_id__in=ids, engine_version=ENGINE_VERSION):

@@ -29,8 +29,9 @@ from groundtruth.selectors import version_parse
 
 T = TypeVar("T")
 
-# Bicocca 25b's GT-extended poseGT (the largest RAWSEEDS series, 120,000 poses) parses to
-# about 4 MB: 256 MiB holds every version a location's amendment needs many times over.
+# Measured (`size_of`): Bicocca 25b's GROUNDTRUTH poseGT (5,829 poses) parses to 0.28 MB, its
+# GT-extended 0.21 MB, its relations 0.38 MB: 48 bytes a pose, so a one-hour poseGT at 50 Hz
+# is about 8.6 MB. 256 MiB holds some thirty of those, more than one amendment touches.
 PARSED_BYTES = 256 * 2**20
 # Datasets whose current versions a worker keeps (RAWSEEDS has 11).
 DATASETS = 64
