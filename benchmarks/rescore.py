@@ -192,6 +192,7 @@ def _print_queries_per_bs(rescoring, broker) -> None:
     broker.flushdb()  # the amendment's tasks: this process runs one batch itself
     ids = list(rescoring.entries.order_by("pk").values_list("pk", flat=True)[: BATCH + 1])
     rescoring_run_entries(entry_ids=ids[:1])  # the worker's caches, as after its first batch
+    connection.queries_log.clear()  # full from the set-up: the capture would count nothing
     with CaptureQueriesContext(connection) as queries:
         rescoring_run_entries(entry_ids=ids[1:])
     print(
