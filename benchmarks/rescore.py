@@ -195,9 +195,11 @@ def _print_queries_per_bs(rescoring, broker) -> None:
     connection.queries_log.clear()  # full from the set-up: the capture would count nothing
     with CaptureQueriesContext(connection) as queries:
         rescoring_run_entries(entry_ids=ids[1:])
+    control = sum(q["sql"] in ("BEGIN", "COMMIT") for q in queries.captured_queries)
+    count = len(ids) - 1
     print(
-        f"queries: {len(queries) / (len(ids) - 1):.1f} per re-scored BS in a batch of "
-        f"{len(ids) - 1} (target: at most 10)"
+        f"queries: {(len(queries) - control) / count:.1f} statements per re-scored BS in a "
+        f"batch of {count} (target: at most 10), and {control / count:.1f} BEGIN/COMMIT"
     )
 
 
