@@ -20,7 +20,7 @@ from portal.api import ApiView
 from portal.api.errors import ApiError
 from portal.roles import is_curator, is_reviewer
 from scoring.engine.errors import ScoringError
-from scoring.models import Rescoring
+from scoring.models import Rescoring, RescoringReason
 from scoring.rescoring import rescoring_progress, rescoring_rows
 from scoring.selectors import version_rescoring
 
@@ -174,7 +174,13 @@ class VersionRefSerializer(serializers.Serializer):
 
 class RescoringSerializer(serializers.Serializer):
     id = serializers.IntegerField()
-    version = VersionRefSerializer()
+    reason = serializers.ChoiceField(
+        choices=RescoringReason.choices,
+        help_text="amendment: a new ground-truth version (`version`); engine: an engine upgrade "
+        "(`engine_version`, the engine the BSs are re-scored with; `version` is null).",
+    )
+    version = VersionRefSerializer(allow_null=True)
+    engine_version = serializers.CharField(allow_blank=True)
     started_by = serializers.CharField(allow_blank=True)
     created_at = serializers.DateTimeField()
     progress = ProgressSerializer()
@@ -204,11 +210,13 @@ def _rescoring_json(rescoring: Rescoring) -> dict[str, object]:
     return RescoringSerializer(
         {
             "id": rescoring.pk,
-            "version": {
-                "series": version.series_id,
-                "number": version.number,
-                "label": str(version),
-            },
+            "reason": rescoring.reason,
+            "version": (
+                {"series": version.series_id, "number": version.number, "label": str(version)}
+                if version
+                else None
+            ),
+            "engine_version": rescoring.engine_version,
             "started_by": rescoring.started_by,
             "created_at": rescoring.created_at,
             "progress": rescoring_progress(rescoring),

@@ -22,6 +22,7 @@ from groundtruth.multirobot import (
     multirobot_suggest_shifts,
 )
 from groundtruth.presenters import check_view
+from groundtruth.rescoring_views import rescoring_page
 from groundtruth.selectors import series_list, series_versions
 from groundtruth.services import (
     Amendment,
@@ -33,7 +34,6 @@ from portal.downloads import attachment
 from portal.roles import is_curator, is_reviewer
 from scoring.engine.errors import FormatError
 from scoring.models import Rescoring
-from scoring.rescoring import rescoring_progress, rescoring_rows
 
 
 @require_safe
@@ -148,16 +148,8 @@ def rescoring_detail(request: HttpRequest, pk: int, number: int) -> HttpResponse
     version = get_object_or_404(
         GroundTruthVersion.objects.select_related("series"), series_id=pk, number=number
     )
-    rescoring = get_object_or_404(Rescoring, version=version)
-    progress = rescoring_progress(rescoring)
-    context = {"version": version, "rescoring": rescoring, "progress": progress}
-    if request.headers.get("HX-Request"):
-        response = render(request, "groundtruth/_rescoring_progress.html", context)
-        if progress["finished"]:
-            response["HX-Refresh"] = "true"
-        return response
-    context["rows"] = rescoring_rows(rescoring)
-    return render(request, "groundtruth/rescoring.html", context)
+    rescoring = get_object_or_404(Rescoring.objects.select_related("version"), version=version)
+    return rescoring_page(request, rescoring, request.path)
 
 
 # --------------------------------------------------------------------------------------------

@@ -145,11 +145,28 @@ class RescoringStatus(models.TextChoices):
     FAILED = "failed", "failed"
 
 
-class Rescoring(models.Model):
-    """The re-scoring of every BS affected by one new ground-truth version."""
+class RescoringReason(models.TextChoices):
+    AMENDMENT = "amendment", "ground-truth amendment"
+    ENGINE = "engine", "engine upgrade"
 
+
+class Rescoring(models.Model):
+    """The re-scoring of every BS affected by one new ground-truth version (`version`), or of
+    every BS whose current scores come from an older engine (`engine_version`, the engine the
+    BSs are re-scored with: `scoring.outdated`)."""
+
+    reason = models.CharField(
+        max_length=10, choices=RescoringReason.choices, default=RescoringReason.AMENDMENT
+    )
     version = models.OneToOneField(
-        GroundTruthVersion, on_delete=models.PROTECT, related_name="rescoring"
+        GroundTruthVersion,
+        on_delete=models.PROTECT,
+        related_name="rescoring",
+        null=True,
+        blank=True,
+    )
+    engine_version = models.CharField(
+        max_length=20, blank=True, help_text="The engine an engine re-scoring scores with."
     )
     started_by = models.CharField(max_length=150, blank=True)
     created_at = models.DateTimeField(auto_now_add=True)
@@ -157,8 +174,27 @@ class Rescoring(models.Model):
 
     class Meta:
         ordering = ["-created_at"]
+        constraints = [
+            # An amendment names its version and no engine; an engine upgrade the reverse.
+            models.CheckConstraint(
+                condition=(
+                    models.Q(
+                        reason=RescoringReason.AMENDMENT,
+                        version__isnull=False,
+                        engine_version="",
+                    )
+                    | (
+                        models.Q(reason=RescoringReason.ENGINE, version__isnull=True)
+                        & ~models.Q(engine_version="")
+                    )
+                ),
+                name="rescoring_reason_matches",
+            )
+        ]
 
     def __str__(self) -> str:
+        if self.reason == RescoringReason.ENGINE:
+            return f"re-scoring with engine {self.engine_version}"
         return f"re-scoring after {self.version}"
 
 

@@ -191,15 +191,25 @@ def _notify(entry: RescoringEntry) -> None:
     if not email:
         return
     version = entry.rescoring.version
-    body = (
-        f"The ground truth your Benchmark Solution “{submission.title}” is scored against was "
-        f"amended: {version}.\nJustification: {version.justification}\n\n"
-        f"Before: {_describe(entry.before)}\nAfter:  {_describe(entry.after)}\n"
-        + (f"\nProblems: {entry.message}\n" if entry.message else "")
+    if version is None:  # an engine upgrade (scoring.outdated)
+        engine = entry.rescoring.engine_version
+        opening = (
+            f"Your Benchmark Solution “{submission.title}” was scored again with the scoring "
+            f"engine {engine} (its earlier scores came from an older engine)."
+        )
+        subject = f"re-scored with engine {engine}"
+    else:
+        opening = (
+            f"The ground truth your Benchmark Solution “{submission.title}” is scored against "
+            f"was amended: {version}.\nJustification: {version.justification}"
+        )
+        subject = "re-scored after a ground-truth amendment"
+    body = f"{opening}\n\nBefore: {_describe(entry.before)}\nAfter:  {_describe(entry.after)}\n" + (
+        f"\nProblems: {entry.message}\n" if entry.message else ""
     )
     transaction.on_commit(
         lambda: send_mail(
-            subject=f"[RAWSEEDS] “{submission.title}” re-scored after a ground-truth amendment",
+            subject=f"[RAWSEEDS] “{submission.title}” {subject}",
             message=body,
             from_email=settings.DEFAULT_FROM_EMAIL,
             recipient_list=[email],

@@ -256,6 +256,33 @@ MATRIX: list[Entry] = [
         "GET",
         {**signed_in(403), "reviewer": 200, "staff": 200},
     ),
+    # Every re-scoring (amendments, engine upgrades): read by reviewers, started by curators
+    # (here no BS is outdated: the curator is sent back to the list).
+    Entry(
+        "groundtruth:rescorings",
+        lambda w: "/ground-truth/rescorings/",
+        "GET",
+        {**signed_in(403), "reviewer": 200, "staff": 200},
+    ),
+    Entry(
+        "groundtruth:rescorings",
+        lambda w: "/ground-truth/rescorings/",
+        "POST",
+        {**signed_in(403), "staff": 302},
+    ),
+    Entry("groundtruth:rescorings", lambda w: "/ground-truth/rescorings/", "PUT", signed_in(405)),
+    Entry(
+        "groundtruth:rescoring-detail",
+        lambda w: f"/ground-truth/rescorings/{w.rescoring.pk}/",
+        "GET",
+        {**signed_in(403), "reviewer": 200, "staff": 200},
+    ),
+    Entry(
+        "groundtruth:rescoring-detail",
+        lambda w: "/ground-truth/rescorings/999999/",
+        "GET",
+        {**signed_in(403), "reviewer": 404, "staff": 404},
+    ),
     Entry("submissions:list", lambda w: "/solutions/", "GET", signed_in(200)),
     # The reviewer's list: every submitted BS, hidden ones included, for reviewers and staff.
     Entry(
