@@ -3788,13 +3788,33 @@ components:
         * `value` - value
         * `fit-trajectory` - fit-trajectory
         * `fit-corners` - fit-corners
+    ReasonEnum:
+      enum:
+      - amendment
+      - engine
+      type: string
+      description: |-
+        * `amendment` - ground-truth amendment
+        * `engine` - engine upgrade
     Rescoring:
       type: object
       properties:
         id:
           type: integer
+        reason:
+          allOf:
+          - $ref: '#/components/schemas/ReasonEnum'
+          description: |-
+            amendment: a new ground-truth version (`version`); engine: an engine upgrade (`engine_version`, the engine the BSs are re-scored with; `version` is null).
+
+            * `amendment` - ground-truth amendment
+            * `engine` - engine upgrade
         version:
-          $ref: '#/components/schemas/VersionRef'
+          allOf:
+          - $ref: '#/components/schemas/VersionRef'
+          nullable: true
+        engine_version:
+          type: string
         started_by:
           type: string
         created_at:
@@ -3808,8 +3828,10 @@ components:
             $ref: '#/components/schemas/RescoringRow'
       required:
       - created_at
+      - engine_version
       - id
       - progress
+      - reason
       - rows
       - started_by
       - version
