@@ -14,7 +14,7 @@ from django.views.decorators.http import require_http_methods, require_safe
 
 from portal.roles import is_curator, is_reviewer
 from scoring.engine import ENGINE_VERSION
-from scoring.engine.changelog import changelog_entry
+from scoring.engine.changelog import changelog_blocks, changelog_entry
 from scoring.models import Rescoring, RescoringStatus
 from scoring.outdated import engine_rescoring_start, outdated_submissions
 from scoring.rescoring import rescoring_progress, rescoring_rows
@@ -31,7 +31,7 @@ def rescoring_page(request: HttpRequest, rescoring: Rescoring, progress_url: str
         "rescoring": rescoring,
         "progress": progress,
         "progress_url": progress_url,
-        "changelog": None if rescoring.version else changelog_entry(rescoring.engine_version),
+        "changelog": _changelog(rescoring),
     }
     if request.headers.get("HX-Request"):
         response = render(request, "groundtruth/_rescoring_progress.html", context)
@@ -40,6 +40,14 @@ def rescoring_page(request: HttpRequest, rescoring: Rescoring, progress_url: str
         return response
     context["rows"] = rescoring_rows(rescoring)
     return render(request, "groundtruth/rescoring.html", context)
+
+
+def _changelog(rescoring: Rescoring) -> list[tuple[str, list[str]]] | None:
+    """What the engine's changelog says of an engine re-scoring's version (None otherwise)."""
+    if rescoring.version is not None:
+        return None
+    entry = changelog_entry(rescoring.engine_version)
+    return changelog_blocks(entry) if entry else []
 
 
 def _check_reviewer(request: HttpRequest) -> None:

@@ -24,3 +24,16 @@ def changelog_entries(text: str | None = None) -> dict[str, str]:
 def changelog_entry(version: str) -> str | None:
     """The section of `version`, None when it has none."""
     return changelog_entries().get(version)
+
+
+def changelog_blocks(entry: str) -> list[tuple[str, list[str]]]:
+    """An entry's paragraphs (`("p", [text])`) and bullet lists (`("ul", [item, ...])`), hard
+    line wraps joined, for a page to show without a Markdown library."""
+    blocks = []
+    for chunk in re.split(r"\n\s*\n", entry.strip()):
+        items = re.split(r"(?m)^- +", chunk)
+        if chunk.startswith("- "):
+            blocks.append(("ul", [" ".join(item.split()) for item in items if item.strip()]))
+        elif chunk.strip():
+            blocks.append(("p", [" ".join(chunk.split())]))
+    return blocks

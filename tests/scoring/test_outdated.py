@@ -13,7 +13,7 @@ from django.test import override_settings
 
 from portal.demo import demo_benchmark_seed, demo_solutions_seed
 from scoring.engine import ENGINE_VERSION
-from scoring.engine.changelog import changelog_entries, changelog_entry
+from scoring.engine.changelog import changelog_blocks, changelog_entries, changelog_entry
 from scoring.models import (
     Rescoring,
     RescoringEntry,
@@ -199,6 +199,10 @@ def test_every_engine_version_has_a_changelog_entry_saying_what_changed_in_the_n
     text = "# log\nintro\n## 1.1.0\nATE fixed.\n\n## 1.0.0\nfirst\n"
     assert changelog_entries(text) == {"1.1.0": "ATE fixed.", "1.0.0": "first"}
     assert changelog_entries("no headings") == {}
+    assert changelog_blocks("A\nwrapped.\n\n- one\n  two\n- three\n") == [
+        ("p", ["A wrapped."]),
+        ("ul", ["one two", "three"]),
+    ]
 
 
 def test_the_pages_are_for_reviewers_and_only_curators_start_a_rescoring(client, bss):
