@@ -50,7 +50,8 @@ def outdated_submissions(*, engine_version: str = ENGINE_VERSION) -> QuerySet[Su
     comes from an engine older than `engine_version`, leaving out the BSs an engine
     re-scoring with `engine_version` already took (done, failed or still running): a second
     run finds nothing to do, even for a BS whose old score has no successor (a measure the
-    newer engine no longer computes for it). Three queries, whatever the number of BSs."""
+    newer engine no longer computes for it). One query for the older versions and one for the
+    BSs, whatever their number."""
     older = older_engine_versions(engine_version=engine_version)
     if not older:
         return Submission.objects.none()
