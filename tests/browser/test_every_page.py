@@ -142,6 +142,7 @@ class World:
     users: dict[str, object] = field(default_factory=dict)
     bs: dict[str, Submission] = field(default_factory=dict)
     rescoring_url: str = ""
+    rescoring_id: int = 0
     corners: int = 0  # the amended corner list's series
 
 
@@ -185,6 +186,7 @@ def _world() -> World:
     for entry in rescoring.entries.all():
         rescoring_run_entry(entry_id=entry.pk)
     world.corners = corners.pk
+    world.rescoring_id = rescoring.pk
     world.rescoring_url = reverse(
         "groundtruth:rescoring", args=[corners.pk, amendment.version.number]
     )
@@ -301,6 +303,11 @@ def _visits(world: World) -> dict[str, list[Visit]]:
             Visit("multirobot", reverse("groundtruth:multirobot")),
             Visit("bs-hidden", bs["hidden"].get_absolute_url()),
             Visit("rescoring", world.rescoring_url),
+            Visit("rescorings", reverse("groundtruth:rescorings")),
+            Visit(
+                "rescoring-by-id",
+                reverse("groundtruth:rescoring-detail", args=[world.rescoring_id]),
+            ),
             Visit("table", reverse("scoring:table"), fits=True),
             Visit("profile", reverse("profile")),
             Visit("roles", reverse("roles")),
