@@ -92,7 +92,7 @@ def _rank(entry: TableEntry | None) -> int | None:
     return better.count() + 1
 
 
-def _snapshot(entry: TableEntry | None) -> dict[str, object]:
+def table_row_snapshot(entry: TableEntry | None) -> dict[str, object]:
     if entry is None:
         return {}
     return {
@@ -120,17 +120,17 @@ def rescoring_start(*, version: GroundTruthVersion, started_by: str = "") -> Res
                 rescoring=rescoring,
                 submission_id=pk,
                 lease_until=lease,
-                before=_snapshot(entries.get(pk)),
+                before=table_row_snapshot(entries.get(pk)),
             )
             for pk in submissions
         )
         table_entry_mark_rescoring(submission_ids=submissions, running=True)
         ids = list(rescoring.entries.values_list("pk", flat=True))
-        transaction.on_commit(lambda: _enqueue(ids), robust=True)
+        transaction.on_commit(lambda: entries_enqueue(ids), robust=True)
     return rescoring
 
 
-def _enqueue(entry_ids: list[int]) -> None:
+def entries_enqueue(entry_ids: list[int]) -> None:
     """Send the entries in batches (`rescore_entries`): at most `BATCH`, and at least 8 tasks
     for the workers to share when there are as many entries."""
     from scoring.tasks import rescore_entries
@@ -260,7 +260,9 @@ def _end(
     with transaction.atomic():
         scored = submission.status == Status.SCORED
         values = table_entry_values(submission, streams=streams) if scored else None
-        entry.after = _snapshot(TableEntry(submission=submission, **values) if scored else None)
+        entry.after = table_row_snapshot(
+            TableEntry(submission=submission, **values) if scored else None
+        )
         entry.message, entry.finished_at = outcome.message(), timezone.now()
         entry.status = RescoringStatus.FAILED if failed else RescoringStatus.DONE
         if not hold.end_if_held(
@@ -279,7 +281,7 @@ def _finish(entry: RescoringEntry, *, failed: bool, message: str) -> None:
         lease=RESCORING,
         row=entry,
         status=RescoringStatus.FAILED if failed else RescoringStatus.DONE,
-        after=_snapshot(table),
+        after=table_row_snapshot(table),
         message=message,
         finished_at=timezone.now(),
     )
@@ -309,15 +311,25 @@ def _notify(entry: RescoringEntry) -> None:
     if not email:
         return
     version = entry.rescoring.version
-    body = (
-        f"The ground truth your Benchmark Solution “{submission.title}” is scored against was "
-        f"amended: {version}.\nJustification: {version.justification}\n\n"
-        f"Before: {_describe(entry.before)}\nAfter:  {_describe(entry.after)}\n"
-        + (f"\nProblems: {entry.message}\n" if entry.message else "")
+    if version is None:  # an engine upgrade (scoring.outdated)
+        engine = entry.rescoring.engine_version
+        opening = (
+            f"Your Benchmark Solution “{submission.title}” was scored again with the scoring "
+            f"engine {engine} (its earlier scores came from an older engine)."
+        )
+        subject = f"re-scored with engine {engine}"
+    else:
+        opening = (
+            f"The ground truth your Benchmark Solution “{submission.title}” is scored against "
+            f"was amended: {version}.\nJustification: {version.justification}"
+        )
+        subject = "re-scored after a ground-truth amendment"
+    body = f"{opening}\n\nBefore: {_describe(entry.before)}\nAfter:  {_describe(entry.after)}\n" + (
+        f"\nProblems: {entry.message}\n" if entry.message else ""
     )
     transaction.on_commit(
         lambda: send_mail(
-            subject=f"[RAWSEEDS] “{submission.title}” re-scored after a ground-truth amendment",
+            subject=f"[RAWSEEDS] “{submission.title}” {subject}",
             message=body,
             from_email=settings.DEFAULT_FROM_EMAIL,
             recipient_list=[email],
@@ -344,7 +356,7 @@ def rescoring_progress(rescoring: Rescoring) -> dict[str, int]:
 
 def rescoring_sweep(*, now=None) -> list[int]:
     """Re-enqueue re-scoring entries whose lease ran out (their worker died)."""
-    stale = lease_sweep(lease=RESCORING, exhausted=_out_of_attempts, send=_enqueue, now=now)
+    stale = lease_sweep(lease=RESCORING, exhausted=_out_of_attempts, send=entries_enqueue, now=now)
     if stale:
         logger.info("swept %d re-scoring entries", len(stale))
     return stale

@@ -54,7 +54,7 @@ def _database_url() -> str:
 def _prepare(monkeypatch) -> dict[str, object]:
     """The data the run works on; scoring happens here, in process (no broker, no worker)."""
     monkeypatch.setattr("scoring.services.scoring_enqueue", lambda **kwargs: None)
-    monkeypatch.setattr("scoring.rescoring._enqueue", lambda ids: None)
+    monkeypatch.setattr("scoring.rescoring.entries_enqueue", lambda ids: None)
     demo_benchmark_seed()
     demo_solutions_seed()
     laser = demo_solutions(dataset_key=OFFICE)[1]

@@ -41,7 +41,7 @@ def scored_office(db) -> GroundTruthSeries:
 def enqueued(monkeypatch) -> list[int]:
     """The re-scoring entries whose tasks were sent (on commit), in place of the broker."""
     sent: list[int] = []
-    monkeypatch.setattr("scoring.rescoring._enqueue", sent.extend)
+    monkeypatch.setattr("scoring.rescoring.entries_enqueue", sent.extend)
     return sent
 
 
