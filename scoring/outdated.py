@@ -19,6 +19,8 @@ from django.db import transaction
 from django.db.models import Exists, OuterRef, QuerySet
 from django.utils import timezone
 
+from scoring import rescoring as rescorings
+
 # Private helpers of the amendments' re-scoring, shared rather than copied: the snapshot of a
 # BS's figures and rank before, and the enqueueing of entries through the same task.
 from scoring.engine import ENGINE_VERSION
