@@ -36,7 +36,7 @@ from psycopg import sql
 ROOT = Path(__file__).resolve().parents[1]
 # Another name (BENCH_DATABASE) lets two checkouts on one server run it at once.
 DATABASE = os.environ.get("BENCH_DATABASE", "rawseeds_bench")
-TARGET_MS = 300.0
+TARGET_MS = 100.0  # issue #15: every table view at 100,000 BSs
 SERVER = os.environ.get("BENCH_DATABASE_URL", "postgres://postgres@127.0.0.1:5432")
 
 
@@ -279,58 +279,124 @@ def measure(client, url: str, runs: int, *, cached: bool = False) -> dict[str, f
     }
 
 
-# The views timed, as (label, who, URL): who is "anonymous" or "reviewer".
+# The views timed, as (label, who, URL): who is "anonymous" or "reviewer". The last page is
+# asked as page 100000: a page past the last is the last (score_table).
 VIEWS = [
     ("table, flat (50 rows, ATE ascending)", "anonymous", "/table/"),
+    ("table, flat, ATE descending", "anonymous", "/table/?sort=-ate_mean"),
+    ("table, grouped by dataset", "anonymous", "/table/?group=dataset"),
     ("table, grouped: BP within dataset", "anonymous", "/table/?group=dataset&group=bp"),
     ("table, grouped by sensor streams", "anonymous", "/table/?group=sensors"),
+    (
+        "table, grouped, -RPE, page 3",
+        "anonymous",
+        "/table/?group=dataset&group=bp&sort=-rpe_translation&page=3",
+    ),
     ("table, flat, sorted -ME, page 40", "anonymous", "/table/?sort=-me_mean&page=40"),
+    ("table, flat, last page", "anonymous", "/table/?page=100000"),
+    ("table, flat, -submitted, last page", "anonymous", "/table/?sort=-submitted_at&page=100000"),
     ("table, text filter 'variant 01'", "anonymous", "/table/?text=variant+01"),
+    ("table, text filter, no match", "anonymous", "/table/?text=zzzz"),
+    (
+        "table, filter dataset + text",
+        "anonymous",
+        "/table/?dataset=Bicocca_2009-02-25a&text=Author+1",
+    ),
     ("table, flat, reviewer (hidden too)", "reviewer", "/table/"),
     ("table, grouped, reviewer", "reviewer", "/table/?group=dataset&group=bp"),
     ("table, flat, 500 rows a page", "anonymous", "/table/?size=500"),
+    ("API table, flat", "anonymous", "/api/v1/table/"),
+    ("API table, grouped", "anonymous", "/api/v1/table/?group=dataset&group=bp"),
     ("export JSON (whole view)", "anonymous", "/table/?format=json"),
     ("export JSON, grouped", "anonymous", "/table/?group=dataset&group=bp&format=json"),
     ("export CSV (whole view)", "anonymous", "/table/?format=csv"),
     ("export LaTeX, grouped", "anonymous", "/table/?group=dataset&group=bp&format=latex"),
-    ("export JSON, reviewer (10,000 rows)", "reviewer", "/table/?format=json"),
+    ("export JSON, reviewer", "reviewer", "/table/?format=json"),
     ("compare page, choices only", "anonymous", "/table/compare/laser/Bicocca_2009-02-25a/"),
 ]
-# Anonymous exports as a second visitor gets them: from the cache.
+# Anonymous pages as a second visitor gets them: from the cache.
 CACHED_VIEWS = [
+    ("table, flat, anonymous, cached", "anonymous", "/table/"),
+    ("API table, anonymous, cached", "anonymous", "/api/v1/table/"),
     ("export JSON, anonymous, cached", "anonymous", "/table/?format=json"),
     ("export CSV, anonymous, cached", "anonymous", "/table/?format=csv"),
 ]
-TARGET_VIEWS = ("table, flat (50 rows, ATE ascending)", "table, grouped: BP within dataset")
+# Every sort of the flat table in both directions: the slowest of them is printed.
+SORT_KEYS = (
+    "title",
+    "authors",
+    "bp",
+    "dataset",
+    "location",
+    "environment",
+    "sensors",
+    "ate_mean",
+    "rpe_translation",
+    "rpe_rotation",
+    "me_mean",
+    "sle_mean",
+    "rec_realtime_factor",
+    "rec_shape",
+    "admissible",
+    "submitted_at",
+    "gt_versions",
+)
+TABLE_VIEW_PREFIX = "table, "
+COLUMNS = ("median_ms", "sql_ms", "queries", "kib", "peak_mib")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--bs", type=int, default=10_000, help="scored BSs to create")
-    parser.add_argument("--runs", type=int, default=15, help="timed requests per view")
+    parser.add_argument(
+        "--bs",
+        default="10000,100000",
+        help="scored BSs to create, one run per size (comma-separated)",
+    )
+    parser.add_argument("--runs", type=int, default=9, help="timed requests per view")
     args = parser.parse_args()
-
-    database_create()
-    try:
-        django_setup()
-        made = _migrate_and_populate(args.bs)
-        results = _measure_views(made["reviewer"], args.runs)
-        print()
-        for label in TARGET_VIEWS:
-            median = results[label]["median_ms"]
-            verdict = "under" if median < TARGET_MS else "OVER"
-            print(f"{label}: {median:.1f} ms median, {verdict} the {TARGET_MS:.0f} ms target")
-        print(
-            f"(median of {args.runs} requests after a warm-up, Django test client in-process, "
-            f"DEBUG off; SQL ms and queries from one more request)"
-        )
-    finally:
-        if "django.db" in sys.modules:
+    sizes = [int(size) for size in args.bs.split(",")]
+    django_setup()
+    by_size = {}
+    for size in sizes:
+        database_create()
+        try:
+            made = _migrate_and_populate(size)
+            by_size[size] = _measure_views(made["reviewer"], args.runs)
+        finally:
             from django.db import connections
 
             connections.close_all()
-        database_drop()
-        print(f"database {DATABASE} dropped")
+            database_drop()
+    print_side_by_side(by_size)
+    print(
+        f"(median of {args.runs} requests after a warm-up, each rendered afresh (cache "
+        "cleared) unless 'cached'; Django test client in-process, DEBUG off; SQL ms and "
+        "queries from one more request; the machine may be shared: see the load average)"
+    )
+
+
+def print_side_by_side(by_size: dict[int, dict[str, dict[str, float]]]) -> None:
+    """Every view's median and SQL time at each size, then the verdict at the largest."""
+    sizes = list(by_size)
+    print()
+    head = "".join(f"{f'{size:,} BSs: ms':>16} {'SQL':>6} {'q':>3}" for size in sizes)
+    print(f"{'view':<44}{head}")
+    for label in by_size[sizes[0]]:
+        cells = "".join(
+            f"{by_size[s][label]['median_ms']:>16.1f} {by_size[s][label]['sql_ms']:>6.1f} "
+            f"{by_size[s][label]['queries']:>3d}"
+            for s in sizes
+        )
+        print(f"{label:<44}{cells}")
+    largest = by_size[sizes[-1]]
+    tables = {k: v for k, v in largest.items() if k.startswith(TABLE_VIEW_PREFIX)}
+    worst = max(tables, key=lambda k: tables[k]["median_ms"])
+    median = tables[worst]["median_ms"]
+    verdict = "under" if median <= TARGET_MS else "OVER"
+    print(
+        f"\nslowest table view at {sizes[-1]:,} BSs: {worst}, {median:.1f} ms median, "
+        f"{verdict} the {TARGET_MS:.0f} ms goal (issue #15)"
+    )
 
 
 def _migrate_and_populate(bs: int) -> dict[str, int]:
@@ -347,7 +413,7 @@ def _migrate_and_populate(bs: int) -> dict[str, int]:
         f"database {DATABASE}: migrated in {migrated - started:.1f} s; "
         f"{made['bs']:,} scored BSs over {made['instances']} BP instances "
         f"({made['hidden']} hidden, {made['rescoring']} being re-scored) "
-        f"bulk-created in {populated - migrated:.1f} s"
+        f"bulk-created in {populated - migrated:.1f} s; load average {os.getloadavg()[0]:.1f}"
     )
     with connection.cursor() as cursor:
         cursor.execute("SELECT version()")
@@ -365,20 +431,31 @@ def _measure_views(reviewer_pk: int, runs: int) -> dict[str, dict[str, float]]:
     clients = {"anonymous": Client(), "reviewer": reviewer}
     print()
     print(
-        f"{'view':<40} {'median ms':>10} {'min ms':>8} {'SQL ms':>8} {'queries':>8} "
+        f"{'view':<44} {'median ms':>10} {'min ms':>8} {'SQL ms':>8} {'queries':>8} "
         f"{'KiB':>8} {'peak MiB':>9}"
     )
+    sorts = [
+        (
+            f"table, sort {'-' if down else ''}{key}",
+            "anonymous",
+            f"/table/?sort={'-' if down else ''}{key}",
+        )
+        for key in SORT_KEYS
+        for down in (False, True)
+    ]
     results = {}
     for (label, who, url), cached in [
         *((view, False) for view in VIEWS),
+        *((view, False) for view in sorts),
         *((view, True) for view in CACHED_VIEWS),
     ]:
         figures = measure(clients[who], url, runs, cached=cached)
         results[label] = figures
         print(
-            f"{label:<40} {figures['median_ms']:>10.1f} {figures['min_ms']:>8.1f} "
+            f"{label:<44} {figures['median_ms']:>10.1f} {figures['min_ms']:>8.1f} "
             f"{figures['sql_ms']:>8.1f} {figures['queries']:>8d} {figures['kib']:>8.0f} "
-            f"{figures['peak_mib']:>9.1f}"
+            f"{figures['peak_mib']:>9.1f}",
+            flush=True,
         )
     return results
 

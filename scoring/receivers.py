@@ -4,14 +4,16 @@
 from __future__ import annotations
 
 from django.contrib.auth.models import AbstractBaseUser
+from django.db.models.signals import post_delete
 from django.dispatch import receiver
 
 from groundtruth.models import GroundTruthVersion
 from groundtruth.signals import version_stored
 from scoring import rescoring, services
 from scoring.admissibility import mandatory_measures_of
+from scoring.models import TableEntry
 from scoring.selectors import headline_scores
-from scoring.table import table_entry_publish
+from scoring.table import table_deletion_count, table_entry_publish
 from submissions.models import Submission
 from submissions.signals import (
     submission_publication_changed,
@@ -57,3 +59,10 @@ def mandatory_measures_problem(*, submission: Submission, **kwargs: object) -> s
 @receiver(submission_publication_changed, dispatch_uid="scoring-table-publication")
 def table_follows_publication(*, submission: Submission, **kwargs: object) -> None:
     table_entry_publish(submission=submission)
+
+
+@receiver(post_delete, sender=TableEntry, dispatch_uid="scoring-count-table-deletions")
+def count_table_deletion(**kwargs: object) -> None:
+    """A deleted row changes the table's version (scoring.table.table_version), however it
+    was deleted: by table_entry_refresh, or by its BS's deletion cascading."""
+    table_deletion_count()

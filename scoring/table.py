@@ -8,15 +8,15 @@ real-time factor and shape, and those of any measure registered after them.
 
 from __future__ import annotations
 
-from django.db import transaction
-from django.db.models import Count, Max
+from django.db import connection, transaction
+from django.db.models import Max
 from django.utils import timezone
 
 from catalog.models import Measure, PoseSource
 from scoring import measures
 from scoring.admissibility import mandatory_measures_of
 from scoring.measures.base import stats_vector
-from scoring.models import Score, TableEntry
+from scoring.models import Score, TableDeletions, TableEntry
 from scoring.selectors import headline_scores
 from submissions.models import Status, Submission
 
@@ -160,8 +160,23 @@ def table_version() -> str:
     """A value that changes whenever any row of the score table does (written, deleted, made
     public or hidden, marked re-scoring): the part of the table pages' cache keys that makes
     a cached page stale by itself, with no invalidation to forget. Every write above stamps
-    `updated_at`; a row deleted alone changes the count. A measure registered or
-    unregistered changes the columns."""
-    found = TableEntry.objects.aggregate(rows=Count("pk"), changed=Max("updated_at"))
-    changed = found["changed"].isoformat() if found["changed"] is not None else "-"
-    return f"{measures.version()}:{found['rows']}:{changed}"
+    `updated_at`; every deletion (here, or cascading from its BS) counts in TableDeletions
+    (`table_deletion_count`). A measure registered or unregistered changes the columns.
+    Two index look-ups whatever the number of rows (COUNT(*) read them all)."""
+    changed = TableEntry.objects.aggregate(changed=Max("updated_at"))["changed"]
+    deleted = TableDeletions.objects.filter(pk=1).values_list("deleted", flat=True).first()
+    stamp = changed.isoformat() if changed is not None else "-"
+    return f"{measures.version()}:{deleted or 0}:{stamp}"
+
+
+def table_deletion_count(*, rows: int = 1) -> None:
+    """Count `rows` deleted table rows (in the deleting transaction: rolled back with it)."""
+    table = connection.ops.quote_name(TableDeletions._meta.db_table)
+    with connection.cursor() as cursor:
+        # One statement on PostgreSQL and SQLite alike: the row is made by the first deletion
+        # (a flushed test database has none).
+        cursor.execute(
+            f"INSERT INTO {table} (id, deleted) VALUES (1, %s) "
+            f"ON CONFLICT (id) DO UPDATE SET deleted = {table}.deleted + EXCLUDED.deleted",
+            [rows],
+        )

@@ -7,6 +7,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from urllib.parse import urlencode
 
+from django.core.cache import cache
+
 from catalog.models import (
     BenchmarkProblem,
     Dataset,
@@ -22,7 +24,12 @@ from scoring.score_table.columns import (
     column_by_key,
     source_validate,
 )
-from scoring.score_table.visibility import User, table_entries_visible_to
+from scoring.score_table.visibility import (
+    User,
+    table_entries_visible_to,
+    table_visibility_key,
+)
+from scoring.table import table_version
 
 DEFAULT_SORT = "ate_mean"
 DEFAULT_PAGE_SIZE = 50
@@ -32,6 +39,8 @@ MAX_GROUP_LEVELS = 2
 MAX_TEXT_LENGTH = 200
 MAX_PAGE = 1_000_000
 EXPORT_FORMATS = ("csv", "json", "latex")
+# The sensor filter's options: kept at most this long (a changed row makes a new key at once).
+SENSOR_OPTIONS_CACHE_S = 300
 
 
 # --------------------------------------------------------------------------------------------
@@ -61,13 +70,20 @@ def table_choices() -> TableChoices:
 
 
 def table_sensor_options(*, user: User | None) -> list[str]:
-    """The combinations of sensor streams the user's visible rows have (for the filter)."""
-    return list(
-        table_entries_visible_to(user)
-        .order_by("sensors")
-        .values_list("sensors", flat=True)
-        .distinct()
-    )
+    """The combinations of sensor streams the user's visible rows have (for the filter):
+    a DISTINCT over every visible row, kept in the cache per table version and visibility
+    (it was most of a cached page's time at 100,000 rows)."""
+    key = f"score-table:sensors:{table_version()}:{table_visibility_key(user)}"
+    options = cache.get(key)
+    if options is None:
+        options = list(
+            table_entries_visible_to(user)
+            .order_by("sensors")
+            .values_list("sensors", flat=True)
+            .distinct()
+        )
+        cache.set(key, options, SENSOR_OPTIONS_CACHE_S)
+    return options
 
 
 @dataclass(frozen=True)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
 from itertools import groupby
 
+from django.core.cache import cache
 from django.db.models import Count, F, Min, Q, QuerySet, Window
 from django.db.models.expressions import OrderBy
 from django.db.models.functions import FirstValue
@@ -34,8 +37,12 @@ from scoring.score_table.params import (
     groups_validate,
     sort_validate,
 )
-from scoring.score_table.visibility import User, table_entries_visible_to
-from scoring.table import has_figure_field
+from scoring.score_table.visibility import (
+    User,
+    table_entries_visible_to,
+    table_visibility_key,
+)
+from scoring.table import has_figure_field, table_version
 
 # --------------------------------------------------------------------------------------------
 # The table
@@ -462,6 +469,43 @@ def _groups_and_overall(
     return groups, overall
 
 
+# A view's groups, counts and bests (every page and sort of it shares them) are kept this long
+# at most; a change of any row makes a new key at once (scoring.table.table_version).
+SUMMARY_CACHE_S = 300
+
+
+def _summary_key(
+    user: User | None, *, group_by: list[GroupField], filters: Mapping[str, str], source: str
+) -> str:
+    """The cache key of a view's summary (groups and overall) as `user` sees it: one per
+    table version, visibility (the public's, a reviewer's every row, an owner's with their
+    hidden rows), grouping, filters and source. Sort and page are not in it."""
+    view = json.dumps(
+        [table_version(), table_visibility_key(user), [lv.key for lv in group_by], filters, source],
+        sort_keys=True,
+    )
+    return f"score-table:summary:{hashlib.sha256(view.encode()).hexdigest()}"
+
+
+def _page_values(
+    queryset: QuerySet[TableEntry], ordering: list[OrderBy], total: int, start: int, size: int
+) -> list[dict[str, object]]:
+    """The rows `start` to `start + size` of the view in `ordering`. A page in the back half
+    is read from the end in the reversed ordering (and turned round): an index walk or a
+    top-N sort skips `total - start` rows instead of `start` (the last page of 100,000 rows
+    skipped 99,950)."""
+    stop = min(start + size, total)
+    if start <= total - stop:
+        return list(queryset.order_by(*ordering).values(*row_fields())[start:stop])
+    reversed_ordering = []
+    for expression in ordering:
+        flipped = expression.copy()
+        flipped.reverse_ordering()
+        reversed_ordering.append(flipped)
+    back = queryset.order_by(*reversed_ordering).values(*row_fields())[total - stop : total - start]
+    return list(back)[::-1]
+
+
 def score_table(
     *,
     user: User | None,
@@ -491,17 +535,19 @@ def score_table(
     column = next((c for c in figures if c.key == column.key), column)
     queryset = _filtered(table_entries_visible_to(user), filters)
 
-    groups, overall = _groups_and_overall(queryset, levels, figures)
+    summary_key = _summary_key(user, group_by=levels, filters=filters, source=source)
+    groups, overall = cache.get(summary_key) or (None, None)
+    if overall is None:
+        groups, overall = _groups_and_overall(queryset, levels, figures)
+        cache.set(summary_key, (groups, overall), SUMMARY_CACHE_S)
     total = overall.count
     num_pages = max(1, math.ceil(total / page_size))
     page = min(page, num_pages)
     identity = [level.column for level in levels]
     rows: list[TableRow] = []
     if total:
-        start = (page - 1) * page_size
-        values = queryset.order_by(*_ordering(levels, column, descending)).values(*row_fields())[
-            start : start + page_size
-        ]
+        ordering = _ordering(levels, column, descending)
+        values = _page_values(queryset, ordering, total, (page - 1) * page_size, page_size)
         rows = [table_row(item, identity, figures) for item in values]
     return ScoreTable(
         group_by=tuple(level.key for level in levels),

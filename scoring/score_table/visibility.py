@@ -20,3 +20,15 @@ def table_entries_visible_to(user: User | None) -> QuerySet[TableEntry]:
     if is_reviewer(user):
         return queryset
     return queryset.filter(Q(published=True) | Q(owner_id_copy=user.pk))
+
+
+def table_visibility_key(user: User | None) -> str:
+    """Which rows `user` sees, as a cache key's part: "public" (anonymous, or a user with no
+    hidden row of their own), "all" (reviewers and curators) or "owner:<id>"."""
+    if user is None or not user.is_authenticated:
+        return "public"
+    if is_reviewer(user):
+        return "all"
+    if TableEntry.objects.filter(owner_id_copy=user.pk, published=False).exists():
+        return f"owner:{user.pk}"
+    return "public"

@@ -10,6 +10,7 @@ import re
 
 import numpy as np
 import pytest
+from django.core.cache import cache
 from django.db import connection
 from django.test.utils import CaptureQueriesContext
 from django.urls import reverse
@@ -683,6 +684,7 @@ def test_a_page_costs_the_same_queries_with_30_or_300_rows(
         client.force_login(ReviewerFactory())
     counts = []
     for size in (30, 300):
+        cache.clear()  # both afresh: the view's summary is shared by its pages (cached)
         with django_assert_max_num_queries(MAX_QUERIES):
             with CaptureQueriesContext(connection) as queries:
                 response = client.get(TABLE, {"group": group, "size": str(size)})

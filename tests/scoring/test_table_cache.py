@@ -106,7 +106,9 @@ def _export(client, query: str = "?format=csv") -> tuple[str, list[str]]:
 
 
 def _reads_rows(sql: list[str]) -> bool:
-    return any('FROM "scoring_tableentry"' in q and "COUNT(" not in q for q in sql)
+    """Whether the SQL read the table's rows (the version's MAX(updated_at) reads none)."""
+    version = 'MAX("scoring_tableentry"."updated_at")'
+    return any('FROM "scoring_tableentry"' in q and version not in q for q in sql)
 
 
 def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client, page_rates_lifted):
