@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+from django.core.cache import cache
 from django.http import Http404
 from drf_spectacular.types import OpenApiTypes
 from drf_spectacular.utils import OpenApiParameter, extend_schema
@@ -22,6 +23,7 @@ from scoring.score_table import (
     MAX_PAGE,
     MAX_PAGE_SIZE,
     TableParamError,
+    TableParams,
     figure_columns_for,
     score_table,
     table_choices,
@@ -29,6 +31,8 @@ from scoring.score_table import (
     table_params_from_query,
 )
 from scoring.selectors import score_arrays
+from scoring.table import table_version
+from scoring.views.caching import TABLE_CACHE_S, public_cache_key
 from submissions.selectors import submission_get
 
 TAG = "scores"
@@ -204,18 +208,34 @@ class ScoreTableView(ApiView):
                 "format", "the API answers JSON; the CSV and LaTeX exports are the page's"
             )
         params = table_params_from_query(request.query_params, choices=table_choices())
-        table = score_table(
-            user=request.user,
-            group_by=list(params.group_by),
-            sort=params.sort,
-            filters=dict(params.filters),
-            page=params.page,
-            page_size=params.page_size,
-            source=params.source,
-        )
-        body = json.loads(table_json(table))
-        body.update(page=table.page, size=table.page_size, num_pages=table.num_pages)
+        # As the page (scoring/views/table.py): every anonymous caller of a view gets the
+        # same answer, kept under the view and the table's version; a signed-in caller's
+        # (hidden rows of their own, a reviewer's every one) is made afresh.
+        if request.user.is_authenticated:
+            return Response(_table_body(request.user, params, None))
+        version = table_version()
+        key = public_cache_key("api", params, version=version)
+        body = cache.get(key)
+        if body is None:
+            body = _table_body(request.user, params, version)
+            cache.set(key, body, TABLE_CACHE_S)
         return Response(body)
+
+
+def _table_body(user: object, params: TableParams, version: str | None) -> dict[str, object]:
+    table = score_table(
+        version=version,
+        user=user,
+        group_by=list(params.group_by),
+        sort=params.sort,
+        filters=dict(params.filters),
+        page=params.page,
+        page_size=params.page_size,
+        source=params.source,
+    )
+    body = json.loads(table_json(table))
+    body.update(page=table.page, size=table.page_size, num_pages=table.num_pages)
+    return body
 
 
 # --------------------------------------------------------------------------------------------

@@ -9,7 +9,6 @@ real-time factor and shape, and those of any measure registered after them.
 from __future__ import annotations
 
 from django.db import connection, transaction
-from django.db.models import Max
 from django.utils import timezone
 
 from catalog.models import Measure, PoseSource
@@ -163,10 +162,15 @@ def table_version() -> str:
     `updated_at`; every deletion (here, or cascading from its BS) counts in TableDeletions
     (`table_deletion_count`). A measure registered or unregistered changes the columns.
     Two index look-ups whatever the number of rows (COUNT(*) read them all)."""
-    changed = TableEntry.objects.aggregate(changed=Max("updated_at"))["changed"]
-    deleted = TableDeletions.objects.filter(pk=1).values_list("deleted", flat=True).first()
-    stamp = changed.isoformat() if changed is not None else "-"
-    return f"{measures.version()}:{deleted or 0}:{stamp}"
+    entries = connection.ops.quote_name(TableEntry._meta.db_table)
+    deletions = connection.ops.quote_name(TableDeletions._meta.db_table)
+    with connection.cursor() as cursor:
+        cursor.execute(
+            f"SELECT (SELECT MAX(updated_at) FROM {entries}), "
+            f"(SELECT deleted FROM {deletions} WHERE id = 1)"
+        )
+        changed, deleted = cursor.fetchone()
+    return f"{measures.version()}:{deleted or 0}:{changed if changed is not None else '-'}"
 
 
 def table_deletion_count(*, rows: int = 1) -> None:

@@ -27,7 +27,6 @@ from scoring.score_table.columns import (
 from scoring.score_table.visibility import (
     User,
     table_entries_visible_to,
-    table_visibility_key,
 )
 from scoring.table import table_version
 
@@ -69,19 +68,18 @@ def table_choices() -> TableChoices:
     )
 
 
-def table_sensor_options(*, user: User | None) -> list[str]:
-    """The combinations of sensor streams the user's visible rows have (for the filter):
-    a DISTINCT over every visible row, kept in the cache per table version and visibility
-    (it was most of a cached page's time at 100,000 rows)."""
-    key = f"score-table:sensors:{table_version()}:{table_visibility_key(user)}"
+def table_sensor_options(*, user: User | None, version: str | None = None) -> list[str]:
+    """The combinations of sensor streams the user's visible rows have (for the filter): a
+    DISTINCT over every visible row, an anonymous visitor's kept in the cache per table
+    version (it was most of a cached page's time at 100,000 rows); a signed-in user's made
+    afresh, as their table is."""
+    visible = table_entries_visible_to(user).order_by("sensors").values_list("sensors", flat=True)
+    if user is not None and user.is_authenticated:
+        return list(visible.distinct())
+    key = f"score-table:sensors:{version or table_version()}"
     options = cache.get(key)
     if options is None:
-        options = list(
-            table_entries_visible_to(user)
-            .order_by("sensors")
-            .values_list("sensors", flat=True)
-            .distinct()
-        )
+        options = list(visible.distinct())
         cache.set(key, options, SENSOR_OPTIONS_CACHE_S)
     return options
 

@@ -475,16 +475,45 @@ SUMMARY_CACHE_S = 300
 
 
 def _summary_key(
-    user: User | None, *, group_by: list[GroupField], filters: Mapping[str, str], source: str
+    user: User | None,
+    *,
+    version: str,
+    group_by: list[GroupField],
+    filters: Mapping[str, str],
+    source: str,
 ) -> str:
     """The cache key of a view's summary (groups and overall) as `user` sees it: one per
     table version, visibility (the public's, a reviewer's every row, an owner's with their
     hidden rows), grouping, filters and source. Sort and page are not in it."""
     view = json.dumps(
-        [table_version(), table_visibility_key(user), [lv.key for lv in group_by], filters, source],
+        [version, table_visibility_key(user), [lv.key for lv in group_by], filters, source],
         sort_keys=True,
     )
     return f"score-table:summary:{hashlib.sha256(view.encode()).hexdigest()}"
+
+
+def _summary(
+    queryset: QuerySet[TableEntry],
+    levels: list[GroupField],
+    figures: tuple[Column, ...],
+    user: User | None,
+    filters: Mapping[str, str],
+    source: str,
+    version: str | None,
+) -> tuple[list[Group], Group]:
+    """The view's groups and overall group: an anonymous visitor's from the cache (shared by
+    every page and sort of the view); a signed-in user's made afresh, as their table is
+    (scoring.views.table: no role change or hidden row can leak through a cached copy)."""
+    if user is not None and user.is_authenticated:
+        return _groups_and_overall(queryset, levels, figures)
+    key = _summary_key(
+        user, version=version or table_version(), group_by=levels, filters=filters, source=source
+    )
+    groups, overall = cache.get(key) or (None, None)
+    if overall is None:
+        groups, overall = _groups_and_overall(queryset, levels, figures)
+        cache.set(key, (groups, overall), SUMMARY_CACHE_S)
+    return groups, overall
 
 
 def _page_values(
@@ -515,14 +544,16 @@ def score_table(
     page: int = 1,
     page_size: int = DEFAULT_PAGE_SIZE,
     source: str = "",
+    version: str | None = None,
 ) -> ScoreTable:
     """One page of the score table as `user` may see it, its ATE against `source` (each
     dataset's headline poseGT source when empty).
 
     Rows are ordered by the group keys, then by `sort` (missing values last in both
     directions), then by BS id. Groups (and the overall count and bests) are the whole
-    filtered view's. A page past the last is the last. The SQL queries are the same few
-    whatever the number of rows (see the module's docstring).
+    filtered view's, an anonymous visitor's kept in the cache under the table's `version`
+    (table_version(), read when not given). A page past the last is the last. The SQL
+    queries are the same few whatever the number of rows (see the module's docstring).
     """
     levels = [GROUP_FIELDS[key] for key in groups_validate(group_by)]
     column, descending = sort_validate(sort)
@@ -535,11 +566,7 @@ def score_table(
     column = next((c for c in figures if c.key == column.key), column)
     queryset = _filtered(table_entries_visible_to(user), filters)
 
-    summary_key = _summary_key(user, group_by=levels, filters=filters, source=source)
-    groups, overall = cache.get(summary_key) or (None, None)
-    if overall is None:
-        groups, overall = _groups_and_overall(queryset, levels, figures)
-        cache.set(summary_key, (groups, overall), SUMMARY_CACHE_S)
+    groups, overall = _summary(queryset, levels, figures, user, filters, source, version)
     total = overall.count
     num_pages = max(1, math.ceil(total / page_size))
     page = min(page, num_pages)

@@ -23,12 +23,8 @@ def table_entries_visible_to(user: User | None) -> QuerySet[TableEntry]:
 
 
 def table_visibility_key(user: User | None) -> str:
-    """Which rows `user` sees, as a cache key's part: "public" (anonymous, or a user with no
-    hidden row of their own), "all" (reviewers and curators) or "owner:<id>"."""
+    """Which rows `user` sees, as a cache key's part, with no query: "public" for anonymous
+    visitors, else the user's own ("user:<id>": their hidden rows, a reviewer's every row)."""
     if user is None or not user.is_authenticated:
         return "public"
-    if is_reviewer(user):
-        return "all"
-    if TableEntry.objects.filter(owner_id_copy=user.pk, published=False).exists():
-        return f"owner:{user.pk}"
-    return "public"
+    return f"user:{user.pk}"

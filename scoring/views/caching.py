@@ -13,8 +13,9 @@ from scoring.table import table_version
 TABLE_CACHE_S = 300
 
 
-def public_cache_key(what: str, params: TableParams) -> str:
+def public_cache_key(what: str, params: TableParams, *, version: str | None = None) -> str:
     """The cache key of the anonymous `what` (the table's HTML, an export) of a view: a new
     one as soon as any row changes (scoring.table.table_version)."""
-    view = hashlib.sha256(f"{table_version()}|{params.query()}".encode()).hexdigest()
+    version = version or table_version()
+    view = hashlib.sha256(f"{version}|{params.query()}".encode()).hexdigest()
     return f"score-table:public:{what}:{view}"

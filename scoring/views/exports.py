@@ -38,7 +38,11 @@ def export_response(request: HttpRequest, params: TableParams, common: dict) -> 
         text = body()
     else:
         # Paging does not change an export: one entry whatever page the link came from.
-        key = public_cache_key("export", replace(params, page=1, page_size=DEFAULT_PAGE_SIZE))
+        key = public_cache_key(
+            "export",
+            replace(params, page=1, page_size=DEFAULT_PAGE_SIZE),
+            version=common["version"],
+        )
         text = cache.get(key)
         if text is None:
             text = body()

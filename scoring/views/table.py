@@ -26,6 +26,7 @@ from scoring.score_table import (
     table_params_from_query,
     table_sensor_options,
 )
+from scoring.table import table_version
 from scoring.views.caching import TABLE_CACHE_S, public_cache_key
 from scoring.views.cells import best_cells, group_views, headers, row_view
 from scoring.views.exports import export_response
@@ -49,7 +50,11 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
         params = table_params_from_query(request.GET, choices=choices)
     except TableParamError as error:
         return bad_params_response(request, error)
+    # One read of the table's version for the page's every cache key (scoring.table); a
+    # signed-in user's page is made afresh, with no cache.
+    version = None if request.user.is_authenticated else table_version()
     common = {
+        "version": version,
         "user": request.user,
         "group_by": list(params.group_by),
         "sort": params.sort,
@@ -69,7 +74,7 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
     if request.user.is_authenticated:
         table_html = _table_html(params, common)
     else:
-        key = public_cache_key("table", params)
+        key = public_cache_key("table", params, version=version)
         table_html = cache.get(key)
         if table_html is None:
             table_html = _table_html(params, common)
@@ -81,7 +86,7 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
         "group_fields": [(key, level.label) for key, level in GROUP_FIELDS.items()],
         "group_first": params.group_by[0] if params.group_by else "",
         "group_second": params.group_by[1] if len(params.group_by) > 1 else "",
-        "sensor_options": table_sensor_options(user=request.user),
+        "sensor_options": table_sensor_options(user=request.user, version=version),
         "source_choices": [("", f"{HEADLINE_SOURCE_LABEL} (each dataset's own)")]
         + [(source, POSE_SOURCE_NAMES[source]) for source in ATE_SOURCES],
         "page_sizes": (25, 50, 100, 200, 500),

@@ -107,8 +107,7 @@ def _export(client, query: str = "?format=csv") -> tuple[str, list[str]]:
 
 def _reads_rows(sql: list[str]) -> bool:
     """Whether the SQL read the table's rows (the version's MAX(updated_at) reads none)."""
-    version = 'MAX("scoring_tableentry"."updated_at")'
-    return any('FROM "scoring_tableentry"' in q and version not in q for q in sql)
+    return any('FROM "scoring_tableentry"' in q and "MAX(updated_at)" not in q for q in sql)
 
 
 def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client, page_rates_lifted):
@@ -144,3 +143,17 @@ def test_signed_in_users_never_get_a_cached_export(client, page_rates_lifted):
     assert "hidden, renamed" in _export(client)[0]
     client.logout()
     assert _export(client)[0] == anonymous
+
+
+def test_the_api_table_is_cached_for_anonymous_callers_like_the_page(client):
+    entry = scored_bs(title="first title")
+    first = client.get("/api/v1/table/").json()
+    assert [row["title"] for row in first["rows"]] == ["first title"]
+    _rename_behind_the_tables_back(entry, "second title")
+    assert client.get("/api/v1/table/").json() == first  # the cached answer
+    # A signed-in caller's answer is made afresh; a change of the row shows at once.
+    client.force_login(ReviewerFactory())
+    assert client.get("/api/v1/table/").json()["rows"][0]["title"] == "second title"
+    client.logout()
+    table_entry_publish(submission=entry.submission)
+    assert client.get("/api/v1/table/").json()["rows"][0]["title"] == "second title"
