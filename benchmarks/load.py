@@ -16,7 +16,8 @@ Then it runs the locust scenario of benchmarks/locustfile.py headless for `--dur
 seconds at each user count of `--users`, and prints, per count, every request type's count,
 p50/p95/p99 latency (ms, exact, from every request's time) and error rate, the time from an
 API submission to its scores, whether the score table's p95 stays under 500 ms at 50 users,
-and the CPU time of each part (gunicorn, the workers, locust) beside the machine's: on a
+and the CPU time of each part (gunicorn, the workers, locust) beside the machine's, and each
+request type's mean server CPU per request (`X-Request-CPU-Ms`, benchmarks/load_cpu.py): on a
 shared machine, what other processes took makes the figures pessimistic. Printed, never
 asserted: the exit status is 0 when the run completed, errors or not.
 
@@ -46,33 +47,18 @@ import tempfile
 import time
 import urllib.error
 import urllib.request
-from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-import numpy as np
+from load_report import report, submitters_for
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent
 SERVER = os.environ.get("BENCH_DATABASE_URL", "postgres://postgres@127.0.0.1:5432").rstrip("/")
 REDIS = os.environ.get("BENCH_LOAD_REDIS", "redis://127.0.0.1:6379/14")
 HOST = "127.0.0.1"  # loopback only: nothing here listens anywhere else
-TABLE_TARGET_MS = 500.0
-TARGET_USERS = 50
 SUBMITTER_PASSWORD = "load-" + secrets.token_hex(8)
-# The rows of the report, in this order; the locustfile names its requests with them.
-TABLE_TYPES = (
-    "table page",
-    "table grouped",
-    "table sorted",
-    "table filtered",
-    "table page 2",
-    "table, signed in",
-)
-REQUEST_TYPES = (*TABLE_TYPES, "BS page", "status poll", "API submit", "API solution poll")
-OTHER_TYPES = ("log in", "own BS page")
-SCORED = "submit → scored"  # not a request: from the API submission to the scores
 
 
 def _run_args() -> argparse.Namespace:
@@ -101,11 +87,6 @@ def _run_args() -> argparse.Namespace:
     if not args.user_counts or min(args.user_counts) < 2:
         parser.error("--users: counts of at least 2 (a submitter and a browsing user)")
     return args
-
-
-def submitters_for(users: int) -> int:
-    """A few of the users submit: one in ten, at least one."""
-    return max(1, users // 10)
 
 
 # --------------------------------------------------------------------------------------------
@@ -365,68 +346,6 @@ def run_locust(
     return json.loads(records.read_text())
 
 
-def report(users: int, duration: float, result: dict) -> int:
-    """Print the table of one run; returns the number of errors."""
-    times: dict[str, list[float]] = defaultdict(list)
-    failures: dict[str, int] = defaultdict(int)
-    examples: dict[str, str] = {}
-    for name, milliseconds, error in result["requests"]:
-        times[name].append(milliseconds)
-        if error:
-            failures[name] += 1
-            examples.setdefault(name, error)
-    for name in TABLE_TYPES:
-        times["score table, all views"] += times.get(name, [])
-        failures["score table, all views"] += failures.get(name, 0)
-    scored = result["scored"]
-    for _, milliseconds in scored:
-        times[SCORED].append(milliseconds)
-    failed = result["failed"]
-    failures[SCORED] += len(failed)
-    names = [*REQUEST_TYPES, "score table, all views", *OTHER_TYPES, SCORED]
-    names += sorted(set(times) - set(names))
-    print(f"\n{users} users ({submitters_for(users)} submitting), {duration:g} s")
-    print(
-        f"{'request type':<24} {'count':>7} {'p50 ms':>8} {'p95 ms':>8} {'p99 ms':>8} "
-        f"{'errors':>7} {'error %':>8}"
-    )
-    errors = 0
-    for name in names:
-        sample = np.asarray(times.get(name, []), dtype=float)
-        count = len(sample) + (len(failed) if name == SCORED else 0)
-        if count == 0:
-            print(f"{name:<24} {0:>7}")
-            continue
-        p50, p95, p99 = (
-            (np.percentile(sample, q) for q in (50, 95, 99)) if len(sample) else (float("nan"),) * 3
-        )
-        bad = failures.get(name, 0)
-        if name != "score table, all views":
-            errors += bad
-        print(
-            f"{name:<24} {count:>7} {p50:>8.0f} {p95:>8.0f} {p99:>8.0f} {bad:>7} "
-            f"{100.0 * bad / count:>7.2f}%"
-        )
-    total = len(result["requests"])
-    print(
-        f"requests: {total} in {duration:g} s = {total / duration:.1f}/s; "
-        f"BSs submitted {result['submitted']}, scored {len(scored)}, failed {len(failed)}, "
-        f"still queued or scoring at the end {result['submitted'] - len(scored) - len(failed)}"
-    )
-    for name, text in examples.items():
-        print(f"  first error of {name}: {text}")
-    print(f"errors: {errors} of {total + result['submitted']}")
-    table = np.asarray(times["score table, all views"], dtype=float)
-    if users == TARGET_USERS and len(table):
-        p95 = float(np.percentile(table, 95))
-        verdict = "met" if p95 < TABLE_TARGET_MS and errors == 0 else "NOT met"
-        print(
-            f"target (0 errors, score table p95 < {TABLE_TARGET_MS:.0f} ms at "
-            f"{TARGET_USERS} users): {verdict} (p95 {p95:.0f} ms, {errors} errors)"
-        )
-    return errors
-
-
 def main() -> int:
     args = _run_args()
     sys.stdout.reconfigure(line_buffering=True)  # the figures as they come, also into a file
@@ -486,6 +405,51 @@ def main() -> int:
         print(f"database {args.database} dropped; servers stopped")
 
 
+def _gunicorn_command(port: int, args: argparse.Namespace) -> list[str]:
+    return [
+        sys.executable,
+        "-m",
+        "gunicorn",
+        "portal.wsgi:application",
+        "--bind",
+        f"{HOST}:{port}",
+        "--workers",
+        str(args.gunicorn_workers),
+        "--threads",
+        str(args.threads),
+        "--worker-class",
+        "gthread",
+        "--timeout",
+        "120",
+        "--log-level",
+        "warning",
+        # Idle connections stay open longer than a user thinks: closed at 2 s (the
+        # default), a request sent as the server closes is reset, which no browser or
+        # proxy in front would let a user see (they retry) but a load client counts.
+        "--keep-alive",
+        "15",
+    ]
+
+
+def _worker_command(number: int) -> list[str]:
+    return [
+        sys.executable,
+        "-m",
+        "celery",
+        "-A",
+        "portal",
+        "worker",
+        "--concurrency",
+        "1",
+        "--loglevel",
+        "WARNING",
+        "--without-gossip",
+        "--without-mingle",
+        "-n",
+        f"load{number}@%h",
+    ]
+
+
 def start_servers(
     processes: Processes, args: argparse.Namespace, env: dict[str, str], folder: Path
 ) -> str:
@@ -493,55 +457,10 @@ def start_servers(
     port = free_port()
     url = f"http://{HOST}:{port}"
     log = folder / "gunicorn.log"
-    gunicorn = processes.start(
-        "gunicorn",
-        [
-            sys.executable,
-            "-m",
-            "gunicorn",
-            "portal.wsgi:application",
-            "--bind",
-            f"{HOST}:{port}",
-            "--workers",
-            str(args.gunicorn_workers),
-            "--threads",
-            str(args.threads),
-            "--worker-class",
-            "gthread",
-            "--timeout",
-            "120",
-            "--log-level",
-            "warning",
-            # Idle connections stay open longer than a user thinks: closed at 2 s (the
-            # default), a request sent as the server closes is reset, which no browser or
-            # proxy in front would let a user see (they retry) but a load client counts.
-            "--keep-alive",
-            "15",
-        ],
-        env,
-        log,
-    )
+    gunicorn = processes.start("gunicorn", _gunicorn_command(port, args), env, log)
     for number in range(2):
         processes.start(
-            f"worker {number}",
-            [
-                sys.executable,
-                "-m",
-                "celery",
-                "-A",
-                "portal",
-                "worker",
-                "--concurrency",
-                "1",
-                "--loglevel",
-                "WARNING",
-                "--without-gossip",
-                "--without-mingle",
-                "-n",
-                f"load{number}@%h",
-            ],
-            env,
-            folder / f"worker-{number}.log",
+            f"worker {number}", _worker_command(number), env, folder / f"worker-{number}.log"
         )
     wait_for_http(f"{url}/table/", gunicorn, log)
     print(

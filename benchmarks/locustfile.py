@@ -2,8 +2,8 @@
 
 Run by load.py, which gives it the portal's URL and, in the file named by LOAD_PLAN, the
 BSs to open, the submitters' accounts, the think time and the poll interval. Every request's
-name, time and error (or none) is written at the end to the file named by LOAD_RECORDS, so
-that load.py computes exact percentiles per request type and per group of types.
+name, time, error (or none) and server CPU ms is written at the end to the file named by
+LOAD_RECORDS, so that load.py computes exact percentiles per request type and per group of types.
 
 - `Browser` (most users, anonymous): the score table as people use it (plain, grouped by
   dataset or by dataset and BP, sorted by a measure, filtered, page 2) and BS pages.
@@ -31,7 +31,7 @@ from pathlib import Path
 from locust import HttpUser, between, constant, events, task
 
 PLAN = json.loads(Path(os.environ["LOAD_PLAN"]).read_text())
-RECORDS: list[tuple[str, float, str | None]] = []
+RECORDS: list[tuple[str, float, str | None, float | None]] = []
 RESULT: dict[str, object] = {"submitted": 0, "scored": [], "failed": []}
 BS_IDS = [*PLAN["demo_bs"], *PLAN["generated_bs"]]
 ACCOUNTS = list(PLAN["submitters"])  # each submitter takes one: its own quota and BSs
@@ -49,8 +49,11 @@ GROUPS = ("group=dataset", "group=dataset&group=bp", "group=bp", "group=sensors"
 
 
 @events.request.add_listener
-def _record(name, response_time, exception, **kwargs):
-    RECORDS.append((name, response_time, None if exception is None else str(exception)[:300]))
+def _record(name, response_time, exception, response=None, **kwargs):
+    # The server's CPU time of the request (benchmarks/load_cpu.py), None if it gave none.
+    cpu = response.headers.get("X-Request-CPU-Ms") if response is not None else None
+    error = None if exception is None else str(exception)[:300]
+    RECORDS.append((name, response_time, error, float(cpu) if cpu else None))
 
 
 @events.quitting.add_listener

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
@@ -76,7 +77,8 @@ def table_sensor_options(*, user: User | None, version: str | None = None) -> li
     visible = table_entries_visible_to(user).order_by("sensors").values_list("sensors", flat=True)
     if user is not None and user.is_authenticated:
         return list(visible.distinct())
-    key = f"score-table:sensors:{version or table_version()}"
+    version = hashlib.sha256((version or table_version()).encode()).hexdigest()
+    key = f"score-table:sensors:{version}"
     options = cache.get(key)
     if options is None:
         options = list(visible.distinct())

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import replace
 
+from django.conf import settings
 from django.core.cache import cache
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import render
@@ -45,6 +47,36 @@ def bad_params_response(request: HttpRequest, error: TableParamError) -> HttpRes
 def score_table_view(request: HttpRequest) -> HttpResponse:
     """The score table; its state is the query string (see table_params_from_query), and
     `format=csv|json|latex` exports the whole view (up to EXPORT_MAX_ROWS rows)."""
+    page_key = _whole_page_key(request)
+    if page_key is not None:
+        cached = cache.get(page_key)
+        if cached is not None:
+            return HttpResponse(cached)
+    response = _score_table_response(request)
+    if (
+        page_key is not None
+        and response.status_code == 200
+        and not response.has_header("Content-Disposition")
+    ):
+        cache.set(page_key, response.content, TABLE_CACHE_S)
+    return response
+
+
+def _whole_page_key(request: HttpRequest) -> str | None:
+    """The cache key of the whole page for an anonymous visitor who brings no session and no
+    message (whose page is then the same for all: the same URL, the same table version), or
+    None. Rendering the page around the cached table was most of a cached page's CPU time;
+    served from here it costs one read of the table's version. A page is kept only once its
+    URL was valid, so the catalog's choices need not be read to serve it."""
+    if request.user.is_authenticated or request.COOKIES.get(settings.SESSION_COOKIE_NAME):
+        return None
+    if request.COOKIES.get(getattr(settings, "MESSAGE_COOKIE_NAME", "messages")):
+        return None
+    view = hashlib.sha256(f"{table_version()}|{request.get_full_path()}".encode()).hexdigest()
+    return f"score-table:public:page:{view}"
+
+
+def _score_table_response(request: HttpRequest) -> HttpResponse:
     choices = table_choices()
     try:
         params = table_params_from_query(request.GET, choices=choices)

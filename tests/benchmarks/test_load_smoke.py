@@ -34,7 +34,10 @@ REQUEST_TYPES = (
     "API submit",
     "API solution poll",
 )
-ROW = re.compile(r"^(?P<name>.+?)\s+(?P<count>\d+)(?:\s+\d+){3}\s+(?P<errors>\d+)\s+[\d.]+%$")
+# ... errors, error %, and the server's CPU ms per request (none for "submit → scored").
+ROW = re.compile(
+    r"^(?P<name>.+?)\s+(?P<count>\d+)(?:\s+\d+){3}\s+(?P<errors>\d+)\s+[\d.]+%(?:\s+[\d.]+)?$"
+)
 
 
 def _server(url: str) -> str:

@@ -157,3 +157,23 @@ def test_the_api_table_is_cached_for_anonymous_callers_like_the_page(client):
     client.logout()
     table_entry_publish(submission=entry.submission)
     assert client.get("/api/v1/table/").json()["rows"][0]["title"] == "second title"
+
+
+def test_an_anonymous_visitor_without_a_session_gets_the_whole_page_from_the_cache(client):
+    entry = scored_bs(title="first title")
+    first = client.get(TABLE + "?sort=-ate_mean")
+    assert first.status_code == 200 and first.templates  # rendered
+    with CaptureQueriesContext(connection) as queries:
+        again = client.get(TABLE + "?sort=-ate_mean")
+    assert again.content == first.content and not again.templates  # served whole
+    assert len(queries.captured_queries) == 1  # the table's version, nothing else
+    # A visitor who brings a session (messages, a half-done log-in) gets the page rendered.
+    client.cookies["sessionid"] = "any"
+    assert client.get(TABLE + "?sort=-ate_mean").templates
+    del client.cookies["sessionid"]
+    # A change of the table shows at once; an export is never kept as a page.
+    _rename_behind_the_tables_back(entry, "second title")
+    table_entry_publish(submission=entry.submission)
+    assert "second title" in client.get(TABLE + "?sort=-ate_mean").content.decode()
+    export = client.get(TABLE + "?format=csv")
+    assert export["Content-Disposition"] and client.get(TABLE + "?format=csv").templates == []
