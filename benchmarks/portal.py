@@ -1,20 +1,25 @@
-"""Score-table speed: the table page and its exports with 10,000 scored BSs.
+"""Score-table speed: every view of the table page, the JSON API table and the exports, at
+10,000 and at 100,000 scored BSs side by side (issue #15: every table view under 100 ms at
+100,000).
 
-Creates a dedicated PostgreSQL database (`rawseeds_bench`, dropped at the end, also after a
-failure), migrates it (which loads the RAWSEEDS catalog: 7 BPs × 11 datasets = 77 BP
-instances), then bulk-creates 10,000 scored BSs with their score-table rows spread over the 77
-instances — `bulk_create`, not the services: this is a read benchmark. Some rows are hidden,
-some are being re-scored, and measures are missing at realistic rates (SLE most often).
+For each size of `--bs` it creates a dedicated PostgreSQL database (`rawseeds_bench`, dropped
+at the end, also after a failure), migrates it (which loads the RAWSEEDS catalog: 7 BPs × 11
+datasets = 77 BP instances), then bulk-creates the scored BSs with their score-table rows spread
+over the SLAM BPs' instances — `bulk_create`, not the services: this is a read benchmark. Some
+rows are hidden, some are being re-scored, and measures are missing at realistic rates (SLE most
+often). It is VACUUMed and ANALYZEd, as autovacuum leaves a table that is read.
 
-Then it requests the score table through Django's test client (the whole middleware stack,
-in this process) and prints, per view, the median and the fastest server time of N runs after
-a warm-up, the time spent in SQL, the number of SQL queries, the response size and the peak of
-Python allocations; the anonymous exports also as served from the cache. The target is the
-table page under 300 ms.
+Then it requests each view through Django's test client (the whole middleware stack, in this
+process) and prints, per view, the median and the fastest server time of N runs after a
+warm-up, each rendered afresh (the cache cleared: the first visitor of a view after a change),
+the time spent in SQL, the number of SQL queries, the response size and the peak of Python
+allocations; anonymous pages and exports also as served from the cache. At the end, every view
+at each size side by side, and the slowest table view at the largest against the goal.
 
 Figures only: nothing here passes or fails. Run it with `.venv/bin/python benchmarks/portal.py`
-(`--runs`, `--bs`; PostgreSQL from BENCH_DATABASE_URL, default postgres@127.0.0.1:5432, the
-database's name from BENCH_DATABASE).
+(`--runs`, `--bs 10000,100000`; PostgreSQL from BENCH_DATABASE_URL, default
+postgres@127.0.0.1:5432, the database's name from BENCH_DATABASE). On a shared machine the
+figures are pessimistic: the load average is printed beside them.
 """
 
 from __future__ import annotations
@@ -118,7 +123,7 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
     ]
     TableEntry.objects.bulk_create(entries, batch_size=2000)
     with connection.cursor() as cursor:
-        cursor.execute("ANALYZE")
+        cursor.execute("VACUUM ANALYZE")
     return {
         "bs": len(entries),
         "instances": len(instances),
