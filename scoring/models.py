@@ -62,22 +62,6 @@ class Score(models.Model):
         return self.summary is not None and not self.error
 
 
-# The figures and fields the public table's pages are read in order of through an index.
-SORT_INDEXED_FIELDS = (
-    "ate_mean",
-    "ate_groundtruth",
-    "ate_gps",
-    "ate_extended",
-    "rpe_translation",
-    "rpe_rotation",
-    "me_abs_mean",
-    "sle_mean",
-    "rec_realtime_factor",
-    "submitted_at",
-    "title",
-)
-
-
 class TableEntry(models.Model):
     """A BS's row of the score table: its headline figures, kept beside the scores so that the
     table sorts, groups and pages in SQL whatever the number of BSs (indexes on every sort and
@@ -150,18 +134,6 @@ class TableEntry(models.Model):
             models.Index(fields=["location", "dataset"], name="table_location_dataset"),
             # MAX(updated_at) is the table's version (scoring.table.table_version): one step.
             models.Index(fields=["updated_at"], name="table_updated_at"),
-            # The public table's page in each direction of each figure sort, missing values
-            # last, ties by id: an index walk of a page instead of a sort of every row.
-            *(
-                models.Index(
-                    getattr(models.F(field), direction)(nulls_last=True),
-                    models.F("submission_id").asc(),
-                    name=f"table_pub_{field[:14]}_{direction}",
-                    condition=models.Q(published=True),
-                )
-                for field in SORT_INDEXED_FIELDS
-                for direction in ("asc", "desc")
-            ),
         ]
 
     def __str__(self) -> str:

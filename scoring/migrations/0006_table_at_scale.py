@@ -11,9 +11,38 @@ TRIGRAM_INDEXES = (
 )
 
 
-def trigram_indexes_create(apps, schema_editor):
+# The public table's page in each direction of each figure sort, missing values last, ties by
+# id: an index walk of a page instead of a sort of every row. PostgreSQL only (SQLite has no
+# NULLS LAST in an index); not in the model's Meta for that reason.
+SORT_INDEXED_FIELDS = (
+    "ate_mean",
+    "ate_groundtruth",
+    "ate_gps",
+    "ate_extended",
+    "rpe_translation",
+    "rpe_rotation",
+    "me_abs_mean",
+    "sle_mean",
+    "rec_realtime_factor",
+    "submitted_at",
+    "title",
+)
+
+
+def _sort_indexes():
+    for field in SORT_INDEXED_FIELDS:
+        for direction in ("ASC", "DESC"):
+            name = f"table_pub_{field[:14]}_{direction.lower()}"
+            yield name, f'"{field}" {direction} NULLS LAST, "submission_id" ASC'
+
+
+def postgresql_indexes_create(apps, schema_editor):
     if schema_editor.connection.vendor != "postgresql":
         return
+    for name, columns in _sort_indexes():
+        schema_editor.execute(
+            f"CREATE INDEX IF NOT EXISTS {name} ON scoring_tableentry ({columns}) WHERE published"
+        )
     schema_editor.execute("CREATE EXTENSION IF NOT EXISTS pg_trgm")
     for name, column in TRIGRAM_INDEXES:
         schema_editor.execute(
@@ -22,10 +51,10 @@ def trigram_indexes_create(apps, schema_editor):
         )
 
 
-def trigram_indexes_drop(apps, schema_editor):
+def postgresql_indexes_drop(apps, schema_editor):
     if schema_editor.connection.vendor != "postgresql":
         return
-    for name, _ in TRIGRAM_INDEXES:
+    for name, _ in (*TRIGRAM_INDEXES, *_sort_indexes()):
         schema_editor.execute(f"DROP INDEX IF EXISTS {name}")
 
 
@@ -53,203 +82,5 @@ class Migration(migrations.Migration):
             model_name="tableentry",
             index=models.Index(fields=["updated_at"], name="table_updated_at"),
         ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("ate_mean"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_ate_mean_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("ate_mean"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_ate_mean_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("ate_groundtruth"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_ate_groundtrut_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("ate_groundtruth"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_ate_groundtrut_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("ate_gps"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_ate_gps_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("ate_gps"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_ate_gps_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("ate_extended"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_ate_extended_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("ate_extended"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_ate_extended_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("rpe_translation"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_rpe_translatio_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("rpe_translation"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_rpe_translatio_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("rpe_rotation"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_rpe_rotation_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("rpe_rotation"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_rpe_rotation_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("me_abs_mean"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_me_abs_mean_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("me_abs_mean"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_me_abs_mean_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("sle_mean"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_sle_mean_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("sle_mean"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_sle_mean_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("rec_realtime_factor"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_rec_realtime_f_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("rec_realtime_factor"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_rec_realtime_f_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("submitted_at"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_submitted_at_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("submitted_at"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_submitted_at_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("title"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_title_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("title"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                condition=models.Q(("published", True)),
-                name="table_pub_title_desc",
-            ),
-        ),
-        migrations.RunPython(trigram_indexes_create, trigram_indexes_drop),
+        migrations.RunPython(postgresql_indexes_create, postgresql_indexes_drop),
     ]

@@ -110,6 +110,14 @@ def test_the_text_filter_has_trigram_indexes_on_postgresql():
         )
         found = dict(cursor.fetchall())
     assert set(found) == {"table_title_trgm", "table_authors_trgm"}
+    with connection.cursor() as cursor:
+        cursor.execute(
+            "SELECT indexdef FROM pg_indexes WHERE indexname = 'table_pub_me_abs_mean_desc'"
+        )
+        (sort_index,) = cursor.fetchone()
+    # The page of `sort=-me_mean` (|ME| descending, missing last, ties by id) of the public.
+    assert "me_abs_mean DESC NULLS LAST, submission_id" in sort_index
+    assert sort_index.endswith("WHERE published")
     assert all("gin_trgm_ops" in definition for definition in found.values())
     # The index's expression is the filter's, as Django writes it (else the planner cannot
     # use it; benchmarks/portal.py shows the plan at 100,000 rows).
