@@ -132,10 +132,20 @@ class TableEntry(models.Model):
         ] + [
             models.Index(fields=["published", "bp", "dataset"], name="table_published_bp_dataset"),
             models.Index(fields=["location", "dataset"], name="table_location_dataset"),
+            # MAX(updated_at) is the table's version (scoring.table.table_version): one step.
+            models.Index(fields=["updated_at"], name="table_updated_at"),
         ]
 
     def __str__(self) -> str:
         return f"table row of {self.submission_id}"
+
+
+class TableDeletions(models.Model):
+    """How many score-table rows were ever deleted (one row, id 1, counted by a receiver of
+    TableEntry's post_delete): with MAX(TableEntry.updated_at) it makes the table's version
+    in two index look-ups, where COUNT(*) read every row (scoring.table.table_version)."""
+
+    deleted = models.BigIntegerField(default=0)
 
 
 class RescoringStatus(models.TextChoices):

@@ -20,3 +20,11 @@ def table_entries_visible_to(user: User | None) -> QuerySet[TableEntry]:
     if is_reviewer(user):
         return queryset
     return queryset.filter(Q(published=True) | Q(owner_id_copy=user.pk))
+
+
+def table_visibility_key(user: User | None) -> str:
+    """Which rows `user` sees, as a cache key's part, with no query: "public" for anonymous
+    visitors, else the user's own ("user:<id>": their hidden rows, a reviewer's every row)."""
+    if user is None or not user.is_authenticated:
+        return "public"
+    return f"user:{user.pk}"

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import replace
 
+from django.conf import settings
 from django.core.cache import cache
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import render
@@ -26,6 +28,7 @@ from scoring.score_table import (
     table_params_from_query,
     table_sensor_options,
 )
+from scoring.table import table_version
 from scoring.views.caching import TABLE_CACHE_S, public_cache_key
 from scoring.views.cells import best_cells, group_views, headers, row_view
 from scoring.views.exports import export_response
@@ -44,12 +47,46 @@ def bad_params_response(request: HttpRequest, error: TableParamError) -> HttpRes
 def score_table_view(request: HttpRequest) -> HttpResponse:
     """The score table; its state is the query string (see table_params_from_query), and
     `format=csv|json|latex` exports the whole view (up to EXPORT_MAX_ROWS rows)."""
+    page_key = _whole_page_key(request)
+    if page_key is not None:
+        cached = cache.get(page_key)
+        if cached is not None:
+            return HttpResponse(cached)
+    response = _score_table_response(request)
+    if (
+        page_key is not None
+        and response.status_code == 200
+        and not response.has_header("Content-Disposition")
+    ):
+        cache.set(page_key, response.content, TABLE_CACHE_S)
+    return response
+
+
+def _whole_page_key(request: HttpRequest) -> str | None:
+    """The cache key of the whole page for an anonymous visitor who brings no session and no
+    message (whose page is then the same for all: the same URL, the same table version), or
+    None. Rendering the page around the cached table was most of a cached page's CPU time;
+    served from here it costs one read of the table's version. A page is kept only once its
+    URL was valid, so the catalog's choices need not be read to serve it."""
+    if request.user.is_authenticated or request.COOKIES.get(settings.SESSION_COOKIE_NAME):
+        return None
+    if request.COOKIES.get(getattr(settings, "MESSAGE_COOKIE_NAME", "messages")):
+        return None
+    view = hashlib.sha256(f"{table_version()}|{request.get_full_path()}".encode()).hexdigest()
+    return f"score-table:public:page:{view}"
+
+
+def _score_table_response(request: HttpRequest) -> HttpResponse:
     choices = table_choices()
     try:
         params = table_params_from_query(request.GET, choices=choices)
     except TableParamError as error:
         return bad_params_response(request, error)
+    # One read of the table's version for the page's every cache key (scoring.table); a
+    # signed-in user's page is made afresh, with no cache.
+    version = None if request.user.is_authenticated else table_version()
     common = {
+        "version": version,
         "user": request.user,
         "group_by": list(params.group_by),
         "sort": params.sort,
@@ -69,7 +106,7 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
     if request.user.is_authenticated:
         table_html = _table_html(params, common)
     else:
-        key = public_cache_key("table", params)
+        key = public_cache_key("table", params, version=version)
         table_html = cache.get(key)
         if table_html is None:
             table_html = _table_html(params, common)
@@ -81,7 +118,7 @@ def score_table_view(request: HttpRequest) -> HttpResponse:
         "group_fields": [(key, level.label) for key, level in GROUP_FIELDS.items()],
         "group_first": params.group_by[0] if params.group_by else "",
         "group_second": params.group_by[1] if len(params.group_by) > 1 else "",
-        "sensor_options": table_sensor_options(user=request.user),
+        "sensor_options": table_sensor_options(user=request.user, version=version),
         "source_choices": [("", f"{HEADLINE_SOURCE_LABEL} (each dataset's own)")]
         + [(source, POSE_SOURCE_NAMES[source]) for source in ATE_SOURCES],
         "page_sizes": (25, 50, 100, 200, 500),

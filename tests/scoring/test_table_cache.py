@@ -106,7 +106,8 @@ def _export(client, query: str = "?format=csv") -> tuple[str, list[str]]:
 
 
 def _reads_rows(sql: list[str]) -> bool:
-    return any('FROM "scoring_tableentry"' in q and "COUNT(" not in q for q in sql)
+    """Whether the SQL read the table's rows (the version's MAX(updated_at) reads none)."""
+    return any('FROM "scoring_tableentry"' in q and "MAX(updated_at)" not in q for q in sql)
 
 
 def test_an_anonymous_export_is_served_from_the_cache_until_a_bs_changes(client, page_rates_lifted):
@@ -142,3 +143,37 @@ def test_signed_in_users_never_get_a_cached_export(client, page_rates_lifted):
     assert "hidden, renamed" in _export(client)[0]
     client.logout()
     assert _export(client)[0] == anonymous
+
+
+def test_the_api_table_is_cached_for_anonymous_callers_like_the_page(client):
+    entry = scored_bs(title="first title")
+    first = client.get("/api/v1/table/").json()
+    assert [row["title"] for row in first["rows"]] == ["first title"]
+    _rename_behind_the_tables_back(entry, "second title")
+    assert client.get("/api/v1/table/").json() == first  # the cached answer
+    # A signed-in caller's answer is made afresh; a change of the row shows at once.
+    client.force_login(ReviewerFactory())
+    assert client.get("/api/v1/table/").json()["rows"][0]["title"] == "second title"
+    client.logout()
+    table_entry_publish(submission=entry.submission)
+    assert client.get("/api/v1/table/").json()["rows"][0]["title"] == "second title"
+
+
+def test_an_anonymous_visitor_without_a_session_gets_the_whole_page_from_the_cache(client):
+    entry = scored_bs(title="first title")
+    first = client.get(TABLE + "?sort=-ate_mean")
+    assert first.status_code == 200 and first.templates  # rendered
+    with CaptureQueriesContext(connection) as queries:
+        again = client.get(TABLE + "?sort=-ate_mean")
+    assert again.content == first.content and not again.templates  # served whole
+    assert len(queries.captured_queries) == 1  # the table's version, nothing else
+    # A visitor who brings a session (messages, a half-done log-in) gets the page rendered.
+    client.cookies["sessionid"] = "any"
+    assert client.get(TABLE + "?sort=-ate_mean").templates
+    del client.cookies["sessionid"]
+    # A change of the table shows at once; an export is never kept as a page.
+    _rename_behind_the_tables_back(entry, "second title")
+    table_entry_publish(submission=entry.submission)
+    assert "second title" in client.get(TABLE + "?sort=-ate_mean").content.decode()
+    export = client.get(TABLE + "?format=csv")
+    assert export["Content-Disposition"] and client.get(TABLE + "?format=csv").templates == []
