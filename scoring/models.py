@@ -108,6 +108,9 @@ class TableEntry(models.Model):
         help_text="The D4.1 vector behind each figure (ATE per source: ate_<source>).",
     )
     gt_versions = models.JSONField(default=list, help_text="Labels of the GT versions used.")
+    engine_versions = models.JSONField(
+        default=list, help_text="The engine versions of the scores behind the figures."
+    )
     rescoring = models.BooleanField(default=False, help_text="A re-scoring is running.")
     updated_at = models.DateTimeField(auto_now=True)
 

@@ -35,7 +35,16 @@ def table_entry_figure(entry: TableEntry, name: str) -> object:
     return (entry.figures or {}).get(name)
 
 
-_SCORE_FIELDS = ("pk", "measure", "gt_source", "headline", "created_at", "summary", "error")
+_SCORE_FIELDS = (
+    "pk",
+    "measure",
+    "gt_source",
+    "headline",
+    "created_at",
+    "summary",
+    "error",
+    "engine_version",
+)
 
 
 def _scores_of(submission: Submission) -> tuple[list[Score], dict[int, list[object]]]:
@@ -46,10 +55,10 @@ def _scores_of(submission: Submission) -> tuple[list[Score], dict[int, list[obje
         .order_by("pk")
         .values_list(*_SCORE_FIELDS, "gt_versions")
     )
-    versions = truth_cache.versions_by_pk({row[7] for row in rows if row[7] is not None})
+    versions = truth_cache.versions_by_pk({row[8] for row in rows if row[8] is not None})
     scores: dict[int, Score] = {}
     versions_of: dict[int, list[object]] = {}
-    for pk, measure, source, headline, created, summary, error, version_id in rows:
+    for pk, measure, source, headline, created, summary, error, engine, version_id in rows:
         if pk not in scores:
             scores[pk] = Score(
                 pk=pk,
@@ -60,6 +69,7 @@ def _scores_of(submission: Submission) -> tuple[list[Score], dict[int, list[obje
                 created_at=created,
                 summary=summary,
                 error=error,
+                engine_version=engine,
             )
             versions_of[pk] = []
         if version_id is not None:
@@ -148,6 +158,7 @@ def table_entry_values(
     # The row shows the ATE against every source: it names every source's GT version too.
     named = [*headline.values(), *(score for score in ate_by_source.values() if score.ok)]
     values["gt_versions"] = sorted({str(v) for score in named for v in versions_of[score.pk]})
+    values["engine_versions"] = sorted({score.engine_version for score in named})
     values["ate_source"] = headline[Measure.ATE].gt_source if Measure.ATE in headline else ""
     return {
         "owner_id_copy": submission.owner_id,

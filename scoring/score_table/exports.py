@@ -253,7 +253,7 @@ def _latex_cell(row: TableRow, column: Column, best: dict[str, Best]) -> str:
     return latex_text(str(value)) if value not in (None, "") else "--"
 
 
-def table_latex(table: ScoreTable) -> str:
+def table_latex(table: ScoreTable, *, url: str = "") -> str:
     """A booktabs `tabular` of the view, ready for a paper: escaped text, figures as the
     page writes them (`scoring.numbers`, scientific notation for tiny ones) and units and
     the ATE's poseGT source in the header, `--` for a missing figure, the best figure of each
@@ -261,13 +261,7 @@ def table_latex(table: ScoreTable) -> str:
     columns = _latex_columns(table)
     width = len(columns)
     spec = "".join("r" if c.is_figure else "l" for c in columns)
-    lines = [
-        '% RAWSEEDS Benchmark Portal score table (measures of D4.1 "Benchmark Problems").',
-        "% Needs \\usepackage{booktabs}. " + latex_text(_view_summary(table)),
-    ]
-    versions = sorted({label for row in table.rows for label in row.gt_versions})
-    if versions:
-        lines.append("% Ground-truth versions behind the numbers: " + "; ".join(versions))
+    lines = _latex_header(table, url)
     lines += [
         rf"\begin{{tabular}}{{{spec}}}",
         r"\toprule",
@@ -303,6 +297,25 @@ def table_latex(table: ScoreTable) -> str:
                 body(page_group.rows, page_group.group.best)
     lines += [r"\bottomrule", r"\end{tabular}", ""]
     return "\n".join(lines)
+
+
+def _latex_header(table: ScoreTable, url: str) -> list[str]:
+    """The comment lines above the tabular: what the view is, where it is (`url`, the page it
+    was exported from) and the ground-truth and engine versions behind its numbers."""
+    lines = [
+        '% RAWSEEDS Benchmark Portal score table (measures of D4.1 "Benchmark Problems").',
+        "% Needs \\usepackage{booktabs}. " + latex_text(_view_summary(table)),
+    ]
+    if url:
+        # The view it was made from, to find it again (the export link without `format`).
+        lines.append("% View: " + url.replace("\n", " "))
+    versions = sorted({label for row in table.rows for label in row.gt_versions})
+    if versions:
+        lines.append("% Ground-truth versions behind the numbers: " + "; ".join(versions))
+    engines = sorted({label for row in table.rows for label in row.engine_versions})
+    if engines:
+        lines.append("% Scoring engine versions behind the numbers: " + ", ".join(engines))
+    return lines
 
 
 def _view_summary(table: ScoreTable) -> str:

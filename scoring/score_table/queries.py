@@ -93,6 +93,7 @@ class TableRow:
     admissible: bool
     submitted_at: datetime | None
     gt_versions: list[str]
+    engine_versions: list[str]
     vectors: dict[str, list[object]]
     hidden: bool
     rescoring: bool
@@ -378,6 +379,7 @@ _TEXT_FIELDS = (
     "admissible",
     "submitted_at",
     "gt_versions",
+    "engine_versions",
     "vectors",
     "published",
     "rescoring",
@@ -424,6 +426,7 @@ def table_row(
         admissible=values["admissible"],
         submitted_at=values["submitted_at"],
         gt_versions=list(values["gt_versions"] or []),
+        engine_versions=list(values["engine_versions"] or []),
         vectors=dict(values["vectors"] or {}),
         hidden=not values["published"],
         rescoring=values["rescoring"],

@@ -5,8 +5,10 @@ from __future__ import annotations
 from dataclasses import replace
 
 from django.core.cache import cache
-from django.http import HttpRequest, HttpResponse
+from django.http import HttpRequest, HttpResponse, QueryDict
+from django.utils.encoding import iri_to_uri
 
+from portal.links import absolute_url
 from scoring.score_table import (
     DEFAULT_PAGE_SIZE,
     EXPORT_MAX_ROWS,
@@ -32,7 +34,10 @@ def export_response(request: HttpRequest, params: TableParams, common: dict) -> 
     content_type, extension, render_export = EXPORTS[params.format]
 
     def body() -> str:
-        return render_export(score_table(**common, page=1, page_size=EXPORT_MAX_ROWS))
+        table = score_table(**common, page=1, page_size=EXPORT_MAX_ROWS)
+        if params.format == "latex":
+            return render_export(table, url=_view_url(request))
+        return render_export(table)
 
     if request.user.is_authenticated:
         text = body()
@@ -51,3 +56,13 @@ def export_response(request: HttpRequest, params: TableParams, common: dict) -> 
     response["Content-Disposition"] = f'attachment; filename="rawseeds-score-table.{extension}"'
     response["X-Content-Type-Options"] = "nosniff"
     return response
+
+
+def _view_url(request: HttpRequest) -> str:
+    """The page of the view an export was made from: its query without `format` and `page`."""
+    query: QueryDict = request.GET.copy()
+    for name in ("format", "page"):
+        query.pop(name, None)
+    encoded = query.urlencode()
+    # ASCII (a path's non-ASCII characters %-encoded): the export's header is plain pdflatex.
+    return iri_to_uri(absolute_url(request, request.path + (f"?{encoded}" if encoded else "")))

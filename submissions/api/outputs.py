@@ -14,6 +14,7 @@ from rest_framework.request import Request
 
 from catalog.models import PoseSource, pose_source_name
 from groundtruth.models import GroundTruthKind
+from portal.links import absolute_url
 from scoring import measures
 from scoring.models import Score
 from scoring.selectors import current_scores, headline_scores, source_rank, submission_scores
@@ -25,7 +26,7 @@ from submissions.models import (
     Submission,
     SubmissionFile,
 )
-from submissions.presenters.citation import absolute_url, citation_of
+from submissions.presenters.citation import citation_of
 from submissions.services import (
     missing_items,
 )

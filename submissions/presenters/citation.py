@@ -14,9 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime
 
-from django.conf import settings
-from django.http import HttpRequest
-
 from scoring.engine.latex import latex_text
 from scoring.models import Score
 from scoring.selectors import current_scores
@@ -31,14 +28,6 @@ class Citation:
     text: str
     gt_versions: tuple[str, ...]
     engine_versions: tuple[str, ...]
-
-
-def absolute_url(request: HttpRequest, path: str) -> str:
-    """`path` on the portal's public address (`PORTAL_URL`), or on the request's host."""
-    base = getattr(settings, "PORTAL_URL", "")
-    if base:
-        return base.rstrip("/") + path
-    return request.build_absolute_uri(path)
 
 
 def citation_of(*, submission: Submission, scores: list[Score], url: str) -> Citation:

@@ -24,12 +24,12 @@ from django.views.decorators.cache import never_cache
 from django.views.decorators.gzip import gzip_page
 from django.views.decorators.http import require_POST, require_safe
 
+from portal.links import absolute_url
 from portal.ratelimits import rate_limited
 from scoring.charts import PLOTLY_BUNDLE
 from scoring.selectors import score_arrays
 from submissions.downloads import item_attachment, run_attachment
 from submissions.models import Submission
-from submissions.presenters.citation import absolute_url
 from submissions.presenters.page import page_context, status_context
 from submissions.presenters.score_csv import score_csv_text
 from submissions.selectors import SubmissionNotFound, submission_get

@@ -16,6 +16,7 @@ from django.test.utils import CaptureQueriesContext
 from django.urls import reverse
 
 from scoring.charts import MAX_COMPARE_POINTS, error_figure, trajectory_figure
+from scoring.engine import ENGINE_VERSION
 from scoring.engine.latex import latex_text
 from scoring.models import TableEntry
 from scoring.score_table import (
@@ -761,6 +762,15 @@ def test_the_demo_data_in_the_table_and_the_comparison(client, settings, tmp_pat
         assert row.admissible and not row.hidden and not row.rescoring
         assert row.vectors["ate"][0] == row.figures["ate_mean"]
         assert any(label.startswith("poseGT") for label in row.gt_versions)
+        assert row.engine_versions == [ENGINE_VERSION]
+    # The LaTeX export says where its view is and which versions made its numbers.
+    settings.PORTAL_URL = "https://rawseeds.example.org"
+    latex = client.get(TABLE, {"group": "bp", "format": "latex", "page": "2"}).content.decode()
+    header = [line for line in latex.splitlines() if line.startswith("%")]
+    assert f"% View: https://rawseeds.example.org{TABLE}?group=bp" in header
+    assert f"% Scoring engine versions behind the numbers: {ENGINE_VERSION}" in header
+    labels = sorted({label for row in table.rows for label in row.gt_versions})
+    assert "% Ground-truth versions behind the numbers: " + "; ".join(labels) in header
     # The campus has no localization runs: its SLE is missing and sorts last both ways.
     for sort in ("sle_mean", "-sle_mean"):
         flat = whole(sort=sort)
