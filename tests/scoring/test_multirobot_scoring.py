@@ -162,6 +162,16 @@ def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice, client)
     assert row["vectors"]["ate"][1] == pytest.approx(
         Score.objects.get(submission=submission, measure="ate").summary["translation"]["std"]
     )
+    # The CSV and LaTeX exports hold it; the compare page draws it beside the others.
+    csv_text = client.get(reverse("scoring:table") + "?format=csv&bp=multirobot-slam").content
+    assert b"GraphSLAM twice" in csv_text
+    latex = client.get(reverse("scoring:table") + "?format=latex&bp=multirobot-slam").content
+    assert b"GraphSLAM twice" in latex
+    compare = client.get(
+        reverse("scoring:compare", args=["multirobot-slam", twice.key]), {"bs": submission.pk}
+    )
+    assert compare.status_code == 200
+    assert 'id="compare-trajectories"' in compare.content.decode()
 
 
 @pytest.mark.django_db
