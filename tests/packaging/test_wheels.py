@@ -160,6 +160,7 @@ def _requires(wheel: Path) -> list[Requirement]:
 def test_each_wheel_ships_its_own_files_and_names_its_dependencies(wheels):
     engine = _wheel_files(wheels["rawseeds_scoring"])
     assert {"scoring/__init__.py", "scoring/__main__.py", "scoring/engine/ate.py"} <= engine
+    assert "scoring/engine/CHANGELOG.md" in engine  # what each engine version changed
     assert all(
         n in ("scoring/__init__.py", "scoring/__main__.py") or n.startswith("scoring/engine/")
         for n in engine
