@@ -2072,6 +2072,88 @@ paths:
               schema:
                 type: integer
               description: Seconds to wait before trying again.
+  /api/v1/solutions/{id}/robots/{robot}/:
+    get:
+      operationId: solutions_robots_retrieve
+      summary: Download one robot's trajectory of a multi-robot BS (R1 is 1)
+      parameters:
+      - in: path
+        name: id
+        schema:
+          type: integer
+        required: true
+      - in: path
+        name: robot
+        schema:
+          type: integer
+        required: true
+      tags:
+      - solutions
+      security:
+      - tokenAuth: []
+      - cookieAuth: []
+      - {}
+      responses:
+        '200':
+          content:
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
+          description: The file, as an attachment.
+        '400':
+          description: 'Invalid input: a refused file (bad_file, with file, line and
+            reason), a rule of the BS (its code), a bad parameter (invalid_parameter),
+            a body that is not a JSON object or is nested more than 32 levels deep
+            (parse_error).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '401':
+          description: No credentials where they are needed, or a bad or revoked token.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '403':
+          description: 'Not allowed (permission_denied): another user''s BS, a curator''s
+            or reviewer''s endpoint.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '404':
+          description: No such object that you may see (not_found).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '429':
+          description: 'Throttled: too many requests, or the daily submission quota
+            is used up. Retry-After says in how many seconds to try again.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
+        '503':
+          description: The portal's database is unreachable for a moment (unavailable);
+            nothing of the request was stored. Retry-After says in how many seconds
+            to try again.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+              description: Seconds to wait before trying again.
   /api/v1/solutions/{id}/runs/:
     get:
       operationId: solutions_runs_list
@@ -3932,12 +4014,17 @@ components:
           type: integer
         sha256:
           type: string
+        download_url:
+          type: string
+          format: uri
+          description: The trajectory file.
         rt:
           type: object
           additionalProperties: {}
           description: 'Item 15: source, and x, y, theta for a value.'
       required:
       - component
+      - download_url
       - name
       - rt
       - sha256

@@ -6,7 +6,13 @@ from __future__ import annotations
 from django.http import FileResponse, Http404
 
 from portal.downloads import TEXT, attachment
-from submissions.models import DATA_ITEMS, LocalizationRun, Submission, SubmissionFile
+from submissions.models import (
+    DATA_ITEMS,
+    LocalizationRun,
+    RobotTrajectory,
+    Submission,
+    SubmissionFile,
+)
 
 
 def item_attachment(submission: Submission, item: str) -> FileResponse:
@@ -24,5 +30,15 @@ def run_attachment(submission: Submission, run: int) -> FileResponse:
     return _attachment(record, TEXT)
 
 
-def _attachment(record: SubmissionFile | LocalizationRun, content_type: str) -> FileResponse:
+def robot_attachment(submission: Submission, robot: int) -> FileResponse:
+    """A multi-robot BS's trajectory of its `robot`-th component (1 for R1, as named)."""
+    record = submission.robot_trajectories.filter(component__order=robot).first()
+    if record is None:
+        raise Http404("this BS has no such robot trajectory")
+    return _attachment(record, TEXT)
+
+
+def _attachment(
+    record: SubmissionFile | LocalizationRun | RobotTrajectory, content_type: str
+) -> FileResponse:
     return attachment(record.file, filename=record.original_name, content_type=content_type)

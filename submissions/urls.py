@@ -17,6 +17,7 @@ urlpatterns = [
     path("<int:pk>/status/", page.submission_status, name="status"),
     path("<int:pk>/files/<slug:item>/", page.file_download, name="download"),
     path("<int:pk>/runs/<int:run>/", page.run_download, name="run_download"),
+    path("<int:pk>/robots/<int:robot>/", page.robot_download, name="robot_download"),
     path("<int:pk>/scores/<int:score>.csv", page.score_csv, name="score_csv"),
     path("<int:pk>/publish/", page.submission_publish_view, name="publish"),
     path("<int:pk>/hide/", page.submission_hide_view, name="hide"),

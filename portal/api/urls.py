@@ -61,6 +61,11 @@ urlpatterns = [
         name="solution-run",
     ),
     path(
+        "solutions/<int:pk>/robots/<int:robot>/",
+        submissions.SolutionRobotFileView.as_view(),
+        name="solution-robot",
+    ),
+    path(
         "solutions/<int:pk>/submit/",
         submissions.SolutionSubmitView.as_view(),
         name="solution-submit",

@@ -61,6 +61,7 @@ class RobotSerializer(serializers.Serializer):
     name = serializers.CharField()
     size = serializers.IntegerField()
     sha256 = serializers.CharField()
+    download_url = serializers.URLField(help_text="The trajectory file.")
     rt = serializers.DictField(help_text="Item 15: source, and x, y, theta for a value.")
 
 
@@ -295,6 +296,10 @@ class SolutionSerializer(SolutionSummarySerializer):
                 "name": record.original_name,
                 "size": record.size,
                 "sha256": record.sha256,
+                "download_url": _absolute(
+                    self.context.get("request"),
+                    reverse("api:solution-robot", args=[submission.pk, record.component.order]),
+                ),
                 "rt": {
                     "source": record.rt_source,
                     "x": record.rt_x,

@@ -56,7 +56,7 @@ from submissions.api.outputs import (
     file_json,
     run_json,
 )
-from submissions.downloads import item_attachment, run_attachment
+from submissions.downloads import item_attachment, robot_attachment, run_attachment
 from submissions.models import (
     Item,
     LocalizationRun,
@@ -432,6 +432,16 @@ class SolutionRunFileView(_Download, ApiView):
     )
     def get(self, request: Request, pk: int, run: int) -> FileResponse:
         return run_attachment(_solution(request, pk), run)
+
+
+class SolutionRobotFileView(_Download, ApiView):
+    @extend_schema(
+        tags=[TAG],
+        summary="Download one robot's trajectory of a multi-robot BS (R1 is 1)",
+        responses={(200, "application/octet-stream"): FILE_RESPONSE},
+    )
+    def get(self, request: Request, pk: int, robot: int) -> FileResponse:
+        return robot_attachment(_solution(request, pk), robot)
 
 
 class SolutionSubmitView(ApiView):

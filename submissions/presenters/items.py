@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from django.template.defaultfilters import filesizeformat
+from django.urls import reverse
 
 from submissions.models import (
     GivenMap,
@@ -52,7 +53,7 @@ def item_rows(submission: Submission, files: dict[str, SubmissionFile]) -> list[
         file_row("7", "Full output of the algorithm", files, Item.FULL_OUTPUT),
         file_row("8", "Format of the full output", files, Item.OUTPUT_FORMAT),
         *_map_rows(submission, files),
-        _trajectory_row(submission, files),
+        *_trajectory_rows(submission, files),
         _optional_row(
             submission.trajectory_interpolated,
             file_row("14", "How poses were interpolated", files, Item.INTERPOLATION),
@@ -131,20 +132,22 @@ def _robots(submission: Submission) -> list[RobotTrajectory]:
     )
 
 
-def _trajectory_row(submission: Submission, files: dict[str, SubmissionFile]) -> ItemRow:
-    """Item 13; of a multi-robot BS, one trajectory per component."""
+def _trajectory_rows(submission: Submission, files: dict[str, SubmissionFile]) -> list[ItemRow]:
+    """Item 13; of a multi-robot BS, one trajectory per component, each its own download."""
     label = "Trajectory (timestamp x y theta)"
     robots = _robots(submission)
     if not robots:
-        return file_row("13", label, files, Item.TRAJECTORY)
-    return ItemRow(
-        "13",
-        label,
-        text=f"one per robot ({len(robots)}), on the common timeline",
-        details=tuple(
-            f"{r.component.name}: {r.original_name} ({filesizeformat(r.size)})" for r in robots
-        ),
-    )
+        return [file_row("13", label, files, Item.TRAJECTORY)]
+    return [
+        ItemRow(
+            "13",
+            f"{label}: {robot.component.name}",
+            text=f"{robot.original_name} ({filesizeformat(robot.size)})",
+            link=reverse("submissions:robot_download", args=[submission.pk, robot.component.order]),
+            details=("on the multi-robot dataset's common timeline",),
+        )
+        for robot in robots
+    ]
 
 
 def _rt_text(record: Submission | RobotTrajectory) -> str:

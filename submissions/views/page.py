@@ -28,7 +28,7 @@ from portal.links import absolute_url
 from portal.ratelimits import rate_limited
 from scoring.charts import PLOTLY_BUNDLE
 from scoring.selectors import score_arrays
-from submissions.downloads import item_attachment, run_attachment
+from submissions.downloads import item_attachment, robot_attachment, run_attachment
 from submissions.models import Submission
 from submissions.presenters.page import page_context, status_context
 from submissions.presenters.score_csv import score_csv_text
@@ -83,6 +83,12 @@ def file_download(request: HttpRequest, pk: int, item: str) -> FileResponse:
 @require_safe
 def run_download(request: HttpRequest, pk: int, run: int) -> FileResponse:
     return run_attachment(_visible_submission(request, pk), run)
+
+
+@require_safe
+def robot_download(request: HttpRequest, pk: int, robot: int) -> FileResponse:
+    """A multi-robot BS's trajectory of robot number `robot` (R1 is 1)."""
+    return robot_attachment(_visible_submission(request, pk), robot)
 
 
 @require_safe

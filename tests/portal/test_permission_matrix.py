@@ -514,6 +514,19 @@ for kind in ("hidden", "published"):
             seen(kind),
         ),
     ]
+# The world's BSs are single-robot: no robot trajectory for anyone (a multi-robot BS's are
+# seen as its runs are: tests/scoring/test_multirobot_scoring.py).
+MATRIX += [
+    Entry(
+        "submissions:robot_download", lambda w: w.bs("published", "/robots/1/"), "GET", every(404)
+    ),
+    Entry(
+        "api:solution-robot",
+        lambda w: "/api/v1" + w.bs("published", "/robots/1/"),
+        "GET",
+        {**every(404), "anonymous": 404},
+    ),
+]
 MATRIX += [
     Entry("submissions:detail", lambda w: w.bs("published", "/"), "OPTIONS", every(405)),
     Entry("submissions:detail", lambda w: w.bs("published", "/"), "DELETE", every(405)),

@@ -153,6 +153,17 @@ def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice, client)
         assert f"{robot}: Trajectory over the poseGT" in page
     mean = Score.objects.get(submission=submission, measure="ate").summary["robots"][1]
     assert f"{mean['translation']['mean']:.3f}"[:4] in page
+    # Each robot's trajectory is a download, for those who may see the BS only.
+    sent = multirobot_request(rawseeds, twice)
+    robot_two = reverse("submissions:robot_download", args=[submission.pk, 2])
+    assert robot_two in page
+    download = client.get(robot_two)
+    assert b"".join(download.streaming_content) == sent["robot_1"].getvalue()
+    api_robots = client_for(owner).get(f"/api/v1/solutions/{submission.pk}/").json()["robots"]
+    assert api_robots[1]["download_url"].endswith(f"/solutions/{submission.pk}/robots/2/")
+    stranger = client_for(UserFactory())
+    assert stranger.get(f"/api/v1/solutions/{submission.pk}/robots/2/").status_code == 404
+    assert client_for(owner).get(f"/api/v1/solutions/{submission.pk}/robots/3/").status_code == 404
     # Admissible (pooled ATE and REC): published, one row of the table with the pooled figure.
     submission_publish(submission=submission, user=owner)
     rows = json.loads(client.get(reverse("scoring:table") + "?format=json").content)
