@@ -1,14 +1,15 @@
 from django.urls import path
 
-from groundtruth import rescoring_views, views
+from groundtruth import views
+from groundtruth.views import rescorings
 
 app_name = "groundtruth"
 urlpatterns = [
     path("", views.series_index, name="index"),
     path("new/", views.series_create, name="create"),
     path("multirobot/", views.multirobot, name="multirobot"),
-    path("rescorings/", rescoring_views.rescoring_index, name="rescorings"),
-    path("rescorings/<int:pk>/", rescoring_views.rescoring_detail_by_id, name="rescoring-detail"),
+    path("rescorings/", rescorings.rescoring_index, name="rescorings"),
+    path("rescorings/<int:pk>/", rescorings.rescoring_detail_by_id, name="rescoring-detail"),
     path("<int:pk>/", views.series_detail, name="series"),
     path("<int:pk>/amend/", views.series_amend, name="amend"),
     path("<int:pk>/v<int:number>/", views.version_detail, name="version"),

@@ -30,9 +30,9 @@ from scoring.score_table import (
     table_json,
     table_params_from_query,
 )
+from scoring.score_table.caching import TABLE_CACHE_S, public_cache_key
 from scoring.selectors import score_arrays
 from scoring.table import table_version
-from scoring.views.caching import TABLE_CACHE_S, public_cache_key
 from submissions.selectors import submission_get
 
 TAG = "scores"

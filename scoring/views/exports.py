@@ -18,7 +18,7 @@ from scoring.score_table import (
     table_json,
     table_latex,
 )
-from scoring.views.caching import TABLE_CACHE_S, public_cache_key
+from scoring.score_table.caching import TABLE_CACHE_S, public_cache_key
 
 EXPORTS = {
     "csv": ("text/csv; charset=utf-8", "csv", table_csv),

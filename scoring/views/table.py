@@ -28,8 +28,8 @@ from scoring.score_table import (
     table_params_from_query,
     table_sensor_options,
 )
+from scoring.score_table.caching import TABLE_CACHE_S, public_cache_key
 from scoring.table import table_version
-from scoring.views.caching import TABLE_CACHE_S, public_cache_key
 from scoring.views.cells import best_cells, group_views, headers, row_view
 from scoring.views.exports import export_response
 

@@ -687,6 +687,8 @@ def test_a_scored_bs_has_its_headline_scores_as_the_engine_prints_them(users, wo
         "runs",
         "missing",
         "score_history",
+        "robots",
+        "citation",
         "is_owner",
         "url",
         "page_url",

@@ -21,7 +21,6 @@ from groundtruth.multirobot import (
     multirobot_suggest_shifts,
 )
 from groundtruth.presenters import check_view
-from groundtruth.rescoring_views import rescoring_page
 from groundtruth.selectors import series_list, series_versions
 from groundtruth.services import (
     Amendment,
@@ -29,6 +28,7 @@ from groundtruth.services import (
     ground_truth_amend,
     ground_truth_series_store,
 )
+from groundtruth.views.rescorings import rescoring_page
 from portal.downloads import attachment
 from portal.roles import is_curator, is_reviewer
 from scoring.charts import PLOTLY_BUNDLE_VERSION

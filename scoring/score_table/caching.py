@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import hashlib
 
-from scoring.score_table import TableParams
+from scoring.score_table.params import TableParams
 from scoring.table import table_version
 
 # The table of a view is kept this long in the cache at most; a change of any row makes a
