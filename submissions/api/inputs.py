@@ -340,14 +340,9 @@ def request_uploads(
     given = RunSpecSerializer(data=specs, many=True)
     if not given.is_valid():
         raise exceptions.ValidationError({"sle_runs": given.errors})
-    if sorted(run_files) != list(range(len(specs))):
-        raise ApiError(
-            f"sle_runs describes {len(specs)} run{pluralize(len(specs))}: give the files "
-            f"sle_run_0 … sle_run_{len(specs) - 1} (got {len(run_files)})"
-            if specs
-            else f"{len(run_files)} SLE run files without sle_runs to describe them",
-            field="sle_runs",
-        )
+    _numbered_files_described(
+        run_files, len(specs), field="sle_runs", prefix="sle_run", noun="run", what="SLE run"
+    )
     runs = []
     for index, spec in enumerate(given.validated_data):
         name = f"sle_run_{index}"
@@ -355,6 +350,21 @@ def request_uploads(
         fields.setdefault(safe_display_name(run_files[index].name), name)
         runs.append(RunUpload(dataset=spec["dataset"], kidnap=spec["kidnap"], upload=upload))
     return files, runs, fields
+
+
+def _numbered_files_described(
+    numbered: dict[int, object], described: int, *, field: str, prefix: str, noun: str, what: str
+) -> None:
+    """The file parts `prefix`_0 … `prefix`_(n-1) are exactly the n entries `field` describes."""
+    if sorted(numbered) == list(range(described)):
+        return
+    raise ApiError(
+        f"{field} describes {described} {noun}{pluralize(described)}: give the files "
+        f"{prefix}_0 … {prefix}_{described - 1} (got {len(numbered)})"
+        if described
+        else f"{len(numbered)} {what} files without {field} to describe them",
+        field=field,
+    )
 
 
 def robots_field(request: Request) -> object:
@@ -372,14 +382,9 @@ def request_robots(request: Request, specs: object, fields: dict[str, str]) -> l
     if not given.is_valid():
         raise exceptions.ValidationError({"robots": given.errors})
     files = {int(n.split("_")[1]): n for n in request.FILES if ROBOT_FIELD.fullmatch(n)}
-    if sorted(files) != list(range(len(specs))):
-        raise ApiError(
-            f"robots describes {len(specs)} robot{pluralize(len(specs))}: give the files "
-            f"robot_0 … robot_{len(specs) - 1} (got {len(files)})"
-            if specs
-            else f"{len(files)} robot trajectory files without robots to describe them",
-            field="robots",
-        )
+    _numbered_files_described(
+        files, len(specs), field="robots", prefix="robot", noun="robot", what="robot trajectory"
+    )
     robots = []
     for index, spec in enumerate(given.validated_data):
         name = f"robot_{index}"
