@@ -77,6 +77,8 @@ EXCLUDED = {
     "submissions:publish": "POST only: the BS page's button, visited",
     "submissions:hide": "POST only: the BS page's button, visited",
     "submissions:copy": "POST only: the failed and scored BS pages' button, visited",
+    "submissions:robot_download": "a multi-robot BS's trajectory, a download (the sweep's BSs "
+    "are single-robot; tests/scoring/test_multirobot_scoring.py fetches one)",
 }
 # Fetched (not rendered): downloads, exports, fragments and scripts; each must answer 200.
 FETCHED = {

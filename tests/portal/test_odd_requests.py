@@ -111,6 +111,7 @@ def _paths_with_odd_parameters(draft):
         "bp": "laser",
         "dataset": "x",
         "run": "1",
+        "robot": "1",
         "score": "1",
         "number": "1",
     }
