@@ -51,6 +51,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
+from celery_workers import worker_command
 from load_report import report, submitters_for
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -431,25 +432,6 @@ def _gunicorn_command(port: int, args: argparse.Namespace) -> list[str]:
     ]
 
 
-def _worker_command(number: int) -> list[str]:
-    return [
-        sys.executable,
-        "-m",
-        "celery",
-        "-A",
-        "portal",
-        "worker",
-        "--concurrency",
-        "1",
-        "--loglevel",
-        "WARNING",
-        "--without-gossip",
-        "--without-mingle",
-        "-n",
-        f"load{number}@%h",
-    ]
-
-
 def start_servers(
     processes: Processes, args: argparse.Namespace, env: dict[str, str], folder: Path
 ) -> str:
@@ -460,7 +442,10 @@ def start_servers(
     gunicorn = processes.start("gunicorn", _gunicorn_command(port, args), env, log)
     for number in range(2):
         processes.start(
-            f"worker {number}", _worker_command(number), env, folder / f"worker-{number}.log"
+            f"worker {number}",
+            worker_command(f"load{number}"),
+            env,
+            folder / f"worker-{number}.log",
         )
     wait_for_http(f"{url}/table/", gunicorn, log)
     print(

@@ -17,6 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from celery_workers import worker_command
+
 ROOT = Path(__file__).resolve().parents[1]
 DATABASE = os.environ.get("BENCH_RESCORE_DATABASE", "rawseeds_bench_rescore")
 BROKER = os.environ.get("BENCH_RESCORE_BROKER", "redis://127.0.0.1:6379/13")
@@ -105,22 +107,7 @@ def _start_workers(count: int, media: Path, logs: Path) -> list[subprocess.Popen
         log = (logs / f"worker-{number}.log").open("wb")
         workers.append(
             subprocess.Popen(
-                [
-                    sys.executable,
-                    "-m",
-                    "celery",
-                    "-A",
-                    "portal",
-                    "worker",
-                    "--concurrency",
-                    "1",
-                    "--loglevel",
-                    "WARNING",
-                    "--without-gossip",
-                    "--without-mingle",
-                    "-n",
-                    f"bench{number}@%h",
-                ],
+                worker_command(f"bench{number}"),
                 cwd=ROOT,
                 env=_environment(media),
                 stdout=log,
