@@ -237,3 +237,29 @@ class RescoringEntry(models.Model):
 
     def __str__(self) -> str:
         return f"{self.rescoring}: BS {self.submission_id}"
+
+
+class ScoreCharts(models.Model):
+    """A score's charts as the BS page shows them (`scoring.drawn_charts`), drawn once: by the
+    worker right after scoring, or by the page when they are missing. A score is immutable,
+    so are the files and GT versions it names: its charts change only with the way they are
+    drawn (`drawing`) and, for ME's map, with the RT of the BS's headline ATE
+    (`ate_rt_key`)."""
+
+    score = models.ForeignKey(Score, on_delete=models.CASCADE, related_name="chart_sets")
+    drawing = models.CharField(max_length=20, help_text="The way the charts were drawn.")
+    ate_rt_key = models.CharField(
+        max_length=64, blank=True, help_text="sha256 of the ATE RT drawn through; empty: none."
+    )
+    charts = models.JSONField(help_text="[{title, html, note, thinned}], in page order.")
+    created_at = models.DateTimeField(auto_now_add=True)
+
+    class Meta:
+        constraints = [
+            models.UniqueConstraint(
+                fields=["score", "drawing", "ate_rt_key"], name="one_chart_set_per_drawing"
+            )
+        ]
+
+    def __str__(self) -> str:
+        return f"charts of score {self.score_id} ({self.drawing})"

@@ -171,6 +171,19 @@ def _end(locked: Submission, *, outcome: Outcome) -> None:
             failure=outcome.message(),
         )
     table_entry_refresh(submission=locked)
+    transaction.on_commit(partial(_send_draw_charts, locked.pk), robust=True)
+
+
+def _send_draw_charts(submission_id: int) -> None:
+    """Have a worker draw the BS's charts now that its scores are committed, so that its
+    page's first view reads them (`scoring.drawn_charts`)."""
+    from scoring.tasks import draw_charts
+
+    try:
+        draw_charts.delay(submission_id)
+    except Exception:
+        # Not lost: the page draws the charts it does not find stored.
+        logger.warning("BS %s: charts task not sent", submission_id, exc_info=True)
 
 
 def submissions_sweep(*, now=None) -> list[int]:

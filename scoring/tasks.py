@@ -60,3 +60,12 @@ def sweep_stuck_submissions() -> list[int]:
 def sweep_at_start(sender=None, **kwargs) -> None:
     """A worker that starts after a crash picks up what the crash left behind."""
     sweep_stuck_submissions.delay()
+
+
+@shared_task(acks_late=True, reject_on_worker_lost=True)
+def draw_charts(submission_id: int) -> None:
+    """Draw the charts of a BS just scored, so that its page's first view need not. Nothing is
+    retried: the page draws what is missing."""
+    from scoring.drawn_charts import submission_charts_draw
+
+    submission_charts_draw(submission_id=submission_id)

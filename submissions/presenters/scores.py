@@ -10,14 +10,12 @@ from catalog.models import Measure, PoseSource, pose_source_name
 from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from scoring import measures
 from scoring.charts import Chart
-from scoring.engine.align import RT
-from scoring.engine.errors import ScoringError
+from scoring.drawn_charts import DRAWING_ERRORS, Wanted, charts_wanted, score_charts, stored_charts
 from scoring.measures.base import version_of
 from scoring.measures.multirobot import SOURCE as MULTIROBOT_SOURCE
 from scoring.models import Score
 from scoring.selectors import current_scores, source_rank
 from submissions.models import RTSource, Submission, SubmissionFile
-from submissions.presenters.charts import score_charts
 from submissions.presenters.values import Fact, StatsRow, Value, fact, stats_row, value_of
 
 logger = logging.getLogger(__name__)
@@ -104,8 +102,10 @@ def score_groups(
     by_measure: dict[str, list[Score]] = {}
     for score in scores:
         by_measure.setdefault(score.measure, []).append(score)
+    # The charts the worker drew after scoring, read at once; what it did not draw is drawn now.
+    wanted = {item.score.pk: item for item in charts_wanted(scores, current)}
+    stored = stored_charts(list(wanted.values()))
     groups = []
-    ate_rt: RT | None = None
     for spec in measures.registered():
         measure = spec.key
         measure_scores = sorted(by_measure.get(measure, []), key=order)
@@ -116,12 +116,10 @@ def score_groups(
             block = score_block(
                 score, current=score.pk in current, rt_source=submission.get_rt_source_display()
             )
-            if block.current and score.ok:
+            if score.pk in wanted:
                 if measure == Measure.ATE and submission.rt_source == RTSource.FIT_CORNERS:
                     _corner_fit_facts(block)
-                _add_charts(block, submission, files, ate_rt=ate_rt)
-                if measure == Measure.ATE and score.headline and "rt" in score.summary:
-                    ate_rt = RT(**score.summary["rt"])  # a multi-robot ATE has one per robot
+                _add_charts(block, submission, files, wanted=wanted[score.pk], stored=stored)
             blocks.append(block)
         groups.append(MeasureGroup(measure, spec.label, spec.name, blocks))
     return groups
@@ -132,11 +130,14 @@ def _add_charts(
     submission: Submission,
     files: dict[str, SubmissionFile],
     *,
-    ate_rt: RT | None,
+    wanted: Wanted,
+    stored: dict[tuple[int, str], list[Chart]],
 ) -> None:
     try:
-        block.charts = score_charts(submission, block.score, files, ate_rt=ate_rt)
-    except (ScoringError, KeyError, ValueError) as error:
+        block.charts = score_charts(
+            submission=submission, wanted=wanted, files=files, stored=stored
+        )
+    except DRAWING_ERRORS as error:
         # Stored arrays or files that no longer read: show the numbers anyway.
         logger.exception("plots of score %s could not be drawn", block.score.pk)
         block.warnings.append(f"the plots could not be drawn: {error}")
