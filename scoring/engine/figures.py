@@ -26,10 +26,13 @@ from scoring.engine.align import RT, associated_points
 from scoring.engine.data import Associations, Landmarks
 from scoring.engine.thinning import column_extremes, gap_breaks, path_extremes, with_breaks
 
-# Each plotted line keeps at most this many points (a stride, numpy slicing): on the BS page,
-# and on the comparison page, where up to MAX_COMPARE lines share a chart.
+# A line thinned by a stride (numpy slicing) keeps at most MAX_POINTS points (SLE's boxes).
+# On the comparison page, where up to MAX_COMPARE lines share a chart, each line keeps at most
+# MAX_COMPARE_POINTS (the gaps' breaks aside): the extremes of x and y of each of
+# COMPARE_COLUMNS time columns for a path, of each of twice as many for an error line.
 MAX_POINTS = 5_000
 MAX_COMPARE_POINTS = 3_000
+COMPARE_COLUMNS = MAX_COMPARE_POINTS // 4
 CHART_HEIGHT_PX = 380
 MAP_HEIGHT_PX = 520
 
@@ -394,10 +397,11 @@ class ComparedLine(Protocol):
 
 
 def _compared_xy(t: np.ndarray, xy: np.ndarray, **trace: object) -> go.Scatter:
-    """A path of the comparison: (N,) s and (N, 2) m, thinned, broken at time gaps."""
-    keep = every(len(t), MAX_COMPARE_POINTS)
-    _, x, y = break_gaps(t[keep], xy[keep, 0], xy[keep, 1])
-    return go.Scatter(x=x, y=y, mode="lines", **trace)
+    """A path of the comparison: (N,) s and (N, 2) m, keeping the extremes of x and y of each
+    time column (`thinning.path_extremes`: no excursion disappears), broken at time gaps."""
+    keep = path_extremes(t, xy, COMPARE_COLUMNS)
+    x, y = with_breaks(keep, gap_breaks(t), xy[:, 0], xy[:, 1])
+    return go.Scatter(x=screen(x), y=screen(y), mode="lines", **trace)
 
 
 def trajectory_figure(compared: Sequence[ComparedLine]) -> go.Figure:
@@ -429,18 +433,20 @@ def trajectory_figure(compared: Sequence[ComparedLine]) -> go.Figure:
 
 
 def error_figure(compared: Sequence[ComparedLine]) -> go.Figure:
-    """ATE d_j over time of each compared result, on a common time axis."""
+    """ATE d_j (m) over time of each compared result, on a common time axis (s), each line
+    keeping the lowest and highest d_j of each of its time columns (no spike disappears),
+    broken at its gaps."""
     fig = go.Figure()
     with_arrays = [c for c in compared if "errors" in c.arrays and len(c.arrays["t"])]
     origin = min((float(c.arrays["t"][0]) for c in with_arrays), default=0.0)
     for item in with_arrays:
         t, errors = item.arrays["t"], item.arrays["errors"]
-        keep = every(len(t), MAX_COMPARE_POINTS)
-        x, y = break_gaps(t[keep] - origin, errors[keep])
+        keep = column_extremes(t, errors, MAX_COMPARE_POINTS // 2)
+        x, y = with_breaks(keep, gap_breaks(t), t - origin, errors)
         fig.add_trace(
             go.Scatter(
-                x=x,
-                y=y,
+                x=screen(x),
+                y=screen(y),
                 mode="lines",
                 name=item.name,
                 line={"color": item.color, "width": 1.2},

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +28,10 @@ def _values(column: object) -> np.ndarray:
     if isinstance(column, dict):
         return np.frombuffer(base64.b64decode(column["bdata"]), dtype=column["dtype"])
     return np.asarray(column, dtype=float)
+
+
+def _json(figure) -> str:
+    return figure.to_json()
 
 
 def _run() -> dict[str, np.ndarray]:
@@ -102,3 +107,38 @@ def test_every_trace_type_drawn_is_in_the_vendored_bundle():
     assert charts.PLOTLY_TRACE_TYPES == registered
     bundle = ROOT / "static" / charts.PLOTLY_BUNDLE
     assert bundle.read_bytes()[:200].startswith(b"/*! plotly.js v4.1.1")
+
+
+@dataclass
+class _Line:
+    """One compared BS as the comparison page's figures read it (figures.ComparedLine)."""
+
+    name: str
+    color: str
+    arrays: dict[str, np.ndarray]
+    pose_key: object = 1
+    pose_label: str = "poseGT"
+
+
+def test_the_comparison_keeps_each_bs_s_spike_within_its_bound():
+    arrays = _run()
+    xy = arrays["estimate_xy"].copy()
+    xy[40_001] = (95.0, -70.0)  # the estimate jumps away for one instant
+    errors = arrays["errors"].copy()
+    errors[50_001] = 4.0  # the stride of 34 used before kept none of the three spikes
+    truth = arrays["estimate_xy"]
+    reversed_errors = arrays["errors"][::-1].copy()
+    common = {**arrays, "estimate_xy": xy, "ground_truth_xy": truth}
+    lines = [
+        _Line("#1", "#000", {**common, "errors": errors}),
+        _Line("#2", "#111", {**common, "errors": reversed_errors}),
+    ]
+    trajectory = json.loads(_json(charts.trajectory_figure(lines)))
+    errors = json.loads(_json(charts.error_figure(lines)))
+    for trace in trajectory["data"] + errors["data"]:
+        assert len(_values(trace["x"])) <= charts.MAX_COMPARE_POINTS
+    estimate = trajectory["data"][1]
+    assert _values(estimate["x"]).max() == np.float32(95.0)
+    assert _values(estimate["y"]).min() == np.float32(-70.0)
+    assert _values(errors["data"][0]["y"]).max() == np.float32(4.0)
+    assert _values(errors["data"][1]["y"]).max() == np.float32(3.0)  # at N - 1 - 61,234
