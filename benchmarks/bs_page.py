@@ -75,9 +75,12 @@ def _print_figures(figures: dict) -> None:
     )
     p = figures["plotly"]
     print(f"  plotly.js {p['decoded'] / 1e3:.0f} KB, {p['encoded'] / 1e3:.0f} KB over the wire")
-    print("  first_ever: the server draws the charts (then caches them); first_visit: a new")
-    print("  browser, charts cached; warm: the same browser again. Interactive: the later of")
-    print("  DOMContentLoaded's end and the charts near the first screen drawn.")
+    first = figures["warm"].get("charts_in_first_screen", 0)
+    print("  first_ever: no charts stored, the page draws them (then stores them): what a")
+    print("  view meets when no worker drew them; first_visit: a new browser, the charts")
+    print("  stored, as a worker stores them right after scoring; warm: the same browser")
+    print("  again. Interactive: the later of DOMContentLoaded's end and the charts near the")
+    print(f"  first screen drawn ({first} chart(s) show in the first 1366 x 768 screen).")
 
 
 def main() -> None:

@@ -16,7 +16,8 @@ charts use the headline ATE's RT (ME's map), that RT's sha256.
 
 Bounds: a BS's charts are thinned to screen resolution (`scoring.engine.thinning`): about
 240 KB of JSON for the real GraphSLAM BS (6 charts), whatever the length of its run; drawing
-them takes 0.5 s of one core idle (the arrays of a 1,755 s run at 50 Hz, ~90,000 instants).
+them took the page about 0.5 s idle (its first view's TTFB 633 ms against 100 ms once they
+were kept) and 0.88 s of CPU at load average 11, for a 1,755 s run at ~50 Hz.
 The task runs under the workers' time limits (CELERY_TASK_SOFT_TIME_LIMIT).
 """
 

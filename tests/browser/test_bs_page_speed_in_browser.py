@@ -3,12 +3,14 @@
 timings from the browser's own navigation and mark entries, printed (never asserted: the
 machine is shared).
 
-Three visits at 1,366 × 768: the first ever (the server draws the charts, then keeps them),
-a first visit (a new browser, the server's charts cached) and a warm one (the same browser
-again). "Interactive" is the later of DOMContentLoaded's end and the drawing of the charts
-near the first screen. The figures go to `$BS_PAGE_FIGURES` as JSON when it is set
+Three visits at 1,366 × 768: the first ever with no charts stored (no worker drew them: the
+page draws them, then stores them; scoring.drawn_charts), a first visit (a new browser, the
+charts stored, as they are once a worker has drawn them after scoring) and a warm one (the
+same browser again). "Interactive" is the later of DOMContentLoaded's end and the drawing of
+the charts near the first screen. The figures go to `$BS_PAGE_FIGURES` as JSON when it is set
 (benchmarks/bs_page.py prints them beside the goals). Screenshots of the whole page, every
-chart drawn, at 1,366 and 390 px wide go to test-artifacts/."""
+chart drawn, at 1,366 and 390 px wide, and of the first screen at 1,366 × 768 and 390 × 844,
+go to test-artifacts/."""
 
 from __future__ import annotations
 
@@ -19,10 +21,10 @@ import re
 from pathlib import Path
 
 import pytest
-from django.core.cache import cache
 from django.urls import reverse
 from playwright.sync_api import Browser, Page
 
+from scoring.models import ScoreCharts
 from tests.bicocca import graphslam_scored
 from tests.browser.journeys import UNDRAWN, draw_charts
 from tests.factories import UserFactory
@@ -30,7 +32,7 @@ from tests.factories import UserFactory
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 
 FIGURES_ENV = "BS_PAGE_FIGURES"
-FIRST_DRAW_TIMEOUT_MS = 120_000  # the server draws the real 1,755 s path on the first visit
+FIRST_DRAW_TIMEOUT_MS = 120_000  # with no charts stored the page draws the real 1,755 s path
 WIDE, PHONE = {"width": 1366, "height": 768}, {"width": 390, "height": 844}
 PAGE_GOAL_BYTES = 250_000  # issue 15: HTML plus chart data of this BS page
 BLOCK = re.compile(r'<script type="application/json" data-plotly-for="[^"]+">(.*?)</script>', re.S)
@@ -43,6 +45,9 @@ NAVIGATION = """() => {
 # The charts charts.js draws without scrolling: those within its margin of the first screen.
 NEAR_FIRST_SCREEN = """() => [...document.querySelectorAll('.plotly-graph-div')]
   .filter(div => div.getBoundingClientRect().top < innerHeight + 600).map(div => div.id)"""
+# The charts a person sees some of on the first screen, without scrolling.
+IN_FIRST_SCREEN = """() => [...document.querySelectorAll('.plotly-graph-div')]
+  .filter(div => div.getBoundingClientRect().top < innerHeight).length"""
 DRAWN_MARKS = """() => Object.fromEntries(performance.getEntriesByType('mark')
   .filter(m => m.name.startsWith('chart-drawn:')).map(m => [m.name.slice(12), m.startTime]))"""
 PLOTLY_RESOURCE = """() => performance.getEntriesByType('resource')
@@ -57,6 +62,7 @@ def _visit(page: Page, url: str) -> dict[str, object]:
     response = page.goto(url, timeout=FIRST_DRAW_TIMEOUT_MS)
     assert response is not None and response.status == 200
     near = page.evaluate(NEAR_FIRST_SCREEN)
+    in_first_screen = page.evaluate(IN_FIRST_SCREEN)
     page.wait_for_function(
         "ids => ids.every(id => performance.getEntriesByName('chart-drawn:' + id).length)",
         arg=near,
@@ -69,6 +75,7 @@ def _visit(page: Page, url: str) -> dict[str, object]:
     figures["first_screen_charts_ms"] = first_screen
     figures["interactive_ms"] = max(figures["dom_content_loaded_ms"], first_screen)
     figures["charts_near_first_screen"] = len(near)
+    figures["charts_in_first_screen"] = in_first_screen
     figures["body"] = response.body()
     return figures
 
@@ -110,6 +117,7 @@ def _print(figures: dict[str, object]) -> None:
             f"  DOMContentLoaded {v['dom_content_loaded_ms']:6.0f}"
             f"  charts of the first screen {v['first_screen_charts_ms']:6.0f}  interactive"
             f" {v['interactive_ms']:6.0f} ms  load {v['load_ms']:6.0f} ms"
+            f"  ({v['charts_in_first_screen']} chart(s) in the first screen)"
         )
         if "scrolled_chart_drawn_ms" in v:
             print(f"{'':13}a chart scrolled to drawn in {v['scrolled_chart_drawn_ms']:.0f} ms")
@@ -128,7 +136,8 @@ def test_the_graphslam_bs_page_is_light_and_draws_its_charts_when_scrolled_to(
     settings.MEDIA_ROOT = tmp_path / "media"
     submission = graphslam_scored(rawseeds, UserFactory())
     url = live_server.url + submission.get_absolute_url()
-    cache.clear()  # the first ever visit draws the charts on the server
+    # No worker ran: the first ever visit draws the charts (and stores them).
+    ScoreCharts.objects.filter(score__submission=submission).delete()
     figures: dict[str, object] = {}
 
     for visit in ("first_ever", "first_visit"):
@@ -136,7 +145,9 @@ def test_the_graphslam_bs_page_is_light_and_draws_its_charts_when_scrolled_to(
         page = context.new_page()
         figures[visit] = _visit(page, url)
         if visit == "first_ever":
+            assert ScoreCharts.objects.filter(score__submission=submission).exists()
             context.close()
+    page.screenshot(path=str(artifacts / "bs-page-graphslam-first-screen-1366.png"))
     # plotly.js arrives once the page is idle: by then, the first chart scrolled to is drawn.
     figures["first_visit"]["scrolled_chart_drawn_ms"] = _scroll_to_first_chart(page)
     figures["plotly"] = page.evaluate(PLOTLY_RESOURCE)[0]
@@ -158,6 +169,9 @@ def test_the_graphslam_bs_page_is_light_and_draws_its_charts_when_scrolled_to(
     assert figures["weight"]["html_bytes"] <= PAGE_GOAL_BYTES, figures["weight"]
     for viewport, name in ((WIDE, "1366"), (PHONE, "390")):
         page.set_viewport_size(viewport)
+        if name == "390":
+            page.evaluate("() => scrollTo(0, 0)")
+            page.screenshot(path=str(artifacts / "bs-page-graphslam-first-screen-390.png"))
         assert draw_charts(page) == []
         page.screenshot(path=str(artifacts / f"bs-page-graphslam-{name}.png"), full_page=True)
         overflow = page.evaluate("() => document.documentElement.scrollWidth - innerWidth")

@@ -1,6 +1,7 @@
-"""The BS page's charts stored once drawn (scoring/drawn_charts.py): the page draws and stores
-what it does not find, reads what is stored without drawing, and never shows a set drawn the
-old way or through another RT. The worker's side is tests/scoring/test_drawn_charts_worker.py."""
+"""The BS page's charts stored once drawn (scoring/drawn_charts.py): drawing them again draws
+nothing, and the page never shows a set drawn the old way or through another RT. That the page
+reads what is stored without drawing: tests/submissions/test_page_charts_cache.py; the
+worker's side: tests/scoring/test_drawn_charts_worker.py."""
 
 from __future__ import annotations
 
@@ -49,24 +50,6 @@ def page(client, submission: Submission) -> str:
     return response.content.decode()
 
 
-def test_the_page_draws_missing_charts_once_and_then_reads_them(client, demo_benchmark):
-    submission = scored_demo_laser()
-    assert not ScoreCharts.objects.exists()
-    first = page(client, submission)
-    stored = ScoreCharts.objects.filter(score__submission=submission)
-    measures = set(stored.values_list("score__measure", flat=True))
-    assert measures == {"ate", "rpe", "me", "sle", "rec"}
-    assert first.count('class="plotly-graph-div"') == 7
-    arrays_removed(submission)  # the second view cannot draw: it must read
-    second = page(client, submission)
-    assert UNDRAWABLE not in second
-    assert second.count('class="plotly-graph-div"') == 7
-    for charts in stored.values_list("charts", flat=True):
-        for chart in charts:
-            assert chart["html"] in second
-    assert stored.count() == 5  # nothing drawn again
-
-
 def test_a_set_drawn_the_old_way_or_through_another_rt_is_not_shown(client, demo_benchmark):
     submission = scored_demo_laser()
     scores = {s.measure: s for s in Score.objects.filter(submission=submission, headline=True)}
@@ -89,7 +72,10 @@ def test_drawing_a_bs_s_charts_again_draws_nothing(demo_benchmark):
     submission = scored_demo_laser()
     assert submission_charts_draw(submission_id=submission.pk) == 5
     assert submission_charts_draw(submission_id=submission.pk) == 0
-    assert ScoreCharts.objects.filter(score__submission=submission).count() == 5
+    stored = ScoreCharts.objects.filter(score__submission=submission)
+    assert sorted(stored.values_list("score__measure", flat=True)) == [
+        "ate", "me", "rec", "rpe", "sle"
+    ]  # fmt: skip
     assert submission_charts_draw(submission_id=10**9) == 0  # a BS deleted since: nothing
 
 

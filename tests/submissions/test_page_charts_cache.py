@@ -1,4 +1,5 @@
-"""The BS page draws a score's plots once and keeps them: a score, the BS's files and the GT
+"""The BS page draws a score's plots once and keeps them (stored in the database,
+scoring.drawn_charts, where a worker stores them too): a score, the BS's files and the GT
 versions it names never change, so the kept plots are the ones it would draw again."""
 
 from __future__ import annotations
@@ -6,9 +7,8 @@ from __future__ import annotations
 import re
 
 import pytest
-from django.core.cache import cache
 
-from scoring.models import Score
+from scoring.models import Score, ScoreCharts
 from tests.submissions.test_page import (  # noqa: F401 - the BS page's module-wide fixtures
     laser,
     media_root,
@@ -48,6 +48,6 @@ def test_the_plots_are_drawn_once_and_kept(client, scored):  # noqa: F811
     second, html = _charts(client, scored)
     assert second == first and "could not be drawn" not in html
     # ...and drawing them again now would fail: the test did reach what the page draws from.
-    cache.clear()
+    ScoreCharts.objects.all().delete()
     third, html = _charts(client, scored)
     assert third == [] and "the plots could not be drawn" in html
