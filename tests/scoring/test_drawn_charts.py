@@ -23,14 +23,19 @@ DATASET = "DemoOffice_2026-01-05a"
 UNDRAWABLE = "the plots could not be drawn"
 
 
-def scored_demo_laser() -> Submission:
-    """The demo laser BS (ATE, RPE, ME with its map, SLE, REC), scored in this process: no
-    worker, and no commit, so nothing draws its charts beforehand."""
+def demo_laser_submitted() -> Submission:
+    """The demo laser BS (ATE, RPE, ME with its map, SLE, REC), submitted: queued."""
     solution = next(s for s in demo_solutions(dataset_key=DATASET) if s.key == "demo-laser-slam")
     corners = GroundTruthVersion.objects.get(
         series__kind=GroundTruthKind.CORNERS, series__location__datasets__key=DATASET
     )
-    submission = _submit_demo_solution(solution, owner=UserFactory(), corners=corners)
+    return _submit_demo_solution(solution, owner=UserFactory(), corners=corners)
+
+
+def scored_demo_laser() -> Submission:
+    """The demo laser BS scored in this process: no worker, and no commit, so nothing draws
+    its charts beforehand."""
+    submission = demo_laser_submitted()
     submission_score(submission_id=submission.pk)
     submission.refresh_from_db()
     assert submission.status == Status.SCORED, submission.failure

@@ -5,13 +5,10 @@ from __future__ import annotations
 
 import pytest
 
-from groundtruth.models import GroundTruthKind, GroundTruthVersion
-from portal.demo import demo_benchmark_seed, demo_solutions
-from portal.demo.solutions import _submit_demo_solution
+from portal.demo import demo_benchmark_seed
 from scoring.models import ScoreCharts
 from submissions.models import Status
-from tests.factories import UserFactory
-from tests.scoring.test_drawn_charts import DATASET, UNDRAWABLE, arrays_removed, page
+from tests.scoring.test_drawn_charts import UNDRAWABLE, arrays_removed, demo_laser_submitted, page
 from tests.workers import wait_for
 
 pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
@@ -20,11 +17,7 @@ pytestmark = pytest.mark.django_db(transaction=True, serialized_rollback=True)
 def test_the_worker_draws_the_charts_and_the_first_view_only_reads_them(client, start_worker):
     demo_benchmark_seed()
     start_worker()
-    solution = next(s for s in demo_solutions(dataset_key=DATASET) if s.key == "demo-laser-slam")
-    corners = GroundTruthVersion.objects.get(
-        series__kind=GroundTruthKind.CORNERS, series__location__datasets__key=DATASET
-    )
-    submission = _submit_demo_solution(solution, owner=UserFactory(), corners=corners)
+    submission = demo_laser_submitted()
     stored = ScoreCharts.objects.filter(score__submission=submission)
     wait_for(lambda: stored.count() == 5, timeout=120, what="the worker to draw 5 scores' charts")
     submission.refresh_from_db()
