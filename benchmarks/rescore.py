@@ -3,13 +3,16 @@
 Run alone (`python benchmarks/rescore.py`) or from `benchmarks/portal.py`. It creates its own
 PostgreSQL database and Redis database, builds 1,000 scored BSs by copying one demo BS (same
 files, same scores: what matters is the re-scoring work), amends the office corner list, and
-times real `celery worker` processes until every entry is done. Prints figures, asserts
-nothing. Target (issue #15): at least 40 BSs a second with 2 workers, at most 10 queries per BS.
+times real `celery worker` processes until every entry is done. Prints figures (with the CPU
+seconds the workers used, from their rusage, and the load average: the machine may be shared),
+asserts nothing. Target (issue #15): at least 40 BSs a second with 2 workers, at most 10
+queries per BS.
 """
 
 from __future__ import annotations
 
 import os
+import resource
 import signal
 import subprocess
 import sys
@@ -127,6 +130,7 @@ def _stop(workers: list[subprocess.Popen]) -> None:
             worker.wait(timeout=30)
         except subprocess.TimeoutExpired:
             os.killpg(worker.pid, signal.SIGKILL)
+            worker.wait()
 
 
 def run() -> None:
@@ -142,8 +146,10 @@ def run() -> None:
         _clone_bss(BSS)
         took = time.perf_counter() - started
         print(f"built {BSS:,} scored BSs (plus the demo's) in {took:.1f} s")
+        rates = {}
         for workers_count, delta in ((1, 1.0), (2, 1.0)):
             redis.Redis.from_url(BROKER).flushdb()
+            cpu_before = _children_cpu()
             workers = _start_workers(workers_count, media, Path(folder))
             time.sleep(4)  # let them connect: the timing is of re-scoring, not of start-up
             try:
@@ -154,13 +160,17 @@ def run() -> None:
                 elapsed = time.perf_counter() - started
             finally:
                 _stop(workers)
+            cpu = _children_cpu() - cpu_before  # start-up included: the workers are reaped
             progress = rescoring_progress(rescoring)
-            rate = progress["total"] / elapsed
+            rate = rates[workers_count] = progress["total"] / elapsed
             print(
                 f"{workers_count} worker(s): re-scored {progress['total']:,} BSs "
-                f"({progress['failed']} failed) in {elapsed:.1f} s = {rate:.1f} BSs/s"
+                f"({progress['failed']} failed) in {elapsed:.1f} s = {rate:.1f} BSs/s; "
+                f"workers' CPU {cpu:.1f} s ({1000 * cpu / progress['total']:.1f} ms per BS, "
+                f"with start-up); load average {_load()}"
                 + ("   (target: at least 40 BSs/s with 2 workers)" if workers_count == 2 else "")
             )
+        print(f"scaling 1 -> 2 workers: {rates[2] / rates[1]:.2f}x")
         redis.Redis.from_url(BROKER).flushdb()
         _print_queries_per_bs(_amend(1.0), redis.Redis.from_url(BROKER))
     from django.db import connections
@@ -188,6 +198,16 @@ def _print_queries_per_bs(rescoring, broker) -> None:
         f"queries: {(len(queries) - control) / count:.1f} statements per re-scored BS in a "
         f"batch of {count} (target: at most 10), and {control / count:.1f} BEGIN/COMMIT"
     )
+
+
+def _children_cpu() -> float:
+    """User + system CPU seconds of the child processes reaped so far (the workers)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _load() -> str:
+    return " ".join(f"{value:.2f}" for value in os.getloadavg())
 
 
 def _recreate_database_drop() -> None:

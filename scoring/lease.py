@@ -20,7 +20,7 @@ from typing import TypeVar
 
 from django.conf import settings
 from django.db import models, transaction
-from django.db.models import Q
+from django.db.models import F, Q
 from django.utils import timezone
 
 logger = logging.getLogger(__name__)
@@ -146,6 +146,55 @@ def lease_claim(
         row.lease_until = now + timedelta(seconds=settings.SCORING_LEASE_S)
         lease.save(row, ["status", "attempts", "lease_until", *lease.clear(row)])
         return Hold(lease=lease, row=row, attempt=row.attempts)
+
+
+def lease_claim_many(
+    *,
+    lease: Lease,
+    pks: list[int],
+    exhausted: Callable[[models.Model], None],
+    related: tuple[str, ...] = (),
+) -> dict[int, Hold]:
+    """`lease_claim` for many rows in one transaction of two statements (a lock of them all,
+    then one UPDATE): the holds by pk of those it took. Each row still gets its own attempt and
+    lease, fenced as one claimed alone; a row not taken is left as `lease_claim` leaves it.
+
+    The rows are locked in pk order, so two workers claiming overlapping sets wait, never
+    deadlock. A row taken here but worked on last starts its lease at the claim: its worker
+    renews it (`Hold.renew_when_due`) once a third of the lease has passed, and a batch must
+    end well inside the lease anyway (the task time limit is below it)."""
+    now = timezone.now()
+    with transaction.atomic():
+        rows = list(
+            lease.model.objects.select_for_update(of=("self",))
+            .select_related(*related)
+            .filter(pk__in=pks)
+            .order_by("pk")
+        )
+        taken = []
+        for row in rows:
+            if not _claimable(lease, row, now):
+                continue
+            if row.attempts >= settings.SCORING_MAX_ATTEMPTS:
+                exhausted(row)
+                continue
+            taken.append(row)
+        if not taken:
+            return {}
+        until = now + timedelta(seconds=settings.SCORING_LEASE_S)
+        lease.model.objects.filter(pk__in=[row.pk for row in taken]).update(
+            status=lease.running,
+            attempts=F("attempts") + 1,
+            lease_until=until,
+            **lease.cleared,
+            **{name: now for name in lease.stamped},
+        )
+        holds = {}
+        for row in taken:
+            row.status, row.attempts, row.lease_until = lease.running, row.attempts + 1, until
+            lease.clear(row)
+            holds[row.pk] = Hold(lease=lease, row=row, attempt=row.attempts)
+        return holds
 
 
 def _claimable(lease: Lease, row: models.Model, now: datetime) -> bool:

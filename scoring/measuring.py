@@ -24,6 +24,7 @@ def score_measures(
     outcome: Outcome,
     step: Callable[[str], None],
     known: dict[tuple[str, str, str], Score] | None = None,
+    defer: bool = False,
 ) -> None:
     """Compute and store every registered measure the BS has material for, against `truth`,
     in the registry's order (ATE first: RPE and SLE use its headline RT).
@@ -31,10 +32,16 @@ def score_measures(
     `step(measure)` is called before each measure: it shows progress and renews the caller's
     lease, and raises TakenOver when another worker has taken the work over. Files are parsed
     only for the measures that are computed. `known`: the BS's scores with this engine by
-    (measure, poseGT source, GT key), read beforehand (`MeasureRun.known`).
+    (measure, poseGT source, GT key), read beforehand (`MeasureRun.known`). `defer`: new
+    scores are left in `outcome.unsaved` for the caller to save (`MeasureRun.defer`).
     """
     run = MeasureRun(
-        submission=submission, material=material, truth=truth, outcome=outcome, known=known
+        submission=submission,
+        material=material,
+        truth=truth,
+        outcome=outcome,
+        known=known,
+        defer=defer,
     )
     for spec in measures.registered():
         step(spec.key)

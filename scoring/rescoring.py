@@ -15,11 +15,12 @@ from collections import defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass
 from datetime import timedelta
+from functools import partial
 
 from django.conf import settings
-from django.core.mail import send_mail
+from django.core.mail import EmailMessage, get_connection
 from django.db import transaction
-from django.db.models import Q, QuerySet
+from django.db.models import Count, Q, QuerySet
 from django.utils import timezone
 
 from catalog.models import SensorStream
@@ -27,8 +28,9 @@ from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from scoring import measures, truth_cache
 from scoring.admissibility import mandatory_measures_of
 from scoring.engine import ENGINE_VERSION
-from scoring.lease import Hold, Lease, TakenOver, lease_claim, lease_end, lease_sweep
+from scoring.lease import Hold, Lease, TakenOver, lease_claim_many, lease_end, lease_sweep
 from scoring.material import current_ground_truth, submission_material
+from scoring.measures.run import scores_save
 from scoring.measuring import Outcome, score_measures
 from scoring.models import Rescoring, RescoringEntry, RescoringStatus, Score, TableEntry
 from scoring.table import (
@@ -37,6 +39,7 @@ from scoring.table import (
     table_entry_refresh,
     table_entry_values,
     table_entry_write,
+    table_score_rows,
 )
 from submissions.models import (
     Item,
@@ -95,9 +98,13 @@ def _rank(entry: TableEntry | None) -> int | None:
 def table_row_snapshot(entry: TableEntry | None) -> dict[str, object]:
     if entry is None:
         return {}
+    return _snapshot(entry, rank=_rank(entry))
+
+
+def _snapshot(entry: TableEntry, *, rank: int | None) -> dict[str, object]:
     return {
         **{name: table_entry_figure(entry, name) for name in measures.figure_keys()},
-        "rank": _rank(entry),
+        "rank": rank,
         "gt_versions": entry.gt_versions,
     }
 
@@ -185,19 +192,58 @@ def _batch_read(entry_ids: list[int]) -> _Batch:
     )
 
 
+# Entries whose end is written in one transaction: their scores in two INSERTs, their table
+# rows and entries one fenced UPDATE each, one COMMIT. A worker killed before it loses the
+# work of at most these (their leases run out; the sweep sends them again).
+END_TOGETHER = 5
+
+
+@dataclass(frozen=True)
+class _Scored:
+    """An entry whose BS was scored, its new scores not saved yet (`Outcome.unsaved`)."""
+
+    hold: Hold
+    outcome: Outcome
+    streams: list[SensorStream]
+
+
 def rescoring_run_entries(*, entry_ids: list[int]) -> list[RescoringEntry]:
-    """Re-score a batch of affected BSs against the current ground truth (the task's body):
-    each entry is claimed, scored and ended under its own lease, in its own transactions,
-    as one entry alone would be; what is the same for all of them is read once (the BSs'
-    files and stored scores) or kept by the worker (the current GT versions, parsed:
+    """Re-score a batch of affected BSs against the current ground truth (the task's body).
+
+    Every entry is claimed under its own lease (all in one transaction), scored, and ended
+    with its BS's table row a few entries to a transaction (`END_TOGETHER`), each end one
+    UPDATE fenced by its own attempt. What is the same for all of them is read once (the
+    BSs' files and stored scores) or kept by the worker (the current GT versions, parsed:
     `scoring.truth_cache`). Returns the entries this call ended."""
     ended: list[RescoringEntry] = []
     with truth_cache.shared_truth():
         batch = _batch_read(entry_ids)
-        for entry_id in entry_ids:
-            entry = _run_entry(entry_id, batch)
-            if entry is not None:
-                ended.append(entry)
+        holds = lease_claim_many(
+            lease=RESCORING, pks=entry_ids, exhausted=_out_of_attempts, related=_CLAIMED_WITH
+        )
+        scored: list[_Scored] = []
+        try:
+            for entry_id in entry_ids:
+                hold = holds.pop(entry_id, None)
+                if hold is None:
+                    continue
+                try:
+                    done = _score_entry(hold, batch)
+                except Exception:
+                    hold.release()
+                    raise
+                if done is not None:
+                    scored.append(done)
+                if len(scored) >= END_TOGETHER:
+                    ended += _end_together(scored, batch)
+                    scored = []
+            ended += _end_together(scored, batch)
+            scored = []
+        finally:
+            # An error: what this call claimed and did not end goes back to the queue now
+            # (the task's retry takes it), not when its lease runs out.
+            for hold in [*holds.values(), *(done.hold for done in scored)]:
+                hold.release()
     return ended
 
 
@@ -216,12 +262,8 @@ _CLAIMED_WITH = (
 )
 
 
-def _run_entry(entry_id: int, batch: _Batch) -> RescoringEntry | None:
-    hold = lease_claim(
-        lease=RESCORING, pk=entry_id, exhausted=_out_of_attempts, related=_CLAIMED_WITH
-    )
-    if hold is None:
-        return None
+def _score_entry(hold: Hold, batch: _Batch) -> _Scored | None:
+    """Compute the BS's measures; None when another worker took the entry over."""
     submission = hold.row.submission
     outcome = Outcome()
     known = batch.known[submission.pk]
@@ -237,41 +279,112 @@ def _run_entry(entry_id: int, batch: _Batch) -> RescoringEntry | None:
             outcome=outcome,
             step=hold.renew_when_due,
             known=known,
+            defer=True,
         )
     except TakenOver:
         return None
-    except Exception:
-        hold.release()
-        raise
-    for score in outcome.stored:  # the same BS may come twice in a swept batch
+    for score, _ in outcome.unsaved:  # the same BS may come twice in a swept batch
         known[(score.measure, score.gt_source, score.gt_key)] = score
-    streams = batch.streams.get(submission.pk, [])
-    return _end(hold, submission=submission, outcome=outcome, streams=streams)
+    return _Scored(hold=hold, outcome=outcome, streams=batch.streams.get(submission.pk, []))
+
+
+def _end_together(scored: list[_Scored], batch: _Batch) -> list[RescoringEntry]:
+    """Save the entries' new scores and end each entry still held by its attempt, with its
+    BS's table row, in one transaction; the entries ended (not those taken over)."""
+    if not scored:
+        return []
+    ended: list[RescoringEntry] = []
+    with transaction.atomic():
+        saved = iter(scores_save([pair for done in scored for pair in done.outcome.unsaved]))
+        for done in scored:
+            done.outcome.stored.extend(next(saved) for _ in done.outcome.unsaved)
+            done.outcome.unsaved.clear()
+            for score in done.outcome.stored:
+                batch.known[score.submission_id][(score.measure, score.gt_source, score.gt_key)] = (
+                    score
+                )
+        submissions = [done.hold.row.submission for done in scored]
+        rows = table_score_rows([s.pk for s in submissions])
+        values = {
+            s.pk: table_entry_values(s, streams=done.streams, score_rows=rows[s.pk])
+            for s, done in zip(submissions, scored, strict=True)
+            if s.status == Status.SCORED
+        }
+        ranks = _ranks(submissions, values)
+        messages = []
+        for submission, done in zip(submissions, scored, strict=True):
+            entry = _end(
+                done.hold,
+                submission=submission,
+                outcome=done.outcome,
+                values=values.get(submission.pk),
+                rank=ranks.get(submission.pk),
+            )
+            if entry is not None:
+                ended.append(entry)
+                messages.extend(_notification(entry))
+        if messages:
+            transaction.on_commit(partial(_send, messages), robust=True)
+    return ended
+
+
+def _ranks(submissions: list[Submission], values: dict[int, dict]) -> dict[int, int | None]:
+    """`_rank` of each BS's new row (`values`) among the published rows of its BP instance as
+    they will be once these rows are written: one query for them all."""
+    rows = {s.pk: TableEntry(submission=s, **values[s.pk]) for s in submissions if s.pk in values}
+    ranked = {pk: row for pk, row in rows.items() if row.ate_mean is not None}
+    counts: dict[str, Count] = {
+        f"r{pk}": Count(
+            "pk", filter=Q(bp=row.bp_id, dataset=row.dataset_id, ate_mean__lt=row.ate_mean)
+        )
+        for pk, row in ranked.items()
+    }
+    found = (
+        TableEntry.objects.filter(published=True).exclude(pk__in=list(rows)).aggregate(**counts)
+        if counts
+        else {}
+    )
+    ranks: dict[int, int | None] = {pk: None for pk in rows}
+    for pk, row in ranked.items():
+        # The others of these rows, with their new figures: written in the same transaction.
+        better = sum(
+            other.published
+            and (other.bp_id, other.dataset_id) == (row.bp_id, row.dataset_id)
+            and other.ate_mean is not None
+            and other.ate_mean < row.ate_mean
+            for key, other in rows.items()
+            if key != pk
+        )
+        ranks[pk] = found[f"r{pk}"] + better + 1
+    return ranks
 
 
 def _end(
-    hold: Hold, *, submission: Submission, outcome: Outcome, streams: list[SensorStream]
+    hold: Hold,
+    *,
+    submission: Submission,
+    outcome: Outcome,
+    values: dict[str, object] | None,
+    rank: int | None,
 ) -> RescoringEntry | None:
-    """End the entry and write the BS's row in one transaction, if this attempt still holds
-    the entry (None, nothing written, when another worker took over)."""
+    """End the entry and write the BS's row (`values`; None when the BS is no longer scored)
+    in the caller's transaction, if this attempt still holds the entry (None, nothing
+    written, when another worker took over)."""
     mandatory = mandatory_measures_of(submission.bp_instance)
     failed = any(m in mandatory for m in outcome.errors)
     entry = hold.row
-    with transaction.atomic():
-        scored = submission.status == Status.SCORED
-        values = table_entry_values(submission, streams=streams) if scored else None
-        entry.after = table_row_snapshot(
-            TableEntry(submission=submission, **values) if scored else None
-        )
-        entry.message, entry.finished_at = outcome.message(), timezone.now()
-        entry.status = RescoringStatus.FAILED if failed else RescoringStatus.DONE
-        if not hold.end_if_held(
-            entry.status, after=entry.after, message=entry.message, finished_at=entry.finished_at
-        ):
-            return None
-        if not scored or not table_entry_write(submission=submission, values=values):
-            table_entry_refresh(submission=submission)  # no row to update: made afresh
-        _notify(entry)
+    scored = values is not None
+    entry.after = (
+        _snapshot(TableEntry(submission=submission, **values), rank=rank) if scored else {}
+    )
+    entry.message, entry.finished_at = outcome.message(), timezone.now()
+    entry.status = RescoringStatus.FAILED if failed else RescoringStatus.DONE
+    if not hold.end_if_held(
+        entry.status, after=entry.after, message=entry.message, finished_at=entry.finished_at
+    ):
+        return None
+    if not scored or not table_entry_write(submission=submission, values=values):
+        table_entry_refresh(submission=submission)  # no row to update: made afresh
     return entry
 
 
@@ -306,10 +419,23 @@ def _describe(figures: dict[str, object]) -> str:
 
 
 def _notify(entry: RescoringEntry) -> None:
+    messages = _notification(entry)
+    if messages:
+        transaction.on_commit(partial(_send, messages), robust=True)
+
+
+def _send(messages: list[EmailMessage]) -> None:
+    """The mails of a few entries, sent after their commit over one connection."""
+    get_connection(fail_silently=True).send_messages(messages)
+
+
+def _notification(entry: RescoringEntry) -> list[EmailMessage]:
+    """The mail telling the BS's owner of the entry's before and after (none without an
+    address)."""
     submission = entry.submission
     email = submission.owner.email
     if not email:
-        return
+        return []
     version = entry.rescoring.version
     if version is None:  # an engine upgrade (scoring.outdated)
         engine = entry.rescoring.engine_version
@@ -327,16 +453,14 @@ def _notify(entry: RescoringEntry) -> None:
     body = f"{opening}\n\nBefore: {_describe(entry.before)}\nAfter:  {_describe(entry.after)}\n" + (
         f"\nProblems: {entry.message}\n" if entry.message else ""
     )
-    transaction.on_commit(
-        lambda: send_mail(
+    return [
+        EmailMessage(
             subject=f"[RAWSEEDS] “{submission.title}” {subject}",
-            message=body,
+            body=body,
             from_email=settings.DEFAULT_FROM_EMAIL,
-            recipient_list=[email],
-            fail_silently=True,
-        ),
-        robust=True,
-    )
+            to=[email],
+        )
+    ]
 
 
 def rescoring_progress(rescoring: Rescoring) -> dict[str, int]:

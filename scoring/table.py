@@ -47,14 +47,32 @@ _SCORE_FIELDS = (
 )
 
 
-def _scores_of(submission: Submission) -> tuple[list[Score], dict[int, list[object]]]:
-    """Every score of the BS, and the GT versions of each by score id: one query (the versions,
-    immutable, come from the worker's cache by id)."""
-    rows = list(
-        Score.objects.filter(submission=submission)
+def table_score_rows(submission_ids: list[int]) -> dict[int, list[tuple]]:
+    """Every score of the BSs as `table_entry_values` reads it, by BS id: one query for them
+    all (a row per GT version of a score)."""
+    rows: dict[int, list[tuple]] = {pk: [] for pk in submission_ids}
+    found = (
+        Score.objects.filter(submission_id__in=submission_ids)
         .order_by("pk")
-        .values_list(*_SCORE_FIELDS, "gt_versions")
+        .values_list("submission_id", *_SCORE_FIELDS, "gt_versions")
     )
+    for submission_id, *row in found:
+        rows[submission_id].append(tuple(row))
+    return rows
+
+
+def _scores_of(
+    submission: Submission, rows: list[tuple] | None = None
+) -> tuple[list[Score], dict[int, list[object]]]:
+    """Every score of the BS, and the GT versions of each by score id: one query, none when
+    the caller read the `rows` (`table_score_rows`); the versions, immutable, come from the
+    worker's cache by id."""
+    if rows is None:
+        rows = list(
+            Score.objects.filter(submission=submission)
+            .order_by("pk")
+            .values_list(*_SCORE_FIELDS, "gt_versions")
+        )
     versions = truth_cache.versions_by_pk({row[8] for row in rows if row[8] is not None})
     scores: dict[int, Score] = {}
     versions_of: dict[int, list[object]] = {}
@@ -141,15 +159,18 @@ def table_entry_refresh(*, submission: Submission) -> TableEntry | None:
 
 
 def table_entry_values(
-    submission: Submission, *, streams: list[SensorStream] | None = None
+    submission: Submission,
+    *,
+    streams: list[SensorStream] | None = None,
+    score_rows: list[tuple] | None = None,
 ) -> dict[str, object]:
     """The row of a scored BS (`bp_instance`, its dataset and location read with it; its
-    sensor `streams` when the caller read them): every field but the re-scoring flag. One
-    query."""
+    sensor `streams` and `score_rows` (`table_score_rows`) when the caller read them): every
+    field but the re-scoring flag. One query, none when the caller read both."""
     if streams is None:
         streams = list(submission.sensor_streams.all())
     dataset = submission.bp_instance.dataset
-    scores, versions_of = _scores_of(submission)
+    scores, versions_of = _scores_of(submission, score_rows)
     headline, ate_by_source = _current(scores)
     values = figures_of(headline, mandatory=mandatory_measures_of(submission.bp_instance))
     by_source = ate_source_figures(ate_by_source)

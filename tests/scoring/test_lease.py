@@ -14,7 +14,7 @@ from catalog.models import Location
 from groundtruth.models import GroundTruthKind
 from groundtruth.services import ground_truth_amend, ground_truth_series_get_or_create
 from scoring import rescoring, services
-from scoring.lease import Lease, TakenOver, lease_claim, lease_sweep
+from scoring.lease import Lease, TakenOver, lease_claim, lease_claim_many, lease_sweep
 from scoring.models import Rescoring, RescoringEntry, RescoringStatus
 from submissions.models import Status
 from tests.factories import SubmissionFactory
@@ -135,3 +135,38 @@ def test_the_sweep_puts_an_expired_row_back_and_sends_it_after_the_commit(
     assert row.status == lease.waiting and row.lease_until > timezone.now()
     with pytest.raises(TakenOver):  # the dead worker, were it only slow
         held.renew()
+
+
+@pytest.mark.django_db
+@pytest.mark.parametrize("kind", LEASES)
+def test_claiming_many_takes_each_row_under_its_own_attempt_as_one_claim_would(
+    kind, settings, tmp_path, django_assert_max_num_queries
+):
+    lease = LEASES[kind]
+    waiting, held, expired, spent, over = (_row(kind, settings, tmp_path) for _ in range(5))
+    lease_claim(lease=lease, pk=held.pk, exhausted=_nothing)
+    lease_claim(lease=lease, pk=expired.pk, exhausted=_nothing)  # its worker died: attempt 1
+    lease.model.objects.filter(pk=expired.pk).update(lease_until=timezone.now())
+    lease.model.objects.filter(pk=spent.pk).update(attempts=settings.SCORING_MAX_ATTEMPTS)
+    lease.model.objects.filter(pk=over.pk).update(
+        status="done" if kind == "rescoring" else "scored"
+    )
+    given_up = []
+    pks = [over.pk, spent.pk, expired.pk, held.pk, waiting.pk]
+    with django_assert_max_num_queries(4):  # the lock and one UPDATE, in the test's savepoint
+        holds = lease_claim_many(lease=lease, pks=pks, exhausted=given_up.append)
+    assert sorted(holds) == sorted([waiting.pk, expired.pk]) and given_up == [spent]
+    assert (holds[waiting.pk].attempt, holds[expired.pk].attempt) == (1, 2)
+    for row in (waiting, expired):
+        row.refresh_from_db()
+        assert row.status == lease.running and row.lease_until > timezone.now()
+        assert row.attempts == holds[row.pk].attempt
+    # Each hold is fenced by its own attempt: a takeover of one leaves the other held.
+    lease.model.objects.filter(pk=waiting.pk).update(lease_until=timezone.now())
+    assert lease_claim(lease=lease, pk=waiting.pk, exhausted=_nothing).attempt == 2
+    with pytest.raises(TakenOver):
+        holds[waiting.pk].renew()
+    holds[expired.pk].renew()
+    assert holds[expired.pk].end_if_held(lease.waiting) and not holds[waiting.pk].end_if_held(
+        lease.waiting
+    )
