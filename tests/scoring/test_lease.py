@@ -76,6 +76,22 @@ def _row(kind: str, settings, tmp_path):
     )
 
 
+def _rows(kind: str, settings, tmp_path, *, count: int) -> list:
+    """`count` rows waiting for a worker (re-scoring entries of one re-scoring)."""
+    first = _row(kind, settings, tmp_path)
+    if kind == "scoring":
+        return [first, *(SubmissionFactory(status=Status.QUEUED) for _ in range(count - 1))]
+    more = [
+        RescoringEntry.objects.create(
+            rescoring=first.rescoring,
+            submission=SubmissionFactory(status=Status.SCORED),
+            status=RescoringStatus.PENDING,
+        )
+        for _ in range(count - 1)
+    ]
+    return [first, *more]
+
+
 def _nothing(row) -> None:
     raise AssertionError(f"{row} was given up on")
 
@@ -143,7 +159,7 @@ def test_claiming_many_takes_each_row_under_its_own_attempt_as_one_claim_would(
     kind, settings, tmp_path, django_assert_max_num_queries
 ):
     lease = LEASES[kind]
-    waiting, held, expired, spent, over = (_row(kind, settings, tmp_path) for _ in range(5))
+    waiting, held, expired, spent, over = _rows(kind, settings, tmp_path, count=5)
     lease_claim(lease=lease, pk=held.pk, exhausted=_nothing)
     lease_claim(lease=lease, pk=expired.pk, exhausted=_nothing)  # its worker died: attempt 1
     lease.model.objects.filter(pk=expired.pk).update(lease_until=timezone.now())
