@@ -19,7 +19,7 @@ import numpy as np
 
 from scoring.engine.data import Associations, Landmarks, Trajectory
 from scoring.engine.errors import MeasureError
-from scoring.engine.interpolate import interpolate
+from scoring.engine.interpolate import Sampled, interpolate
 from scoring.engine.se2 import rotate, wrap
 
 # A BS is flagged when its mirrored fit leaves residuals below this share of the proper fit's:
@@ -179,8 +179,21 @@ def fit_trajectory(
             "time span" + (" and the fit interval" if interval is not None else ""),
             file=estimate.name,
         )
-    gt_index = np.searchsorted(ground_truth.t, sampled.t)
-    return fit_points(sampled.xy, ground_truth.xy[gt_index], scale=scale)
+    gt_rows = np.searchsorted(ground_truth.t, sampled.t)
+    return fit_sampled(sampled, ground_truth, gt_rows, scale=scale)
+
+
+def fit_sampled(
+    sampled: Sampled,
+    ground_truth: Trajectory,
+    gt_rows: np.ndarray,
+    *,
+    scale: ScaleMode = ScaleMode.KNOWN,
+) -> Fit:
+    """Fit RT of an estimate already sampled at poseGT timestamps: `gt_rows` (M,) int64, the
+    poseGT row of each sampled pose. `ate` samples the estimate once and fits and scores from
+    that one sampling (a second interpolation was a third of its compute)."""
+    return fit_points(sampled.xy, ground_truth.xy[gt_rows], scale=scale)
 
 
 def associated_points(

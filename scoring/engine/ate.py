@@ -13,7 +13,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scoring.engine.align import MIN_FIT_PAIRS, RT, Fit, RTSource, ScaleMode, fit_trajectory
+from scoring.engine.align import (
+    MIN_FIT_PAIRS,
+    RT,
+    Fit,
+    RTSource,
+    ScaleMode,
+    fit_sampled,
+    fit_trajectory,
+)
 from scoring.engine.data import Trajectory
 from scoring.engine.errors import MeasureError
 from scoring.engine.interpolate import Sampled, interpolate
@@ -94,12 +102,22 @@ def ate(
     as the RAWSEEDS toolkit does; with max_gap (s) so are those inside longer estimate gaps.
     """
     fit = None
-    if rt is None:
+    if rt is None and fit_interval is not None:
         fit = fit_trajectory(
             estimate, ground_truth, interval=fit_interval, scale=scale, max_gap=max_gap
         )
         rt = fit.rt
     sampled = interpolate(estimate, ground_truth.t, max_gap=max_gap)
+    if rt is None:
+        # The fit over the whole poseGT uses the very poses scored: one sampling for both.
+        if len(sampled) < MIN_FIT_PAIRS:
+            raise MeasureError(
+                f"fewer than {MIN_FIT_PAIRS} ground-truth timestamps fall inside the "
+                "estimate's time span",
+                file=estimate.name,
+            )
+        fit = fit_sampled(sampled, ground_truth, _gt_rows(sampled, ground_truth), scale=scale)
+        rt = fit.rt
     if len(sampled) == 0:
         raise MeasureError(
             f"no ground-truth timestamp of {ground_truth.name} falls inside the estimate's "
@@ -131,6 +149,16 @@ def ate(
         estimate_xy=estimate_xy,
         ground_truth_xy=gt_xy,
     )
+
+
+def _gt_rows(sampled: Sampled, ground_truth: Trajectory) -> np.ndarray:
+    """(M,) the poseGT row of each pose sampled at the poseGT's own timestamps: the row it
+    was sampled at, or, should timestamps repeat, the first row holding it (as
+    `fit_trajectory`'s search finds)."""
+    t = ground_truth.t
+    if np.all(t[1:] > t[:-1]):
+        return sampled.index
+    return np.searchsorted(t, sampled.t)
 
 
 def _rotation_errors(sampled: Sampled, ground_truth: Trajectory, rt: RT) -> np.ndarray | None:

@@ -16,8 +16,14 @@ def wrap(angle: np.ndarray | float) -> np.ndarray:
     Angles already inside are returned bit for bit (the modulo would round them).
     """
     angle = np.asarray(angle, dtype=np.float64)
-    wrapped = np.pi - np.mod(np.pi - angle, 2.0 * np.pi)
-    return np.where((angle > -np.pi) & (angle <= np.pi), angle, wrapped)
+    outside = ~((angle > -np.pi) & (angle <= np.pi))
+    result = np.array(angle, dtype=np.float64)  # a copy: the caller's array is never changed
+    if result.ndim == 0:
+        return np.asarray(np.pi - np.mod(np.pi - result, 2.0 * np.pi)) if outside else result
+    # The modulo only where it is needed: most angles a trajectory holds are inside already.
+    if outside.any():
+        result[outside] = np.pi - np.mod(np.pi - angle[outside], 2.0 * np.pi)
+    return result
 
 
 def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:

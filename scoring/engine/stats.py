@@ -61,7 +61,7 @@ def stats(values: np.ndarray, *, what: str = "values") -> Stats:
         raise MeasureError(f"no {what} to compute statistics on")
     mean = float(values.mean())
     rmse = float(np.sqrt(np.mean(values**2)))
-    median = float(np.median(values))
+    median = _median(values)
     maximum = float(values.max())
     if n == 1:
         return Stats(n, mean, None, None, None, None, None, rmse, median, maximum)
@@ -79,3 +79,15 @@ def stats(values: np.ndarray, *, what: str = "values") -> Stats:
         median=median,
         max=maximum,
     )
+
+
+def _median(values: np.ndarray) -> float:
+    """np.median of finite values, bit for bit (the mean of the two middle values of an even
+    count), without np.median's NaN check: that imports numpy.ma, 10 ms of every
+    `python -m scoring` process."""
+    n = len(values)
+    middle = n // 2
+    if n % 2:
+        return float(np.partition(values, middle)[middle])
+    part = np.partition(values, (middle - 1, middle))
+    return float((part[middle - 1] + part[middle]) / 2.0)

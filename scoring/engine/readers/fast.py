@@ -26,7 +26,7 @@ import numpy as np
 from scoring.engine.readers.layouts import MAX_LINE_BYTES
 from scoring.engine.readers.text import is_name, line_tokens
 
-_NL, _MINUS, _DOT, _ZERO = 10, 45, 46, 48
+_NL, _COMMA, _MINUS, _DOT, _ZERO = 10, 44, 45, 46, 48
 _PLAIN_BYTES = b"0123456789.-, \t\n"
 _PAD = 24  # bytes around the text, so that every 8-byte word read below lies inside
 _MAX_DIGITS = 16  # of a field (its integer part and the column's fraction width)
@@ -97,7 +97,6 @@ def _parse_block(body: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.
     lines."""
     if body.translate(None, _PLAIN_BYTES):
         raise _NotPlain  # another character: the exact path says which
-    _check_commas(body)
     pad = b" " * _PAD
     u = np.frombuffer(pad + body + b"\n" + pad, dtype=np.uint8)
     number = u > 44  # digits, '-' and '.'; separators and newlines are below
@@ -105,7 +104,10 @@ def _parse_block(body: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.
     starts, ends = edges[0::2], edges[1::2]
     newlines = np.flatnonzero(u == _NL)
     ncols = _column_count(starts, newlines, allowed)
-    rows = _row_lines(starts, ends, newlines, ncols)
+    rows = _row_lines(u, starts, ends, newlines, ncols)
+    commas = body.count(b",")
+    if commas:
+        _check_commas(body, u, ends, ncols, commas)
     negative = _signs(u, starts, body.count(b"-"))
     point = _points(u, starts, ends, ncols, body.count(b"."))
     values = np.empty((len(rows), ncols), dtype=np.float64)
@@ -138,9 +140,18 @@ def _body_start(data: bytes) -> int:
     return end
 
 
-def _check_commas(body: bytes) -> None:
-    """No empty field: no comma first on a line, no two commas with only blanks between."""
-    if b"," not in body:
+def _check_commas(body: bytes, u: np.ndarray, ends: np.ndarray, ncols: int, commas: int) -> None:
+    """No empty field: no comma first on a line, no two commas with only blanks between.
+
+    The layouts programs write are told from the fields' ends, without a pass over the
+    bytes: a comma right after every field but a row's last (`a, b, c`), or after every field
+    (`a, b, c,`), and no other comma in the text, leave no gap with two commas and no line
+    starting with one. Any other placing of commas is checked over the bytes.
+    """
+    rows = len(ends) // ncols
+    if commas == rows * (ncols - 1) and np.all(u[ends.reshape(rows, ncols)[:, :-1]] == _COMMA):
+        return
+    if commas == rows * ncols and np.all(u[ends] == _COMMA):
         return
     tight = b"\n" + body.translate(None, b" \t")
     if b",," in tight or b"\n," in tight:
@@ -159,10 +170,17 @@ def _column_count(starts: np.ndarray, newlines: np.ndarray, allowed: tuple[int, 
 
 
 def _row_lines(
-    starts: np.ndarray, ends: np.ndarray, newlines: np.ndarray, ncols: int
+    u: np.ndarray, starts: np.ndarray, ends: np.ndarray, newlines: np.ndarray, ncols: int
 ) -> np.ndarray:
     """(N,) the 1-based line of each row of `ncols` fields: each row on one line, one row a
     line (the padding before the text has no newline, so line k ends at newlines[k - 1])."""
+    row_ends = ends[ncols - 1 :: ncols]
+    before = int(np.searchsorted(newlines, starts[0]))
+    inside = int(np.searchsorted(newlines, row_ends[-1], side="right")) - before
+    if inside == len(row_ends) and np.all(u[row_ends] == _NL):
+        # Every row ends right at a newline and the rows' span holds no other: the rows are
+        # consecutive lines (what programs write), known without a search per row.
+        return np.arange(before + 1, before + 1 + len(row_ends))
     first = np.searchsorted(newlines, starts[0::ncols])
     last = np.searchsorted(newlines, ends[ncols - 1 :: ncols])
     if np.any(first != last) or np.any(np.diff(first) < 1):
@@ -185,15 +203,14 @@ def _points(
     u: np.ndarray, starts: np.ndarray, ends: np.ndarray, ncols: int, dot_count: int
 ) -> np.ndarray:
     """(M,) offset of each field's decimal point (its end when it has none): at most one a
-    field, after a digit. Fields written with a fixed count of decimals per column (printf)
-    are checked without a pass over the bytes."""
+    field (`_decimals` checks that a digit precedes it). Fields written with a fixed count of
+    decimals per column (printf) are checked without a pass over the bytes."""
     point = ends.copy()
     if dot_count == len(starts):
         for column in range(ncols):
             dot = bytes(u[starts[column] : ends[column]]).find(b".")
             point[column::ncols] = ends[column::ncols] - (ends[column] - starts[column] - dot)
         if dot_count and np.all(u[point] == _DOT):
-            _check_after_digit(u, point)
             return point
         point = ends.copy()
     if dot_count:
@@ -201,14 +218,8 @@ def _points(
         field = np.searchsorted(starts, dots, side="right") - 1
         if np.any(np.diff(field) == 0):
             raise _NotPlain
-        _check_after_digit(u, dots)
         point[field] = dots
     return point
-
-
-def _check_after_digit(u: np.ndarray, dots: np.ndarray) -> None:
-    if np.any(u[dots - 1] - _ZERO > 9):
-        raise _NotPlain
 
 
 def _decimals(
@@ -221,6 +232,10 @@ def _decimals(
     """(n,) float64 of n fields: the integer digits from `first` to `point`, the fraction
     after it. words: the uint64 word at every byte offset of the text."""
     int_digits = point - first
+    if int(int_digits.min()) < 1:
+        # A point not after a digit (`.5`, `-.5`): every other byte of a field is a digit,
+        # since a field holds at most one point and a '-' only first.
+        raise _NotPlain
     frac_digits = np.maximum(ends - point - 1, 0)
     width = int(frac_digits.max())
     if int(int_digits.max()) + width > _MAX_DIGITS:
