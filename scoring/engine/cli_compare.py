@@ -9,7 +9,6 @@ At most MAX_COMPARED files, each read within the bounds of `scoring.engine.resul
 from __future__ import annotations
 
 import argparse
-import csv
 import io
 import sys
 from collections.abc import Mapping, Sequence
@@ -168,6 +167,8 @@ def format_text(table: Table) -> str:
 
 
 def format_csv(table: Table) -> str:
+    import csv
+
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(table.header)

@@ -11,15 +11,13 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from scoring.engine import readers as r
-from scoring.engine.consistency import (
+from scoring.engine.consistency_defaults import (
     DEFAULT_CELL_M,
     DEFAULT_RANGE_M,
+    DEFAULT_SEARCH_S,
+    DEFAULT_STEP_S,
     DEFAULT_WINDOW_S,
-    Component,
-    check_consistency,
 )
-from scoring.engine.consistency_shifts import DEFAULT_SEARCH_S, DEFAULT_STEP_S, suggest_shifts
 from scoring.engine.errors import MeasureError
 
 
@@ -102,6 +100,11 @@ def add_consistency_command(
 
 
 def run_consistency(args: argparse.Namespace) -> dict[str, object]:
+    # Imported here: every other subcommand would pay for them.
+    from scoring.engine import readers as r
+    from scoring.engine.consistency import Component, check_consistency
+    from scoring.engine.consistency_shifts import suggest_shifts
+
     given: list[ComponentArgument] = args.component
     if len(given) < 2:
         raise MeasureError("a multi-robot dataset needs two --component or more")

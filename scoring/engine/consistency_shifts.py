@@ -34,10 +34,9 @@ from scoring.engine.consistency import (
     shifted_starts,
     within_reach,
 )
+from scoring.engine.consistency_defaults import DEFAULT_SEARCH_S, DEFAULT_STEP_S  # re-exported
 from scoring.engine.errors import MeasureError
 
-DEFAULT_SEARCH_S = 3600.0
-DEFAULT_STEP_S = 1.0
 # The grid holds at most this many shifts per component (±1 h in 1 s steps is 7,201).
 MAX_SHIFTS = 1_000_001
 # A shift this close to the end of an interval in conflict counts as in conflict: the search

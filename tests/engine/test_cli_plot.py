@@ -125,12 +125,16 @@ def test_an_unknown_suffix_or_folder_is_refused_with_exit_2(bicocca, tmp_path, c
 
 
 def test_the_command_line_imports_plotly_only_for_a_plot(bicocca):
-    # The CLI's import time is measured (benchmarks/): plotly costs about a second.
+    # `python -m scoring ate` is timed whole (benchmarks/scoring.py): plotly costs about a
+    # second, scipy a quarter, the consistency check and numpy.ma (np.median's NaN check)
+    # about 10 ms each; ATE needs none of them.
     gt, est = bicocca
+    unneeded = ["plotly", "scipy", "pyproj", "numpy.ma", "scoring.engine.consistency"]
     probe = (
         "import sys; from scoring.engine.cli import main; "
         f"code = main(['ate', '--gt', {str(gt)!r}, '--est', {str(est)!r}]); "
-        "assert code == 0; assert 'plotly' not in sys.modules, 'plotly imported'"
+        f"assert code == 0; loaded = [m for m in {unneeded!r} if m in sys.modules]; "
+        "assert not loaded, loaded"
     )
     run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr

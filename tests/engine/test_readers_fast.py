@@ -122,6 +122,37 @@ def test_other_files_are_left_to_the_exact_path(text):
 
 
 @pytest.mark.parametrize(
+    "text",
+    [
+        "1, 2, 3\n4, 5, 6\n",  # a comma after every field but a row's last: no byte pass
+        "1, 2, 3,\n4, 5, 6,\n",  # after every field
+        "1,2,3,\n4,5,6\n",  # trailing comma on one line only: the bytes are checked
+        "1, 2 3\n4 ,5, 6\n",  # commas and blanks mixed
+        "1 2 3 \n4 5 6\n",  # a trailing blank: row lines by search
+        "1 2 3\n\n4 5 6\n\n\n7 8 9\n",  # blank lines between rows
+        "\n\n1 2 3\n4 5 6",  # blank lines first, no final newline
+    ],
+)
+def test_comma_and_line_layouts_parse_as_the_exact_path_does(text):
+    assert_same_as_exact(text.encode(), 3)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "1,2,3\n4, ,5,6\n",  # as many commas as the plain layout, one gap holding two
+        "1,2,3,\n,4,5,6\n",  # as many as the trailing-comma layout, one first on a line
+        "1,2,3\n4,5,6,,\n",
+        "1 2\n3\n4 5 6\n",  # a row across two lines
+        "1 2 3\n4 5\n6\n",
+    ],
+)
+def test_misplaced_commas_and_split_rows_are_left_to_the_exact_path(text):
+    assert fast.fast_values(text.encode(), (3,)) is None
+    assert isinstance(exact(text.encode(), 3), str)
+
+
+@pytest.mark.parametrize(
     ("text", "message"),
     [
         ("1 2\n3 4-5\n", "t.csv:2: field 2 is not a number: '4-5'"),
