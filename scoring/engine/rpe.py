@@ -90,23 +90,22 @@ def rpe(
     the ATE-fitted scale for monocular BSs). Relations with a timestamp outside the estimate's
     span (or inside a gap longer than max_gap, s) are left out and counted.
     """
-    times = np.concatenate([relations.t1, relations.t2])
+    times, slot1, slot2 = _query_times(relations)
     sampled = interpolate(estimate, times, max_gap=max_gap)
     n = len(relations)
-    covered = np.zeros(2 * n, dtype=bool)
-    covered[sampled.index] = True
-    usable = covered[:n] & covered[n:]
+    position = np.full(len(times), -1, dtype=np.int64)
+    position[sampled.index] = np.arange(len(sampled))
+    position1, position2 = position[slot1], position[slot2]
+    usable = (position1 >= 0) & (position2 >= 0)
     if not usable.any():
         raise MeasureError(
             f"no relation of {relations.name} has both its timestamps inside the estimate's "
             f"time span {estimate.t[0]:.6f}..{estimate.t[-1]:.6f}",
             file=estimate.name,
         )
-    position = np.full(2 * n, -1, dtype=np.int64)
-    position[sampled.index] = np.arange(len(sampled))
     poses = sampled.poses * np.array([scale, scale, 1.0])
-    first = poses[position[:n][usable]]
-    second = poses[position[n:][usable]]
+    first = poses[position1[usable]]
+    second = poses[position2[usable]]
     error = relative(relations.delta[usable], relative(first, second))
     translation_errors = np.linalg.norm(error[:, :2], axis=1)
     rotation_errors = np.abs(wrap(error[:, 2]))
@@ -123,3 +122,15 @@ def rpe(
         translation_errors=translation_errors,
         rotation_errors=rotation_errors,
     )
+
+
+def _query_times(relations: Relations) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Q,) the timestamps to sample the estimate at, and (K,) the slot of each relation's t1
+    and t2 among them. Chained relations (each t1 the t2 before it: the poseGT's consecutive
+    pairs) share their timestamps, so each is sampled once, in order; a sample depends on its
+    timestamp only, so the errors are the same as sampling t1 and t2 apart."""
+    t1, t2 = relations.t1, relations.t2
+    n = len(t1)
+    if n > 1 and np.array_equal(t1[1:], t2[:-1]):
+        return np.append(t1, t2[-1]), np.arange(n), np.arange(1, n + 1)
+    return np.concatenate([t1, t2]), np.arange(n), np.arange(n, 2 * n)

@@ -99,3 +99,24 @@ def test_angles_wrap_across_pi():
     # GT turns +0.083 rad through pi, the estimate turns −0.083: the error is 0.166, not 12.2.
     result = rpe(est, relations_from_ground_truth(gt))
     assert result.rotation_errors[0] == pytest.approx(2 * (2 * np.pi - 6.2))
+
+
+def test_chained_relations_sampled_once_give_each_relations_own_errors():
+    # The poseGT's consecutive pairs share their timestamps and are sampled once; the same
+    # relations in another order are not chained and sample t1 and t2 apart. An estimate with
+    # a long gap (refused by max_gap) and a span shorter than the GT's leaves some out.
+    rng = np.random.default_rng(5)
+    gt_t = np.cumsum(rng.uniform(0.01, 0.03, 400))
+    gt = trajectory(gt_t, poses(400, seed=1))
+    est_t = np.concatenate([gt_t[20:150] + 0.004, gt_t[200:380] + 0.007])
+    est = trajectory(est_t, poses(len(est_t), seed=2))
+    chained = relations_from_ground_truth(gt)
+    order = rng.permutation(len(chained))
+    shuffled = Relations(t1=chained.t1[order], t2=chained.t2[order], delta=chained.delta[order])
+    a = rpe(est, chained, max_gap=0.5)
+    b = rpe(est, shuffled, max_gap=0.5)
+    assert 0 < a.relations_used == b.relations_used < len(chained)
+    by_time = np.argsort(b.t1)
+    np.testing.assert_array_equal(b.t1[by_time], a.t1)
+    assert b.translation_errors[by_time].tobytes() == a.translation_errors.tobytes()
+    assert b.rotation_errors[by_time].tobytes() == a.rotation_errors.tobytes()
