@@ -15,7 +15,8 @@ two report the same numbers; evo's default (nearest_time) pairs each poseGT pose
 nearest estimated one instead, which is faster and less exact, and is timed too. evo_rpe runs
 without -a: RPE does not depend on the alignment, and the engine's rpe does not align.
 
-Figures only: nothing here passes or fails. `make bench` runs it.
+The engine's modules are compiled to bytecode before the runs (`compile_bytecode`), as an
+installed engine's are. Figures only: nothing here passes or fails. `make bench` runs it.
 """
 
 from __future__ import annotations
@@ -170,6 +171,21 @@ def generate(folder: Path, args: argparse.Namespace) -> Run:
     return result
 
 
+def compile_bytecode() -> Run:
+    """Compile the engine's modules to bytecode first, as `pip install` does for a wheel.
+
+    An editable checkout run with PYTHONDONTWRITEBYTECODE set (this machine's environment)
+    would otherwise compile every module from source in every process: about 60 ms of each
+    `python -m scoring`, which no installed engine pays. Reading bytecode stays on either way.
+    """
+    argv = [str(BIN / "python"), "-m", "compileall", "-q", "scoring/__init__.py"]
+    argv += ["scoring/__main__.py", "scoring/engine"]
+    result = run(argv, ROOT)
+    if result.returncode != 0:
+        sys.exit(f"compiling the engine failed:\n{result.stderr}")
+    return result
+
+
 def count_lines(path: Path) -> int:
     with path.open("rb") as file:
         return sum(chunk.count(b"\n") for chunk in iter(lambda: file.read(1 << 20), b""))
@@ -207,6 +223,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="rawseeds-bench-") as scratch:
         folder = Path(args.keep) if args.keep else Path(scratch)
         generated = generate(folder, args)
+        compile_bytecode()
         print(
             f"dataset: {count_lines(folder / 'gt.csv'):,} poseGT at 50 Hz, "
             f"{count_lines(folder / 'estimate.csv'):,} estimate poses at 75 Hz, "
@@ -216,7 +233,8 @@ def main() -> None:
         )
         print(
             f"python {sys.version.split()[0]}, {os.cpu_count()} cpus, load average "
-            f"{os.getloadavg()[0]:.2f}; median of {args.repeat} runs each"
+            f"{os.getloadavg()[0]:.2f}; median of {args.repeat} runs each; the engine's "
+            "bytecode compiled first, as an installed wheel's is"
         )
         print()
         print(f"{'command':<36} {'wall s':>8} {'cpu s':>7} {'peak MiB':>9}  reported")
