@@ -43,37 +43,62 @@ def bad_params_response(request: HttpRequest, error: TableParamError) -> HttpRes
     )
 
 
+# How long one render of a whole page may hold the right to render it: past this (a render
+# that crashed, a process killed mid-way) the next request renders it. Renders take 10–300 ms.
+PAGE_RENDER_LOCK_S = 10
+
+
 @require_safe
 def score_table_view(request: HttpRequest) -> HttpResponse:
     """The score table; its state is the query string (see table_params_from_query), and
     `format=csv|json|latex` exports the whole view (up to EXPORT_MAX_ROWS rows)."""
     page_key = _whole_page_key(request)
-    if page_key is not None:
-        cached = cache.get(page_key)
-        if cached is not None:
-            return HttpResponse(cached)
-    response = _score_table_response(request)
-    if (
-        page_key is not None
-        and response.status_code == 200
-        and not response.has_header("Content-Disposition")
-    ):
-        cache.set(page_key, response.content, TABLE_CACHE_S)
+    if page_key is None:
+        return _score_table_response(request)
+    version = table_version()
+    cached = cache.get(page_key)
+    if cached is not None and cached[0] == version:
+        return HttpResponse(cached[1])
+    # Stale or missing. Every scored BS changes the version, which makes every view stale at
+    # once: one request renders each view, and the others arriving meanwhile get the
+    # previous version (at most one render old) rather than each rendering it too, or
+    # waiting. With no previous version to give, a request renders it itself.
+    lock = page_render_lock_key(page_key)
+    rendering = cache.add(lock, 1, PAGE_RENDER_LOCK_S)
+    if not rendering and cached is not None:
+        return HttpResponse(cached[1])
+    try:
+        response = _score_table_response(request)
+        if response.status_code == 200 and not response.has_header("Content-Disposition"):
+            cache.set(page_key, (version, response.content), TABLE_CACHE_S)
+    finally:
+        if rendering:
+            cache.delete(lock)
     return response
 
 
 def _whole_page_key(request: HttpRequest) -> str | None:
     """The cache key of the whole page for an anonymous visitor who brings no session and no
-    message (whose page is then the same for all: the same URL, the same table version), or
-    None. Rendering the page around the cached table was most of a cached page's CPU time;
-    served from here it costs one read of the table's version. A page is kept only once its
-    URL was valid, so the catalog's choices need not be read to serve it."""
+    message (whose page is then the same for all: the same URL), or None. It holds the page
+    with the table version it shows. Rendering the page around the cached table was most of
+    a cached page's CPU time; served from here it costs one read of the table's version. A
+    page is kept only once its URL was valid, so the catalog's choices need not be read to
+    serve it."""
     if request.user.is_authenticated or request.COOKIES.get(settings.SESSION_COOKIE_NAME):
         return None
     if request.COOKIES.get(getattr(settings, "MESSAGE_COOKIE_NAME", "messages")):
         return None
-    view = hashlib.sha256(f"{table_version()}|{request.get_full_path()}".encode()).hexdigest()
-    return f"score-table:public:page:{view}"
+    return whole_page_key(request.get_full_path())
+
+
+def whole_page_key(full_path: str) -> str:
+    """The cache key of the anonymous page at `full_path` (path and query string)."""
+    return f"score-table:public:page:{hashlib.sha256(full_path.encode()).hexdigest()}"
+
+
+def page_render_lock_key(page_key: str) -> str:
+    """The key a request holds while it renders the page of `page_key` afresh."""
+    return f"{page_key}:render"
 
 
 def _score_table_response(request: HttpRequest) -> HttpResponse:

@@ -5,11 +5,13 @@ never outlives the rows it shows; signed-in users' tables and exports are never 
 from __future__ import annotations
 
 import pytest
+from django.core.cache import cache
 from django.db import connection
 from django.test.utils import CaptureQueriesContext
 
 from scoring.models import TableEntry
 from scoring.table import table_entry_mark_rescoring, table_entry_publish, table_entry_refresh
+from scoring.views.table import page_render_lock_key, whole_page_key
 from submissions.models import Status
 from tests.factories import ReviewerFactory
 from tests.scoring.factories_table import scored_bs
@@ -177,3 +179,27 @@ def test_an_anonymous_visitor_without_a_session_gets_the_whole_page_from_the_cac
     assert "second title" in client.get(TABLE + "?sort=-ate_mean").content.decode()
     export = client.get(TABLE + "?format=csv")
     assert export["Content-Disposition"] and client.get(TABLE + "?format=csv").templates == []
+
+
+def test_while_one_request_renders_a_changed_page_the_others_get_the_previous_one(client):
+    # A scored BS makes every view stale at once: the request that takes a view's render
+    # lock renders it, and those arriving meanwhile get the page before the change, instead
+    # of all rendering the same page together.
+    path = TABLE + "?sort=-ate_mean"
+    entry = scored_bs(title="first title")
+    first = client.get(path)
+    _rename_behind_the_tables_back(entry, "second title")
+    table_entry_publish(submission=entry.submission)  # a new version of the table
+    lock = page_render_lock_key(whole_page_key(path))
+    assert cache.add(lock, 1, 10)  # another request is rendering this page now
+    during = client.get(path)
+    assert during.content == first.content and not during.templates
+    # A page nobody has kept yet is rendered, whoever holds its lock.
+    other = TABLE + "?sort=ate_mean"
+    assert cache.add(page_render_lock_key(whole_page_key(other)), 1, 10)
+    assert "second title" in _page(client, other)
+    cache.delete(lock)  # that render is done (it would have kept the new page)
+    after = client.get(path)
+    assert after.templates and "second title" in after.content.decode()
+    assert cache.add(lock, 1, 10)  # the lock was let go after the render
+    assert client.get(path).content == after.content  # the new page, kept
