@@ -26,8 +26,14 @@ raised for the run (a few accounts submit one BS after another, every request fr
 address): API_THROTTLE_USER, API_THROTTLE_ANON, PAGE_THROTTLE_*, SUBMISSION_QUOTA_PER_DAY in
 the environment of the server.
 
-`.venv/bin/python benchmarks/load.py [--users 20,50] [--duration 60] [--bs 3000]`
-(`make bench-load`).
+Steps: the counts of `--users` are run in ascending order, and the runs stop after the first
+count (at or above 100, issue 15's target count) at which the p95 of some request type passes
+`--stop-ms` (500 ms); the last line names that count, the number of users this machine serves
+with every p95 under 500 ms lying between it and the count before (`--users 100` alone: just
+the 100-user figures and whether they pass).
+
+`.venv/bin/python benchmarks/load.py [--users 50,100,150,200,300] [--duration 30] [--bs 3000]`
+(`make bench-load`: about 5 minutes).
 """
 
 from __future__ import annotations
@@ -52,7 +58,7 @@ from pathlib import Path
 from urllib.parse import urlsplit
 
 from celery_workers import worker_command
-from load_report import report, submitters_for
+from load_report import TARGET_100_USERS, RunSummary, report, submitters_for
 
 ROOT = Path(__file__).resolve().parents[1]
 HERE = Path(__file__).resolve().parent
@@ -64,12 +70,26 @@ SUBMITTER_PASSWORD = "load-" + secrets.token_hex(8)
 
 def _run_args() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--users", default="20,50", help="concurrent users, one run each")
-    parser.add_argument("--duration", type=float, default=60.0, help="seconds per run")
+    parser.add_argument(
+        "--users", default="50,100,150,200,300", help="concurrent users, one run each, ascending"
+    )
+    parser.add_argument(
+        "--stop-ms",
+        type=float,
+        default=500.0,
+        help="stop after the first count (at or above 100) where a type's p95 passes this",
+    )
+    parser.add_argument("--duration", type=float, default=30.0, help="seconds per run")
     parser.add_argument("--bs", type=int, default=3000, help="generated scored BSs")
     parser.add_argument("--database", default="rawseeds_load", help="database to (re)create")
     parser.add_argument("--gunicorn-workers", type=int, default=3)
     parser.add_argument("--threads", type=int, default=4, help="gunicorn threads per worker")
+    parser.add_argument(
+        "--worker-nice",
+        type=int,
+        default=10,
+        help="the Celery workers' nice level: scoring yields the cores to the pages",
+    )
     parser.add_argument(
         "--think", default="1,4", help="seconds a browsing user waits between pages (min,max)"
     )
@@ -80,7 +100,7 @@ def _run_args() -> argparse.Namespace:
         "--resubmit", default="20,40", help="seconds a submitter takes to the next BS (min,max)"
     )
     args = parser.parse_args()
-    args.user_counts = [int(n) for n in args.users.split(",") if n.strip()]
+    args.user_counts = sorted({int(n) for n in args.users.split(",") if n.strip()})
     low, high = (float(x) for x in args.think.split(","))
     args.think_range = (low, high)
     low, high = (float(x) for x in args.resubmit.split(","))
@@ -380,14 +400,19 @@ def main() -> int:
         url = start_servers(processes, args, env, folder)
         warm_up(url, plan, args.gunicorn_workers * args.threads)
         sessions = {name: process.pid for name, process in processes.started}
-        all_errors = sum(
-            timed_run(
-                args, env=env, url=url, users=users, plan=plan, folder=folder, sessions=sessions
-            )
-            for users in args.user_counts
-        )
+        summaries: list[RunSummary] = []
+        for users in args.user_counts:
+            summaries.append(
+                timed_run(
+                    args, env=env, url=url, users=users, plan=plan, folder=folder,
+                    sessions=sessions,
+                )
+            )  # fmt: skip
+            if users >= TARGET_100_USERS and summaries[-1].worst_p95_ms > args.stop_ms:
+                break
         report_servers(processes, folder)
-        print(f"\nall runs: {all_errors} errors")
+        print(f"\nall runs: {sum(run.errors for run in summaries)} errors")
+        print(breaking_point(summaries, args.stop_ms))
         return 0
     except KeyboardInterrupt:
         print("interrupted: tearing down", file=sys.stderr)
@@ -404,6 +429,30 @@ def main() -> int:
         _redis_empty()
         shutil.rmtree(folder, ignore_errors=True)
         print(f"database {args.database} dropped; servers stopped")
+
+
+def breaking_point(summaries: list[RunSummary], limit_ms: float) -> str:
+    """The line naming the first user count at which some request type's p95 passed
+    `limit_ms`, and the count before it, whose every p95 stayed under."""
+    below = [run for run in summaries if run.worst_p95_ms <= limit_ms]
+    over = next((run for run in summaries if run.worst_p95_ms > limit_ms), None)
+    if over is None:
+        last = summaries[-1]
+        return (
+            f"p95 under {limit_ms:.0f} ms on every request type up to {last.users} users, the "
+            f"most run (highest p95 {last.worst_p95_ms:.0f} ms, {last.worst_type})"
+        )
+    before = [run for run in below if run.users < over.users]
+    under = (
+        f"; at {before[-1].users} users every p95 was under it (highest "
+        f"{before[-1].worst_p95_ms:.0f} ms, {before[-1].worst_type})"
+        if before
+        else "; no smaller count was run"
+    )
+    return (
+        f"p95 passes {limit_ms:.0f} ms at {over.users} users ({over.worst_type}: "
+        f"{over.worst_p95_ms:.0f} ms){under}"
+    )
 
 
 def _gunicorn_command(port: int, args: argparse.Namespace) -> list[str]:
@@ -443,14 +492,15 @@ def start_servers(
     for number in range(2):
         processes.start(
             f"worker {number}",
-            worker_command(f"load{number}"),
+            ["nice", "-n", str(args.worker_nice), *worker_command(f"load{number}")],
             env,
             folder / f"worker-{number}.log",
         )
     wait_for_http(f"{url}/table/", gunicorn, log)
     print(
         f"gunicorn at {url}: {args.gunicorn_workers} workers × {args.threads} threads "
-        f"(gthread); 2 Celery workers (concurrency 1) on {REDIS}; {os.cpu_count()} CPUs"
+        f"(gthread); 2 Celery workers (concurrency 1, nice {args.worker_nice}) on {REDIS}; "
+        f"{os.cpu_count()} CPUs"
     )
     print(
         f"think time {args.think_range[0]:g}–{args.think_range[1]:g} s, "
@@ -469,9 +519,9 @@ def timed_run(
     plan: dict,
     folder: Path,
     sessions: dict[str, int],
-) -> int:
+) -> RunSummary:
     """One run of the scenario at `users`, its report and the CPU time each part took;
-    returns the number of errors."""
+    returns the report's summary."""
     before = cpu_seconds(list(sessions.values()))
     busy_before, total_before = machine_busy()
     client_before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -481,7 +531,7 @@ def timed_run(
     client_after = resource.getrusage(resource.RUSAGE_CHILDREN)
     busy_after, total_after = machine_busy()
     after = cpu_seconds(list(sessions.values()))
-    errors = report(users, args.duration, result)
+    summary = report(users, args.duration, result)
     used = {name: after[pid] - before[pid] for name, pid in sessions.items()}
     used["locust (the client)"] = (
         client_after.ru_utime
@@ -497,9 +547,9 @@ def timed_run(
         + ", ".join(f"{name} {seconds:.0f}" for name, seconds in used.items())
         + f"; the machine {busy:.0f} of {(total_after - total_before):.0f} "
         f"({cpus} CPUs): PostgreSQL, Redis and other processes "
-        f"{max(0.0, busy - ours):.0f}"
+        f"{max(0.0, busy - ours):.0f}; load average {os.getloadavg()[0]:.2f}"
     )
-    return errors
+    return summary
 
 
 def report_servers(processes: Processes, folder: Path) -> None:

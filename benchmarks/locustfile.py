@@ -10,7 +10,8 @@ LOAD_RECORDS, so that load.py computes exact percentiles per request type and pe
 - `Submitter` (`submitters_count` of the users, each its own account): logs in on the
   log-in page, submits examples/demo-submission through the API with its token, then, as
   the BS page and `rawseeds-portal submit --wait` do, polls the page's status block and the
-  API's solution until the BS is scored; opens its scored BS's page; now and then looks at
+  API's state of the BS until it is scored; then fetches the BS from the API (as the client
+  does once) and opens its scored BS's page; now and then looks at
   the table (signed in: the view with its own hidden BSs); submits the next one after
   `resubmit` seconds (preparing a BS takes a while).
 
@@ -28,10 +29,10 @@ import time
 import tomllib
 from pathlib import Path
 
-from locust import HttpUser, between, constant, events, task
+from locust import FastHttpUser, HttpUser, between, constant, events, task
 
 PLAN = json.loads(Path(os.environ["LOAD_PLAN"]).read_text())
-RECORDS: list[tuple[str, float, str | None, float | None]] = []
+RECORDS: list[tuple[str, float, str | None, float | None, float | None]] = []
 RESULT: dict[str, object] = {"submitted": 0, "scored": [], "failed": []}
 BS_IDS = [*PLAN["demo_bs"], *PLAN["generated_bs"]]
 ACCOUNTS = list(PLAN["submitters"])  # each submitter takes one: its own quota and BSs
@@ -50,10 +51,15 @@ GROUPS = ("group=dataset", "group=dataset&group=bp", "group=bp", "group=sensors"
 
 @events.request.add_listener
 def _record(name, response_time, exception, response=None, **kwargs):
-    # The server's CPU time of the request (benchmarks/load_cpu.py), None if it gave none.
-    cpu = response.headers.get("X-Request-CPU-Ms") if response is not None else None
+    # The server's CPU and wall time of the request (benchmarks/load_cpu.py), None if it gave
+    # none.
+    headers = response.headers if response is not None and response.headers else {}
+    cpu = headers.get("X-Request-CPU-Ms")
+    wall = headers.get("X-Request-Wall-Ms")
     error = None if exception is None else str(exception)[:300]
-    RECORDS.append((name, response_time, error, float(cpu) if cpu else None))
+    RECORDS.append(
+        (name, response_time, error, float(cpu) if cpu else None, float(wall) if wall else None)
+    )
 
 
 @events.quitting.add_listener
@@ -108,8 +114,10 @@ def _check(response, *, status: int = 200, contains: str | None = None) -> None:
         response.success()
 
 
-class Browser(HttpUser):
-    """Someone looking at the results: the score table, then BS pages."""
+class Browser(FastHttpUser):
+    """Someone looking at the results: the score table, then BS pages. Through locust's
+    geventhttpclient client, which takes a fraction of python-requests' CPU per request: the
+    client runs on the server's cores, and what it spends there the server does not get."""
 
     weight = 1
     wait_time = between(*PLAN["think"])
@@ -147,7 +155,9 @@ class Browser(HttpUser):
 
 
 class Submitter(HttpUser):
-    """Someone submitting BSs one after the other, and watching each get scored."""
+    """Someone submitting BSs one after the other, and watching each get scored. Through
+    python-requests (few users): the API submission is a multipart upload, which locust's
+    cheaper client does not build."""
 
     fixed_count = PLAN["submitters_count"]
     wait_time = constant(PLAN["poll"])
@@ -207,8 +217,9 @@ class Submitter(HttpUser):
             f"/solutions/{self.current}/status/", name="status poll", catch_response=True
         ) as response:
             _check(response, contains='id="bs-status"')
+        # As `rawseeds-portal submit --wait` does: the state until it is final, then the BS.
         with self.client.get(
-            f"/api/v1/solutions/{self.current}/",
+            f"/api/v1/solutions/{self.current}/status/",
             headers=self.token,
             name="API solution poll",
             catch_response=True,
@@ -217,6 +228,13 @@ class Submitter(HttpUser):
             state = response.json().get("status") if response.status_code == 200 else None
         if state == "scored":
             RESULT["scored"].append((self.current, (time.perf_counter() - self.sent_at) * 1000))
+            with self.client.get(
+                f"/api/v1/solutions/{self.current}/",
+                headers=self.token,
+                name="API solution",
+                catch_response=True,
+            ) as response:
+                _check(response, contains='"scores"')
             with self.client.get(
                 f"/solutions/{self.current}/", name="own BS page", catch_response=True
             ) as response:

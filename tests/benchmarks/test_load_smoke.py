@@ -36,7 +36,7 @@ REQUEST_TYPES = (
 )
 # ... errors, error %, and the server's CPU ms per request (none for "submit → scored").
 ROW = re.compile(
-    r"^(?P<name>.+?)\s+(?P<count>\d+)(?:\s+\d+){3}\s+(?P<errors>\d+)\s+[\d.]+%(?:\s+[\d.]+)?$"
+    r"^(?P<name>.+?)\s+(?P<count>\d+)(?:\s+\d+){3}\s+(?P<errors>\d+)\s+[\d.]+%(?:\s+[\d.]+){0,2}$"
 )
 
 
