@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+from django.contrib.auth import get_user_model
 from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
-from django.db.models import Q, QuerySet
+from django.db.models import Exists, Q, QuerySet
 
-from portal.roles import is_reviewer
+from portal.roles import REVIEWERS_GROUP, is_curator, is_reviewer
 from scoring.models import TableEntry
 
 User = AbstractBaseUser | AnonymousUser
@@ -28,3 +29,18 @@ def table_visibility_key(user: User | None) -> str:
     if user is None or not user.is_authenticated:
         return "public"
     return f"user:{user.pk}"
+
+
+def table_user_sees_public_rows_only(user: User | None) -> bool:
+    """Whether `user` sees exactly the anonymous visitor's rows: anonymous, or signed in with
+    no hidden row of their own and no reviewer's right to see others' (at most one query).
+    Their table is then the public one, which the shared cache holds."""
+    if user is None or not user.is_authenticated:
+        return True
+    if is_curator(user):
+        return False
+    own_hidden = TableEntry.objects.filter(published=False, owner_id_copy=user.pk)
+    sees_more = get_user_model().objects.filter(
+        Q(pk=user.pk), Q(groups__name=REVIEWERS_GROUP) | Exists(own_hidden)
+    )
+    return not sees_more.exists()

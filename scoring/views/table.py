@@ -29,6 +29,7 @@ from scoring.score_table import (
     table_sensor_options,
 )
 from scoring.score_table.caching import TABLE_CACHE_S, public_cache_key
+from scoring.score_table.visibility import table_user_sees_public_rows_only
 from scoring.table import table_version
 from scoring.views.cells import best_cells, group_views, headers, row_view
 from scoring.views.exports import export_response
@@ -107,12 +108,16 @@ def _score_table_response(request: HttpRequest) -> HttpResponse:
         params = table_params_from_query(request.GET, choices=choices)
     except TableParamError as error:
         return bad_params_response(request, error)
-    # One read of the table's version for the page's every cache key (scoring.table); a
-    # signed-in user's page is made afresh, with no cache.
-    version = None if request.user.is_authenticated else table_version()
+    # A signed-in user who sees only the public rows (no hidden BS of their own, not a
+    # reviewer) gets the public table: the same rows, so the same HTML, from the same cache;
+    # only the page around it is theirs. Anyone else's table is made afresh, with no cache.
+    public = table_user_sees_public_rows_only(request.user)
+    # One read of the table's version for the page's every cache key (scoring.table).
+    version = table_version() if public else None
+    viewer = None if public else request.user
     common = {
         "version": version,
-        "user": request.user,
+        "user": viewer,
         "group_by": list(params.group_by),
         "sort": params.sort,
         "filters": dict(params.filters),
@@ -124,11 +129,11 @@ def _score_table_response(request: HttpRequest) -> HttpResponse:
         if wait:
             return too_many_requests(request, scope="export", wait_s=wait)
         return export_response(request, params, common)
-    # Rendering the rows is most of the page's time, and every anonymous visitor of a view
-    # gets the same table: theirs is kept in the (shared) cache under the view and the
-    # table's version. A signed-in user's table (their hidden BSs, a reviewer's every one)
-    # is rendered afresh: no role change or hidden row can leak through a cached copy.
-    if request.user.is_authenticated:
+    # Rendering the rows is most of the page's time, and every visitor who sees the public
+    # rows gets the same table: it is kept in the (shared) cache under the view and the
+    # table's version. A table with hidden rows (the owner's own, a reviewer's every one) is
+    # rendered afresh: no role change or hidden row can leak through a cached copy.
+    if not public:
         table_html = _table_html(params, common)
     else:
         key = public_cache_key("table", params, version=version)
@@ -143,7 +148,7 @@ def _score_table_response(request: HttpRequest) -> HttpResponse:
         "group_fields": [(key, level.label) for key, level in GROUP_FIELDS.items()],
         "group_first": params.group_by[0] if params.group_by else "",
         "group_second": params.group_by[1] if len(params.group_by) > 1 else "",
-        "sensor_options": table_sensor_options(user=request.user, version=version),
+        "sensor_options": table_sensor_options(user=viewer, version=version),
         "source_choices": [("", f"{HEADLINE_SOURCE_LABEL} (each dataset's own)")]
         + [(source, POSE_SOURCE_NAMES[source]) for source in ATE_SOURCES],
         "page_sizes": (25, 50, 100, 200, 500),

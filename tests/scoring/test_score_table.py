@@ -44,8 +44,9 @@ pytestmark = pytest.mark.django_db
 TABLE = "/table/"
 # Queries of one table page whatever its rows: catalog choices (4), the groups' aggregates,
 # the best entries (window), the page's rows, the sensor options, plus session, user and
-# role look-ups of a logged-in reviewer.
-MAX_QUERIES = 13
+# role look-ups of a logged-in reviewer, and whether a signed-in user sees only the public
+# rows (then the cached public table is theirs).
+MAX_QUERIES = 14
 
 
 def ids(table) -> list[int]:

@@ -1,6 +1,8 @@
 """The anonymous score table and its exports come from the cache, and any change of its rows
 shows at once: every write of scoring/table.py changes the table's version, so a cached table
-never outlives the rows it shows; signed-in users' tables and exports are never cached."""
+never outlives the rows it shows; a signed-in user who sees only the public rows gets the
+public table, and the tables of those who see hidden rows (their own, a reviewer's) and
+signed-in users' exports are never cached."""
 
 from __future__ import annotations
 
@@ -13,7 +15,7 @@ from scoring.models import TableEntry
 from scoring.table import table_entry_mark_rescoring, table_entry_publish, table_entry_refresh
 from scoring.views.table import page_render_lock_key, whole_page_key
 from submissions.models import Status
-from tests.factories import ReviewerFactory
+from tests.factories import ReviewerFactory, UserFactory
 from tests.scoring.factories_table import scored_bs
 
 pytestmark = pytest.mark.django_db
@@ -79,7 +81,7 @@ def test_a_new_row_and_a_removed_row_show_at_once(client):
     assert TableEntry.objects.filter(pk=kept.pk).exists()
 
 
-def test_signed_in_users_never_get_a_cached_table(client):
+def test_signed_in_users_who_see_hidden_rows_never_get_a_cached_table(client):
     hidden = scored_bs(title="hidden one", published=False)
     scored_bs(title="public one")
     anonymous = _page(client)
@@ -93,6 +95,31 @@ def test_signed_in_users_never_get_a_cached_table(client):
     client.logout()
     page = _page(client)
     assert "public one" in page and "hidden, renamed" not in page and "hidden one" not in page
+
+
+def test_a_signed_in_user_with_no_hidden_bs_gets_the_public_table_from_the_cache(client):
+    hidden = scored_bs(title="secret row", published=False)
+    public = scored_bs(title="first title")
+    assert "first title" in _page(client)  # kept for the anonymous visitors
+    _rename_behind_the_tables_back(public, "second title")
+    someone = UserFactory()  # signed in, with no hidden BS
+    client.force_login(someone)
+    page = _page(client)
+    assert "first title" in page and "secret row" not in page  # the public table, kept
+    assert someone.username in page  # the page around it is theirs
+    # The owner of a hidden BS, and a reviewer, see it: their table is made afresh.
+    client.force_login(hidden.submission.owner)
+    page = _page(client)
+    assert "secret row" in page and "second title" in page
+    client.force_login(ReviewerFactory())
+    page = _page(client)
+    assert "secret row" in page and "second title" in page
+    # Once the hidden BS is published its owner sees only public rows: the public table.
+    hidden.submission.published = True
+    hidden.submission.save(update_fields=["published"])
+    table_entry_publish(submission=hidden.submission)
+    client.force_login(hidden.submission.owner)
+    assert "secret row" in _page(client)
 
 
 # --------------------------------------------------------------------------------------------
