@@ -164,8 +164,12 @@ def attach_uploads(
         if item not in Item.values:
             raise SubmissionError(f"unknown item {item!r}", field=item)
     attached = Attached(files=[], runs=[])
+    # One query for the files being replaced, not one per item (a new BS has none).
+    previous_files = (
+        {f.item: f for f in submission.files.filter(item__in=list(files))} if files else {}
+    )
     for item, upload in files.items():
-        old = submission.files.filter(item=item).first()
+        old = previous_files.get(item)
         record = _store_file(submission, item, upload, stored)
         if old is not None:
             _delete_on_commit(old)
@@ -173,8 +177,11 @@ def attach_uploads(
         attached.files.append(record)
     if attached.files:
         Submission.objects.filter(pk=submission.pk).update(updated_at=timezone.now())
+    # A BS's SLE runs come from a few datasets, several kidnaps each: each dataset and its
+    # kidnap timestamps are read and parsed once per attach, not once per run.
+    kidnap_sets = _KidnapSets()
     for run in runs:
-        record = _store_run(submission, run, stored)
+        record = _store_run(submission, run, stored, kidnap_sets)
         old = submission.localization_runs.filter(dataset=record.dataset, kidnap=record.kidnap)
         for previous in old:
             _delete_on_commit(previous)
@@ -217,10 +224,32 @@ def _kidnap_set(dataset: Dataset) -> KidnapSet | None:
     return parsed if isinstance(parsed, KidnapSet) else None
 
 
+class _KidnapSets:
+    """Datasets by key and their current kidnap timestamps, each read once (one attach)."""
+
+    def __init__(self) -> None:
+        self._datasets: dict[str, Dataset | None] = {}
+        self._kidnaps: dict[int, KidnapSet | None] = {}
+
+    def dataset(self, key: str) -> Dataset | None:
+        if key not in self._datasets:
+            self._datasets[key] = Dataset.objects.filter(key=key).first()
+        return self._datasets[key]
+
+    def kidnaps(self, dataset: Dataset) -> KidnapSet | None:
+        if dataset.pk not in self._kidnaps:
+            self._kidnaps[dataset.pk] = _kidnap_set(dataset)
+        return self._kidnaps[dataset.pk]
+
+
 def _store_run(
-    submission: Submission, run: RunUpload, stored: list[tuple[object, str]]
+    submission: Submission,
+    run: RunUpload,
+    stored: list[tuple[object, str]],
+    kidnap_sets: _KidnapSets | None = None,
 ) -> LocalizationRun:
-    dataset = Dataset.objects.filter(key=run.dataset).first()
+    kidnap_sets = kidnap_sets or _KidnapSets()
+    dataset = kidnap_sets.dataset(run.dataset)
     location = submission.bp_instance.dataset.location_id
     if dataset is None or dataset.location_id != location:
         raise SubmissionError(
@@ -232,7 +261,7 @@ def _store_run(
             f"{dataset.key}, the dataset the map was built on (D4.1)",
             field="sle_runs",
         )
-    kidnaps = _kidnap_set(dataset)
+    kidnaps = kidnap_sets.kidnaps(dataset)
     if kidnaps is None:
         raise SubmissionError(f"SLE: {dataset.key} has no kidnap timestamps yet", field="sle_runs")
     matches = [float(t) for t in kidnaps.t if abs(float(t) - run.kidnap) <= KIDNAP_TOLERANCE_S]
