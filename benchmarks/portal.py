@@ -65,6 +65,12 @@ def database_create() -> None:
         connection.execute(sql.SQL("CREATE DATABASE {}").format(sql.Identifier(DATABASE)))
 
 
+def database_exists() -> bool:
+    with _admin_connection() as connection:
+        found = connection.execute("SELECT 1 FROM pg_database WHERE datname = %s", [DATABASE])
+        return found.fetchone() is not None
+
+
 def database_drop() -> None:
     with _admin_connection() as connection:
         connection.execute(
@@ -73,8 +79,17 @@ def database_drop() -> None:
 
 
 def django_setup() -> None:
+    """Django on the benchmark's database; called again for another (`--keep`: one a size)."""
     os.environ["DJANGO_SETTINGS_MODULE"] = "portal.settings.test"
     os.environ["TEST_DATABASE_URL"] = f"{SERVER.rstrip('/')}/{DATABASE}"
+    if "django.apps" in sys.modules and sys.modules["django.apps"].apps.ready:
+        from django.conf import settings
+        from django.db import connections
+
+        connections.close_all()
+        settings.DATABASES["default"]["NAME"] = DATABASE
+        connections["default"].settings_dict["NAME"] = DATABASE
+        return
     os.environ["DEBUG"] = "0"  # as served: no query log kept
     sys.path.insert(0, str(ROOT))
     import django
@@ -130,6 +145,22 @@ def populate(count: int, seed: int = 2009) -> dict[str, int]:
         "hidden": sum(1 for e in entries if not e.published),
         "rescoring": sum(1 for e in entries if e.rescoring),
         "reviewer": reviewer.pk,
+    }
+
+
+def populated_already() -> dict[str, int]:
+    """The figures `populate` returned, read back from a kept database."""
+    from django.contrib.auth import get_user_model
+
+    from scoring.models import TableEntry
+
+    entries = TableEntry.objects.all()
+    return {
+        "bs": entries.count(),
+        "instances": entries.values("bp", "dataset").distinct().count(),
+        "hidden": entries.filter(published=False).count(),
+        "rescoring": entries.filter(rescoring=True).count(),
+        "reviewer": get_user_model().objects.get(username="bench-reviewer").pk,
     }
 
 
@@ -251,12 +282,21 @@ def measure(client, url: str, runs: int, *, cached: bool = False) -> dict[str, f
     from django.db import connection
     from django.test.utils import CaptureQueriesContext
 
-    response = client.get(url)  # warm-up: templates compiled, caches filled
+    def get(url: str):
+        # A streamed export is written as it is read: it is timed (and measured) to its end.
+        response = client.get(url)
+        if response.streaming:
+            response.body_size = sum(len(chunk) for chunk in response.streaming_content)
+        else:
+            response.body_size = len(response.content)
+        return response
+
+    response = get(url)  # warm-up: templates compiled, caches filled
     assert response.status_code == 200, (url, response.status_code)
     if not cached:
         cache.clear()
     with CaptureQueriesContext(connection) as captured:
-        response = client.get(url)
+        response = get(url)
     queries = list(captured.captured_queries)  # a view of the log, which the next request resets
     sql_ms = sum(float(q["time"]) for q in queries) * 1000.0
     times = []
@@ -266,12 +306,12 @@ def measure(client, url: str, runs: int, *, cached: bool = False) -> dict[str, f
         if not cached:
             cache.clear()
         started = time.perf_counter()
-        response = client.get(url)
+        response = get(url)
         times.append((time.perf_counter() - started) * 1000.0)
     if not cached:
         cache.clear()
     tracemalloc.start()
-    client.get(url)
+    get(url)
     peak_mib = tracemalloc.get_traced_memory()[1] / 2**20
     tracemalloc.stop()
     return {
@@ -279,7 +319,7 @@ def measure(client, url: str, runs: int, *, cached: bool = False) -> dict[str, f
         "min_ms": min(times),
         "sql_ms": sql_ms,
         "queries": len(queries),
-        "kib": len(response.content) / 1024.0,
+        "kib": response.body_size / 1024.0,
         "peak_mib": peak_mib,
     }
 
@@ -358,20 +398,35 @@ def main() -> None:
         help="scored BSs to create, one run per size (comma-separated)",
     )
     parser.add_argument("--runs", type=int, default=9, help="timed requests per view")
+    parser.add_argument(
+        "--keep",
+        action="store_true",
+        help="keep each size's database (named <BENCH_DATABASE>_<size>) and use it again next "
+        "time instead of seeding it afresh (migrated first: a new migration is applied)",
+    )
+    parser.add_argument(
+        "--no-rescore", action="store_true", help="skip the re-scoring figures at the end"
+    )
     args = parser.parse_args()
     sizes = [int(size) for size in args.bs.split(",")]
-    django_setup()
+    global DATABASE
+    base = DATABASE
     by_size = {}
     for size in sizes:
-        database_create()
+        DATABASE = f"{base}_{size}" if args.keep else base
+        django_setup()
+        kept = args.keep and database_exists()
+        if not kept:
+            database_create()
         try:
-            made = _migrate_and_populate(size)
+            made = _migrate_and_populate(size, kept=kept)
             by_size[size] = _measure_views(made["reviewer"], args.runs)
         finally:
             from django.db import connections
 
             connections.close_all()
-            database_drop()
+            if not args.keep:
+                database_drop()
     print_side_by_side(by_size)
     print(
         f"(median of {args.runs} requests after a warm-up, each rendered afresh (cache "
@@ -404,15 +459,16 @@ def print_side_by_side(by_size: dict[int, dict[str, dict[str, float]]]) -> None:
     )
 
 
-def _migrate_and_populate(bs: int) -> dict[str, int]:
-    """Migrate the benchmark's database and fill it with `bs` scored BSs, saying how long."""
+def _migrate_and_populate(bs: int, *, kept: bool = False) -> dict[str, int]:
+    """Migrate the benchmark's database and fill it with `bs` scored BSs (unless `kept`: it
+    holds them from an earlier run), saying how long."""
     from django.core.management import call_command
     from django.db import connection
 
     started = time.perf_counter()
     call_command("migrate", verbosity=0)
     migrated = time.perf_counter()
-    made = populate(bs)
+    made = populated_already() if kept else populate(bs)
     populated = time.perf_counter()
     print(
         f"database {DATABASE}: migrated in {migrated - started:.1f} s; "
@@ -475,4 +531,5 @@ def rescoring() -> None:
 
 if __name__ == "__main__":
     main()
-    rescoring()
+    if "--no-rescore" not in sys.argv:
+        rescoring()

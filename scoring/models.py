@@ -143,6 +143,57 @@ class TableEntry(models.Model):
         return f"table row of {self.submission_id}"
 
 
+# The figures a group's best is the minimum of (`Column.best_by` of every typed figure column).
+SUMMARY_FIGURES = (
+    "ate_mean",
+    "ate_groundtruth",
+    "ate_gps",
+    "ate_extended",
+    "rpe_translation",
+    "rpe_rotation",
+    "me_abs_mean",
+    "sle_mean",
+    "rec_realtime_factor",
+)
+
+
+class TableSummary(models.Model):
+    """The score table's rows counted by cell (publication, BP, dataset, location,
+    environment, sensor streams): how many, and the minimum of each figure, so that a view's
+    counts and bests are read from a few hundred cells instead of every row
+    (`scoring.score_table.queries`). Kept by PostgreSQL triggers on TableEntry (migration
+    0009): every statement that inserts, updates or deletes rows counts their cells again in
+    its own transaction, whatever wrote it (a service, a bulk update, a cascade)."""
+
+    published = models.BooleanField()
+    bp = models.ForeignKey("catalog.BenchmarkProblem", on_delete=models.CASCADE, related_name="+")
+    dataset = models.ForeignKey("catalog.Dataset", on_delete=models.CASCADE, related_name="+")
+    location = models.ForeignKey("catalog.Location", on_delete=models.CASCADE, related_name="+")
+    environment = models.CharField(max_length=10)
+    sensors = models.CharField(max_length=200)
+    count = models.BigIntegerField()
+    ate_mean = models.FloatField(null=True)
+    ate_groundtruth = models.FloatField(null=True)
+    ate_gps = models.FloatField(null=True)
+    ate_extended = models.FloatField(null=True)
+    rpe_translation = models.FloatField(null=True)
+    rpe_rotation = models.FloatField(null=True)
+    me_abs_mean = models.FloatField(null=True)
+    sle_mean = models.FloatField(null=True)
+    rec_realtime_factor = models.FloatField(null=True)
+
+    class Meta:
+        constraints = [
+            models.UniqueConstraint(
+                fields=["published", "bp", "dataset", "location", "environment", "sensors"],
+                name="table_summary_cell",
+            )
+        ]
+
+    def __str__(self) -> str:
+        return f"{self.count} table rows of a cell"
+
+
 class TableDeletions(models.Model):
     """How many score-table rows were ever deleted (one row, id 1, counted by a receiver of
     TableEntry's post_delete): with MAX(TableEntry.updated_at) it makes the table's version

@@ -7,6 +7,7 @@ import io
 import json
 import math
 import re
+from collections.abc import Iterable, Iterator
 
 from catalog.models import (
     POSE_SOURCE_NAMES,
@@ -22,10 +23,45 @@ from scoring.score_table.columns import (
     figure_columns_for,
     measure_column_keys,
 )
-from scoring.score_table.queries import Best, Group, ScoreTable, TableRow, page_groups_of
+from scoring.score_table.queries import (
+    EXPORT_CHUNK_ROWS,
+    Best,
+    Group,
+    ScoreTable,
+    TableExport,
+    TableRow,
+)
 
 # --------------------------------------------------------------------------------------------
-# Exports: the whole filtered, sorted view (score_table with page_size=EXPORT_MAX_ROWS)
+# Exports: the whole filtered, sorted view (score_table_export, or score_table with
+# page_size=EXPORT_MAX_ROWS). Each is written as a stream of text chunks (`*_chunks`) a few
+# hundred rows each, so that a streamed response holds one chunk at a time; `table_csv` and
+# its siblings join the chunks of a table already read.
+
+
+def export_of(table: ScoreTable) -> TableExport:
+    """A table already read (its rows in memory) as an export of its rows."""
+
+    def versions() -> tuple[list[str], list[str]]:
+        gt = sorted({label for row in table.rows for label in row.gt_versions})
+        engines = sorted({label for row in table.rows for label in row.engine_versions})
+        return gt, engines
+
+    return TableExport(
+        table=table, exported=len(table.rows), rows=iter(table.rows), versions=versions
+    )
+
+
+def _chunked(rows: Iterable[TableRow], size: int = EXPORT_CHUNK_ROWS) -> Iterator[list[TableRow]]:
+    chunk: list[TableRow] = []
+    for row in rows:
+        chunk.append(row)
+        if len(chunk) == size:
+            yield chunk
+            chunk = []
+    if chunk:
+        yield chunk
+
 
 # Beside each figure some items of its D4.1 vector, as the JSON's `vectors` has them: std and
 # the 3σ bounds of a stats block; REC's total running time and growth exponent (its vector is
@@ -115,16 +151,27 @@ def table_csv(table: ScoreTable) -> str:
     at full precision with their D4.1 vectors, missing ones empty; `ate_source` names the
     poseGT source of each row's ATE (the view's `source`, or the row's headline), and
     `ate_<source>` gives its ATE mean against every source."""
+    return "".join(table_csv_chunks(export_of(table)))
+
+
+def table_csv_chunks(export: TableExport) -> Iterator[str]:
+    """`table_csv` of an export, a chunk of EXPORT_CHUNK_ROWS lines at a time."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(csv_header())
-    for row in table.rows:
-        record = _csv_record(row, table.figure_columns)
-        if any(isinstance(value, str) and "\r" in value for value in record):
-            out.write(_csv_line_quoting_cr(record))
-        else:
-            writer.writerow(record)
-    return out.getvalue()
+    figure_columns = export.table.figure_columns
+    for chunk in _chunked(export.rows):
+        for row in chunk:
+            record = _csv_record(row, figure_columns)
+            if any(isinstance(value, str) and "\r" in value for value in record):
+                out.write(_csv_line_quoting_cr(record))
+            else:
+                writer.writerow(record)
+        yield out.getvalue()
+        out.seek(0)
+        out.truncate()
+    if out.tell():
+        yield out.getvalue()
 
 
 def _csv_line_quoting_cr(record: list[object]) -> str:
@@ -182,7 +229,15 @@ def _group_json(group: Group) -> dict[str, object]:
 def table_json(table: ScoreTable) -> str:
     """The view (grouping, sort, filters), the columns, every row with its figures and D4.1
     vectors, the groups with their counts and bests, and the overall bests."""
-    document = {
+    return "".join(table_json_chunks(export_of(table)))
+
+
+def table_json_chunks(export: TableExport) -> Iterator[str]:
+    """`table_json` of an export: the document up to `"rows": [`, the rows EXPORT_CHUNK_ROWS
+    at a time, then the groups and bests; the same text as one `json.dumps` of the whole
+    document (its default separators)."""
+    table = export.table
+    head = {
         "view": {
             "group_by": list(table.group_by),
             "sort": table.sort,
@@ -190,8 +245,8 @@ def table_json(table: ScoreTable) -> str:
             "source": table.source or None,
         },
         "total": table.total,
-        "exported": len(table.rows),
-        "truncated": table.truncated,
+        "exported": export.exported,
+        "truncated": export.truncated,
         "columns": [
             {
                 "key": c.key,
@@ -203,15 +258,26 @@ def table_json(table: ScoreTable) -> str:
             for c in table.columns
         ],
         "vector_items": {"default": list(VECTOR_LABELS), "rec": list(REC_VECTOR_LABELS)},
-        "rows": [row_json(row) for row in table.rows],
+    }
+    yield _json_text(head)[:-1] + ', "rows": ['
+    first = True
+    for chunk in _chunked(export.rows):
+        text = _json_text([row_json(row) for row in chunk])[1:-1]
+        yield text if first else ", " + text
+        first = False
+    tail = {
         "groups": [_group_json(group) for group in table.groups],
         "best": _best_json(table.overall.best),
     }
+    yield "], " + _json_text(tail)[1:]
+
+
+def _json_text(value: object) -> str:
     # No indent: only then does the json module use its C encoder (10,000 rows in ~0.2 s).
     try:
-        return json.dumps(document, ensure_ascii=False, allow_nan=False)
+        return json.dumps(value, ensure_ascii=False, allow_nan=False)
     except ValueError:  # NaN or infinity somewhere: JSON has no such numbers, null instead
-        return json.dumps(_json_finite(document), ensure_ascii=False, allow_nan=False)
+        return json.dumps(_json_finite(value), ensure_ascii=False, allow_nan=False)
 
 
 def _json_finite(value: object) -> object:
@@ -258,10 +324,17 @@ def table_latex(table: ScoreTable, *, url: str = "") -> str:
     page writes them (`scoring.numbers`, scientific notation for tiny ones) and units and
     the ATE's poseGT source in the header, `--` for a missing figure, the best figure of each
     group (of the view when ungrouped) in bold, groups as \\multicolumn header lines."""
+    return "".join(table_latex_chunks(export_of(table), url=url))
+
+
+def table_latex_chunks(export: TableExport, *, url: str = "") -> Iterator[str]:
+    """`table_latex` of an export, EXPORT_CHUNK_ROWS rows at a time (the rows are in the
+    order of their groups: a group's header is written where its first row comes)."""
+    table = export.table
     columns = _latex_columns(table)
     width = len(columns)
     spec = "".join("r" if c.is_figure else "l" for c in columns)
-    lines = _latex_header(table, url)
+    lines = _latex_header(export, url)
     lines += [
         rf"\begin{{tabular}}{{{spec}}}",
         r"\toprule",
@@ -269,58 +342,69 @@ def table_latex(table: ScoreTable, *, url: str = "") -> str:
         r"\midrule",
     ]
 
-    def body(rows: list[TableRow], best: dict[str, Best]) -> None:
-        for row in rows:
-            lines.append(" & ".join(_latex_cell(row, c, best) for c in columns) + r" \\")
-
-    def header(group: Group, indent: bool) -> None:
+    def header(group: Group, indent: bool) -> str:
         label = rf"\textbf{{{latex_text(group.field_label)}: {latex_text(group.label)}}}"
         if indent:
             label = r"\quad " + label
         count = f"{group.count} BS" + ("" if group.count == 1 else "s")
-        lines.append(rf"\multicolumn{{{width}}}{{l}}{{{label} ({count})}} \\")
+        return rf"\multicolumn{{{width}}}{{l}}{{{label} ({count})}} \\"
 
-    if not table.group_by:
-        body(table.rows, table.overall.best)
-    else:
-        for number, page_group in enumerate(
-            page_groups_of(table.rows, table.groups, len(table.group_by))
-        ):
-            if number:
-                lines.append(r"\midrule")
-            header(page_group.group, indent=False)
-            if page_group.children:
-                for child in page_group.children:
-                    header(child.group, indent=True)
-                    body(child.rows, child.group.best)
-            else:
-                body(page_group.rows, page_group.group.best)
+    depth = len(table.group_by)
+    by_path = _groups_by_path(table.groups)
+    best = table.overall.best
+    outer: tuple | None = None
+    inner: tuple | None = None
+    for chunk in _chunked(export.rows):
+        for row in chunk:
+            if depth and row.group_path[:1] != outer:
+                if outer is not None:
+                    lines.append(r"\midrule")
+                outer = row.group_path[:1]
+                lines.append(header(by_path[outer], indent=False))
+                best = by_path[outer].best
+                inner = None
+            if depth == 2 and row.group_path != inner:
+                inner = row.group_path
+                lines.append(header(by_path[inner], indent=True))
+                best = by_path[inner].best
+            lines.append(" & ".join(_latex_cell(row, c, best) for c in columns) + r" \\")
+        yield "\n".join(lines) + "\n"
+        lines = []
     lines += [r"\bottomrule", r"\end{tabular}", ""]
-    return "\n".join(lines)
+    yield "\n".join(lines)
 
 
-def _latex_header(table: ScoreTable, url: str) -> list[str]:
+def _groups_by_path(groups: list[Group]) -> dict[tuple, Group]:
+    by_path: dict[tuple, Group] = {}
+    for group in groups:
+        by_path[group.path] = group
+        for child in group.children:
+            by_path[child.path] = child
+    return by_path
+
+
+def _latex_header(export: TableExport, url: str) -> list[str]:
     """The comment lines above the tabular: what the view is, where it is (`url`, the page it
     was exported from) and the ground-truth and engine versions behind its numbers."""
     lines = [
         '% RAWSEEDS Benchmark Portal score table (measures of D4.1 "Benchmark Problems").',
-        "% Needs \\usepackage{booktabs}. " + latex_text(_view_summary(table)),
+        "% Needs \\usepackage{booktabs}. " + latex_text(_view_summary(export)),
     ]
     if url:
         # The view it was made from, to find it again (the export link without `format`).
         lines.append("% View: " + url.replace("\n", " "))
-    versions = sorted({label for row in table.rows for label in row.gt_versions})
+    versions, engines = export.versions()
     if versions:
         lines.append("% Ground-truth versions behind the numbers: " + "; ".join(versions))
-    engines = sorted({label for row in table.rows for label in row.engine_versions})
     if engines:
         lines.append("% Scoring engine versions behind the numbers: " + ", ".join(engines))
     return lines
 
 
-def _view_summary(table: ScoreTable) -> str:
+def _view_summary(export: TableExport) -> str:
+    table = export.table
     noun = "BS" if table.total == 1 else "BSs"
-    parts = [f"{len(table.rows)} of {table.total} {noun}", f"sorted by {table.sort}"]
+    parts = [f"{export.exported} of {table.total} {noun}", f"sorted by {table.sort}"]
     against = POSE_SOURCE_NAMES[table.source] if table.source else "each dataset's headline"
     parts.append(f"ATE against {against} poseGT")
     if table.group_by:

@@ -5,18 +5,19 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
 from itertools import groupby
 
 from django.core.cache import cache
-from django.db.models import Count, F, Min, Q, QuerySet, Window
+from django.db import connection
+from django.db.models import Count, F, Min, Q, QuerySet, Sum, Window
 from django.db.models.expressions import OrderBy
 from django.db.models.functions import FirstValue
 from django.db.models.lookups import In
 
-from scoring.models import TableEntry
+from scoring.models import SUMMARY_FIGURES, TableEntry, TableSummary
 from scoring.score_table.columns import (
     ATE_SOURCES,
     FILTER_FIELDS,
@@ -38,8 +39,11 @@ from scoring.score_table.params import (
     sort_validate,
 )
 from scoring.score_table.visibility import (
+    EVERY,
+    PUBLIC,
     User,
     table_entries_visible_to,
+    table_visibility,
     table_visibility_key,
 )
 from scoring.table import has_figure_field, table_version
@@ -236,13 +240,37 @@ def _group_label(level: GroupField, value: object) -> str:
     return text
 
 
+def _cells_of_view(
+    user: User | None, visibility: str, filters: Mapping[str, str], figures: tuple[Column, ...]
+) -> QuerySet[TableSummary] | None:
+    """The view's cells of the table's summary (TableSummary: counts and minima kept by
+    PostgreSQL), when they hold the view's counts and minima: on PostgreSQL, with no text
+    filter (the other filters are the cells' columns), every figure's minimum in them, and a
+    visitor who sees the published rows (anonymous, or signed in with no hidden row of their
+    own) or every row (a reviewer). Else None: the rows are aggregated."""
+    if connection.vendor != "postgresql" or filters.get("text"):
+        return None
+    if any(column.best_by not in SUMMARY_FIGURES for column in figures):
+        return None
+    cells = TableSummary.objects.all()
+    if visibility == EVERY:
+        return _filtered(cells, filters)
+    if visibility != PUBLIC:
+        if TableEntry.objects.filter(published=False, owner_id_copy=user.pk).exists():
+            return None
+    return _filtered(cells.filter(published=True), filters)
+
+
 def _leaf_groups(
     queryset: QuerySet[TableEntry],
     levels: list[GroupField],
     figures: tuple[Column, ...],
+    cells: QuerySet[TableSummary] | None = None,
 ) -> list[tuple[Group, dict[str, object]]]:
     """The innermost groups (or the whole view when ungrouped), with counts and bests, each
-    with its aggregate row (which also carries the outer levels' labels, for the roll-up)."""
+    with its aggregate row (which also carries the outer levels' labels, for the roll-up).
+    The counts and minima come from the view's `cells` of the summary when given (a few
+    hundred rows), else from its rows; the bests from its rows."""
     identity = [level.column for level in levels]
     names = list(
         dict.fromkeys(
@@ -255,14 +283,14 @@ def _leaf_groups(
         )
     )
     minima = {f"min_{c.key}": Min(c.best_expression()) for c in figures}
+    counted = queryset if cells is None else cells
+    count = Count("pk") if cells is None else Sum("count")
     # Counts and minima per group, over the whole filtered view; then each group's best.
     if levels:
         order = [name for level in levels for name in (*level.order, level.column)]
-        aggregates = list(
-            queryset.values(*names).annotate(count=Count("pk"), **minima).order_by(*order)
-        )
+        aggregates = list(counted.values(*names).annotate(count=count, **minima).order_by(*order))
     else:
-        aggregates = [queryset.aggregate(count=Count("pk"), **minima)]
+        aggregates = [counted.aggregate(count=count, **minima)]
     if not aggregates or not aggregates[0]["count"]:
         return []
     best_rows = _best_rows(queryset, identity, figures, aggregates)
@@ -460,10 +488,13 @@ def page_groups_of(rows: list[TableRow], groups: list[Group], depth: int) -> lis
 
 
 def _groups_and_overall(
-    queryset: QuerySet, levels: list[GroupField], figures: tuple[Column, ...]
+    queryset: QuerySet,
+    levels: list[GroupField],
+    figures: tuple[Column, ...],
+    cells: QuerySet[TableSummary] | None = None,
 ) -> tuple[list[Group], Group]:
     """The view's groups (nested by `levels`) and its overall group: counts and bests."""
-    leaves = _leaf_groups(queryset, levels, figures)
+    leaves = _leaf_groups(queryset, levels, figures, cells)
     if not levels:
         return [], leaves[0][0] if leaves else Group("", "all", "", (), 0, {})
     groups = _nest(leaves, levels, figures)
@@ -500,6 +531,7 @@ def _summary(
     levels: list[GroupField],
     figures: tuple[Column, ...],
     user: User | None,
+    visibility: str,
     filters: Mapping[str, str],
     source: str,
     version: str | None,
@@ -508,13 +540,15 @@ def _summary(
     every page and sort of the view); a signed-in user's made afresh, as their table is
     (scoring.views.table: no role change or hidden row can leak through a cached copy)."""
     if user is not None and user.is_authenticated:
-        return _groups_and_overall(queryset, levels, figures)
+        cells = _cells_of_view(user, visibility, filters, figures)
+        return _groups_and_overall(queryset, levels, figures, cells)
     key = _summary_key(
         user, version=version or table_version(), group_by=levels, filters=filters, source=source
     )
     groups, overall = cache.get(key) or (None, None)
     if overall is None:
-        groups, overall = _groups_and_overall(queryset, levels, figures)
+        cells = _cells_of_view(user, visibility, filters, figures)
+        groups, overall = _groups_and_overall(queryset, levels, figures, cells)
         cache.set(key, (groups, overall), SUMMARY_CACHE_S)
     return groups, overall
 
@@ -538,6 +572,26 @@ def _page_values(
     return list(back)[::-1]
 
 
+def _view_of(
+    *,
+    user: User | None,
+    group_by: list[str] | tuple[str, ...],
+    sort: str,
+    filters: Mapping[str, str] | None,
+    source: str,
+) -> tuple[list[GroupField], Column, bool, dict[str, str], tuple[Column, ...], str, QuerySet]:
+    """A view's validated parameters, who sees which rows (`table_visibility`) and its rows
+    as a query (visibility and filters)."""
+    levels = [GROUP_FIELDS[key] for key in groups_validate(group_by)]
+    column, descending = sort_validate(sort)
+    filters = dict(filters or {})
+    figures = figure_columns_for(source_validate(source))
+    column = next((c for c in figures if c.key == column.key), column)
+    visibility = table_visibility(user)
+    rows = table_entries_visible_to(user, visibility=visibility)
+    return levels, column, descending, filters, figures, visibility, _filtered(rows, filters)
+
+
 def score_table(
     *,
     user: User | None,
@@ -558,18 +612,17 @@ def score_table(
     (table_version(), read when not given). A page past the last is the last. The SQL
     queries are the same few whatever the number of rows (see the module's docstring).
     """
-    levels = [GROUP_FIELDS[key] for key in groups_validate(group_by)]
-    column, descending = sort_validate(sort)
-    filters = dict(filters or {})
     if not 1 <= page_size <= EXPORT_MAX_ROWS:
         raise TableParamError("size", f"{page_size} is outside 1–{EXPORT_MAX_ROWS}")
     if page < 1:
         raise TableParamError("page", f"{page} is below 1")
-    figures = figure_columns_for(source_validate(source))
-    column = next((c for c in figures if c.key == column.key), column)
-    queryset = _filtered(table_entries_visible_to(user), filters)
+    levels, column, descending, filters, figures, visibility, queryset = _view_of(
+        user=user, group_by=group_by, sort=sort, filters=filters, source=source
+    )
 
-    groups, overall = _summary(queryset, levels, figures, user, filters, source, version)
+    groups, overall = _summary(
+        queryset, levels, figures, user, visibility, filters, source, version
+    )
     total = overall.count
     num_pages = max(1, math.ceil(total / page_size))
     page = min(page, num_pages)
@@ -593,3 +646,84 @@ def score_table(
         page_groups=page_groups_of(rows, groups, len(levels)),
         source=source,
     )
+
+
+# Rows an export reads from the server-side cursor at a time: its memory is this many rows,
+# whatever the size of the view (about 2 KiB of Python objects a row).
+EXPORT_CHUNK_ROWS = 500
+
+
+@dataclass(frozen=True)
+class TableExport:
+    """A whole view to export: its summary (`table`, with no rows: its groups, counts and
+    bests), the number of rows exported (the view's, up to EXPORT_MAX_ROWS) and the rows,
+    read as they are consumed (`rows`, an iterator: once)."""
+
+    table: ScoreTable
+    exported: int
+    rows: Iterator[TableRow]
+    versions: Callable[[], tuple[list[str], list[str]]]
+
+    @property
+    def truncated(self) -> bool:
+        return self.table.total > self.exported
+
+
+def score_table_export(
+    *,
+    user: User | None,
+    group_by: list[str] | tuple[str, ...] = (),
+    sort: str = DEFAULT_SORT,
+    filters: Mapping[str, str] | None = None,
+    source: str = "",
+    version: str | None = None,
+) -> TableExport:
+    """The whole view (as `score_table` orders it, its first EXPORT_MAX_ROWS rows) for an
+    export that streams: the summary now, the rows through a server-side cursor
+    (`QuerySet.iterator`, EXPORT_CHUNK_ROWS at a time) as the export is written, so that the
+    export's memory does not grow with the view. `versions()` reads the GT and engine
+    versions behind the exported rows (a query of its own: the LaTeX header names them before
+    the rows)."""
+    levels, column, descending, filters, figures, visibility, queryset = _view_of(
+        user=user, group_by=group_by, sort=sort, filters=filters, source=source
+    )
+    groups, overall = _summary(
+        queryset, levels, figures, user, visibility, filters, source, version
+    )
+    total = overall.count
+    exported = min(total, EXPORT_MAX_ROWS)
+    identity = [level.column for level in levels]
+    ordered = queryset.order_by(*_ordering(levels, column, descending))
+    table = ScoreTable(
+        group_by=tuple(level.key for level in levels),
+        sort=sort,
+        filters=filters,
+        page=1,
+        page_size=EXPORT_MAX_ROWS,
+        num_pages=max(1, math.ceil(total / EXPORT_MAX_ROWS)),
+        total=total,
+        rows=[],
+        groups=groups,
+        overall=overall,
+        page_groups=[],
+        source=source,
+    )
+
+    def rows() -> Iterator[TableRow]:
+        if not exported:
+            return
+        values = ordered.values(*row_fields())[:exported].iterator(chunk_size=EXPORT_CHUNK_ROWS)
+        for item in values:
+            yield table_row(item, identity, figures)
+
+    def versions() -> tuple[list[str], list[str]]:
+        gt: set[str] = set()
+        engines: set[str] = set()
+        if exported:
+            labels = ordered.values_list("gt_versions", "engine_versions")[:exported]
+            for gt_labels, engine_labels in labels.iterator(chunk_size=EXPORT_CHUNK_ROWS * 4):
+                gt.update(gt_labels or ())
+                engines.update(engine_labels or ())
+        return sorted(gt), sorted(engines)
+
+    return TableExport(table=table, exported=exported, rows=rows(), versions=versions)

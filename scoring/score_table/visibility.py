@@ -11,13 +11,28 @@ from scoring.models import TableEntry
 User = AbstractBaseUser | AnonymousUser
 
 
-def table_entries_visible_to(user: User | None) -> QuerySet[TableEntry]:
-    """The rows a user may see: published ones; their own hidden ones; for reviewers and
-    curators every hidden one. (A row exists only for a scored BS: never a draft.)"""
-    queryset = TableEntry.objects.all()
+PUBLIC, EVERY, OWN = "public", "every", "own"
+
+
+def table_visibility(user: User | None) -> str:
+    """Which rows `user` sees: PUBLIC (the published ones: anonymous visitors), EVERY (a
+    reviewer's or a curator's) or OWN (the published ones and their own hidden ones)."""
     if user is None or not user.is_authenticated:
+        return PUBLIC
+    return EVERY if is_reviewer(user) else OWN
+
+
+def table_entries_visible_to(
+    user: User | None, *, visibility: str | None = None
+) -> QuerySet[TableEntry]:
+    """The rows a user may see: published ones; their own hidden ones; for reviewers and
+    curators every hidden one (`visibility`: `table_visibility(user)` when the caller knows
+    it). (A row exists only for a scored BS: never a draft.)"""
+    visibility = visibility or table_visibility(user)
+    queryset = TableEntry.objects.all()
+    if visibility == PUBLIC:
         return queryset.filter(published=True)
-    if is_reviewer(user):
+    if visibility == EVERY:
         return queryset
     return queryset.filter(Q(published=True) | Q(owner_id_copy=user.pk))
 

@@ -131,7 +131,7 @@ def test_a_bad_source_on_the_page_is_a_400(client):
 
 
 def test_csv_has_the_d41_vectors_and_every_source(client, three):
-    text = client.get(TABLE, {"format": "csv", "source": "extended"}).content.decode()
+    text = client.get(TABLE, {"format": "csv", "source": "extended"}).getvalue().decode()
     rows = list(csv.DictReader(io.StringIO(text)))
     assert list(rows[0]) == list(csv_header())
     for name in (
@@ -163,7 +163,7 @@ def test_csv_has_the_d41_vectors_and_every_source(client, three):
 
 
 def test_json_export_says_the_source(client, three):
-    document = json.loads(client.get(TABLE, {"format": "json", "source": "extended"}).content)
+    document = json.loads(client.get(TABLE, {"format": "json", "source": "extended"}).getvalue())
     assert document["view"]["source"] == "extended"
     column = next(c for c in document["columns"] if c["key"] == "ate_mean")
     assert column["label"] == "ATE mean vs GT-extended" and column["vector"] == "ate_extended"

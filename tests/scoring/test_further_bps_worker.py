@@ -158,19 +158,21 @@ def _in_the_table(client, mapping, localization) -> None:
 
 def _in_the_exports(client, mapping, localization) -> None:
     url = reverse("scoring:table")
-    records = list(csv.DictReader(io.StringIO(client.get(url, {"format": "csv"}).content.decode())))
+    records = list(
+        csv.DictReader(io.StringIO(client.get(url, {"format": "csv"}).getvalue().decode()))
+    )
     by_id = {int(r["submission_id"]): r for r in records}
     assert float(by_id[mapping.pk]["me_mean"]) == pytest.approx(SCALE - 1, abs=1e-9)
     assert by_id[mapping.pk]["ate_mean"] == ""
     assert float(by_id[localization.pk]["ate_mean"]) == pytest.approx(ATE_GROUNDTRUTH_M, abs=5e-5)
-    document = json.loads(client.get(url, {"format": "json"}).content)
+    document = json.loads(client.get(url, {"format": "json"}).getvalue())
     shown = {row["submission_id"]: row for row in document["rows"]}
     assert {mapping.pk, localization.pk} <= shown.keys()
-    latex = client.get(url, {"format": "latex", "group": "bp"}).content.decode()
+    latex = client.get(url, {"format": "latex", "group": "bp"}).getvalue().decode()
     assert "mapping BS on Bicocca" in latex and "localization BS on Bicocca" in latex
     # The anonymous exports are cached per view: the BP filter is part of the key.
-    only_mapping = client.get(url, {"format": "csv", "bp": "mapping"}).content.decode()
-    only_localization = client.get(url, {"format": "csv", "bp": "localization"}).content.decode()
+    only_mapping = client.get(url, {"format": "csv", "bp": "mapping"}).getvalue().decode()
+    only_localization = client.get(url, {"format": "csv", "bp": "localization"}).getvalue().decode()
     assert "mapping BS" in only_mapping and "localization BS" not in only_mapping
     assert "localization BS" in only_localization and "mapping BS" not in only_localization
 

@@ -8,6 +8,8 @@ import itertools
 import json
 
 import pytest
+from django.http import HttpResponse
+from django.http.response import HttpResponseBase
 from django.urls import reverse
 
 from tests.api.conftest import client_for
@@ -32,6 +34,14 @@ def _published(count: int) -> None:
         scored_bs(title=f"qbs-{next(_serial)}", bp=BP, dataset=DATASET)
 
 
+def _whole(response: HttpResponseBase) -> HttpResponseBase:
+    """The response read to its end (a streamed export reads its rows as it is sent: its
+    queries are counted only then)."""
+    if not response.streaming:
+        return response
+    return HttpResponse(response.getvalue(), status=response.status_code)
+
+
 @pytest.mark.parametrize("who", ["anonymous", "reviewer"])
 @pytest.mark.parametrize("query", [{}, {"group": ["dataset", "bp"]}, {"format": "csv"}])
 def test_the_score_table_page_lists_without_n_plus_1(
@@ -40,7 +50,7 @@ def test_the_score_table_page_lists_without_n_plus_1(
     if who == "reviewer":
         client.force_login(ReviewerFactory())
     assert_flat_queries(
-        lambda: client.get(reverse("scoring:table"), query),
+        lambda: _whole(client.get(reverse("scoring:table"), query)),
         _scored if who == "reviewer" else _published,
         cap=13,
         listed=html_count(r"qbs-\d+"),

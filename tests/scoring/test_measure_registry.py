@@ -200,14 +200,14 @@ def _shows_in_the_table(client, laser, ratios: dict[int, float]) -> None:
 
 def _shows_in_the_exports(client, ratios: dict[int, float]) -> None:
     url = reverse("scoring:table")
-    records = list(csv.DictReader(io.StringIO(client.get(url + "?format=csv").content.decode())))
+    records = list(csv.DictReader(io.StringIO(client.get(url + "?format=csv").getvalue().decode())))
     assert {int(r["submission_id"]): float(r["plen_ratio"]) for r in records} == ratios
     assert all(r["plen_ratio_std"] != "" for r in records)
-    document = json.loads(client.get(url + "?format=json&sort=plen_ratio").content)
+    document = json.loads(client.get(url + "?format=json&sort=plen_ratio").getvalue())
     assert [row["plen_ratio"] for row in document["rows"]] == sorted(ratios.values())
     column = next(c for c in document["columns"] if c["key"] == "plen_ratio")
     assert column["label"] == "Path length ratio" and column["lower_is_better"] is True
-    latex = client.get(url + "?format=latex&sort=plen_ratio").content.decode()
+    latex = client.get(url + "?format=latex&sort=plen_ratio").getvalue().decode()
     assert "PLR" in latex.split(r"\midrule")[0]
     assert rf"\textbf{{{figure_latex(min(ratios.values()))}}}" in latex
 

@@ -166,7 +166,7 @@ def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice, client)
     assert client_for(owner).get(f"/api/v1/solutions/{submission.pk}/robots/3/").status_code == 404
     # Admissible (pooled ATE and REC): published, one row of the table with the pooled figure.
     submission_publish(submission=submission, user=owner)
-    rows = json.loads(client.get(reverse("scoring:table") + "?format=json").content)
+    rows = json.loads(client.get(reverse("scoring:table") + "?format=json").getvalue())
     [row] = [r for r in rows["rows"] if r["title"] == "GraphSLAM twice"]
     assert row["bp"] == "multirobot-slam" and row["admissible"]
     assert row["ate_mean"] == pytest.approx(score_mean(submission))
@@ -174,9 +174,9 @@ def test_a_multirobot_bs_is_scored_per_robot_and_pooled(rawseeds, twice, client)
         Score.objects.get(submission=submission, measure="ate").summary["translation"]["std"]
     )
     # The CSV and LaTeX exports hold it; the compare page draws it beside the others.
-    csv_text = client.get(reverse("scoring:table") + "?format=csv&bp=multirobot-slam").content
+    csv_text = client.get(reverse("scoring:table") + "?format=csv&bp=multirobot-slam").getvalue()
     assert b"GraphSLAM twice" in csv_text
-    latex = client.get(reverse("scoring:table") + "?format=latex&bp=multirobot-slam").content
+    latex = client.get(reverse("scoring:table") + "?format=latex&bp=multirobot-slam").getvalue()
     assert b"GraphSLAM twice" in latex
     compare = client.get(
         reverse("scoring:compare", args=["multirobot-slam", twice.key]), {"bs": submission.pk}

@@ -384,7 +384,7 @@ def test_hidden_bss_are_seen_by_their_author_reviewers_and_staff(
     assert ("secret-own" in page) == ("secret-own" in expected)
     assert ("secret-other" in page) == ("secret-other" in expected)
     assert page.count('class="badge hidden"') == len(expected) - 1
-    exported = json.loads(client.get(TABLE, {"format": "json"}).content)
+    exported = json.loads(client.get(TABLE, {"format": "json"}).getvalue())
     assert {row["title"] for row in exported["rows"]} == expected
     compare = client.get(
         reverse("scoring:compare", args=["laser", "Bicocca_2009-02-25a"]),
@@ -659,7 +659,7 @@ def test_exports_are_attachments_of_the_whole_view_not_the_page(client):
         assert response.status_code == 200
         assert response["Content-Type"].startswith(content_type)
         assert response["Content-Disposition"].startswith("attachment; filename=")
-        body = response.content.decode()
+        body = response.getvalue().decode()
         if export == "csv":
             assert len(_csv_rows(body)) == 30
         elif export == "json":
@@ -695,7 +695,8 @@ def test_a_page_costs_the_same_queries_with_30_or_300_rows(
     assert counts[0] == counts[1]
     with django_assert_max_num_queries(MAX_QUERIES):
         export = client.get(TABLE, {"group": group, "format": "json"})
-    assert len(json.loads(export.content)["rows"]) == 300
+        body = export.getvalue()  # streamed: its rows are read as it is sent
+    assert len(json.loads(body)["rows"]) == 300
 
 
 # --------------------------------------------------------------------------------------------
@@ -765,7 +766,7 @@ def test_the_demo_data_in_the_table_and_the_comparison(client, settings, tmp_pat
         assert row.engine_versions == [ENGINE_VERSION]
     # The LaTeX export says where its view is and which versions made its numbers.
     settings.PORTAL_URL = "https://rawseeds.example.org"
-    latex = client.get(TABLE, {"group": "bp", "format": "latex", "page": "2"}).content.decode()
+    latex = client.get(TABLE, {"group": "bp", "format": "latex", "page": "2"}).getvalue().decode()
     header = [line for line in latex.splitlines() if line.startswith("%")]
     assert f"% View: https://rawseeds.example.org{TABLE}?group=bp" in header
     assert f"% Scoring engine versions behind the numbers: {ENGINE_VERSION}" in header
@@ -787,7 +788,8 @@ def test_the_demo_data_in_the_table_and_the_comparison(client, settings, tmp_pat
     page = client.get(TABLE, {"group": ["dataset", "bp"]})
     assert page.status_code == 200 and laser_slam.title not in page.content.decode()
     assert (
-        latex_text(laser_slam.title) not in client.get(TABLE, {"format": "latex"}).content.decode()
+        latex_text(laser_slam.title)
+        not in client.get(TABLE, {"format": "latex"}).getvalue().decode()
     )
 
     # The comparison: one trajectory and one error line per chosen BS, over the poseGT.

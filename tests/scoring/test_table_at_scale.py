@@ -44,7 +44,10 @@ def test_every_page_is_the_slice_of_the_whole_view_also_read_from_the_end(group_
 
 
 def _aggregates(sql: list[str]) -> int:
-    return sum(1 for q in sql if 'MIN("scoring_tableentry"' in q)
+    """The view's summary read: its minima, of its rows or of the table's summary's cells."""
+    return sum(
+        1 for q in sql if 'MIN("scoring_tableentry"' in q or 'MIN("scoring_tablesummary"' in q
+    )
 
 
 def _get(client, query: str = "") -> list[str]:

@@ -101,8 +101,9 @@ def _export(client, query: str = "?format=csv") -> tuple[str, list[str]]:
     """The export's text and the SQL it cost."""
     with CaptureQueriesContext(connection) as queries:
         response = client.get(TABLE + query)
+        text = response.getvalue().decode()  # a streamed export reads its rows as it is sent
     assert response.status_code == 200
-    return response.content.decode(), [q["sql"] for q in queries.captured_queries]
+    return text, [q["sql"] for q in queries.captured_queries]
 
 
 def _reads_rows(sql: list[str]) -> bool:
