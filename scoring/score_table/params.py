@@ -9,6 +9,8 @@ from dataclasses import dataclass, field, replace
 from urllib.parse import urlencode
 
 from django.core.cache import cache
+from django.db import connection
+from django.db.models import QuerySet
 
 from catalog.models import (
     BenchmarkProblem,
@@ -17,6 +19,7 @@ from catalog.models import (
     Location,
     SensorStream,
 )
+from scoring.models import TableSummary
 from scoring.score_table.columns import (
     FILTER_FIELDS,
     GROUP_FIELDS,
@@ -26,8 +29,11 @@ from scoring.score_table.columns import (
     source_validate,
 )
 from scoring.score_table.visibility import (
+    EVERY,
+    PUBLIC,
     User,
     table_entries_visible_to,
+    table_visibility,
 )
 from scoring.table import table_version
 
@@ -69,19 +75,33 @@ def table_choices() -> TableChoices:
     )
 
 
+def _visible_sensors(user: User | None) -> QuerySet:
+    """The sensor streams of the user's visible rows, DISTINCT in order: from the table's
+    summary's cells (TableSummary, PostgreSQL) for the public's and a reviewer's rows, a few
+    hundred cells instead of every row; else from the rows."""
+    visibility = table_visibility(user)
+    if connection.vendor == "postgresql" and visibility in (PUBLIC, EVERY):
+        cells = TableSummary.objects.all()
+        if visibility == PUBLIC:
+            cells = cells.filter(published=True)
+        return cells.order_by("sensors").values_list("sensors", flat=True).distinct()
+    visible = table_entries_visible_to(user, visibility=visibility)
+    return visible.order_by("sensors").values_list("sensors", flat=True).distinct()
+
+
 def table_sensor_options(*, user: User | None, version: str | None = None) -> list[str]:
     """The combinations of sensor streams the user's visible rows have (for the filter): a
     DISTINCT over every visible row, an anonymous visitor's kept in the cache per table
     version (it was most of a cached page's time at 100,000 rows); a signed-in user's made
     afresh, as their table is."""
-    visible = table_entries_visible_to(user).order_by("sensors").values_list("sensors", flat=True)
+    visible = _visible_sensors(user)
     if user is not None and user.is_authenticated:
-        return list(visible.distinct())
+        return list(visible)
     version = hashlib.sha256((version or table_version()).encode()).hexdigest()
     key = f"score-table:sensors:{version}"
     options = cache.get(key)
     if options is None:
-        options = list(visible.distinct())
+        options = list(visible)
         cache.set(key, options, SENSOR_OPTIONS_CACHE_S)
     return options
 
