@@ -303,8 +303,9 @@ REST_FRAMEWORK = {
 # these; a script looping over them does within a minute. The helpers page and making a
 # token on the profile page are sign-in only: they have no anonymous rate.
 PAGE_THROTTLE_RATES = {
-    # ?format=csv|json|latex of the score table: up to EXPORT_MAX_ROWS rows, about 2 s and
-    # 80 MiB each when not cached (docs/reliability.md).
+    # ?format=csv|json|latex of the score table: up to EXPORT_MAX_ROWS rows, streamed (about
+    # 8 MiB at the peak whatever the rows), seconds of CPU each when not cached
+    # (docs/reliability.md).
     "export": {
         "user": env("PAGE_THROTTLE_EXPORT_USER", default="10/min"),
         "anon": env("PAGE_THROTTLE_EXPORT_ANON", default="5/min"),

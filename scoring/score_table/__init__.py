@@ -10,11 +10,19 @@ costs the same few SQL queries whatever the number of BSs:
 
 - the catalog choices that validate the URL's parameters (`table_choices`, 4 small queries);
 - one GROUP BY query for the groups' counts and the minimum of every measure, over the whole
-  filtered view (not the page);
+  filtered view (not the page): over the cells of the table's summary (`TableSummary`, the
+  rows counted by publication, BP, dataset, location, environment and sensor streams, kept by
+  PostgreSQL triggers in the writing transaction: a few hundred cells at 100,000 rows) when
+  they can answer the view, else over its rows (a text filter; a signed-in user with hidden
+  rows of their own; SQLite; a measure with no typed column);
 - one query for which entry is each group's best, with its title: over the few rows whose
   figure equals a group's minimum (`measure IN (minima)`, indexed), window functions
   (FIRST_VALUE ... OVER (PARTITION BY the group keys ORDER BY the measure NULLS LAST, id));
 - one query for the rows of the page (LIMIT/OFFSET, ordered by the group keys, then the sort).
+
+An export (`score_table_export`) reads the same summary, then its rows through a server-side
+cursor as the response streams them (`exports.table_*_chunks`): its memory does not grow with
+the view.
 
 Nested groups (BP within dataset) are computed at the inner level only; the outer groups'
 counts and bests are rolled up from them in Python (the minimum of minima is the minimum).
