@@ -72,8 +72,14 @@ END $$;
 """
 
 
-_CHANGED = " OR ".join(f"o.{c} IS DISTINCT FROM n.{c}" for c in (*CELL, *FIGURES))
-_BOTH = "FROM old_rows AS o JOIN new_rows AS n USING (submission_id) WHERE " + _CHANGED
+# The rows an UPDATE moved: its old rows' (cell, figures) that are not among its new rows', and
+# the other way round (multisets: EXCEPT ALL, hashed; a join of the two transition tables,
+# which have no statistics, was planned as a nested loop: 3.6 s for 1,000 rows).
+_ROW = ", ".join((*CELL, *FIGURES))
+_MOVED = (
+    f"(SELECT {_ROW} FROM old_rows EXCEPT ALL SELECT {_ROW} FROM new_rows) UNION ALL "
+    f"(SELECT {_ROW} FROM new_rows EXCEPT ALL SELECT {_ROW} FROM old_rows)"
+)
 # event: (its function, the cells its rows touch, its transition tables)
 TRIGGERS = {
     "insert": (
@@ -88,15 +94,24 @@ TRIGGERS = {
     ),
     "update": (
         "scoring_tablesummary_updated",
-        f"SELECT {_cells_of('o')} {_BOTH} UNION ALL SELECT {_cells_of('n')} {_BOTH}",
+        _MOVED,
         "OLD TABLE AS old_rows NEW TABLE AS new_rows",
     ),
 }
 
 
+# A cell's rows with their figures in one index (the count reads only it, not the rows'
+# pages: about 400 rows a cell at 100,000 rows).
+CELL_ROWS_INDEX = (
+    "CREATE INDEX IF NOT EXISTS table_cell_rows ON scoring_tableentry "
+    f"(bp_id, dataset_id, sensors, published, location_id, environment) INCLUDE ({_FIGURE_LIST})"
+)
+
+
 def summary_triggers_create(apps, schema_editor):
     if schema_editor.connection.vendor != "postgresql":
         return
+    schema_editor.execute(CELL_ROWS_INDEX)
     schema_editor.execute(_COUNT)
     for event, (function, cells, transitions) in TRIGGERS.items():
         schema_editor.execute(_trigger_function(function, cells))
@@ -113,6 +128,7 @@ def summary_triggers_drop(apps, schema_editor):
     for event, (function, _, _) in TRIGGERS.items():
         schema_editor.execute(f"DROP TRIGGER IF EXISTS table_summary_{event} ON scoring_tableentry")
         schema_editor.execute(f"DROP FUNCTION IF EXISTS {function}()")
+    schema_editor.execute("DROP INDEX IF EXISTS table_cell_rows")
     schema_editor.execute(
         "DROP FUNCTION IF EXISTS scoring_tablesummary_count("
         "boolean, bigint, bigint, bigint, varchar, varchar)"
