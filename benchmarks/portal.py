@@ -3,7 +3,9 @@
 100,000).
 
 For each size of `--bs` it creates a dedicated PostgreSQL database (`rawseeds_bench`, dropped
-at the end, also after a failure), migrates it (which loads the RAWSEEDS catalog: 7 BPs × 11
+at the end, also after a failure; with `--keep`, `rawseeds_bench_<size>`, kept and used again
+by the next run with `--keep`, migrated first, to EXPLAIN its queries or time a change without
+seeding again), migrates it (which loads the RAWSEEDS catalog: 7 BPs × 11
 datasets = 77 BP instances), then bulk-creates the scored BSs with their score-table rows spread
 over the SLAM BPs' instances — `bulk_create`, not the services: this is a read benchmark. Some
 rows are hidden, some are being re-scored, and measures are missing at realistic rates (SLE most
@@ -17,7 +19,7 @@ allocations; anonymous pages and exports also as served from the cache. At the e
 at each size side by side, and the slowest table view at the largest against the goal.
 
 Figures only: nothing here passes or fails. Run it with `.venv/bin/python benchmarks/portal.py`
-(`--runs`, `--bs 10000,100000`; PostgreSQL from BENCH_DATABASE_URL, default
+(`--runs`, `--bs 10000,100000`, `--keep`, `--no-rescore`; PostgreSQL from BENCH_DATABASE_URL, default
 postgres@127.0.0.1:5432, the database's name from BENCH_DATABASE). On a shared machine the
 figures are pessimistic: the load average is printed beside them.
 """
