@@ -592,6 +592,44 @@ def _view_of(
     return levels, column, descending, filters, figures, visibility, _filtered(rows, filters)
 
 
+def _grouped_page_values(
+    queryset: QuerySet[TableEntry],
+    ordering: list[OrderBy],
+    identity: list[str],
+    groups: list[Group],
+    start: int,
+    size: int,
+    *,
+    depth: int,
+    group_terms: int,
+) -> list[dict[str, object]]:
+    """The rows `start` to `start + size` of a grouped view: read from the groups the page
+    spans only (their counts say which, and where the page starts in the first), so that the
+    database sorts those groups' rows (the ordering is by the catalog's keys, joined: no index
+    serves it) instead of every row of the view. A page within one group is ordered by the
+    sort alone (the group's keys are the same on every row: the first `group_terms` terms of
+    `ordering`), which the sort's index serves."""
+    leaves = [child for group in groups for child in group.children] if depth == 2 else groups
+    spanned: list[tuple] = []
+    skip = 0
+    first = 0  # the index in the view of the current group's first row
+    for leaf in leaves:
+        if first + leaf.count > start and first < start + size:
+            if not spanned:
+                skip = start - first
+            spanned.append(leaf.path)
+        first += leaf.count
+    if not spanned:
+        return []
+    within = Q()
+    for path in spanned:
+        within |= Q(**dict(zip(identity, path, strict=True)))
+    if len(spanned) == 1:
+        ordering = ordering[group_terms:]
+    page = queryset.filter(within).order_by(*ordering).values(*row_fields())
+    return list(page[skip : skip + size])
+
+
 def score_table(
     *,
     user: User | None,
@@ -630,7 +668,20 @@ def score_table(
     rows: list[TableRow] = []
     if total:
         ordering = _ordering(levels, column, descending)
-        values = _page_values(queryset, ordering, total, (page - 1) * page_size, page_size)
+        start = (page - 1) * page_size
+        if levels:
+            values = _grouped_page_values(
+                queryset,
+                ordering,
+                identity,
+                groups,
+                start,
+                page_size,
+                depth=len(levels),
+                group_terms=sum(len(level.order) + 1 for level in levels),
+            )
+        else:
+            values = _page_values(queryset, ordering, total, start, page_size)
         rows = [table_row(item, identity, figures) for item in values]
     return ScoreTable(
         group_by=tuple(level.key for level in levels),
