@@ -19,9 +19,9 @@ allocations; anonymous pages and exports also as served from the cache. At the e
 at each size side by side, and the slowest table view at the largest against the goal.
 
 Figures only: nothing here passes or fails. Run it with `.venv/bin/python benchmarks/portal.py`
-(`--runs`, `--bs 10000,100000`, `--keep`, `--no-rescore`; PostgreSQL from BENCH_DATABASE_URL, default
-postgres@127.0.0.1:5432, the database's name from BENCH_DATABASE). On a shared machine the
-figures are pessimistic: the load average is printed beside them.
+(`--runs`, `--bs 10000,100000`, `--keep`, `--no-rescore`; PostgreSQL from
+BENCH_DATABASE_URL, default postgres@127.0.0.1:5432, the database's name from BENCH_DATABASE).
+On a shared machine the figures are pessimistic: the load average is printed beside them.
 """
 
 from __future__ import annotations
