@@ -14,7 +14,7 @@ RUN_PORT ?= 8000
 # On the project's machines they run before the session and for CI; elsewhere, on Debian with
 # the packages installed, they are started here.
 TEST_DATABASE_URL ?= postgres://postgres@127.0.0.1:5432/postgres
-TEST_CELERY_BROKER_URL ?= redis://127.0.0.1:6379/15
+TEST_CELERY_BROKER_URL ?= redis://127.0.0.1:6379/12
 export TEST_CELERY_BROKER_URL
 
 $(PY):
@@ -57,8 +57,12 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 
+# The suite on both cores (pytest-xdist): each worker process has its own test database,
+# Redis db and media folder (portal/settings/test.py, docs/testing.md). `--dist loadfile` keeps
+# a file's tests on one worker, so a module's fixtures (the seed once per module) are made once.
+TEST_WORKERS ?= 2
 test: $(STAMP) lint services browser latex
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 # The three wheels (rawseeds-scoring, rawseeds-client, rawseeds-portal) into dist/, each built
 # from the repository's own files by packages/build.py (which says what goes where).

@@ -2,9 +2,10 @@
 gunicorn, 2 Celery workers), runs the locust scenario, prints every request type with no
 error, scores what it submitted, stops by itself and leaves nothing behind.
 
-No database of the suite: the benchmark makes and drops its own (`rawseeds_load_smoke`) on
-the server of TEST_DATABASE_URL, and uses its own Redis database (TEST_LOAD_REDIS_URL, by
-default db 14 of TEST_CELERY_BROKER_URL's server), which it empties."""
+No database of the suite: the benchmark makes and drops its own (`rawseeds_load_smoke`, with
+the xdist worker's `_gw<i>` under `-n`) on the server of TEST_DATABASE_URL, and uses its own
+Redis database (TEST_LOAD_REDIS_URL, by default db 14 of TEST_CELERY_BROKER_URL's server),
+which it empties: portal/settings/test.py keeps the suite's per-worker brokers off it."""
 
 from __future__ import annotations
 
@@ -22,7 +23,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.slow
 
-DATABASE = "rawseeds_load_smoke"
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER")
+DATABASE = "rawseeds_load_smoke" + (f"_{_WORKER}" if _WORKER else "")
 REQUEST_TYPES = (
     "table page",
     "table grouped",
@@ -53,7 +55,7 @@ def _database_exists(server: str) -> bool:
 
 def test_the_load_benchmark_runs_with_no_error_and_cleans_up():
     server = _server(os.environ.get("TEST_DATABASE_URL", "postgres://postgres@127.0.0.1:5432"))
-    broker = urlsplit(os.environ.get("TEST_CELERY_BROKER_URL", "redis://127.0.0.1:6379/15"))
+    broker = urlsplit(os.environ.get("TEST_CELERY_BROKER_URL", "redis://127.0.0.1:6379/12"))
     redis = os.environ.get(
         "TEST_LOAD_REDIS_URL", urlunsplit((broker.scheme, broker.netloc, "/14", "", ""))
     )

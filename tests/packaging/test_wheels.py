@@ -11,6 +11,7 @@ metadata asks for, no more.
 
 from __future__ import annotations
 
+import fcntl
 import importlib.metadata
 import importlib.util
 import json
@@ -69,10 +70,14 @@ def wheelhouse(request, tmp_path_factory) -> Path:
     folder = Path(cache.mkdir("wheelhouse")) if cache else tmp_path_factory.mktemp("wheelhouse")
     pins = [f"{name}=={importlib.metadata.version(name)}" for name in THIRD_PARTY]
     stamp = folder / "pins.txt"
-    if not stamp.exists() or stamp.read_text() != "\n".join(pins):
-        command = [sys.executable, "-m", "pip", "download", "--quiet", "--only-binary=:all:"]
-        _run([*command, "--dest", str(folder), *pins], cwd=folder)
-        stamp.write_text("\n".join(pins))
+    # The folder is the checkout's, shared by every pytest process of it (xdist's workers, a
+    # second run): one downloads while the others wait, then finds the stamp written.
+    with (folder.parent / "wheelhouse.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not stamp.exists() or stamp.read_text() != "\n".join(pins):
+            command = [sys.executable, "-m", "pip", "download", "--quiet", "--only-binary=:all:"]
+            _run([*command, "--dest", str(folder), *pins], cwd=folder)
+            stamp.write_text("\n".join(pins))
     return folder
 
 
