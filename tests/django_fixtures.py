@@ -6,11 +6,36 @@ from pathlib import Path
 
 import pytest
 from django.core.cache import cache
-from django.db import transaction
+from django.db import connections, transaction
 from django.test import override_settings
+from pytest_django.plugin import blocking_manager_key
 
 from tests.object_store import object_store, object_store_server  # noqa: F401 - fixtures
 from tests.workers import shared_media, start_worker  # noqa: F401 - fixtures for every test
+
+
+def _restores_itself(item: pytest.Item | None) -> bool:
+    marker = item.get_closest_marker("django_db") if item else None
+    return bool(marker and marker.kwargs.get("transaction"))  # serialized_rollback: conftest.py
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None):
+    """A transactional test ends with a flush: every table empty, the migrations' rows (the
+    catalog, the role groups) gone; the next one restores them first (serialized_rollback).
+    Run alone, pytest-django puts every transactional test after the others; under xdist
+    `--dist loadfile` a worker runs a file's transactional tests and then another file's
+    rolled-back ones, which would find an empty database. So the rows are put back here unless
+    the next test restores them itself."""
+    result = yield
+    if _restores_itself(item) and not _restores_itself(nextitem):
+        with item.config.stash[blocking_manager_key].unblock():
+            for connection in connections.all():
+                if hasattr(connection, "_test_serialized_contents"):
+                    connection.creation.deserialize_db_from_string(
+                        connection._test_serialized_contents
+                    )
+    return result
 
 
 @pytest.fixture(autouse=True)
