@@ -26,9 +26,10 @@ def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None):
     Run alone, pytest-django puts every transactional test after the others; under xdist
     `--dist loadfile` a worker runs a file's transactional tests and then another file's
     rolled-back ones, which would find an empty database. So the rows are put back here unless
-    the next test restores them itself."""
+    the next test restores them itself. After the last test (no next one) the session's test
+    database is already dropped: nothing to restore."""
     result = yield
-    if _restores_itself(item) and not _restores_itself(nextitem):
+    if nextitem is not None and _restores_itself(item) and not _restores_itself(nextitem):
         with item.config.stash[blocking_manager_key].unblock():
             for connection in connections.all():
                 if hasattr(connection, "_test_serialized_contents"):
