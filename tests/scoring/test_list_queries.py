@@ -52,7 +52,9 @@ def test_the_score_table_page_lists_without_n_plus_1(
     assert_flat_queries(
         lambda: _whole(client.get(reverse("scoring:table"), query)),
         _scored if who == "reviewer" else _published,
-        cap=13,
+        # 14: a signed-in user's page asks once whether they see more than the public rows
+        # (scoring.score_table.visibility), which decides whether the cached table serves.
+        cap=14,
         listed=html_count(r"qbs-\d+"),
         assert_max_num_queries=django_assert_max_num_queries,
     )
