@@ -70,12 +70,16 @@ dist: $(STAMP)
 	rm -rf dist
 	$(PY) packages/build.py --out dist
 
+# Issue 15's goals 1-4, each figure beside its goal: the engine against evo, the BS page in
+# Chromium, every score-table view at 10,000 and 100,000 BSs (then re-scoring 1,000 BSs with
+# 1 and 2 workers, benchmarks/rescore.py). About 25 minutes, most of it seeding 100,000 BSs.
 bench: $(STAMP) services browser
 	$(PY) benchmarks/scoring.py
 	$(PY) benchmarks/bs_page.py
+	$(PY) benchmarks/portal.py
 
 # The load scenario (benchmarks/load.py): gunicorn + PostgreSQL + Redis + 2 workers, on loopback,
-# at 20 then 50 users for 60 s each. The test extras include locust.
+# stepping through 50, 100, 150... users (30 s each) until a request type's p95 passes 500 ms. The test extras include locust.
 bench-load: $(STAMP) services
 	$(PY) benchmarks/load.py
 

@@ -85,7 +85,12 @@ def charts_wanted(scores: list[Score], current: set[int] | None = None) -> list[
     if current is None:
         current = {score.pk for score in current_scores(scores).values()}
     ate_rt = headline_ate_rt(scores, current)
-    return [Wanted(s, ate_rt) for s in scores if s.pk in current and s.ok]
+    # A score of a measure unregistered since it was stored stays, but is neither shown nor
+    # drawn (the registry knows nothing of how).
+    registered = set(measures.keys())
+    return [
+        Wanted(s, ate_rt) for s in scores if s.pk in current and s.ok and s.measure in registered
+    ]
 
 
 def stored_charts(wanted: list[Wanted]) -> dict[tuple[int, str], list[Chart]]:

@@ -881,7 +881,7 @@ def test_the_table_takes_the_page_s_parameters_and_answers_its_json(clients, use
     # The page's own JSON export of the same view, same user: the same rows and groups.
     client.force_login(users["owner"])
     page = client.get("/table/", {**query, "format": "json"})
-    exported = json.loads(page.content)
+    exported = json.loads(b"".join(page.streaming_content))  # exports stream (issue #15)
     assert exported["groups"] == body["groups"] and exported["best"] == body["best"]
     assert [r["submission_id"] for r in exported["rows"]][:1] == [
         r["submission_id"] for r in body["rows"]

@@ -16,7 +16,7 @@ from django.utils import timezone
 from catalog.models import BPInstance, Dataset
 from groundtruth.models import GroundTruthKind
 from groundtruth.services import ground_truth_amend, ground_truth_series_get_or_create
-from scoring.models import Score
+from scoring.models import Score, TableEntry
 from scoring.tasks import score_submission
 from submissions.models import Status, Submission
 from submissions.services import Details, Upload, submission_create_complete
@@ -185,7 +185,8 @@ def test_a_bs_stuck_in_scoring_is_swept_and_scored(rawseeds, start_worker):
 def test_a_poison_bs_ends_failed_after_three_attempts_with_a_message(
     tmp_path, start_worker, monkeypatch
 ):
-    trajectory = _heavy_dataset("Bicocca_2009-02-26b", tmp_path, hours=2.0)
+    # Six hours: since issue #15's engine, two hours score inside the 1 s limit on this machine.
+    trajectory = _heavy_dataset("Bicocca_2009-02-26b", tmp_path, hours=6.0)
     # Every attempt runs out of time: the worker gives the BS back, and the third is the last.
     # Time limits travel in the task message, from the sender's task options (bound from its
     # settings when the task is first used): the sending side gets the limit too.
@@ -198,4 +199,6 @@ def test_a_poison_bs_ends_failed_after_three_attempts_with_a_message(
     assert _scored(submission, timeout=180).status == Status.FAILED
     assert submission.attempts == 3
     assert "after 3 attempts" in submission.failure
-    assert not submission.scores.exists()
+    # A measure that finished inside the limit keeps its score (a later attempt skips it: the
+    # engine got fast enough for ATE on two hours to fit in 1 s), but the BS is not listed.
+    assert not TableEntry.objects.filter(submission=submission).exists()
