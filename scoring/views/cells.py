@@ -142,6 +142,7 @@ class GroupView:
     rows: list[RowView] = field(default_factory=list)
     children: list[GroupView] = field(default_factory=list)
     compare_url: str = ""
+    rows_html: str = ""  # its rows, written by scoring.views.rows_html (not a template)
 
     @property
     def shown(self) -> int:

@@ -33,6 +33,7 @@ from scoring.score_table.visibility import table_user_sees_public_rows_only
 from scoring.table import table_version
 from scoring.views.cells import best_cells, group_views, headers, row_view
 from scoring.views.exports import export_response
+from scoring.views.rows_html import rows_html
 
 
 def bad_params_response(request: HttpRequest, error: TableParamError) -> HttpResponse:
@@ -190,4 +191,33 @@ def _table_html(params: TableParams, common: dict) -> str:
         "next_url": "?" + params.query(page=table.page + 1) if table.has_next else "",
         "export_max": EXPORT_MAX_ROWS,
     }
+    _write_rows(context, table)
     return render_to_string("scoring/_table.html", context)  # no request: the same for all
+
+
+def _write_rows(context: dict, table) -> None:
+    """Each group's rows (or the flat view's) as HTML, in Python: the template around them
+    places them (a Django template loop over fifty rows of vectors cost ~55 ms a page)."""
+
+    def write(rows, bests, count, compare_url):
+        return rows_html(
+            rows=rows,
+            bests=bests,
+            count=count,
+            compare_url=compare_url,
+            headers=context["headers"],
+            grouped=context["grouped"],
+            leading_columns=context["leading_columns"],
+            trailing_columns=context["trailing_columns"],
+        )
+
+    if not table.group_by:
+        context["flat_rows_html"] = write(
+            context["flat_rows"], context["overall_bests"], table.total, ""
+        )
+        return
+    for view in context["groups"]:
+        for child in view.children:
+            child.rows_html = write(child.rows, child.bests, child.group.count, child.compare_url)
+        if not view.children:
+            view.rows_html = write(view.rows, view.bests, view.group.count, view.compare_url)

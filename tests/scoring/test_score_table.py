@@ -918,3 +918,18 @@ def test_the_compare_legend_shows_a_title_as_typed():
     name = trace_name(row)
     # plotly.js turns &amp; &lt; &gt; back into characters, but shows &quot; as it is.
     assert name == f'#{entry.submission_id} Laser "GraphSLAM" &amp; &lt;b&gt;friends&lt;/b&gt;'
+
+
+def test_the_rows_written_in_python_escape_every_text_a_submitter_typed(client):
+    # The table's rows are written by scoring.views.rows_html, not a template: its escaping is
+    # ours to keep. Title, authors and GT version labels come from submitters and curators.
+    hostile = '<img src=x onerror="alert(1)">&'
+    entry = scored_bs(
+        title=f"T {hostile}", authors=f"A {hostile}, B", gt_versions=[f"poseGT {hostile}"]
+    )
+    page = client.get(TABLE).content.decode()
+    assert "<img" not in page and 'onerror="alert' not in page
+    escaped = "&lt;img src=x onerror=&quot;alert(1)&quot;&gt;&amp;"
+    assert f'<a href="/solutions/{entry.submission_id}/">T {escaped}</a>' in page
+    assert f'title="A {escaped}, B">A {escaped} et al.</td>' in page
+    assert f"<li>poseGT {escaped}</li>" in page
