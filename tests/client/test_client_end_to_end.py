@@ -122,7 +122,8 @@ def test_submit_the_example_and_get_the_scores_of_python_m_scoring(
     assert done.returncode == 0, done.stderr
     scores = json.loads(done.stdout)  # nothing but the JSON on stdout
     assert "uploading [" in done.stderr and "100%" in done.stderr
-    match = re.search(r"submitted BS (\d+) \(queued\): (\S+)", done.stderr)
+    # The status is the API's answer: a worker may have claimed the BS before it was written.
+    match = re.search(r"submitted BS (\d+) \((?:queued|scoring|scored)\): (\S+)", done.stderr)
     assert match, done.stderr
     bs_id = int(match[1])
     assert match[2] == f"{live_server.url}/solutions/{bs_id}/"
