@@ -62,7 +62,9 @@ def sweep_at_start(sender=None, **kwargs) -> None:
     sweep_stuck_submissions.delay()
 
 
-@shared_task(acks_late=True, reject_on_worker_lost=True)
+# A worker lost while drawing drops the message (no reject_on_worker_lost): drawing that kills
+# its worker would otherwise come back for ever, and the page draws what is missing anyway.
+@shared_task(acks_late=True)
 def draw_charts(submission_id: int) -> None:
     """Draw the charts of a BS just scored, so that its page's first view need not. Nothing is
     retried: the page draws what is missing."""
