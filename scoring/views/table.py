@@ -21,6 +21,7 @@ from scoring.score_table import (
     EXPORT_MAX_ROWS,
     GROUP_FIELDS,
     HEADLINE_SOURCE_LABEL,
+    ScoreTable,
     TableParamError,
     TableParams,
     score_table,
@@ -195,7 +196,7 @@ def _table_html(params: TableParams, common: dict) -> str:
     return render_to_string("scoring/_table.html", context)  # no request: the same for all
 
 
-def _write_rows(context: dict, table) -> None:
+def _write_rows(context: dict, table: ScoreTable) -> None:
     """Each group's rows (or the flat view's) as HTML, in Python: the template around them
     places them (a Django template loop over fifty rows of vectors cost ~55 ms a page)."""
 

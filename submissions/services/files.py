@@ -246,9 +246,8 @@ def _store_run(
     submission: Submission,
     run: RunUpload,
     stored: list[tuple[object, str]],
-    kidnap_sets: _KidnapSets | None = None,
+    kidnap_sets: _KidnapSets,
 ) -> LocalizationRun:
-    kidnap_sets = kidnap_sets or _KidnapSets()
     dataset = kidnap_sets.dataset(run.dataset)
     location = submission.bp_instance.dataset.location_id
     if dataset is None or dataset.location_id != location:
