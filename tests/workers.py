@@ -8,6 +8,7 @@ that recovery after a killed worker happens in seconds, not the production minut
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -63,6 +64,20 @@ class Worker:
         if self.process.poll() is None:
             os.killpg(self.process.pid, signal.SIGKILL)
             self.process.wait(timeout=30)
+
+    @contextlib.contextmanager
+    def consumer_frozen(self) -> Iterator[None]:
+        """SIGSTOP the main process only: it takes no new message from the broker while its
+        pool child goes on with (and renews the lease of) the task it already has.
+
+        A test that needs messages to wait in the broker cannot count on a task outlasting
+        its own steps: the engine keeps getting faster.
+        """
+        os.kill(self.process.pid, signal.SIGSTOP)
+        try:
+            yield
+        finally:
+            os.kill(self.process.pid, signal.SIGCONT)
 
     def stop(self) -> None:
         if self.process.poll() is None:

@@ -65,15 +65,18 @@ def test_sigkilled_workers_leave_every_bs_scored_once(system, record_property):
 
 def test_redis_restarted_empty_with_work_queued(system, record_property):
     web = system.start_web()
-    system.start_worker()
+    worker = system.start_worker()
     heavy = _accepted([system.submit(web, "heavy, scoring", heavy=True)])
     wait_until(lambda: _scoring(system) == heavy, timeout=60, what="the heavy BS to be scoring")
-    queued = _accepted([system.submit(web, f"light {n}") for n in range(4)])
-    assert all(system.solutions()[bs]["status"] == "queued" for bs in queued)
+    # The heavy BS scores in a second or two now, less than four submissions take: the
+    # worker's consumer is held so that the light BSs' messages surely wait in Redis.
+    with worker.consumer_frozen():
+        queued = _accepted([system.submit(web, f"light {n}") for n in range(4)])
+        assert all(system.solutions()[bs]["status"] == "queued" for bs in queued)
 
-    system.redis.stop()  # the queued messages die with it: Redis keeps nothing on disk
-    restarted_at = time.monotonic()
-    system.redis.start()
+        system.redis.stop()  # the queued messages die with it: Redis keeps nothing on disk
+        restarted_at = time.monotonic()
+        system.redis.start()
 
     wait_until(system.settled, timeout=120, what="every BS to be scored")
     recovery = time.monotonic() - restarted_at
