@@ -140,6 +140,12 @@ def _delete_on_commit(record: SubmissionFile | LocalizationRun) -> None:
     transaction.on_commit(lambda: storage.delete(name))
 
 
+def _discard_on_commit(record: SubmissionFile | LocalizationRun) -> None:
+    """A stored file whose row was never saved: deleted once the transaction commits."""
+    storage, name = record.file.storage, record.file.name
+    transaction.on_commit(lambda: storage.delete(name))
+
+
 @dataclass(frozen=True)
 class Attached:
     """What one attach stored: the item files in the order given, and the SLE runs."""
@@ -173,20 +179,30 @@ def attach_uploads(
         record = _store_file(submission, item, upload, stored)
         if old is not None:
             _delete_on_commit(old)
-        record.save()
         attached.files.append(record)
+    # One INSERT for every file and one for every run: a BS with ten SLE runs was twenty-one
+    # INSERTs and ten SELECTs, most of an API submission's queries.
+    SubmissionFile.objects.bulk_create(attached.files)
     if attached.files:
         Submission.objects.filter(pk=submission.pk).update(updated_at=timezone.now())
     # A BS's SLE runs come from a few datasets, several kidnaps each: each dataset and its
     # kidnap timestamps are read and parsed once per attach, not once per run.
     kidnap_sets = _KidnapSets()
+    runs = list(runs)
+    previous_runs: dict[tuple[int, float], list[LocalizationRun]] = {}
+    if runs:
+        for previous in submission.localization_runs.all():
+            previous_runs.setdefault((previous.dataset_id, previous.kidnap), []).append(previous)
+    new_runs: dict[tuple[int, float], LocalizationRun] = {}
     for run in runs:
         record = _store_run(submission, run, stored, kidnap_sets)
-        old = submission.localization_runs.filter(dataset=record.dataset, kidnap=record.kidnap)
-        for previous in old:
+        key = (record.dataset_id, record.kidnap)
+        for previous in previous_runs.pop(key, ()):
             _delete_on_commit(previous)
-        record.save()
-        attached.runs.append(record)
+        if key in new_runs:  # the same kidnap twice in one attach: the later one stays
+            _discard_on_commit(new_runs.pop(key))
+        new_runs[key] = record
+    attached.runs.extend(LocalizationRun.objects.bulk_create(list(new_runs.values())))
     return attached
 
 

@@ -200,6 +200,53 @@ def test_a_bad_run_attaches_no_run(draft, owner, laser, media_root):
     assert _stored_files(media_root) == before
 
 
+def test_a_run_attached_again_replaces_the_stored_one_once_it_commits(
+    draft, owner, laser, media_root, django_capture_on_commit_callbacks
+):
+    first, second, *_ = _runs(laser)
+    submission_uploads_attach(submission=draft, user=owner, runs=[first])
+    old = draft.localization_runs.get().file.name
+    again = RunUpload(first.dataset, first.kidnap, Upload("again.csv", second.upload.open().read()))
+
+    with django_capture_on_commit_callbacks(execute=True):
+        submission_uploads_attach(submission=draft, user=owner, runs=[again])
+
+    run = draft.localization_runs.get()
+    assert run.original_name == "again.csv"
+    assert stored_bytes(run.file) == second.upload.open().read()
+    assert not (media_root / old).exists()
+
+
+def test_the_same_kidnap_twice_in_one_attach_keeps_the_later_run_only(
+    draft, owner, laser, media_root, django_capture_on_commit_callbacks
+):
+    first, second, *_ = _runs(laser)
+    later = RunUpload(first.dataset, first.kidnap, Upload("later.csv", second.upload.open().read()))
+    before = _stored_files(media_root)
+
+    with django_capture_on_commit_callbacks(execute=True):
+        attached = submission_uploads_attach(submission=draft, user=owner, runs=[first, later])
+
+    run = draft.localization_runs.get()
+    assert [r.pk for r in attached.runs] == [run.pk]
+    assert run.original_name == "later.csv"
+    # The earlier one's stored file went with it: only the kept run's file is new.
+    assert sorted(set(_stored_files(media_root)) - set(before)) == [media_root / run.file.name]
+
+
+def test_attaching_every_run_takes_a_bounded_number_of_queries(
+    draft, owner, laser, django_assert_max_num_queries
+):
+    runs = _runs(laser)
+    assert len(runs) >= 5  # the demo BS has a run for each kidnap of its other datasets
+    # Not one INSERT and one SELECT per run: a lock, the old runs, each dataset and its
+    # kidnaps once, one INSERT.
+    with django_assert_max_num_queries(12):
+        attached = submission_uploads_attach(submission=draft, user=owner, runs=runs)
+    assert len(attached.runs) == len(runs) == draft.localization_runs.count()
+    assert all(run.pk is not None for run in attached.runs)
+
+
 def test_a_replaced_file_goes_once_the_attach_commits(
     draft, owner, laser, media_root, django_capture_on_commit_callbacks
 ):
