@@ -4,6 +4,7 @@ the quota, as serializers and JSON."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable
 
 from django.urls import reverse
 from drf_spectacular.utils import (
@@ -246,6 +247,21 @@ class SolutionSerializer(SolutionSummarySerializer):
     score_history = serializers.SerializerMethodField()
     citation = serializers.SerializerMethodField()
 
+    # The BS's scores and which of them are current, read once for the fields that show
+    # them (citation, scores by source, history): three reads of every score with its GT
+    # versions were most of a scored BS's 41 queries.
+    def _scores(self, submission: Submission) -> list[Score]:
+        cache = self.__dict__.setdefault("_scores_of", {})
+        if submission.pk not in cache:
+            cache[submission.pk] = submission_scores(submission)
+        return cache[submission.pk]
+
+    def _current(self, submission: Submission) -> dict[tuple[str, str], Score]:
+        cache = self.__dict__.setdefault("_current_of", {})
+        if submission.pk not in cache:
+            cache[submission.pk] = current_scores(self._scores(submission))
+        return cache[submission.pk]
+
     @extend_schema_field(CitationSerializer(allow_null=True))
     def get_citation(self, submission: Submission) -> dict[str, object] | None:
         """How to cite the BS (as its page's "cite this" block); null until it is published."""
@@ -254,7 +270,7 @@ class SolutionSerializer(SolutionSummarySerializer):
         request = self.context.get("request")
         path = submission.get_absolute_url()
         url = absolute_url(request, path) if request is not None else path
-        citation = citation_of(submission=submission, scores=submission_scores(submission), url=url)
+        citation = citation_of(submission=submission, scores=self._scores(submission), url=url)
         return CitationSerializer(dataclasses.asdict(citation)).data
 
     @extend_schema_field(SolutionDetailsSerializer)
@@ -264,27 +280,31 @@ class SolutionSerializer(SolutionSummarySerializer):
     @extend_schema_field(serializers.DictField(child=ItemFileSerializer()))
     def get_items(self, submission: Submission) -> dict[str, dict[str, object]]:
         request = self.context.get("request")
-        items = {}
-        for record in submission.files.all():
-            url = reverse("api:solution-file", args=[submission.pk, record.item])
-            items[record.item] = ItemFileSerializer(
+        records = {record.item: record for record in submission.files.all()}
+        ordered = [records[item] for item in Item.values if item in records]
+        rows = ItemFileSerializer(
+            [
                 {
                     "name": record.original_name,
                     "size": record.size,
                     "sha256": record.sha256,
                     "content_type": record.content_type,
                     "uploaded_at": record.uploaded_at,
-                    "download_url": _absolute(request, url),
+                    "download_url": _absolute(
+                        request, reverse("api:solution-file", args=[submission.pk, record.item])
+                    ),
                 }
-            ).data
-        return {item: items[item] for item in Item.values if item in items}
+                for record in ordered
+            ],
+            many=True,
+        ).data
+        return {record.item: row for record, row in zip(ordered, rows, strict=True)}
 
     @extend_schema_field(RunSerializer(many=True))
     def get_runs(self, submission: Submission) -> list[dict[str, object]]:
-        return [
-            run_json(run, self.context.get("request"))
-            for run in submission.localization_runs.select_related("dataset")
-        ]
+        return runs_json(
+            submission.localization_runs.select_related("dataset"), self.context.get("request")
+        )
 
     @extend_schema_field(RobotSerializer(many=True))
     def get_robots(self, submission: Submission) -> list[dict[str, object]]:
@@ -323,7 +343,7 @@ class SolutionSerializer(SolutionSummarySerializer):
         request = self.context.get("request")
         scores = {
             measure: score_json(score, request)
-            for measure, score in headline_scores(submission).items()
+            for measure, score in headline_scores(submission, with_versions=True).items()
         }
         return {m: scores[m] for m in sorted(scores, key=measures.rank)}
 
@@ -339,7 +359,7 @@ class SolutionSerializer(SolutionSummarySerializer):
     def get_scores_by_source(self, submission: Submission) -> dict[str, dict[str, object]]:
         request = self.context.get("request")
         current = sorted(
-            current_scores(submission_scores(submission)).items(),
+            self._current(submission).items(),
             key=lambda item: (measures.rank(item[0][0]), source_rank(item[0][1])),
         )
         scores: dict[str, dict[str, object]] = {}
@@ -351,8 +371,8 @@ class SolutionSerializer(SolutionSummarySerializer):
     def get_score_history(self, submission: Submission) -> list[dict[str, object]]:
         """Every score of the BS (old ones stay as history after a re-scoring)."""
         request = self.context.get("request")
-        history = submission_scores(submission)
-        current = {score.pk for score in current_scores(history).values()}
+        history = self._scores(submission)
+        current = {score.pk for score in self._current(submission).values()}
         return ScoreHistorySerializer(
             [
                 {
@@ -388,19 +408,27 @@ def score_json(score: Score, request: Request | None) -> dict[str, object]:
     return body
 
 
-def run_json(run: LocalizationRun, request: Request | None) -> dict[str, object]:
+def _run_fields(run: LocalizationRun, request: Request | None) -> dict[str, object]:
     url = reverse("api:solution-run", args=[run.submission_id, run.pk])
-    return RunSerializer(
-        {
-            "id": run.pk,
-            "dataset": run.dataset.key,
-            "kidnap": run.kidnap,
-            "name": run.original_name,
-            "size": run.size,
-            "sha256": run.sha256,
-            "download_url": _absolute(request, url),
-        }
-    ).data
+    return {
+        "id": run.pk,
+        "dataset": run.dataset.key,
+        "kidnap": run.kidnap,
+        "name": run.original_name,
+        "size": run.size,
+        "sha256": run.sha256,
+        "download_url": _absolute(request, url),
+    }
+
+
+def run_json(run: LocalizationRun, request: Request | None) -> dict[str, object]:
+    return RunSerializer(_run_fields(run, request)).data
+
+
+def runs_json(runs: Iterable[LocalizationRun], request: Request | None) -> list[dict[str, object]]:
+    """Many runs through one serializer: DRF copies a serializer's fields for each instance,
+    about a millisecond a run when each has its own."""
+    return RunSerializer([_run_fields(run, request) for run in runs], many=True).data
 
 
 def file_json(record: SubmissionFile, request: Request | None) -> dict[str, object]:

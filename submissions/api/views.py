@@ -55,6 +55,7 @@ from submissions.api.outputs import (
     StoredFileSerializer,
     file_json,
     run_json,
+    runs_json,
 )
 from submissions.downloads import item_attachment, robot_attachment, run_attachment
 from submissions.models import (
@@ -400,7 +401,7 @@ class SolutionRunsView(ApiView):
     def get(self, request: Request, pk: int) -> Response:
         submission = _solution(request, pk)
         runs = submission.localization_runs.select_related("dataset")
-        return Response([run_json(run, request) for run in runs])
+        return Response(runs_json(runs, request))
 
     @extend_schema(
         tags=[TAG],

@@ -920,3 +920,33 @@ def test_a_draft_holding_a_control_character_from_before_is_not_submitted(users,
     error = error_of(response)
     assert error["field"] == "title" and "U+001B (ESC)" in error["message"]
     assert Submission.objects.get(pk=pk).status == Status.DRAFT and not sent
+
+
+def test_a_scored_bs_is_answered_in_queries_that_do_not_grow_with_its_scores(
+    users, world, django_assert_max_num_queries
+):
+    from django.db import connection
+    from django.test.utils import CaptureQueriesContext
+
+    api = client_for(users["owner"])
+
+    def queries() -> int:
+        with CaptureQueriesContext(connection) as captured:
+            assert api.get(_url(world.published)).status_code == 200
+        return len(captured)
+
+    queries()  # the first request of a client reads what later ones find cached
+    first = queries()
+    # An older copy of every score, as a re-scoring leaves them: the history doubles.
+    for score in list(world.published.scores.all()):
+        versions = list(score.gt_versions.all())
+        score.pk = None
+        score.headline = False
+        score.engine_version = f"{score.engine_version}-older"  # one score per engine
+        score.save()
+        score.gt_versions.set(versions)
+    body = api.get(_url(world.published)).json()
+    assert len(body["score_history"]) == 2 * world.published.scores.filter(headline=True).count()
+    assert queries() == first
+    with django_assert_max_num_queries(24):
+        api.get(_url(world.published))
