@@ -10,12 +10,14 @@ vendored in static/vendor/plotly/).
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable
 from pathlib import Path
 
 from django.conf import settings
 from django.contrib import messages
 from django.contrib.auth.decorators import login_required
+from django.core.cache import cache
 from django.core.exceptions import PermissionDenied
 from django.http import FileResponse, Http404, HttpRequest, HttpResponse
 from django.shortcuts import redirect, render
@@ -29,10 +31,10 @@ from portal.ratelimits import rate_limited
 from scoring.charts import PLOTLY_BUNDLE
 from scoring.selectors import score_arrays
 from submissions.downloads import item_attachment, robot_attachment, run_attachment
-from submissions.models import Submission
+from submissions.models import Status, Submission
 from submissions.presenters.page import page_context, status_context
 from submissions.presenters.score_csv import score_csv_text
-from submissions.selectors import SubmissionNotFound, submission_get
+from submissions.selectors import SubmissionNotFound, submission_get, submission_page_version
 from submissions.services import (
     SubmissionError,
     SubmissionPermissionError,
@@ -51,16 +53,53 @@ def _visible_submission(request: HttpRequest, pk: int) -> Submission:
         raise Http404("no such Benchmark Solution") from None
 
 
+# An anonymous visitor's page of a BS in a final state is kept this long at most; any change
+# it could show makes a new version at once (submission_page_version): the limit bounds what a
+# catalog edit (a dataset's name) leaves stale, as for the score table.
+PAGE_CACHE_S = 300
+
+
 @require_safe
 @rate_limited("solution_page")  # its plots cost; the status block it polls is not counted
 def submission_detail(request: HttpRequest, pk: int) -> HttpResponse:
     submission = _visible_submission(request, pk)
+    key = _anonymous_page_key(request, submission)
+    if key is None:
+        return _detail_response(request, submission)
+    version = submission_page_version(submission)
+    cached = cache.get(key)
+    if cached is not None and cached[0] == version:
+        return HttpResponse(cached[1])
+    response = _detail_response(request, submission)
+    if response.status_code == 200:
+        cache.set(key, (version, response.content), PAGE_CACHE_S)
+    return response
+
+
+def _detail_response(request: HttpRequest, submission: Submission) -> HttpResponse:
     context = page_context(
         user=request.user,
         submission=submission,
         page_url=absolute_url(request, submission.get_absolute_url()),
     )
     return render(request, "submissions/detail.html", context)
+
+
+def _anonymous_page_key(request: HttpRequest, submission: Submission) -> str | None:
+    """The cache key of the page as every anonymous visitor gets it (no session, no message,
+    a BS no longer queued or scoring, whose status block changes without a new version), or
+    None. Half of a browsing visitor's server time was rendering BS pages (~50 ms each), the
+    same HTML for all: the page has no inline script, so it holds no request's CSP nonce,
+    and an anonymous visitor's has no CSRF token."""
+    if request.user.is_authenticated or request.COOKIES.get(settings.SESSION_COOKIE_NAME):
+        return None
+    if request.COOKIES.get(getattr(settings, "MESSAGE_COOKIE_NAME", "messages")):
+        return None
+    if submission.status not in (Status.SCORED, Status.FAILED):
+        return None
+    # The host too: a published BS's citation names the page's absolute URL.
+    where = f"{request.get_host()}|{request.get_full_path()}"
+    return f"solution-page:public:{hashlib.sha256(where.encode()).hexdigest()}"
 
 
 @never_cache
