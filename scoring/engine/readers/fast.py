@@ -68,48 +68,84 @@ def _parse_plain(data: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.
     if b"\r" in data:
         data = data.replace(b"\r\n", b"\n")
     start = _body_start(data)
+    if start:
+        start += 1  # the body's first line is the header's next
     line = data.count(b"\n", 0, start)  # lines before the body's first
+    whole = np.frombuffer(data, dtype=np.uint8)
     blocks, lines = [], []
-    for block in _blocks(data, start):
-        values, rows, block_lines = _parse_block(block, allowed)
+    for begin, end in _blocks(data, start):
+        u, length = _padded(data, whole, begin, end)
+        parsed = _parse_block(data, u, length, begin, allowed)
+        if parsed is None:
+            line += data.count(b"\n", begin, end)
+            continue
+        values, rows, newline_count = parsed
         allowed = (values.shape[1],)  # every block as the first
         blocks.append(values)
         lines.append(rows + line)
-        line += block_lines
+        line += newline_count  # one too many after a last line without one: nothing follows
     if not blocks:
         raise _NotPlain
     return np.concatenate(blocks), np.concatenate(lines)
 
 
 def _blocks(data: bytes, start: int):
-    """Whole-line blocks of about BLOCK_BYTES: their arrays stay in the cache and in memory
-    the allocator reuses (a fresh page costs a fault, and a large array is many pages)."""
+    """(begin, end) of whole-line blocks of about BLOCK_BYTES, each beginning a line: their
+    arrays stay in the cache and in memory the allocator reuses (a fresh page costs a fault,
+    and a large array is many pages)."""
     while start < len(data):
         end = data.find(b"\n", start + BLOCK_BYTES)
         end = len(data) if end < 0 else end + 1
-        if data[start:end].strip():
-            yield data[start:end]
+        yield start, end
         start = end
 
 
-def _parse_block(body: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, int]:
-    """(values, 1-based line of each row within the block, the block's newlines) of whole
-    lines."""
-    if body.translate(None, _PLAIN_BYTES):
-        raise _NotPlain  # another character: the exact path says which
+def _padded(data: bytes, whole: np.ndarray, begin: int, end: int) -> tuple[np.ndarray, int]:
+    """(u, length): the block's text at u[_PAD : _PAD + length], ending with a newline, with
+    _PAD bytes either side for the 8-byte words read around a field. Inside the file the
+    bytes around are the file's own (a view, no copy): a word's bytes outside its field are
+    masked, and the bytes scanned are the text's only."""
+    if begin >= _PAD and end + _PAD <= len(data) and data[end - 1] == _NL:
+        return whole[begin - _PAD : end + _PAD], end - begin
     pad = b" " * _PAD
-    u = np.frombuffer(pad + body + b"\n" + pad, dtype=np.uint8)
-    number = u > 44  # digits, '-' and '.'; separators and newlines are below
-    edges = np.flatnonzero(number[1:] != number[:-1]) + 1
+    body = data[begin:end]
+    if not body.endswith(b"\n"):
+        body += b"\n"
+    return np.frombuffer(pad + body + pad, dtype=np.uint8), len(body)
+
+
+def _count(text: np.ndarray, byte: int) -> int:
+    return int(np.count_nonzero(text == byte))
+
+
+def _parse_block(
+    data: bytes, u: np.ndarray, length: int, begin: int, allowed: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray, int] | None:
+    """(values, 1-based line of each row within the block, the text's newlines) of a block of
+    whole lines, or None
+    for a block of white space only. u: the block's text padded (`_padded`); begin: its
+    offset in data."""
+    text = u[_PAD : _PAD + length]
+    # The line before the text ends at u[_PAD - 1] (a newline, or the padding): no field
+    # starts before the text, and the text's last byte, a newline, ends its last field.
+    number = u[_PAD - 1 : _PAD + length] > 44  # digits, '-' and '.'; the rest is below
+    edges = np.flatnonzero(number[1:] != number[:-1])
+    if not edges.size:
+        if data[begin : begin + length].strip():
+            raise _NotPlain
+        return None
+    edges += _PAD
     starts, ends = edges[0::2], edges[1::2]
-    newlines = np.flatnonzero(u == _NL)
-    ncols = _column_count(starts, newlines, allowed)
-    rows = _row_lines(u, starts, ends, newlines, ncols)
-    commas = body.count(b",")
+    newline_count, commas = _count(text, _NL), _count(text, _COMMA)
+    _check_bytes(text, starts, ends, newline_count + commas)
+    ncols = _column_count(data, begin, length, starts, allowed)
+    newlines, rows = _row_lines(u, text, starts, ends, ncols, newline_count)
+    if np.diff(newlines, prepend=0).max() > MAX_LINE_BYTES // 2:
+        raise _NotPlain
     if commas:
-        _check_commas(body, u, ends, ncols, commas)
-    negative = _signs(u, starts, body.count(b"-"))
-    point = _points(u, starts, ends, ncols, body.count(b"."))
+        _check_commas(data[begin : begin + length], u, ends, ncols, commas)
+    negative = _signs(u, starts, _count(text, _MINUS))
+    point = _points(u, text, starts, ends, ncols, _count(text, _DOT))
     values = np.empty((len(rows), ncols), dtype=np.float64)
     words = np.ndarray((len(u) - 7,), dtype="<u8", buffer=u, strides=(1,))
     for column in range(ncols):
@@ -117,7 +153,20 @@ def _parse_block(body: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.
         values[:, column] = _decimals(
             words, starts[field] + negative[field], ends[field], point[field], negative[field]
         )
-    return values, rows, len(newlines) - 1  # the newline after the text is not the file's
+    return values, rows, newline_count
+
+
+def _check_bytes(text: np.ndarray, starts: np.ndarray, ends: np.ndarray, others: int) -> None:
+    """Only the plain bytes (_PLAIN_BYTES), told by counts over the text (numpy's vector
+    loops; bytes.translate and bytes.count go a byte at a time, several times slower): the
+    fields' bytes lie in '-'..'9' but for '/', and the others are blanks, commas and
+    newlines (others: the count of the last two)."""
+    if int(text.max()) > ord("9") or _count(text, ord("/")):
+        raise _NotPlain
+    tabs = _count(text, ord("\t")) if int(text.min()) <= ord("\t") else 0
+    between = len(text) - int((ends - starts).sum())
+    if _count(text, ord(" ")) + tabs + others != between:
+        raise _NotPlain  # another character: the exact path says which
 
 
 def _body_start(data: bytes) -> int:
@@ -158,34 +207,41 @@ def _check_commas(body: bytes, u: np.ndarray, ends: np.ndarray, ncols: int, comm
         raise _NotPlain
 
 
-def _column_count(starts: np.ndarray, newlines: np.ndarray, allowed: tuple[int, ...]) -> int:
-    """The count of fields on the first line with any."""
-    if not starts.size or np.diff(newlines, prepend=0).max() > MAX_LINE_BYTES // 2:
-        raise _NotPlain
-    first_line = np.searchsorted(newlines, starts[0])
-    ncols = int(np.searchsorted(starts, newlines[first_line]))
+def _column_count(
+    data: bytes, begin: int, length: int, starts: np.ndarray, allowed: tuple[int, ...]
+) -> int:
+    """The count of fields on the first line with any (the block's text is at u[_PAD:],
+    data[begin:])."""
+    newline = data.find(b"\n", begin + int(starts[0]) - _PAD, begin + length)
+    end = _PAD + length - 1 if newline < 0 else newline - begin + _PAD
+    ncols = int(np.searchsorted(starts, end))
     if ncols not in allowed or len(starts) % ncols:
         raise _NotPlain
     return ncols
 
 
 def _row_lines(
-    u: np.ndarray, starts: np.ndarray, ends: np.ndarray, newlines: np.ndarray, ncols: int
-) -> np.ndarray:
-    """(N,) the 1-based line of each row of `ncols` fields: each row on one line, one row a
-    line (the padding before the text has no newline, so line k ends at newlines[k - 1])."""
+    u: np.ndarray,
+    text: np.ndarray,
+    starts: np.ndarray,
+    ends: np.ndarray,
+    ncols: int,
+    newline_count: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(the u offsets of the text's newlines, (N,) the 1-based line of each row of `ncols`
+    fields): each row on one line, one row a line (the text begins a line, so line k ends at
+    newlines[k - 1])."""
     row_ends = ends[ncols - 1 :: ncols]
-    before = int(np.searchsorted(newlines, starts[0]))
-    inside = int(np.searchsorted(newlines, row_ends[-1], side="right")) - before
-    if inside == len(row_ends) and np.all(u[row_ends] == _NL):
-        # Every row ends right at a newline and the rows' span holds no other: the rows are
-        # consecutive lines (what programs write), known without a search per row.
-        return np.arange(before + 1, before + 1 + len(row_ends))
+    if newline_count == len(row_ends) and np.all(u[row_ends] == _NL):
+        # Every row ends right at a newline and the text holds no other: the rows are its
+        # lines (what programs write), known without a search per row, or for the newlines.
+        return row_ends, np.arange(1, 1 + len(row_ends))
+    newlines = np.flatnonzero(text == _NL) + _PAD
     first = np.searchsorted(newlines, starts[0::ncols])
-    last = np.searchsorted(newlines, ends[ncols - 1 :: ncols])
+    last = np.searchsorted(newlines, row_ends)
     if np.any(first != last) or np.any(np.diff(first) < 1):
         raise _NotPlain
-    return first + 1
+    return newlines, first + 1
 
 
 def _signs(u: np.ndarray, starts: np.ndarray, minus_count: int) -> np.ndarray:
@@ -200,7 +256,12 @@ def _signs(u: np.ndarray, starts: np.ndarray, minus_count: int) -> np.ndarray:
 
 
 def _points(
-    u: np.ndarray, starts: np.ndarray, ends: np.ndarray, ncols: int, dot_count: int
+    u: np.ndarray,
+    text: np.ndarray,
+    starts: np.ndarray,
+    ends: np.ndarray,
+    ncols: int,
+    dot_count: int,
 ) -> np.ndarray:
     """(M,) offset of each field's decimal point (its end when it has none): at most one a
     field (`_decimals` checks that a digit precedes it). Fields written with a fixed count of
@@ -214,7 +275,7 @@ def _points(
             return point
         point = ends.copy()
     if dot_count:
-        dots = np.flatnonzero(u == _DOT)
+        dots = np.flatnonzero(text == _DOT) + _PAD
         field = np.searchsorted(starts, dots, side="right") - 1
         if np.any(np.diff(field) == 0):
             raise _NotPlain
