@@ -37,12 +37,12 @@ _BOM = b"\xef\xbb\xbf"
 BLOCK_BYTES = 1024 * 1024
 _PRINTABLE = re.compile(r"[\t\x20-\x7e]*")
 
-_ONES = np.uint64(0xFFFFFFFFFFFFFFFF)
-_ZEROS = np.uint64(0x3030303030303030)
-# keep_high[k]: the k most significant bytes of a little-endian word (its last k in memory);
-# keep_low[k]: the k least significant (its first k).
-_KEEP_HIGH = np.array([(2**64 - 1) ^ (2 ** (8 * (8 - k)) - 1) for k in range(9)], np.uint64)
-_KEEP_LOW = np.array([2 ** (8 * k) - 1 for k in range(9)], np.uint64)
+# _DIGITS_HIGH[k]: the k most significant bytes of a little-endian word (its last k in memory),
+# of each its low four bits (an ASCII digit's value).
+_DIGITS_HIGH = np.array(
+    [((2**64 - 1) ^ (2 ** (8 * (8 - k)) - 1)) & 0x0F0F0F0F0F0F0F0F for k in range(9)], np.uint64
+)
+_POWERS = np.array([10**k for k in range(_MAX_DIGITS + 1)], np.uint64)
 
 
 class _NotPlain(Exception):
@@ -297,14 +297,20 @@ def _decimals(
         # A point not after a digit (`.5`, `-.5`): every other byte of a field is a digit,
         # since a field holds at most one point and a '-' only first.
         raise _NotPlain
-    frac_digits = np.maximum(ends - point - 1, 0)
+    frac_digits = ends - point
+    frac_digits -= 1
+    np.maximum(frac_digits, 0, out=frac_digits)  # a field without a point has none
     width = int(frac_digits.max())
     if int(int_digits.max()) + width > _MAX_DIGITS:
         raise _NotPlain  # below 10^16 no product wraps around; 2^53 is checked after
-    mantissa = _integer(words, point, int_digits)
+    mantissa = _digits_before(words, point, int_digits)
     if width:
         mantissa *= np.uint64(10**width)
-        mantissa += _fraction(words, point + 1, frac_digits, width)
+        # The fraction's digits end where the field does (none read where it has none).
+        fraction = _digits_before(words, ends, frac_digits)
+        if int(frac_digits.min()) < width:
+            fraction *= _POWERS[width - frac_digits]  # `5` of width 3 is 500
+        mantissa += fraction
     if int(mantissa.max()) >= _EXACT_MANTISSA:
         raise _NotPlain
     values = mantissa.astype(np.float64)
@@ -312,31 +318,38 @@ def _decimals(
     return np.negative(values, out=values, where=negative)
 
 
-def _integer(words: np.ndarray, point: np.ndarray, digits: np.ndarray) -> np.ndarray:
-    """(n,) uint64: the `digits` (≤ 16) bytes before each `point` as an integer."""
-    value = _eight(words[point - 8], _KEEP_HIGH[np.minimum(digits, 8)])
-    if digits.max() > 8:
-        high = _eight(words[point - 16], _KEEP_HIGH[np.maximum(digits - 8, 0)])
-        value += high * np.uint64(10**8)
+def _digits_before(words: np.ndarray, end: np.ndarray, digits: np.ndarray) -> np.ndarray:
+    """(n,) uint64: the `digits` (≤ 16) bytes before each `end` as an integer. A column
+    printed with one count of digits (a timestamp's integer part, a fixed fraction) takes
+    one mask for all its fields instead of one each."""
+    fewest, most = int(digits.min()), int(digits.max())
+    if fewest == most:
+        value = _eight(words[end - 8], _DIGITS_HIGH[min(most, 8)])
+        if most > 8:
+            high = _eight(words[end - 16], _DIGITS_HIGH[most - 8])
+            high *= np.uint64(10**8)
+            value += high
+        return value
+    value = _eight(words[end - 8], _DIGITS_HIGH[np.minimum(digits, 8)])
+    if most > 8:
+        high = _eight(words[end - 16], _DIGITS_HIGH[np.maximum(digits - 8, 0)])
+        high *= np.uint64(10**8)
+        value += high
     return value
 
 
-def _fraction(words: np.ndarray, first: np.ndarray, digits: np.ndarray, width: int):
-    """(n,) uint64: the `digits` (≤ width ≤ 16) bytes from each `first`, scaled to `width`
-    digits (`5` of width 3 is 500)."""
-    value = _eight(words[first], _KEEP_LOW[np.minimum(digits, 8)])
-    if width <= 8:
-        return value // np.uint64(10 ** (8 - width))
-    low = _eight(words[first + 8], _KEEP_LOW[np.maximum(digits - 8, 0)])
-    return value * np.uint64(10 ** (width - 8)) + low // np.uint64(10 ** (16 - width))
-
-
-def _eight(word: np.ndarray, keep: np.ndarray) -> np.ndarray:
-    """The 8 ASCII digits of each little-endian word as an integer (the first byte in memory
-    the most significant), the bytes outside `keep` read as '0'."""
-    word &= keep
-    word |= _ZEROS & (keep ^ _ONES)
-    word -= _ZEROS
-    word = ((word * np.uint64(10)) + (word >> np.uint64(8))) & np.uint64(0x00FF00FF00FF00FF)
-    word = (word * np.uint64(100) + (word >> np.uint64(16))) & np.uint64(0x0000FFFF0000FFFF)
-    return (word * np.uint64(10000) + (word >> np.uint64(32))) & np.uint64(0xFFFFFFFF)
+def _eight(word: np.ndarray, keep: np.ndarray | np.uint64) -> np.ndarray:
+    """The ASCII digits of each little-endian word (changed in place) as an integer, its
+    first byte in memory the most significant, the bytes outside `keep` read as 0. Each step
+    joins neighbouring digit groups with one multiply and one shift: (w * (10 * 2^8 + 1))
+    >> 8 is 10 * w + (w >> 8), each byte's digit times ten plus the next byte's."""
+    word &= keep  # each kept byte's low four bits: an ASCII digit's value
+    word *= np.uint64(10 * 2**8 + 1)
+    word >>= np.uint64(8)
+    word &= np.uint64(0x00FF00FF00FF00FF)
+    word *= np.uint64(100 * 2**16 + 1)
+    word >>= np.uint64(16)
+    word &= np.uint64(0x0000FFFF0000FFFF)
+    word *= np.uint64(10000 * 2**32 + 1)
+    word >>= np.uint64(32)
+    return word
