@@ -55,7 +55,12 @@ class RT:
 
     def apply_points(self, xy: np.ndarray) -> np.ndarray:
         """(N, 2) BS points in metres of the BS → (N, 2) GT-frame points."""
-        return self.scale * rotate(xy, self.theta) + np.array([self.x, self.y])
+        xy = np.asarray(xy, dtype=np.float64)
+        if xy.ndim != 2:
+            return self.scale * rotate(xy, self.theta) + np.array([self.x, self.y])
+        out = np.empty(xy.shape)
+        out[:, 0], out[:, 1] = _moved(self.theta, self.scale, (self.x, self.y), xy[:, 0], xy[:, 1])
+        return out
 
     def apply_headings(self, theta: np.ndarray) -> np.ndarray:
         """(N,) BS headings → (N,) GT-frame headings, wrapped."""
@@ -108,29 +113,69 @@ class Fit:
         }
 
 
-def _similarity(
-    source: np.ndarray, target: np.ndarray, with_scale: bool
-) -> tuple[float, float, np.ndarray]:
-    """theta, scale, translation minimising Σ||target − s·R·source − t||² (closed form)."""
-    mu_s, mu_t = source.mean(axis=0), target.mean(axis=0)
-    ps, pt = source - mu_s, target - mu_t
-    a = float(np.sum(ps[:, 0] * pt[:, 0] + ps[:, 1] * pt[:, 1]))
-    b = float(np.sum(ps[:, 0] * pt[:, 1] - ps[:, 1] * pt[:, 0]))
+def _moved(
+    theta: float, scale: float, translation, x: np.ndarray, y: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The points (x, y) moved by the similarity, a column at a time: the same operations, in
+    the same order, as `scale * rotate(xy, theta) + translation` on (N, 2) (whose broadcasts
+    over rows of two cost several times more)."""
+    cos, sin = np.cos(theta), np.sin(theta)
+    moved_x = cos * x
+    moved_x -= sin * y
+    moved_x *= scale
+    moved_x += translation[0]
+    moved_y = sin * x
+    moved_y += cos * y
+    moved_y *= scale
+    moved_y += translation[1]
+    return moved_x, moved_y
+
+
+def distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(N,) ||a_i − b_i|| of (N, 2) points: np.linalg.norm(a - b, axis=1) bit for bit, by
+    columns."""
+    dx = a[:, 0] - b[:, 0]
+    dy = a[:, 1] - b[:, 1]
+    return _hypot(dx, dy)
+
+
+def _hypot(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+    """sqrt(dx² + dy²) as np.linalg.norm sums them (not np.hypot, which rounds otherwise)."""
+    dx *= dx
+    dy *= dy
+    dx += dy
+    return np.sqrt(dx, out=dx)
+
+
+def _column_mean(values: np.ndarray) -> float:
+    """The mean (N, 2).mean(axis=0) takes of a column, bit for bit: numpy sums along the
+    rows one after another (a running sum, as cumsum's last), not pairwise."""
+    return float(np.cumsum(values)[-1] / len(values))
+
+
+def _rotation_fit(
+    cross: tuple[float, float], spread: float, with_scale: bool
+) -> tuple[float, float]:
+    """theta, scale of the closed form from a = Σ ps·pt and b = Σ ps×pt."""
+    a, b = cross
     theta = float(np.arctan2(b, a))
     scale = 1.0
     if with_scale:
-        spread = float(np.sum(ps**2))
         if spread == 0.0:
             raise MeasureError("cannot fit a scale: all the BS points coincide")
         scale = float(np.hypot(a, b) / spread)
-    translation = mu_t - scale * rotate(mu_s, theta)
-    return theta, scale, translation
+    return theta, scale
 
 
 def fit_points(
     source: np.ndarray, target: np.ndarray, *, scale: ScaleMode = ScaleMode.KNOWN
 ) -> Fit:
-    """Fit RT so that target ≈ RT(source). source, target: (N, 2) metres, N ≥ 2."""
+    """Fit RT so that target ≈ RT(source). source, target: (N, 2) metres, N ≥ 2.
+
+    The closed form minimising Σ||target − s·R·source − t||², and the same for the mirrored
+    points (y → −y), whose centred columns are the source's with y negated: both fits share
+    the four products of the centred columns.
+    """
     source = np.asarray(source, dtype=np.float64)
     target = np.asarray(target, dtype=np.float64)
     if len(source) < MIN_FIT_PAIRS:
@@ -138,13 +183,29 @@ def fit_points(
             f"an RT fit needs at least {MIN_FIT_PAIRS} pairs of points, got {len(source)}"
         )
     with_scale = scale is ScaleMode.UNKNOWN
-    theta, s, translation = _similarity(source, target, with_scale)
+    sx, sy, tx, ty = source[:, 0], source[:, 1], target[:, 0], target[:, 1]
+    mu_s = np.array([_column_mean(sx), _column_mean(sy)])
+    mu_t = np.array([_column_mean(tx), _column_mean(ty)])
+    psx, psy, ptx, pty = sx - mu_s[0], sy - mu_s[1], tx - mu_t[0], ty - mu_t[1]
+    xx, yy, xy, yx = psx * ptx, psy * pty, psx * pty, psy * ptx
+    spread = float(np.sum(np.column_stack([psx, psy]) ** 2)) if with_scale else 0.0
+    theta, s = _rotation_fit((float(np.sum(xx + yy)), float(np.sum(xy - yx))), spread, with_scale)
+    translation = mu_t - s * rotate(mu_s, theta)
     rt = RT(x=float(translation[0]), y=float(translation[1]), theta=theta, scale=s)
-    residuals = np.linalg.norm(target - rt.apply_points(source), axis=1)
-    mirrored = source * np.array([1.0, -1.0])
-    m_theta, m_s, m_translation = _similarity(mirrored, target, with_scale)
-    m_fit = m_s * rotate(mirrored, m_theta) + m_translation
-    mirrored_rmse = float(np.sqrt(np.mean(np.sum((target - m_fit) ** 2, axis=1))))
+    moved_x, moved_y = _moved(theta, s, translation, sx, sy)
+    residuals = _hypot(tx - moved_x, ty - moved_y)
+    # Mirrored: (x, y) → (x, −y), so ps_y → −ps_y and the sums of a, b change sign in turn.
+    m_theta, m_s = _rotation_fit(
+        (float(np.sum(xx - yy)), float(np.sum(xy + yx))), spread, with_scale
+    )
+    mirrored_mean = mu_s * np.array([1.0, -1.0])
+    m_translation = mu_t - m_s * rotate(mirrored_mean, m_theta)
+    m_x, m_y = _moved(m_theta, m_s, m_translation, sx, -sy)
+    m_x -= tx
+    m_y -= ty
+    squares = np.square(m_x, out=m_x)  # (fit − target)² is (target − fit)², bit for bit
+    squares += np.square(m_y, out=m_y)
+    mirrored_rmse = float(np.sqrt(np.mean(squares)))
     return Fit(
         rt=rt,
         residuals=residuals,

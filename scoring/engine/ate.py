@@ -19,6 +19,7 @@ from scoring.engine.align import (
     Fit,
     RTSource,
     ScaleMode,
+    distances,
     fit_sampled,
     fit_trajectory,
 )
@@ -126,7 +127,7 @@ def ate(
         )
     estimate_xy = rt.apply_points(sampled.xy)
     gt_xy = ground_truth.xy[sampled.index]
-    errors = np.linalg.norm(estimate_xy - gt_xy, axis=1)
+    errors = distances(estimate_xy, gt_xy)
     rotation_errors = _rotation_errors(sampled, ground_truth, rt)
     rotation = None
     if rotation_errors is not None:
