@@ -63,8 +63,7 @@ def interpolate(
     """Sample `trajectory` at `times` ((K,) float64 s, any order) without extrapolating."""
     times = np.asarray(times, dtype=np.float64)
     t = trajectory.t
-    inside = (times >= t[0]) & (times <= t[-1])
-    candidates = np.flatnonzero(inside)
+    candidates = _inside(times, t[0], t[-1])
     query = times[candidates]
     if len(t) == 1:
         left = np.zeros(len(query), dtype=np.int64)
@@ -72,24 +71,41 @@ def interpolate(
         weight = np.zeros(len(query))
         interval = np.zeros(len(query))
     else:
-        left = np.clip(np.searchsorted(t, query, side="right") - 1, 0, len(t) - 2)
+        left = np.searchsorted(t, query, side="right")
+        left -= 1
+        np.clip(left, 0, len(t) - 2, out=left)
         right = left + 1
-        interval = t[right] - t[left]
-        weight = (query - t[left]) / interval
+        t_left = t[left]
+        interval = t[right] - t_left
+        weight = query - t_left
+        weight /= interval
     on_sample = (weight == 0.0) | (weight == 1.0)
-    keep = np.ones(len(query), dtype=bool)
+    refused = 0
+    index = candidates
+    if isinstance(index, slice):
+        index = np.arange(index.start, index.stop)
     if max_gap is not None:
         keep = on_sample | (interval <= max_gap)
-    refused = int(np.count_nonzero(~keep))
-    left, right, weight, interval = left[keep], right[keep], weight[keep], interval[keep]
-    index = candidates[keep]
-    xy0, xy1 = trajectory.xy[left], trajectory.xy[right]
-    xy = xy0 + weight[:, None] * (xy1 - xy0)
+        refused = int(np.count_nonzero(~keep))
+        if refused:
+            left, right, weight, interval = left[keep], right[keep], weight[keep], interval[keep]
+            on_sample = on_sample[keep]
+            index = index[keep]
+    # By columns: x0 + w * (x1 - x0), each operation as on the (M, 2) rows, bit for bit.
+    xy = np.empty((len(left), 2))
+    for column in (0, 1):
+        values = trajectory.xy[:, column]
+        start = values[left]
+        step = values[right]
+        step -= start
+        step *= weight
+        step += start
+        xy[:, column] = step
     theta = None
     if trajectory.theta is not None:
         th0, th1 = trajectory.theta[left], trajectory.theta[right]
         theta = wrap(th0 + weight * wrap(th1 - th0))
-    bridging = ~on_sample[keep]
+    bridging = ~on_sample
     gap_intervals = _distinct_count(left[bridging & (interval > GAP_S)])
     longest = float(interval[bridging].max()) if bridging.any() else 0.0
     return Sampled(
@@ -100,8 +116,18 @@ def interpolate(
         bridged_gaps=gap_intervals,
         longest_bridged_gap_s=longest,
         refused=refused,
-        outside=int(len(times) - len(candidates)),
+        outside=int(len(times) - len(query)),
     )
+
+
+def _inside(times: np.ndarray, first: float, last: float) -> slice | np.ndarray:
+    """Which of `times` lie in [first, last]: a slice when they increase (poseGT timestamps:
+    two searches instead of two passes and a gather), else their indices."""
+    if len(times) and np.all(times[1:] >= times[:-1]):
+        start = int(np.searchsorted(times, first, side="left"))
+        stop = int(np.searchsorted(times, last, side="right"))
+        return slice(start, max(start, stop))
+    return np.flatnonzero((times >= first) & (times <= last))
 
 
 def _distinct_count(values: np.ndarray) -> int:
