@@ -10,12 +10,12 @@ import argparse
 import functools
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from scoring.engine import ENGINE_VERSION, cli_outputs
+from scoring.engine import ENGINE_VERSION, cli_outputs, forked
 from scoring.engine import readers as r
 from scoring.engine.align import RT, ScaleMode, fit_corners
 from scoring.engine.ate import ate
@@ -84,7 +84,27 @@ def _ground_truth(
 
 @functools.lru_cache(maxsize=4)
 def _estimate(path: str, fmt: r.Format) -> Trajectory:
-    return r.read_estimate(path, fmt)
+    read = _read_ahead.pop((path, fmt), None)
+    estimate = read() if read is not None else None
+    return estimate if estimate is not None else r.read_estimate(path, fmt)
+
+
+# The estimates a forked child is reading (`forked`): `_estimate` takes its result.
+_read_ahead: dict[tuple[str, r.Format], Callable[[], Trajectory | None]] = {}
+
+
+def _ground_truth_and_estimate(args: argparse.Namespace) -> tuple[Trajectory, Trajectory]:
+    """The poseGT and the estimate, the estimate read by a forked child meanwhile when it is
+    large (two cores: the two parses at once); errors as read one after the other, the
+    poseGT's first."""
+    key = (args.est, args.est_format)
+    if key not in _read_ahead and _estimate.cache_info().currsize == 0:
+        _read_ahead[key] = forked.start(lambda: r.read_estimate(*key), args.est)
+    try:
+        gt = _ground_truth(args.gt, args.gt_format, args.gps_convention)
+    finally:
+        est = _estimate(*key)  # waits for the child, whatever the poseGT
+    return gt, est
 
 
 def _write_columns(
@@ -112,8 +132,7 @@ def _cmd_ate(args: argparse.Namespace) -> dict[str, object]:
     interval = None
     if args.align_interval is not None:
         interval = _floats(args.align_interval, 2, "--align-interval")
-    gt = _ground_truth(args.gt, args.gt_format, args.gps_convention)
-    est = _estimate(args.est, args.est_format)
+    gt, est = _ground_truth_and_estimate(args)
     gt = gps_frame(gt, est, args.gps_convention)
     result = ate(est, gt, rt=rt, fit_interval=interval, scale=_scale(args), max_gap=args.max_gap)
     if args.errors_out:
@@ -470,6 +489,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         # of main() in one process (tests, a caller's loop).
         _ground_truth.cache_clear()
         _estimate.cache_clear()
+        _read_ahead.clear()
     try:
         if isinstance(result, str):  # a table (`compare`), printed as it is
             sys.stdout.write(result)

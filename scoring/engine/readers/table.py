@@ -394,14 +394,16 @@ def check_timestamp_first(table: Table, layout: Layout) -> None:
     values = table.values
     if len(values) < 2:
         return
-    low, high = UNIX_TIME_RANGE_S
-    increasing = np.all(values[1:] > values[:-1], axis=0)
-    unix = np.all((values >= low) & (values <= high), axis=0)
-    timelike = increasing & unix
-    if timelike[0] or not timelike[1:].any():
+    # A column at a time, the first before the others (a good file's timestamps come first):
+    # numpy's reductions along the rows of an (N, C) table cost several times more.
+    if _timelike(values[:, 0]):
         return
-    column = int(np.flatnonzero(timelike)[0])
-    if not increasing[0]:
+    others = [column for column in range(1, values.shape[1]) if _timelike(values[:, column])]
+    if not others:
+        return
+    column = others[0]
+    first = values[:, 0]
+    if not np.all(first[1:] > first[:-1]):
         why = "it does not increase"
     else:
         why = f"{values[0, 0]:.6g} is not Unix seconds"
@@ -411,6 +413,14 @@ def check_timestamp_first(table: Table, layout: Layout) -> None:
         f"(Unix seconds, increasing from {values[0, column]:.6f}): the columns must be "
         f"{layout.columns()} (the timestamp first)",
     )
+
+
+def _timelike(values: np.ndarray) -> bool:
+    """Strictly increasing, and of Unix-time magnitude throughout."""
+    low, high = UNIX_TIME_RANGE_S
+    if not np.all(values[1:] > values[:-1]):
+        return False
+    return bool(np.all((values >= low) & (values <= high)))
 
 
 def check_unique(table: Table, ids: np.ndarray, what: str) -> None:
