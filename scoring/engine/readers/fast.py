@@ -139,11 +139,12 @@ def _parse_block(
     newline_count, commas = _count(text, _NL), _count(text, _COMMA)
     _check_bytes(text, starts, ends, newline_count + commas)
     ncols = _column_count(data, begin, length, starts, allowed)
-    newlines, rows = _row_lines(u, text, starts, ends, ncols, newline_count)
+    after = u[ends]  # the byte after each field: a separator or a newline
+    newlines, rows = _row_lines(after, text, starts, ends, ncols, newline_count)
     if np.diff(newlines, prepend=0).max() > MAX_LINE_BYTES // 2:
         raise _NotPlain
     if commas:
-        _check_commas(data[begin : begin + length], u, ends, ncols, commas)
+        _check_commas(data[begin : begin + length], after, ncols, commas)
     negative = _signs(u, starts, _count(text, _MINUS))
     point = _points(u, text, starts, ends, ncols, _count(text, _DOT))
     values = np.empty((len(rows), ncols), dtype=np.float64)
@@ -189,18 +190,19 @@ def _body_start(data: bytes) -> int:
     return end
 
 
-def _check_commas(body: bytes, u: np.ndarray, ends: np.ndarray, ncols: int, commas: int) -> None:
+def _check_commas(body: bytes, after: np.ndarray, ncols: int, commas: int) -> None:
     """No empty field: no comma first on a line, no two commas with only blanks between.
 
-    The layouts programs write are told from the fields' ends, without a pass over the
-    bytes: a comma right after every field but a row's last (`a, b, c`), or after every field
-    (`a, b, c,`), and no other comma in the text, leave no gap with two commas and no line
-    starting with one. Any other placing of commas is checked over the bytes.
+    The layouts programs write are told from the byte after each field (`after`), without
+    a pass over the bytes: a comma right after every field but a row's last (`a, b, c`), or
+    after every field (`a, b, c,`), and no other comma in the text, leave no gap with two
+    commas and no line starting with one. Any other placing of commas is checked over the
+    bytes.
     """
-    rows = len(ends) // ncols
-    if commas == rows * (ncols - 1) and np.all(u[ends.reshape(rows, ncols)[:, :-1]] == _COMMA):
+    rows = len(after) // ncols
+    if commas == rows * (ncols - 1) and np.all(after.reshape(rows, ncols)[:, :-1] == _COMMA):
         return
-    if commas == rows * ncols and np.all(u[ends] == _COMMA):
+    if commas == rows * ncols and np.all(after == _COMMA):
         return
     tight = b"\n" + body.translate(None, b" \t")
     if b",," in tight or b"\n," in tight:
@@ -221,7 +223,7 @@ def _column_count(
 
 
 def _row_lines(
-    u: np.ndarray,
+    after: np.ndarray,
     text: np.ndarray,
     starts: np.ndarray,
     ends: np.ndarray,
@@ -230,9 +232,9 @@ def _row_lines(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(the u offsets of the text's newlines, (N,) the 1-based line of each row of `ncols`
     fields): each row on one line, one row a line (the text begins a line, so line k ends at
-    newlines[k - 1])."""
+    newlines[k - 1]). after: the byte after each field."""
     row_ends = ends[ncols - 1 :: ncols]
-    if newline_count == len(row_ends) and np.all(u[row_ends] == _NL):
+    if newline_count == len(row_ends) and np.all(after[ncols - 1 :: ncols] == _NL):
         # Every row ends right at a newline and the text holds no other: the rows are its
         # lines (what programs write), known without a search per row, or for the newlines.
         return row_ends, np.arange(1, 1 + len(row_ends))
