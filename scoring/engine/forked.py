@@ -38,7 +38,10 @@ def start(read: Callable[[], T], path: str) -> Callable[[], T | None]:
     room = _room(path)
     if room is None:
         return _nothing
-    shared = mmap.mmap(-1, room)  # MAP_SHARED | MAP_ANONYMOUS: the child's writes are seen
+    try:
+        shared = mmap.mmap(-1, room)  # MAP_SHARED | MAP_ANONYMOUS: the child's writes are seen
+    except (OSError, OverflowError, ValueError):
+        return _nothing  # no room this large (a huge file): the caller reads
     try:
         pid = os.fork()
     except OSError:

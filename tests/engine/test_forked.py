@@ -127,3 +127,10 @@ def test_no_fork_for_small_files_or_a_busy_machine(bicocca, monkeypatch):
     monkeypatch.setattr(forked, "MIN_FILE_BYTES", 0)
     monkeypatch.setattr(os, "getloadavg", lambda: (64.0, 64.0, 64.0))
     assert forked.start(lambda: 1, est)() is None
+
+
+def test_no_room_for_a_huge_file_leaves_the_read_to_the_caller(always_fork, bicocca, monkeypatch):
+    _, est = bicocca
+    monkeypatch.setattr(forked, "_ROOM_PER_FILE_BYTE", 1 << 50)  # more than any memory
+    assert forked.start(lambda: 1, est)() is None
+    assert not always_fork
