@@ -65,9 +65,10 @@ def _room(path: str) -> int | None:
 
 
 def _idle_core() -> bool:
-    """Whether a core is left for the child: on a machine already busy (a load of all its
-    cores but one) the two processes only take turns, and the fork's cost is all that
-    remains (measured: 50 ms of CPU more, no second less)."""
+    """Whether a core is free for the child: with less than one and a half cores idle (the
+    load average of the last minute) the two processes only take turns, and the fork's cost
+    is all that is left (measured at a load of 1.0-1.5 on two cores: 0.72 s against 0.70 s
+    of wall time, 60 ms of CPU more)."""
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
@@ -76,7 +77,7 @@ def _idle_core() -> bool:
         load = os.getloadavg()[0]
     except OSError:
         load = 0.0
-    return cores >= 2 and load <= cores - 1
+    return cores >= 2 and load <= cores - 1.5
 
 
 def _nothing() -> None:
