@@ -7,6 +7,7 @@ the same ground truth with the same engine finds its rows and stores nothing.
 from __future__ import annotations
 
 from django.db import models
+from django.db.models import F
 
 from catalog.models import Measure
 from groundtruth.models import GroundTruthVersion
@@ -62,6 +63,14 @@ class Score(models.Model):
         return self.summary is not None and not self.error
 
 
+# The copied catalog sort keys of each sort of the table by the catalog (TableEntry's fields).
+SORT_COPIES = {
+    "bp": ("bp_order_copy", "bp_key_copy"),
+    "dataset": ("dataset_key_copy",),
+    "location": ("location_name_copy",),
+}
+
+
 class TableEntry(models.Model):
     """A BS's row of the score table: its headline figures, kept beside the scores so that the
     table sorts, groups and pages in SQL whatever the number of BSs (indexes on every sort and
@@ -113,6 +122,19 @@ class TableEntry(models.Model):
     )
     rescoring = models.BooleanField(default=False, help_text="A re-scoring is running.")
     updated_at = models.DateTimeField(auto_now=True)
+    # The catalog's sort keys of the row's BP, dataset and location, copied so that the table
+    # sorted by them is an index walk of a page (ordered through the join, every row was
+    # sorted: 60–160 ms of SQL at 100,000 rows). Written by the database, whatever wrote the
+    # row or renamed the catalog's (triggers: `scoring.sort_copies`); the values given here
+    # are overwritten.
+    bp_order_copy = models.IntegerField(default=0, help_text="Its BP's order (a copy).")
+    bp_key_copy = models.CharField(max_length=40, blank=True, help_text="Its BP's key (a copy).")
+    dataset_key_copy = models.CharField(
+        max_length=60, blank=True, help_text="Its dataset's key (a copy)."
+    )
+    location_name_copy = models.CharField(
+        max_length=100, blank=True, help_text="Its location's name (a copy)."
+    )
 
     class Meta:
         indexes = [
@@ -137,6 +159,21 @@ class TableEntry(models.Model):
             models.Index(fields=["location", "dataset"], name="table_location_dataset"),
             # MAX(updated_at) is the table's version (scoring.table.table_version): one step.
             models.Index(fields=["updated_at"], name="table_updated_at"),
+            # The sorts by the catalog (`scoring.score_table.columns`), each way, ties by id.
+            *(
+                models.Index(
+                    *(
+                        F(name).desc(nulls_last=True)
+                        if descending
+                        else F(name).asc(nulls_last=True)
+                        for name in names
+                    ),
+                    F("submission_id").asc(),
+                    name=f"table_sort_{label}_{'desc' if descending else 'asc'}",
+                )
+                for label, names in SORT_COPIES.items()
+                for descending in (False, True)
+            ),
         ]
 
     def __str__(self) -> str:

@@ -20,6 +20,7 @@ from portal.errors import DomainError
 from scoring import measures
 from scoring.engine.latex import latex_text
 from scoring.measures.base import MeasureColumn
+from scoring.models import SORT_COPIES
 from scoring.table import has_figure_field
 
 
@@ -62,6 +63,10 @@ def _blank_last(name: str) -> Callable[[], Expression]:
 
 def _empty_list_last(name: str) -> Callable[[], Expression]:
     return lambda: NullIf(Cast(F(name), TextField()), Value("[]"))
+
+
+def _copies(sort: str) -> tuple[Callable[[], Expression], ...]:
+    return tuple(_field(name) for name in SORT_COPIES[sort])
 
 
 @dataclass(frozen=True)
@@ -129,9 +134,11 @@ def _measure_column(column: MeasureColumn) -> Column:
 _LEADING: tuple[Column, ...] = (
     Column("title", "Title", "text", (_field("title"),), latex_label="BS"),
     Column("authors", "Authors", "text", (_blank_last("authors"),), latex_label="Authors"),
-    Column("bp", "BP", "text", (_field("bp__order"), _field("bp__key")), latex_label="BP"),
-    Column("dataset", "Dataset", "text", (_field("dataset__key"),), latex_label="Dataset"),
-    Column("location", "Location", "text", (_field("location__name"),), latex_label="Location"),
+    # The catalog's sort keys as the row's copies of them (`scoring.sort_copies`): the same
+    # order as the joined catalog's, which no index of the rows could serve.
+    Column("bp", "BP", "text", _copies("bp"), latex_label="BP"),
+    Column("dataset", "Dataset", "text", _copies("dataset"), latex_label="Dataset"),
+    Column("location", "Location", "text", _copies("location"), latex_label="Location"),
     Column("environment", "Environment", "text", (_field("environment"),), latex_label="Env."),
     Column("sensors", "Sensor streams", "text", (_blank_last("sensors"),), latex_label="Sensors"),
 )
