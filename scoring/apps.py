@@ -1,5 +1,5 @@
 from django.apps import AppConfig
-from django.db.models.signals import post_migrate
+from django.db.models.signals import post_migrate, pre_migrate
 
 
 class ScoringConfig(AppConfig):
@@ -14,6 +14,9 @@ class ScoringConfig(AppConfig):
     def ready(self) -> None:
         # The apps below scoring tell it of their changes by signals (scoring/receivers.py).
         from scoring import receivers  # noqa: F401 - connects them
-        from scoring.sort_copies import install_after_migrate
+        from scoring.sort_copies import install_after_migrate, uninstall_before_migrate
 
+        pre_migrate.connect(
+            uninstall_before_migrate, sender=self, dispatch_uid="scoring-sort-copies-off"
+        )
         post_migrate.connect(install_after_migrate, sender=self, dispatch_uid="scoring-sort-copies")

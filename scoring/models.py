@@ -7,7 +7,6 @@ the same ground truth with the same engine finds its rows and stores nothing.
 from __future__ import annotations
 
 from django.db import models
-from django.db.models import F
 
 from catalog.models import Measure
 from groundtruth.models import GroundTruthVersion
@@ -159,21 +158,6 @@ class TableEntry(models.Model):
             models.Index(fields=["location", "dataset"], name="table_location_dataset"),
             # MAX(updated_at) is the table's version (scoring.table.table_version): one step.
             models.Index(fields=["updated_at"], name="table_updated_at"),
-            # The sorts by the catalog (`scoring.score_table.columns`), each way, ties by id.
-            *(
-                models.Index(
-                    *(
-                        F(name).desc(nulls_last=True)
-                        if descending
-                        else F(name).asc(nulls_last=True)
-                        for name in names
-                    ),
-                    F("submission_id").asc(),
-                    name=f"table_sort_{label}_{'desc' if descending else 'asc'}",
-                )
-                for label, names in SORT_COPIES.items()
-                for descending in (False, True)
-            ),
         ]
 
     def __str__(self) -> str:

@@ -6,9 +6,9 @@ bulk_create, a fixture); a BP whose order or key changes, a dataset whose key ch
 location whose name changes write their new value onto their rows and stamp them
 (`updated_at`: a new table version, so cached pages show the new order and names at once).
 
-`install` is idempotent. It is run by migration 0012 and again after every migrate of the
-scoring app (`scoring.apps`): SQLite alters a table by making a new one and copying the rows,
-which drops the old table's triggers (the rows keep their copies)."""
+`install` is idempotent. It is run by migration 0012; on SQLite the triggers are dropped before
+every migrate and made again after it, with every row's copies (`scoring.apps`: SQLite's way
+of altering a table cannot run with them)."""
 
 from __future__ import annotations
 
@@ -140,9 +140,20 @@ def uninstall(connection: BaseDatabaseWrapper) -> None:
                 cursor.execute(f"DROP FUNCTION IF EXISTS scoring_sort_copies_of_{table}()")
 
 
+def uninstall_before_migrate(using: str = "default", **kwargs: object) -> None:
+    """pre_migrate of the scoring app: no triggers on SQLite while migrations run. SQLite alters
+    a table by making a new one, copying the rows, dropping the old one and renaming the new:
+    a trigger of another table naming it fails that rename, and the old table's triggers go
+    with it."""
+    from django.db import connections
+
+    if connections[using].vendor == "sqlite":
+        uninstall(connections[using])
+
+
 def install_after_migrate(using: str = "default", **kwargs: object) -> None:
-    """post_migrate of the scoring app: the triggers again on SQLite, whose table rebuilds drop
-    them (nothing to do before migration 0012 made the copies)."""
+    """post_migrate of the scoring app: on SQLite, the triggers again and every row's copies
+    (a migration may have written rows meanwhile); nothing before migration 0012 made them."""
     from django.db import connections
 
     connection = connections[using]
@@ -151,4 +162,5 @@ def install_after_migrate(using: str = "default", **kwargs: object) -> None:
     with connection.cursor() as cursor:
         columns = connection.introspection.get_table_description(cursor, ENTRY)
     if COPIES[0] in {column.name for column in columns}:
+        refresh(connection)
         install(connection)

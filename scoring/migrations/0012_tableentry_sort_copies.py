@@ -5,17 +5,41 @@ from django.db import migrations, models
 from scoring import sort_copies
 
 # The catalog's sort keys copied onto the table's rows (`scoring.sort_copies`: the triggers
-# that keep them), and an index per sort by the catalog each way: the table sorted by BP,
-# dataset or location walks a page of an index instead of sorting every row through a join.
+# that keep them), and an index per sort by the catalog each way, ties by id: the table sorted
+# by BP, dataset or location walks a page of an index instead of sorting every row through a
+# join (60–290 ms of SQL at 100,000 rows). The indexes are the orderings' very expressions
+# (`scoring.score_table.queries._ordering`: NULLS LAST both ways), which SQLite cannot index:
+# PostgreSQL only, as 0007's and 0011's. Filling the copies writes every row once (at 100,000
+# rows: a minute, and a table file twice its size until VACUUM FULL).
+INDEXES = {
+    "bp": ("bp_order_copy", "bp_key_copy"),
+    "dataset": ("dataset_key_copy",),
+    "location": ("location_name_copy",),
+}
+
+
+def _indexes():
+    for label, names in INDEXES.items():
+        for direction in ("ASC", "DESC"):
+            terms = ", ".join(f"{name} {direction} NULLS LAST" for name in names)
+            yield f"table_sort_{label}_{direction.lower()}", f"{terms}, submission_id ASC"
 
 
 def copies_fill(apps, schema_editor):
     sort_copies.refresh(schema_editor.connection)
     sort_copies.install(schema_editor.connection)
+    if schema_editor.connection.vendor == "postgresql":
+        for name, columns in _indexes():
+            schema_editor.execute(
+                f"CREATE INDEX IF NOT EXISTS {name} ON scoring_tableentry ({columns})"
+            )
 
 
 def copies_drop(apps, schema_editor):
     sort_copies.uninstall(schema_editor.connection)
+    if schema_editor.connection.vendor == "postgresql":
+        for name, _ in _indexes():
+            schema_editor.execute(f"DROP INDEX IF EXISTS {name}")
 
 
 class Migration(migrations.Migration):
@@ -50,54 +74,4 @@ class Migration(migrations.Migration):
             ),
         ),
         migrations.RunPython(copies_fill, copies_drop),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("bp_order_copy"), nulls_last=True),
-                models.OrderBy(models.F("bp_key_copy"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                name="table_sort_bp_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("bp_order_copy"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("bp_key_copy"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                name="table_sort_bp_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("dataset_key_copy"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                name="table_sort_dataset_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("dataset_key_copy"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                name="table_sort_dataset_desc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("location_name_copy"), nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                name="table_sort_location_asc",
-            ),
-        ),
-        migrations.AddIndex(
-            model_name="tableentry",
-            index=models.Index(
-                models.OrderBy(models.F("location_name_copy"), descending=True, nulls_last=True),
-                models.OrderBy(models.F("submission_id")),
-                name="table_sort_location_desc",
-            ),
-        ),
     ]
