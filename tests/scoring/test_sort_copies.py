@@ -6,11 +6,14 @@ reordered or grows."""
 from __future__ import annotations
 
 import pytest
+from django.db import connection
 from django.db.models import F
+from django.test.utils import CaptureQueriesContext
 
 from catalog.models import BenchmarkProblem, BPInstance, Dataset, Location
 from scoring.models import TableEntry
 from scoring.score_table import score_table
+from scoring.score_table.queries import _filtered
 from scoring.table import table_version
 from tests.scoring.factories_table import many_scored, scored_bs
 
@@ -119,3 +122,37 @@ def test_a_new_dataset_and_a_row_moved_to_it_sort_by_its_key():
     TableEntry.objects.filter(pk=moved.pk).update(dataset=new)
     assert sorted(_ids("dataset")[:2]) == sorted([made.pk, moved.pk])
     _assert_every_catalog_sort_is_the_joined_one()
+
+
+def _plan_of_page(**view: object) -> str:
+    """The plan of the page query the table sends for `view`, sequential scans priced out (at
+    a test's few rows any plan is cheap: this asks which indexes can serve it at all)."""
+    with CaptureQueriesContext(connection) as queries:
+        score_table(user=None, **view)
+    page = next(q["sql"] for q in queries.captured_queries if "LIMIT" in q["sql"])
+    with connection.cursor() as cursor:
+        cursor.execute("SET LOCAL enable_seqscan = off")
+        cursor.execute("SET LOCAL enable_sort = off")
+        cursor.execute("EXPLAIN " + page)
+        return "\n".join(row[0] for row in cursor.fetchall())
+
+
+@pytest.mark.parametrize("sort", ["bp", "-bp", "dataset", "-dataset", "location", "-location"])
+def test_a_page_sorted_by_the_catalog_is_an_index_walk(sort):
+    # The index must be the ordering's very expression (NULLS LAST, ties by id) to serve it.
+    many_scored(20)
+    plan = _plan_of_page(sort=sort)
+    direction = "desc" if sort.startswith("-") else "asc"
+    assert f"table_sort_{sort.lstrip('-')}_{direction}" in plan, plan
+
+
+def test_the_text_filter_finds_its_rows_through_the_trigram_indexes():
+    # The indexes must be the filter's very expressions (Django's icontains: UPPER(col::text)).
+    many_scored(20)
+    matching = _filtered(TableEntry.objects.all(), {"text": "bulk bs 0001"}).values("pk")
+    sql, params = matching.query.sql_with_params()
+    with connection.cursor() as cursor:
+        cursor.execute("SET LOCAL enable_seqscan = off")
+        cursor.execute("EXPLAIN " + sql, params)
+        plan = "\n".join(row[0] for row in cursor.fetchall())
+    assert "table_title_trgm" in plan and "table_authors_trgm" in plan, plan
