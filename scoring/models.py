@@ -123,9 +123,9 @@ class TableEntry(models.Model):
     updated_at = models.DateTimeField(auto_now=True)
     # The catalog's sort keys of the row's BP, dataset and location, copied so that the table
     # sorted by them is an index walk of a page (ordered through the join, every row was
-    # sorted: 60–160 ms of SQL at 100,000 rows). Written by the database, whatever wrote the
-    # row or renamed the catalog's (triggers: `scoring.sort_copies`); the values given here
-    # are overwritten.
+    # sorted: 60–290 ms of SQL at 100,000 rows; the indexes: migration 0012, PostgreSQL only).
+    # Written by the database, whatever wrote the row or renamed the catalog's (triggers:
+    # `scoring.sort_copies`); the values given here are overwritten.
     bp_order_copy = models.IntegerField(default=0, help_text="Its BP's order (a copy).")
     bp_key_copy = models.CharField(max_length=40, blank=True, help_text="Its BP's key (a copy).")
     dataset_key_copy = models.CharField(

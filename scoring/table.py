@@ -245,7 +245,8 @@ def table_version() -> str:
     """A value that changes whenever any row of the score table does (written, deleted, made
     public or hidden, marked re-scoring): the part of the table pages' cache keys that makes
     a cached page stale by itself, with no invalidation to forget. Every write above stamps
-    `updated_at`; every deletion (here, or cascading from its BS) counts in TableDeletions
+    `updated_at`, and so does a catalog change of a sort key (`scoring.sort_copies`); every
+    deletion (here, or cascading from its BS) counts in TableDeletions
     (`table_deletion_count`). A measure registered or unregistered changes the columns.
     Two index look-ups whatever the number of rows (COUNT(*) read them all)."""
     entries = connection.ops.quote_name(TableEntry._meta.db_table)
