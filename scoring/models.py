@@ -62,6 +62,14 @@ class Score(models.Model):
         return self.summary is not None and not self.error
 
 
+# The copied catalog sort keys of each sort of the table by the catalog (TableEntry's fields).
+SORT_COPIES = {
+    "bp": ("bp_order_copy", "bp_key_copy"),
+    "dataset": ("dataset_key_copy",),
+    "location": ("location_name_copy",),
+}
+
+
 class TableEntry(models.Model):
     """A BS's row of the score table: its headline figures, kept beside the scores so that the
     table sorts, groups and pages in SQL whatever the number of BSs (indexes on every sort and
@@ -113,6 +121,19 @@ class TableEntry(models.Model):
     )
     rescoring = models.BooleanField(default=False, help_text="A re-scoring is running.")
     updated_at = models.DateTimeField(auto_now=True)
+    # The catalog's sort keys of the row's BP, dataset and location, copied so that the table
+    # sorted by them is an index walk of a page (ordered through the join, every row was
+    # sorted: 60–290 ms of SQL at 100,000 rows; the indexes: migration 0012, PostgreSQL only).
+    # Written by the database, whatever wrote the row or renamed the catalog's (triggers:
+    # `scoring.sort_copies`); the values given here are overwritten.
+    bp_order_copy = models.IntegerField(default=0, help_text="Its BP's order (a copy).")
+    bp_key_copy = models.CharField(max_length=40, blank=True, help_text="Its BP's key (a copy).")
+    dataset_key_copy = models.CharField(
+        max_length=60, blank=True, help_text="Its dataset's key (a copy)."
+    )
+    location_name_copy = models.CharField(
+        max_length=100, blank=True, help_text="Its location's name (a copy)."
+    )
 
     class Meta:
         indexes = [
