@@ -12,8 +12,11 @@ What it builds (and tears down at the end, also after a failure or Ctrl-C):
   (benchmarks/load_settings.py says what differs and why);
 - submitter accounts, each with a password (the log-in page) and an API token.
 
-Then it runs the locust scenario of benchmarks/locustfile.py headless for `--duration`
-seconds at each user count of `--users`, and prints, per count, every request type's count,
+Then it runs the locust scenario of benchmarks/locustfile.py headless at each user count of
+`--users`: a ramp-up of `--ramp` seconds (10: the users arrive within its first 5 s, the
+submitters log in and send their first BS each at a random moment of it), whose requests are
+summed up in one line, then `--duration` seconds measured. It prints, per count, every
+request type's count,
 p50/p95/p99 latency (ms, exact, from every request's time) and error rate, the time from an
 API submission to its scores, whether the score table's p95 stays under 500 ms at 50 users,
 and the CPU time of each part (gunicorn, the workers, locust) beside the machine's, and each
@@ -39,6 +42,7 @@ the 100-user figures and whether they pass).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib.util
 import json
 import os
@@ -79,7 +83,16 @@ def _run_args() -> argparse.Namespace:
         default=500.0,
         help="stop after the first count (at or above 100) where a type's p95 passes this",
     )
-    parser.add_argument("--duration", type=float, default=30.0, help="seconds per run")
+    parser.add_argument(
+        "--duration", type=float, default=30.0, help="seconds measured per run, after the ramp"
+    )
+    parser.add_argument(
+        "--ramp",
+        type=float,
+        default=10.0,
+        help="seconds before each run's measured part: users arrive (in its first 5 s), "
+        "submitters log in and send their first BS (reported apart; 0: none)",
+    )
     parser.add_argument("--bs", type=int, default=3000, help="generated scored BSs")
     parser.add_argument("--database", default="rawseeds_load", help="database to (re)create")
     parser.add_argument("--gunicorn-workers", type=int, default=3)
@@ -395,6 +408,7 @@ def main() -> int:
             think=args.think_range,
             poll=args.poll,
             resubmit=args.resubmit_range,
+            ramp=args.ramp,
             submission=str(ROOT / "examples" / "demo-submission"),
         )
         url = start_servers(processes, args, env, folder)
@@ -510,6 +524,43 @@ def start_servers(
     return url
 
 
+def split_ramp(result: dict, ramp_s: float) -> tuple[list[list], dict]:
+    """The requests that started in the run's first `ramp_s` seconds, and the result with
+    only the others: the figures of a portal under a steady load, not of everyone arriving
+    at once. Each record ends with the time it ended (the run starts with the first request).
+    The BSs' times to their scores are all kept."""
+    requests = result["requests"]
+    if ramp_s <= 0 or not requests:
+        return [], result
+    started = [record[-1] - record[1] / 1000.0 for record in requests]
+    end_of_ramp = min(started) + ramp_s
+    ramp = [r for r, t in zip(requests, started, strict=True) if t < end_of_ramp]
+    measured = [r for r, t in zip(requests, started, strict=True) if t >= end_of_ramp]
+    return ramp, {**result, "requests": measured}
+
+
+def ramp_line(users: int, ramp_s: float, ramp: list[list]) -> str:
+    """One line on the ramp-up's requests: how many, their p95, the slowest type's."""
+    if not ramp:
+        return f"ramp-up ({ramp_s:g} s, not in the table below): no request"
+    by_type: dict[str, list[float]] = {}
+    for record in ramp:
+        by_type.setdefault(record[0], []).append(record[1])
+    worst = max(by_type, key=lambda name: _p95(by_type[name]))
+    every = [record[1] for record in ramp]
+    return (
+        f"\nramp-up of {users} users ({ramp_s:g} s, not in the table below: users arriving, "
+        f"submitters logging in and sending their first BS): {len(ramp)} requests, "
+        f"{sum(1 for r in ramp if r[2])} errors, p95 {_p95(every):.0f} ms; slowest type "
+        f"{worst}, p95 {_p95(by_type[worst]):.0f} ms"
+    )
+
+
+def _p95(values: list[float]) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, round(0.95 * (len(ordered) - 1)))]
+
+
 def timed_run(
     args: argparse.Namespace,
     *,
@@ -526,12 +577,18 @@ def timed_run(
     busy_before, total_before = machine_busy()
     client_before = resource.getrusage(resource.RUSAGE_CHILDREN)
     result = run_locust(
-        env=env, url=url, users=users, duration=args.duration, plan=plan, folder=folder
-    )
+        env=env, url=url, users=users, duration=args.ramp + args.duration, plan=plan,
+        folder=folder,
+    )  # fmt: skip
     client_after = resource.getrusage(resource.RUSAGE_CHILDREN)
     busy_after, total_after = machine_busy()
     after = cpu_seconds(list(sessions.values()))
-    summary = report(users, args.duration, result)
+    ramp, measured = split_ramp(result, args.ramp)
+    if args.ramp > 0:
+        print(ramp_line(users, args.ramp, ramp))
+    summary = report(users, args.duration, measured)
+    # An error of the ramp-up is an error of the run all the same.
+    summary = dataclasses.replace(summary, errors=summary.errors + sum(1 for r in ramp if r[2]))
     used = {name: after[pid] - before[pid] for name, pid in sessions.items()}
     used["locust (the client)"] = (
         client_after.ru_utime

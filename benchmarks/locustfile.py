@@ -8,7 +8,8 @@ LOAD_RECORDS, so that load.py computes exact percentiles per request type and pe
 - `Browser` (most users, anonymous): the score table as people use it (plain, grouped by
   dataset or by dataset and BP, sorted by a measure, filtered, page 2) and BS pages.
 - `Submitter` (`submitters_count` of the users, each its own account): logs in on the
-  log-in page, submits examples/demo-submission through the API with its token, then, as
+  log-in page, at a random moment of the ramp-up (`ramp` seconds) submits
+  examples/demo-submission through the API with its token, then, as
   the BS page and `rawseeds-portal submit --wait` do, polls the page's status block and the
   API's state of the BS until it is scored; then fetches the BS from the API (as the client
   does once) and opens its scored BS's page; now and then looks at
@@ -58,7 +59,14 @@ def _record(name, response_time, exception, response=None, **kwargs):
     wall = headers.get("X-Request-Wall-Ms")
     error = None if exception is None else str(exception)[:300]
     RECORDS.append(
-        (name, response_time, error, float(cpu) if cpu else None, float(wall) if wall else None)
+        (
+            name,
+            response_time,
+            error,
+            float(cpu) if cpu else None,
+            float(wall) if wall else None,
+            time.time(),  # when it ended: load.py sets the ramp-up's requests apart
+        )
     )
 
 
@@ -167,7 +175,9 @@ class Submitter(HttpUser):
         self.token = {"Authorization": f"Token {account['token']}"}
         self.current: int | None = None
         self.sent_at = 0.0
-        self.next_submit_at = 0.0
+        # The first BS at a moment of the ramp-up, not every submitter's at the same instant
+        # (which measured a burst no real portal sees: ten uploads in the same second).
+        self.next_submit_at = time.monotonic() + random.uniform(0.0, PLAN["ramp"])
         self.client.get("/accounts/login/", name="log in")
         csrf = self.client.cookies.get("csrftoken", "")
         with self.client.post(

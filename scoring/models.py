@@ -156,8 +156,14 @@ class TableEntry(models.Model):
         ] + [
             models.Index(fields=["published", "bp", "dataset"], name="table_published_bp_dataset"),
             models.Index(fields=["location", "dataset"], name="table_location_dataset"),
-            # MAX(updated_at) is the table's version (scoring.table.table_version): one step.
+            # The rows written last first (the public ones: table_public_updated_at, below).
             models.Index(fields=["updated_at"], name="table_updated_at"),
+            # The public rows' MAX(updated_at): the public table's version.
+            models.Index(
+                fields=["updated_at"],
+                condition=models.Q(published=True),
+                name="table_public_updated_at",
+            ),
         ]
 
     def __str__(self) -> str:
@@ -216,9 +222,10 @@ class TableSummary(models.Model):
 
 
 class TableDeletions(models.Model):
-    """How many score-table rows were ever deleted (one row, id 1, counted by a receiver of
-    TableEntry's post_delete): with MAX(TableEntry.updated_at) it makes the table's version
-    in two index look-ups, where COUNT(*) read every row (scoring.table.table_version)."""
+    """How many rows ever left the public score table (one row, id 1): deleted (counted by a
+    receiver of TableEntry's post_delete) or hidden (`table_entry_publish`). With the
+    published rows' MAX(updated_at) it makes the public table's version in two index
+    look-ups, where COUNT(*) read every row (scoring.table.table_version)."""
 
     deleted = models.BigIntegerField(default=0)
 

@@ -230,9 +230,11 @@ def _is_figure(name: str) -> bool:
 
 
 def table_entry_publish(*, submission: Submission) -> None:
-    TableEntry.objects.filter(submission=submission).update(
-        published=submission.published, updated_at=timezone.now()
-    )
+    rows = TableEntry.objects.filter(submission=submission)
+    if not submission.published and rows.filter(published=True).exists():
+        # It leaves the public table, and no published row's stamp says so (table_version).
+        table_deletion_count()
+    rows.update(published=submission.published, updated_at=timezone.now())
 
 
 def table_entry_mark_rescoring(*, submission_ids: list[int], running: bool) -> None:
@@ -242,18 +244,23 @@ def table_entry_mark_rescoring(*, submission_ids: list[int], running: bool) -> N
 
 
 def table_version() -> str:
-    """A value that changes whenever any row of the score table does (written, deleted, made
-    public or hidden, marked re-scoring): the part of the table pages' cache keys that makes
-    a cached page stale by itself, with no invalidation to forget. Every write above stamps
-    `updated_at`, and so does a catalog change of a sort key (`scoring.sort_copies`); every
-    deletion (here, or cascading from its BS) counts in TableDeletions
+    """A value that changes whenever the public score table does (a published row written,
+    a row published, hidden or deleted, a published row marked re-scoring): the part of the
+    public pages' cache keys that makes a cached page stale by itself, with no invalidation
+    to forget. Every write above stamps `updated_at`; every row leaving the public table (a
+    deletion, here or cascading from its BS, or a BS hidden) counts in TableDeletions
     (`table_deletion_count`). A measure registered or unregistered changes the columns.
-    Two index look-ups whatever the number of rows (COUNT(*) read them all)."""
+
+    A hidden row's writes do not change it: a new BS is hidden until its owner publishes it,
+    and scoring one no longer makes every cached view of the public table stale (at 100
+    users, most table renders were of views that had not changed). Every cache keyed by it
+    holds public rows only (signed-in users with hidden rows get their table afresh). Two
+    index look-ups whatever the number of rows (`table_public_updated_at`)."""
     entries = connection.ops.quote_name(TableEntry._meta.db_table)
     deletions = connection.ops.quote_name(TableDeletions._meta.db_table)
     with connection.cursor() as cursor:
         cursor.execute(
-            f"SELECT (SELECT MAX(updated_at) FROM {entries}), "
+            f"SELECT (SELECT MAX(updated_at) FROM {entries} WHERE published), "
             f"(SELECT deleted FROM {deletions} WHERE id = 1)"
         )
         changed, deleted = cursor.fetchone()

@@ -63,12 +63,13 @@ def test_the_load_benchmark_runs_with_no_error_and_cleans_up():
     for name in ("DJANGO_SETTINGS_MODULE", "DATABASE_URL", "CELERY_BROKER_URL", "CACHE_URL"):
         env.pop(name, None)  # the benchmark's processes get production's variables, not ours
     # 5 users, one of them submitting; almost no think time, so that in 8 s every browsing
-    # request type comes up (the rarest has 1 chance in 19 per request, of about 150).
+    # request type comes up (the rarest has 1 chance in 19 per request, of about 150). No
+    # ramp-up: every request is in the table, the submitter's first BS sent at once.
     done = subprocess.run(
         [
             sys.executable, str(ROOT / "benchmarks" / "load.py"), "--users", "5",
             "--duration", "8", "--bs", "200", "--database", DATABASE, "--think", "0,0.1",
-            "--poll", "0.5", "--gunicorn-workers", "2", "--threads", "2",
+            "--poll", "0.5", "--gunicorn-workers", "2", "--threads", "2", "--ramp", "0",
         ],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=240,
     )  # fmt: skip

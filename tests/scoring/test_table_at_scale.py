@@ -8,10 +8,13 @@ from __future__ import annotations
 import pytest
 from django.db import connection
 from django.test.utils import CaptureQueriesContext
+from django.utils import timezone
 
 from scoring.models import TableEntry
 from scoring.score_table import score_table
-from scoring.table import table_entry_publish, table_version
+from scoring.table import table_entry_mark_rescoring, table_entry_publish, table_version
+from submissions.models import Submission
+from submissions.services import submission_hide
 from tests.factories import ReviewerFactory, UserFactory
 from tests.scoring.factories_table import many_scored, scored_bs
 
@@ -90,6 +93,47 @@ def test_a_bs_deleted_with_its_row_changes_the_table_version(client):
     assert not TableEntry.objects.filter(pk=first.pk).exists()
     assert table_version() != before
     assert "first, deleted" not in client.get(TABLE).content.decode()
+
+
+def test_a_hidden_bs_scored_or_rescored_leaves_the_public_version_alone():
+    scored_bs(title="public")
+    hidden = scored_bs(title="hidden, being scored", published=False)
+    before = table_version()
+
+    # A new BS is hidden until its owner publishes it: its writes change no public view.
+    scored_bs(title="another new one", published=False)
+    table_entry_mark_rescoring(submission_ids=[hidden.submission_id], running=True)
+    TableEntry.objects.filter(pk=hidden.pk).update(ate_mean=9.0, updated_at=timezone.now())
+
+    assert table_version() == before
+
+
+def test_every_change_of_the_public_table_changes_its_version(client):
+    public = scored_bs(title="public one")
+    other = scored_bs(title="public two")
+    owner = public.submission.owner
+    seen = {table_version()}
+
+    def changed() -> bool:
+        version = table_version()
+        new = version not in seen
+        seen.add(version)
+        return new
+
+    table_entry_mark_rescoring(submission_ids=[other.submission_id], running=True)
+    assert changed()  # a published row marked re-scoring
+    TableEntry.objects.filter(pk=other.pk).update(ate_mean=2.5, updated_at=timezone.now())
+    assert changed()  # a published row re-scored
+    # Hidden: the newest stamp is no longer a published row's; only the count says so.
+    submission_hide(submission=public.submission, user=owner)
+    assert changed()
+    assert "public one" not in client.get(TABLE).content.decode()
+    # Published again (as submission_publish does, which would also ask for real scores).
+    Submission.objects.filter(pk=public.submission_id).update(published=True)
+    public.submission.refresh_from_db()
+    table_entry_publish(submission=public.submission)
+    assert changed()
+    assert "public one" in client.get(TABLE).content.decode()
 
 
 def test_a_rolled_back_deletion_leaves_the_version_alone():
