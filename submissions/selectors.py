@@ -15,15 +15,12 @@ from datetime import UTC, datetime, timedelta
 
 from django.conf import settings
 from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
-from django.db import connection, models
+from django.db import models
 from django.db.models import F, Prefetch, Q, QuerySet
 from django.utils import timezone
 
-from groundtruth.models import GroundTruthVersion
 from portal.errors import DomainError
 from portal.roles import is_reviewer
-from scoring import measures
-from scoring.models import Score, TableEntry
 from submissions.models import LocalizationRun, Status, Submission, SubmissionFile
 
 
@@ -232,34 +229,3 @@ def submissions_listed_of(user: AbstractBaseUser) -> QuerySet[Submission]:
 
 def can_change(user: AbstractBaseUser | AnonymousUser, submission: Submission) -> bool:
     return bool(user.is_authenticated and submission.owner_id == user.pk)
-
-
-def submission_page_version(submission: Submission) -> str:
-    """A value that changes whenever what the BS's page shows an anonymous visitor may: the BS
-    itself (`updated_at`, its status and publication), its score-table row (stamped by every
-    scoring, re-scoring, re-scoring mark, publication), its newest score, any ground-truth
-    version stored (a score stops being current when its GT is amended, whatever the series)
-    and the measures registered. One statement of index look-ups."""
-    quote = connection.ops.quote_name
-    entries, scores = quote(TableEntry._meta.db_table), quote(Score._meta.db_table)
-    versions = quote(GroundTruthVersion._meta.db_table)
-    with connection.cursor() as cursor:
-        cursor.execute(
-            f"SELECT (SELECT updated_at FROM {entries} WHERE submission_id = %s), "
-            f"(SELECT MAX(id) FROM {scores} WHERE submission_id = %s), "
-            f"(SELECT MAX(id) FROM {versions})",
-            [submission.pk, submission.pk],
-        )
-        entry_at, newest_score, newest_version = cursor.fetchone()
-    return "|".join(
-        str(part)
-        for part in (
-            measures.version(),
-            submission.updated_at.isoformat() if submission.updated_at else "-",
-            submission.status,
-            submission.published,
-            entry_at,
-            newest_score,
-            newest_version,
-        )
-    )

@@ -53,7 +53,7 @@ def start(read: Callable[[], T], path: str) -> Callable[[], T | None]:
 
 
 def _room(path: str) -> int | None:
-    if not hasattr(os, "fork") or threading.active_count() != 1 or not _idle_core():
+    if not hasattr(os, "fork") or not _single_threaded() or not _idle_core():
         return None
     try:
         size = os.stat(path).st_size
@@ -62,6 +62,12 @@ def _room(path: str) -> int | None:
     if size < MIN_FILE_BYTES:
         return None
     return size * _ROOM_PER_FILE_BYTE + _ROOM_EXTRA
+
+
+def _single_threaded() -> bool:
+    """A fork copies only the calling thread: with others running, a lock one of them held
+    would stay held in the child."""
+    return threading.active_count() == 1
 
 
 def _idle_core() -> bool:

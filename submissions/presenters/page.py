@@ -4,10 +4,14 @@ from __future__ import annotations
 
 from django.conf import settings
 from django.contrib.auth.models import AbstractBaseUser, AnonymousUser
+from django.db import connection
 from django.db.models import prefetch_related_objects
 
+from groundtruth.models import GroundTruthVersion
+from scoring import measures
 from scoring.admissibility import mandatory_measures_of
 from scoring.charts import PLOTLY_BUNDLE_VERSION
+from scoring.models import Score, TableEntry
 from scoring.selectors import submission_scores
 from submissions.models import Item, Status, Submission
 from submissions.presenters.citation import citation_of
@@ -64,3 +68,34 @@ def page_context(
             else None
         ),
     }
+
+
+def submission_page_version(submission: Submission) -> str:
+    """A value that changes whenever what the BS's page shows an anonymous visitor may: the BS
+    itself (`updated_at`, its status and publication), its score-table row (stamped by every
+    scoring, re-scoring, re-scoring mark, publication), its newest score, any ground-truth
+    version stored (a score stops being current when its GT is amended, whatever the series)
+    and the measures registered. One statement of index look-ups."""
+    quote = connection.ops.quote_name
+    entries, scores = quote(TableEntry._meta.db_table), quote(Score._meta.db_table)
+    versions = quote(GroundTruthVersion._meta.db_table)
+    with connection.cursor() as cursor:
+        cursor.execute(
+            f"SELECT (SELECT updated_at FROM {entries} WHERE submission_id = %s), "
+            f"(SELECT MAX(id) FROM {scores} WHERE submission_id = %s), "
+            f"(SELECT MAX(id) FROM {versions})",
+            [submission.pk, submission.pk],
+        )
+        entry_at, newest_score, newest_version = cursor.fetchone()
+    return "|".join(
+        str(part)
+        for part in (
+            measures.version(),
+            submission.updated_at.isoformat() if submission.updated_at else "-",
+            submission.status,
+            submission.published,
+            entry_at,
+            newest_score,
+            newest_version,
+        )
+    )

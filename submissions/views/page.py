@@ -32,9 +32,9 @@ from scoring.charts import PLOTLY_BUNDLE
 from scoring.selectors import score_arrays
 from submissions.downloads import item_attachment, robot_attachment, run_attachment
 from submissions.models import Status, Submission
-from submissions.presenters.page import page_context, status_context
+from submissions.presenters.page import page_context, status_context, submission_page_version
 from submissions.presenters.score_csv import score_csv_text
-from submissions.selectors import SubmissionNotFound, submission_get, submission_page_version
+from submissions.selectors import SubmissionNotFound, submission_get
 from submissions.services import (
     SubmissionError,
     SubmissionPermissionError,

@@ -3,6 +3,7 @@ the same `file:line: reason` as a serial read, whatever the child manages to han
 
 import json
 import os
+import threading
 
 import numpy as np
 import pytest
@@ -19,6 +20,8 @@ def always_fork(monkeypatch):
     """Fork for files of any size, on a machine of any load (the suite's files are small)."""
     monkeypatch.setattr(forked, "MIN_FILE_BYTES", 0)
     monkeypatch.setattr(forked, "_idle_core", lambda: True)
+    # pytest-xdist's worker runs its own threads (execnet): they hold no lock the read takes.
+    monkeypatch.setattr(forked, "_single_threaded", lambda: True)
     forks = []
     real_fork = os.fork
 
@@ -134,3 +137,17 @@ def test_no_room_for_a_huge_file_leaves_the_read_to_the_caller(always_fork, bico
     monkeypatch.setattr(forked, "_ROOM_PER_FILE_BYTE", 1 << 50)  # more than any memory
     assert forked.start(lambda: 1, est)() is None
     assert not always_fork
+
+
+def test_with_another_thread_running_the_read_is_left_to_the_caller(monkeypatch, bicocca):
+    monkeypatch.setattr(forked, "MIN_FILE_BYTES", 0)
+    monkeypatch.setattr(forked, "_idle_core", lambda: True)
+    _, est = bicocca
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        assert forked.start(lambda: readers.read_estimate(est), est)() is None
+    finally:
+        release.set()
+        other.join()
