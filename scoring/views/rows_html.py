@@ -5,15 +5,15 @@ its D4.1 vector, were ~55 ms of Django template work a page at 100,000 BSs (issu
 every view within 100 ms), where the SQL took 5–30 ms. The same markup built with
 `format_html`-style escaping costs a few milliseconds. What a cell shows is still decided in
 `scoring.views.cells` (Cell, RowView, Header, BestCell); this module only writes it out.
-Every value goes through `conditional_escape`, as `{{ }}` in a template does.
+Every value is escaped as `{{ }}` in a template escapes it (`_e`).
 """
 
 from __future__ import annotations
 
+import html
 from collections.abc import Iterable, Sequence
 
 from django.utils.dateformat import format as date_format
-from django.utils.html import conditional_escape
 from django.utils.safestring import SafeString, mark_safe
 from django.utils.timezone import template_localtime
 
@@ -35,7 +35,12 @@ _MISSING = '<span class="muted">—</span>'
 
 
 def _e(value: object) -> str:
-    return conditional_escape(value)
+    """`conditional_escape(value)`, without its lazy-string wrapper (a page's ~4,000 calls of
+    it were half of the rows' time): what is safe already passes as it is, anything else is
+    escaped by `html.escape`, which Django's `escape` is (the same five entities)."""
+    if hasattr(value, "__html__"):
+        return value.__html__()
+    return html.escape(str(value))
 
 
 def _plural(count: int) -> str:
