@@ -59,7 +59,8 @@ def test_a_worker_with_no_local_files_scores_serves_and_rescores_from_the_object
     demo_benchmark_seed()  # its ground-truth files go to the bucket
     worker_media = tmp_path / "worker-media"
     worker_media.mkdir()
-    start_worker(TEST_MEDIA_ROOT=str(worker_media), **object_store.env())
+    worker_env = {"TEST_MEDIA_ROOT": str(worker_media), **object_store.env()}
+    worker = start_worker(**worker_env)
     laser = demo_solutions(dataset_key=OFFICE)[1]
     owner = UserFactory()
     client = client_for(owner)
@@ -87,8 +88,12 @@ def test_a_worker_with_no_local_files_scores_serves_and_rescores_from_the_object
     assert int(download["Content-Length"]) == len(laser.trajectory)
     assert b"".join(download.streaming_content) == laser.trajectory
 
-    # The web process scoring the same files in-process (also from the bucket) agrees.
+    # The web process scoring the same files in-process (also from the bucket) agrees. The
+    # worker is stopped meanwhile: it would claim the twin's task as soon as it is committed
+    # and leave it "scoring" to the in-process call (a race the faster engine made common).
+    worker.stop()
     twin = submitted(owner, laser, title="the same files, scored in-process")
+    start_worker(**worker_env)  # for the re-scoring below (the twin's task is then a no-op)
     submission.refresh_from_db()
     for measure in ("ate", "me"):
         worker_mean = _mean(_headline(submission, measure))
