@@ -97,8 +97,9 @@ def _anonymous_page_key(request: HttpRequest, submission: Submission) -> str | N
         return None
     if submission.status not in (Status.SCORED, Status.FAILED):
         return None
-    # The host too: a published BS's citation names the page's absolute URL.
-    where = f"{request.get_host()}|{request.get_full_path()}"
+    # The host too: a published BS's citation names the page's absolute URL. Not the query
+    # string, which the page ignores: any `?x=…` would otherwise be one more copy kept.
+    where = f"{request.get_host()}|{request.path}"
     return f"solution-page:public:{hashlib.sha256(where.encode()).hexdigest()}"
 
 

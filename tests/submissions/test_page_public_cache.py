@@ -131,3 +131,13 @@ def test_a_hidden_bs_is_not_served_from_the_cache(published, owner):
     submission_hide(submission=published, user=owner)
 
     assert Client().get(published.get_absolute_url()).status_code == 404
+
+
+def test_a_query_string_makes_no_other_copy(published):
+    _get(Client(), published)
+
+    with CaptureQueriesContext(connection) as queries:
+        response = Client().get(published.get_absolute_url() + "?utm=1&x=2")
+
+    assert response.status_code == 200
+    assert len(queries) <= 3  # the one copy, not a render kept under another key
