@@ -5,7 +5,6 @@ from __future__ import annotations
 import hashlib
 from dataclasses import replace
 
-from django.conf import settings
 from django.core.cache import cache
 from django.http import HttpRequest, HttpResponse
 from django.shortcuts import render
@@ -16,6 +15,7 @@ from django.views.decorators.http import require_safe
 
 from catalog.models import POSE_SOURCE_NAMES
 from portal.ratelimits import rate_limit_hit, too_many_requests
+from portal.shared_pages import gets_the_shared_page
 from scoring.score_table import (
     ATE_SOURCES,
     EXPORT_MAX_ROWS,
@@ -87,9 +87,7 @@ def _whole_page_key(request: HttpRequest) -> str | None:
     a cached page's CPU time; served from here it costs one read of the table's version. A
     page is kept only once its URL was valid, so the catalog's choices need not be read to
     serve it."""
-    if request.user.is_authenticated or request.COOKIES.get(settings.SESSION_COOKIE_NAME):
-        return None
-    if request.COOKIES.get(getattr(settings, "MESSAGE_COOKIE_NAME", "messages")):
+    if not gets_the_shared_page(request):
         return None
     return whole_page_key(request.get_full_path())
 

@@ -28,6 +28,7 @@ from django.views.decorators.http import require_POST, require_safe
 
 from portal.links import absolute_url
 from portal.ratelimits import rate_limited
+from portal.shared_pages import gets_the_shared_page
 from scoring.charts import PLOTLY_BUNDLE
 from scoring.selectors import score_arrays
 from submissions.downloads import item_attachment, robot_attachment, run_attachment
@@ -91,9 +92,7 @@ def _anonymous_page_key(request: HttpRequest, submission: Submission) -> str | N
     None. Half of a browsing visitor's server time was rendering BS pages (~50 ms each), the
     same HTML for all: the page has no inline script, so it holds no request's CSP nonce,
     and an anonymous visitor's has no CSRF token."""
-    if request.user.is_authenticated or request.COOKIES.get(settings.SESSION_COOKIE_NAME):
-        return None
-    if request.COOKIES.get(getattr(settings, "MESSAGE_COOKIE_NAME", "messages")):
+    if not gets_the_shared_page(request):
         return None
     if submission.status not in (Status.SCORED, Status.FAILED):
         return None
