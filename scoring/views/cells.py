@@ -5,9 +5,11 @@ cells, groups, and the header links that keep the view's other parameters."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from urllib.parse import urlencode
 
-from django.urls import reverse
+from django.conf import settings
+from django.urls import get_script_prefix, get_urlconf, reverse
 
 from catalog.models import pose_source_name
 from scoring.numbers import figure_text
@@ -98,12 +100,44 @@ def first_author(authors: str) -> str:
     return f"{first} et al." if rest else authors
 
 
+# reverse() costs ~15 µs, and a page of 500 rows asked it twice a row (a tenth of its time).
+# A row's two links are one pattern with its id put in, and one per BP instance: both are
+# reversed once per script prefix and URLconf (what reverse() itself depends on).
+_ID_MARK = 987654321
+
+
+@lru_cache(maxsize=16)
+def _detail_url_pattern(prefix: str, urlconf: str) -> tuple[str, str]:
+    before, _, after = reverse("submissions:detail", args=[_ID_MARK]).partition(str(_ID_MARK))
+    return before, after
+
+
+@lru_cache(maxsize=1024)
+def _compare_url(prefix: str, urlconf: str, bp: str, dataset: str) -> str:
+    return reverse("scoring:compare", args=[bp, dataset])
+
+
+def _reversing() -> tuple[str, str]:
+    return get_script_prefix(), get_urlconf() or settings.ROOT_URLCONF
+
+
+def submission_url(submission_id: int) -> str:
+    """reverse("submissions:detail", args=[submission_id]), without its cost a row."""
+    before, after = _detail_url_pattern(*_reversing())
+    return f"{before}{int(submission_id)}{after}"
+
+
+def compare_url(bp: str, dataset: str) -> str:
+    """reverse("scoring:compare", args=[bp, dataset]), once a BP instance."""
+    return _compare_url(*_reversing(), bp, dataset)
+
+
 def row_view(row: TableRow, best: dict[str, Best] | None = None, *, source: str = "") -> RowView:
-    compare = reverse("scoring:compare", args=[row.bp, row.dataset])
+    compare = compare_url(row.bp, row.dataset)
     query = urlencode([("bs", row.submission_id), *([("source", source)] if source else [])])
     return RowView(
         row=row,
-        url=reverse("submissions:detail", args=[row.submission_id]),
+        url=submission_url(row.submission_id),
         compare_url=f"{compare}?{query}",
         figures=[figure_cell(row, column, best) for column in figure_columns_for(source)],
     )
@@ -129,7 +163,7 @@ def best_cells(group: Group, source: str = "") -> list[BestCell]:
                 column.label,
                 figure_text(chosen.value),
                 f"best {column.label}: {chosen.title} (BS #{chosen.submission_id})",
-                reverse("submissions:detail", args=[chosen.submission_id]),
+                submission_url(chosen.submission_id),
             )
         )
     return cells
@@ -220,12 +254,12 @@ def group_views(table: ScoreTable, params: TableParams) -> list[GroupView]:
     instance_levels = {"bp", "dataset"} == set(table.group_by)
     source = table.source
 
-    def compare_url(group: Group, rows: list[TableRow]) -> str:
+    def group_compare_url(group: Group, rows: list[TableRow]) -> str:
         if not instance_levels or not rows:
             return ""
         ids = [str(b.submission_id) for b in group.best.values()]
         ids = list(dict.fromkeys(ids))[:MAX_COMPARE]
-        base = reverse("scoring:compare", args=[rows[0].bp, rows[0].dataset])
+        base = compare_url(rows[0].bp, rows[0].dataset)
         return f"{base}?" + urlencode(
             [*(("bs", i) for i in ids), *([("source", source)] if source else [])]
         )
@@ -240,13 +274,13 @@ def group_views(table: ScoreTable, params: TableParams) -> list[GroupView]:
                         child.group,
                         best_cells(child.group, source),
                         rows=[row_view(row, child.group.best, source=source) for row in child.rows],
-                        compare_url=compare_url(child.group, child.rows),
+                        compare_url=group_compare_url(child.group, child.rows),
                     )
                 )
         else:
             view.rows = [
                 row_view(row, page_group.group.best, source=source) for row in page_group.rows
             ]
-            view.compare_url = compare_url(page_group.group, page_group.rows)
+            view.compare_url = group_compare_url(page_group.group, page_group.rows)
         views.append(view)
     return views

@@ -13,7 +13,6 @@ from __future__ import annotations
 import html
 from collections.abc import Iterable, Sequence
 
-from django.utils.dateformat import format as date_format
 from django.utils.safestring import SafeString, mark_safe
 from django.utils.timezone import template_localtime
 
@@ -37,10 +36,18 @@ _MISSING = '<span class="muted">—</span>'
 def _e(value: object) -> str:
     """`conditional_escape(value)`, without its lazy-string wrapper (a page's ~4,000 calls of
     it were half of the rows' time): what is safe already passes as it is, anything else is
-    escaped by `html.escape`, which Django's `escape` is (the same five entities)."""
-    if hasattr(value, "__html__"):
+    escaped by `html.escape`, which Django's `escape` is (the same five entities). Most
+    values (numbers, names, labels) have none of the five characters: five `in` scans cost
+    less than `html.escape`'s five replacements (42,000 calls on a 500-row page)."""
+    if type(value) is str:
+        text = value
+    elif hasattr(value, "__html__"):
         return value.__html__()
-    return html.escape(str(value))
+    else:
+        text = str(value)
+    if "&" in text or "<" in text or ">" in text or '"' in text or "'" in text:
+        return html.escape(text)
+    return text
 
 
 def _plural(count: int) -> str:
@@ -105,10 +112,9 @@ def _row(view: RowView, grouped: set[str] | frozenset[str]) -> str:
     cells.extend(_figure(cell) for cell in view.figures)
     cells.append(f"<td>{_e(row.rec_shape) if row.rec_shape else _MISSING}</td>")
     cells.append(f"<td>{'yes' if row.admissible else _INADMISSIBLE_BADGE}</td>")
+    # strftime, not Django's date format: the same "Y-m-d" at a tenth of its cost a row.
     submitted = (
-        _e(date_format(template_localtime(row.submitted_at), "Y-m-d"))
-        if row.submitted_at
-        else _MISSING
+        template_localtime(row.submitted_at).strftime("%Y-%m-%d") if row.submitted_at else _MISSING
     )
     cells.append(f'<td class="date">{submitted}</td>')
     versions = list(row.gt_versions or ())
