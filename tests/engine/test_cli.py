@@ -1,6 +1,7 @@
 """`python -m scoring`: JSON on stdout and exit 0, or `file:line: reason` on stderr and exit 2."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -253,3 +254,46 @@ def test_the_corners_help_states_the_engines_bounds(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert f"default {MAX_SEGMENTS}, as the portal" in text
     assert f"default {MAX_CORNERS}, as the portal" in text
+
+
+_THREADS_SEEN = """
+import os
+import scoring.__main__ as command
+try:
+    command.main(["--version"])
+except SystemExit:
+    pass
+print(os.environ.get("OPENBLAS_NUM_THREADS"), len(os.listdir("/proc/self/task")))
+"""
+
+
+@pytest.mark.parametrize(("preset", "expected"), [(None, "1"), ("2", "2")])
+def test_the_command_runs_numpy_on_one_blas_thread_unless_the_caller_says(preset, expected):
+    """The command's matrices are 3×3: OpenBLAS's thread a core only cost it time. A
+    caller's own OPENBLAS_NUM_THREADS stands."""
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+    }
+    if preset is not None:
+        env["OPENBLAS_NUM_THREADS"] = preset
+    shown = (
+        subprocess.run(
+            [sys.executable, "-c", _THREADS_SEEN],
+            capture_output=True,
+            text=True,
+            env=env,
+            check=True,
+        )
+        .stdout.splitlines()[-1]
+        .split()
+    )  # after the version line
+    assert shown[0] == expected
+    if preset is None:
+        assert shown[1] == "1"  # numpy imported, and no thread beside the main one
+
+
+def test_the_console_script_is_the_one_blas_thread_entry():
+    from importlib.metadata import entry_points
+
+    (script,) = entry_points(group="console_scripts", name="rawseeds-score")
+    assert script.value == "scoring.__main__:main"
