@@ -19,7 +19,7 @@ from catalog.models import (
     Location,
     SensorStream,
 )
-from scoring.models import TableSummary
+from scoring.models import TableEntry, TableSummary
 from scoring.score_table.columns import (
     FILTER_FIELDS,
     GROUP_FIELDS,
@@ -77,14 +77,19 @@ def table_choices() -> TableChoices:
 
 def _visible_sensors(user: User | None) -> QuerySet:
     """The sensor streams of the user's visible rows, DISTINCT in order: from the table's
-    summary's cells (TableSummary, PostgreSQL) for the public's and a reviewer's rows, a few
-    hundred cells instead of every row; else from the rows."""
+    summary's cells (TableSummary, PostgreSQL), a few hundred cells instead of every row, and
+    for a signed-in researcher their own hidden rows beside the published cells (the DISTINCT
+    over every visible row took 50–70 ms at 100,000 BSs); else from the rows."""
     visibility = table_visibility(user)
-    if connection.vendor == "postgresql" and visibility in (PUBLIC, EVERY):
+    if connection.vendor == "postgresql":
         cells = TableSummary.objects.all()
+        if visibility == EVERY:
+            return cells.order_by("sensors").values_list("sensors", flat=True).distinct()
+        public = cells.filter(published=True).values_list("sensors", flat=True)
         if visibility == PUBLIC:
-            cells = cells.filter(published=True)
-        return cells.order_by("sensors").values_list("sensors", flat=True).distinct()
+            return public.order_by("sensors").distinct()
+        own = TableEntry.objects.filter(published=False, owner_id_copy=user.pk)
+        return public.union(own.values_list("sensors", flat=True)).order_by("sensors")
     visible = table_entries_visible_to(user, visibility=visibility)
     return visible.order_by("sensors").values_list("sensors", flat=True).distinct()
 

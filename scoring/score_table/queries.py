@@ -240,32 +240,67 @@ def _group_label(level: GroupField, value: object) -> str:
     return text
 
 
+@dataclass(frozen=True)
+class _Cells:
+    """A view's cells of the table's summary, and the viewer's own hidden rows that the
+    cells do not count (a signed-in researcher sees the published rows and their own)."""
+
+    cells: QuerySet[TableSummary]
+    own_hidden: QuerySet[TableEntry] | None = None
+
+
 def _cells_of_view(
     user: User | None, visibility: str, filters: Mapping[str, str], figures: tuple[Column, ...]
-) -> QuerySet[TableSummary] | None:
+) -> _Cells | None:
     """The view's cells of the table's summary (TableSummary: counts and minima kept by
     PostgreSQL), when they hold the view's counts and minima: on PostgreSQL, with no text
-    filter (the other filters are the cells' columns), every figure's minimum in them, and a
-    visitor who sees the published rows (anonymous, or signed in with no hidden row of their
-    own) or every row (a reviewer). Else None: the rows are aggregated."""
+    filter (the other filters are the cells' columns) and every figure's minimum in them.
+    A reviewer's are every cell; anyone else's the published cells, plus a signed-in user's
+    own hidden rows (a few: they are aggregated apart and merged, where the rows of the
+    whole view took 170–480 ms at 100,000 BSs). Else None: the rows are aggregated."""
     if connection.vendor != "postgresql" or filters.get("text"):
         return None
     if any(column.best_by not in SUMMARY_FIGURES for column in figures):
         return None
     cells = TableSummary.objects.all()
     if visibility == EVERY:
-        return _filtered(cells, filters)
-    if visibility != PUBLIC:
-        if TableEntry.objects.filter(published=False, owner_id_copy=user.pk).exists():
+        return _Cells(_filtered(cells, filters))
+    published = _Cells(_filtered(cells.filter(published=True), filters))
+    if visibility == PUBLIC:
+        return published
+    own = TableEntry.objects.filter(published=False, owner_id_copy=user.pk)
+    if not own.exists():
+        return published
+    return _Cells(published.cells, _filtered(own, filters))
+
+
+def _merged_minima(
+    aggregates: list[dict[str, object]],
+    own: list[dict[str, object]],
+    identity: list[str],
+    figures: tuple[Column, ...],
+) -> list[dict[str, object]] | None:
+    """The cells' aggregates with the own hidden rows' added in (counts summed, minima of
+    minima), in the cells' order; None when an own row is in a group the cells lack (the
+    database's collation orders the groups: the rows are aggregated instead)."""
+    by_path = {tuple(a[name] for name in identity): dict(a) for a in aggregates}
+    for extra in own:
+        merged = by_path.get(tuple(extra[name] for name in identity))
+        if merged is None:
             return None
-    return _filtered(cells.filter(published=True), filters)
+        merged["count"] = (merged["count"] or 0) + extra["count"]
+        for column in figures:
+            key = f"min_{column.key}"
+            values = [v for v in (merged[key], extra[key]) if v is not None]
+            merged[key] = min(values) if values else None
+    return list(by_path.values())
 
 
 def _leaf_groups(
     queryset: QuerySet[TableEntry],
     levels: list[GroupField],
     figures: tuple[Column, ...],
-    cells: QuerySet[TableSummary] | None = None,
+    cells: _Cells | None = None,
 ) -> list[tuple[Group, dict[str, object]]]:
     """The innermost groups (or the whole view when ungrouped), with counts and bests, each
     with its aggregate row (which also carries the outer levels' labels, for the roll-up).
@@ -283,14 +318,22 @@ def _leaf_groups(
         )
     )
     minima = {f"min_{c.key}": Min(c.best_expression()) for c in figures}
-    counted = queryset if cells is None else cells
-    count = Count("pk") if cells is None else Sum("count")
+    order = [name for level in levels for name in (*level.order, level.column)]
+
+    def aggregated(rows: QuerySet, count) -> list[dict[str, object]]:
+        if levels:
+            return list(rows.values(*names).annotate(count=count, **minima).order_by(*order))
+        return [rows.aggregate(count=count, **minima)]
+
     # Counts and minima per group, over the whole filtered view; then each group's best.
-    if levels:
-        order = [name for level in levels for name in (*level.order, level.column)]
-        aggregates = list(counted.values(*names).annotate(count=count, **minima).order_by(*order))
+    if cells is None:
+        aggregates = aggregated(queryset, Count("pk"))
     else:
-        aggregates = [counted.aggregate(count=count, **minima)]
+        aggregates = aggregated(cells.cells, Sum("count"))
+        if cells.own_hidden is not None:
+            own = aggregated(cells.own_hidden, Count("pk"))
+            merged = _merged_minima(aggregates, own, identity, figures)
+            aggregates = merged if merged is not None else aggregated(queryset, Count("pk"))
     if not aggregates or not aggregates[0]["count"]:
         return []
     best_rows = _best_rows(queryset, identity, figures, aggregates)
@@ -491,7 +534,7 @@ def _groups_and_overall(
     queryset: QuerySet,
     levels: list[GroupField],
     figures: tuple[Column, ...],
-    cells: QuerySet[TableSummary] | None = None,
+    cells: _Cells | None = None,
 ) -> tuple[list[Group], Group]:
     """The view's groups (nested by `levels`) and its overall group: counts and bests."""
     leaves = _leaf_groups(queryset, levels, figures, cells)

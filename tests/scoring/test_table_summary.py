@@ -7,11 +7,14 @@ from __future__ import annotations
 
 import pytest
 from django.core.cache import cache
+from django.db import connection
 from django.db.models import Count, Min
+from django.test.utils import CaptureQueriesContext
 
 from scoring.models import SUMMARY_FIGURES, TableEntry, TableSummary
 from scoring.score_table import score_table
 from scoring.score_table.columns import GROUP_FIELDS, figure_columns_for
+from scoring.score_table.params import table_sensor_options
 from scoring.score_table.queries import _groups_and_overall
 from scoring.score_table.visibility import table_entries_visible_to
 from scoring.table import table_entry_mark_rescoring, table_entry_publish, table_entry_write
@@ -146,3 +149,72 @@ def test_an_owner_with_hidden_rows_is_counted_from_the_rows():
     assert table.overall.best["ate_mean"].submission_id == mine.pk
     assert score_table(user=UserFactory()).overall.count == 1
     assert score_table(user=None).overall.best["ate_mean"].value == 0.4
+
+
+def _aggregated_over_visible_rows(queries) -> list[str]:
+    """The queries that counted the rows a signed-in owner sees (published OR their own)."""
+    return [
+        q["sql"]
+        for q in queries
+        if "COUNT(" in q["sql"] and "scoring_tableentry" in q["sql"] and " OR " in q["sql"]
+    ]
+
+
+@pytest.mark.parametrize("group_by", [(), ("dataset",), ("dataset", "bp"), ("sensors",)])
+def test_an_owners_hidden_rows_are_merged_into_the_published_cells(group_by):
+    """A researcher's own hidden rows are counted apart and merged into the published
+    cells: the same counts and bests as the rows' aggregate, without aggregating the rows."""
+    owner = UserFactory()
+    scored_bs(ate_mean=0.4, rpe_translation=0.02)
+    scored_bs(dataset="Bicocca_2009-02-26a", ate_mean=0.7, sensors=("laser",))
+    scored_bs(owner=owner, published=False, ate_mean=0.1, rpe_translation=None)
+    scored_bs(owner=owner, published=False, dataset="Bicocca_2009-02-26a", ate_mean=0.9)
+    scored_bs(owner=owner, ate_mean=0.3)  # published: in the cells already
+    cache.clear()
+    with CaptureQueriesContext(connection) as queries:
+        summary_overall, summary_groups, rows_overall, rows_groups = _counts_and_bests(
+            owner, group_by
+        )
+    assert summary_overall == rows_overall
+    assert summary_groups == rows_groups
+    assert summary_overall[1] == 5
+    assert summary_overall[2]["ate_mean"][1] == 0.1  # the hidden one is the owner's best
+    # One aggregate over the visible rows: `_counts_and_bests`'s own, for the comparison.
+    assert len(_aggregated_over_visible_rows(queries.captured_queries)) == 1
+
+
+def test_an_owners_hidden_row_in_a_group_with_no_published_row_is_counted_from_the_rows():
+    owner = UserFactory()
+    scored_bs(ate_mean=0.4)
+    scored_bs(owner=owner, published=False, dataset="Bicocca_2009-02-26a", ate_mean=0.2)
+    for group_by in ((), ("dataset",), ("dataset", "bp")):
+        cache.clear()
+        summary_overall, summary_groups, rows_overall, rows_groups = _counts_and_bests(
+            owner, group_by
+        )
+        assert summary_overall == rows_overall
+        assert summary_groups == rows_groups
+        assert summary_overall[1] == 2
+    assert [g.key for g in score_table(user=owner, group_by=("dataset",)).groups] == [
+        "Bicocca_2009-02-25a",
+        "Bicocca_2009-02-26a",
+    ]
+
+
+def test_an_owner_is_offered_the_sensor_streams_of_their_hidden_rows_too():
+    owner = UserFactory()
+    scored_bs(sensors=("laser", "odometry"))
+    scored_bs(sensors=("laser",))
+    scored_bs(owner=owner, published=False, sensors=("odometry", "sonar"))
+    scored_bs(owner=UserFactory(), published=False, sensors=("camera",))  # another's hidden
+    cache.clear()
+    rows = (
+        table_entries_visible_to(owner)
+        .order_by("sensors")
+        .values_list("sensors", flat=True)
+        .distinct()
+    )
+    offered = table_sensor_options(user=owner)
+    assert offered == list(rows)
+    assert len(offered) == 3 and not any("camera" in s for s in offered)
+    assert not any("sonar" in s for s in table_sensor_options(user=None))
