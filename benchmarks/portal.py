@@ -326,7 +326,8 @@ def measure(client, url: str, runs: int, *, cached: bool = False) -> dict[str, f
     }
 
 
-# The views timed, as (label, who, URL): who is "anonymous" or "reviewer". The last page is
+# The views timed, as (label, who, URL): who is "anonymous", "reviewer" or "owner" (a
+# researcher signed in, with hidden BSs of their own: their table is theirs). The last page is
 # asked as page 100000: a page past the last is the last (score_table).
 VIEWS = [
     ("table, flat (50 rows, ATE ascending)", "anonymous", "/table/"),
@@ -351,6 +352,8 @@ VIEWS = [
     ),
     ("table, flat, reviewer (hidden too)", "reviewer", "/table/"),
     ("table, grouped, reviewer", "reviewer", "/table/?group=dataset&group=bp"),
+    ("table, flat, owner of hidden BSs", "owner", "/table/"),
+    ("table, grouped, owner of hidden BSs", "owner", "/table/?group=dataset&group=bp"),
     ("table, flat, 500 rows a page", "anonymous", "/table/?size=500"),
     ("API table, flat", "anonymous", "/api/v1/table/"),
     ("API table, grouped", "anonymous", "/api/v1/table/?group=dataset&group=bp"),
@@ -489,9 +492,15 @@ def _measure_views(reviewer_pk: int, runs: int) -> dict[str, dict[str, float]]:
     from django.contrib.auth import get_user_model
     from django.test import Client
 
+    from scoring.models import TableEntry
+
     reviewer = Client()
     reviewer.force_login(get_user_model().objects.get(pk=reviewer_pk))
-    clients = {"anonymous": Client(), "reviewer": reviewer}
+    owner = Client()
+    hidden = TableEntry.objects.filter(published=False).order_by("submission_id").first()
+    if hidden is not None:  # else the owner's views are the public's
+        owner.force_login(get_user_model().objects.get(pk=hidden.owner_id_copy))
+    clients = {"anonymous": Client(), "reviewer": reviewer, "owner": owner}
     print()
     print(
         f"{'view':<44} {'median ms':>10} {'min ms':>8} {'SQL ms':>8} {'queries':>8} "
