@@ -1,5 +1,20 @@
 # The portal's one image: web (gunicorn), worker and scheduler (celery) all run it, with the
 # command docker-compose.yml gives each. Production settings; nothing secret is baked in.
+
+# The engine's C table parser (scoring/engine/readers/_plain.c), compiled in a stage of its
+# own so that the image itself carries no compiler: the workers parse uploads with it (about
+# four times faster than the pure numpy path it falls back to). Built in place, since the
+# code runs from /app (PYTHONPATH), not from the copy `pip install` puts in site-packages.
+FROM python:3.11-slim AS parser
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends gcc libc6-dev \
+    && rm -rf /var/lib/apt/lists/*
+WORKDIR /src
+COPY pyproject.toml README.md ./
+COPY scoring/engine/readers/_plain.c scoring/engine/readers/
+RUN pip install --no-cache-dir "setuptools>=77" \
+    && python -c "from setuptools import setup; setup()" build_ext --inplace
+
 FROM python:3.11-slim
 
 # PYTHONPATH=/app: the code runs from /app, where templates/ and static/ are (settings find
@@ -22,6 +37,9 @@ RUN groupadd --system --gid 10001 portal \
 
 WORKDIR /app
 COPY . /app
+COPY --from=parser /src/scoring/engine/readers/_plain.*.so /app/scoring/engine/readers/
+# Without a compiler here the extension's build in this install is skipped (it is optional):
+# /app's copy from the stage above is the one imported.
 RUN pip install /app
 
 # The manifest storage of production needs the collected files and their manifest in the

@@ -21,13 +21,14 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
-# Reinstall only when the project's dependencies change.
-$(STAMP): pyproject.toml | $(PY)
+# Reinstall only when the project's dependencies change, or the C parser's source (the
+# editable install builds scoring/engine/readers/_plain*.so in place).
+$(STAMP): pyproject.toml scoring/engine/readers/_plain.c | $(PY)
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $@
 
 # `make run` needs only the project's own dependencies, not the test extras.
-$(RUN_STAMP): pyproject.toml | $(PY)
+$(RUN_STAMP): pyproject.toml scoring/engine/readers/_plain.c | $(PY)
 	$(PY) -m pip install --quiet -e .
 	touch $@
 

@@ -171,6 +171,14 @@ def generate(folder: Path, args: argparse.Namespace) -> Run:
     return result
 
 
+def engine_parser() -> str:
+    """The table parser the engine's processes use: "C" (readers/_plain.c, built at install)
+    or "pure numpy" (not built, or RAWSEEDS_ENGINE_PURE=1), asked of the same python."""
+    code = "from scoring.engine.readers.fast import PARSER; print(PARSER)"
+    result = run([str(BIN / "python"), "-c", code], ROOT)
+    return result.stdout.strip() or f"unknown ({result.stderr.strip()[-200:]})"
+
+
 def compile_bytecode() -> Run:
     """Compile the engine's modules to bytecode first, as `pip install` does for a wheel.
 
@@ -234,7 +242,8 @@ def main() -> None:
         print(
             f"python {sys.version.split()[0]}, {os.cpu_count()} cpus, load average "
             f"{os.getloadavg()[0]:.2f}; median of {args.repeat} runs each; the engine's "
-            "bytecode compiled first, as an installed wheel's is"
+            f"bytecode compiled first, as an installed wheel's is; tables parsed by the "
+            f"{engine_parser()} parser"
         )
         print()
         print(f"{'command':<36} {'wall s':>8} {'cpu s':>7} {'peak MiB':>9}  reported")

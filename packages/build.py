@@ -30,8 +30,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ROOT / "packages"
-# What a stage never copies: byte code and what a build or an editable install leaves.
-_IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "build")
+# What a stage never copies: byte code and what a build or an editable install leaves (the
+# C extension built in place among them: the stage builds its own from the .c source).
+_IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "build", "*.so", "*.pyd")
 
 
 @dataclass(frozen=True)

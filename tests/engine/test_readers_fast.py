@@ -3,6 +3,8 @@
 The exact path (numpy's reader, then the line scan for errors) is the reference: for every
 plain file the fast path's values and row lines are the same; for every other file it returns
 None, so that `read_table` keeps the exact path's result and its `file:line: reason`.
+These are the numpy path's (`fast.pure_values`, what fast_values takes without the C
+extension); test_readers_c.py holds the C path to it.
 """
 
 import re
@@ -29,7 +31,7 @@ def exact(data: bytes, ncols: int):
 
 
 def assert_same_as_exact(data: bytes, ncols: int, *, may_fall_back: bool = False) -> None:
-    result = fast.fast_values(data, (ncols,))
+    result = fast.pure_values(data, (ncols,))
     if result is None and may_fall_back:
         return
     assert result is not None
@@ -118,7 +120,7 @@ def test_a_file_of_many_blocks_parses_as_the_exact_path_does(monkeypatch):
     ],
 )
 def test_other_files_are_left_to_the_exact_path(text):
-    assert fast.fast_values(text.encode(), (2, 3)) is None
+    assert fast.pure_values(text.encode(), (2, 3)) is None
 
 
 @pytest.mark.parametrize(
@@ -148,7 +150,7 @@ def test_comma_and_line_layouts_parse_as_the_exact_path_does(text):
     ],
 )
 def test_misplaced_commas_and_split_rows_are_left_to_the_exact_path(text):
-    assert fast.fast_values(text.encode(), (3,)) is None
+    assert fast.pure_values(text.encode(), (3,)) is None
     assert isinstance(exact(text.encode(), 3), str)
 
 

@@ -128,6 +128,10 @@ def test_the_engine_wheel_scores_graphslam_in_a_venv_without_django(
         cwd=tmp_path,
     ).stdout
     assert str(tmp_path / "engine") in where
+    # The wheel's C parser imports and is the one fast_values takes.
+    parser = "from scoring.engine.readers import fast; print(fast.PARSER, fast._plain.__file__)"
+    printed = _run([str(bin_folder / "python"), "-c", parser], cwd=tmp_path).stdout.split()
+    assert printed[0] == "C" and str(tmp_path / "engine") in printed[1]
 
 
 @pytest.mark.slow
@@ -177,6 +181,11 @@ def test_each_wheel_ships_its_own_files_and_names_its_dependencies(wheels):
     assert {r.name for r in extras} == {"plotly"}
     assert all(r.marker.evaluate({"extra": "plot"}) for r in extras)
     assert wheels["rawseeds_scoring"].name.startswith(f"rawseeds_scoring-{ENGINE_VERSION}-")
+    # The C table parser, compiled for this platform and python (a build without a compiler
+    # would give a pure-python wheel; this machine has one), and not the source tree's own.
+    compiled = [n for n in engine if n.startswith("scoring/engine/readers/_plain.cpython-")]
+    assert len(compiled) == 1 and compiled[0].endswith(".so"), compiled
+    assert "-py3-none-any.whl" not in wheels["rawseeds_scoring"].name
 
     client = _wheel_files(wheels["rawseeds_client"])
     assert "rawseeds_client/cli.py" in client and all(
@@ -221,3 +230,13 @@ def test_the_build_script_refuses_an_unknown_distribution(capsys):
         _build_module().main(["--out", "/nonexistent", "engine", "docs"])
     assert raised.value.code == 2
     assert "unknown distribution docs" in capsys.readouterr().err
+
+
+def test_the_engine_stage_has_the_parser_source_and_no_built_module(tmp_path):
+    # The source tree's in-place build (pip install -e) is this python's only: the stage
+    # builds its own from the .c.
+    build = _build_module()
+    staged = build.stage(build.ENGINE, tmp_path / "engine")
+    readers_folder = staged / "scoring" / "engine" / "readers"
+    assert (readers_folder / "_plain.c").is_file()
+    assert not list(staged.rglob("*.so")) and not list(staged.rglob("*.pyd"))

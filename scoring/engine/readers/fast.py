@@ -15,10 +15,17 @@ multiply-and-shift steps turn eight digit bytes into their integer) into an inte
 Exactness: a decimal of at most 15 significant digits is m / 10^f with m < 2^53 and 10^f
 exact (f ≤ 22), so the IEEE quotient is the correctly rounded value, as strtod's (and numpy's
 reader's) is. A larger mantissa falls back.
+
+The same grammar is parsed in C by the `_plain` extension (readers/_plain.c) when it was
+built (a compiler at install) and RAWSEEDS_ENGINE_PURE=1 is not set: `fast_values` then takes
+that path (PARSER says which). The header line stays Python's (`_c_body`); the C gives the
+same values and lines, or None, and may accept a little more on exactness alone (each field's
+own m < 2^53 and f ≤ 22, not its column's widest), never an approximation.
 """
 
 from __future__ import annotations
 
+import os
 import re
 
 import numpy as np
@@ -36,6 +43,16 @@ _BOM = b"\xef\xbb\xbf"
 # (1 MiB measured a little faster than 256 KiB and than 4 MiB).
 BLOCK_BYTES = 1024 * 1024
 _PRINTABLE = re.compile(r"[\t\x20-\x7e]*")
+_BLANKS = re.compile(rb"[ \t\r\n]*")
+
+try:
+    from scoring.engine.readers import _plain
+except ImportError:  # not built: no compiler at install
+    _plain = None
+# RAWSEEDS_ENGINE_PURE=1 keeps fast_values on the numpy path even where the C is built.
+_USE_C = _plain is not None and os.environ.get("RAWSEEDS_ENGINE_PURE") != "1"
+# Which parser fast_values uses, for figures and reports.
+PARSER = "C" if _USE_C else "pure numpy"
 
 # _DIGITS_HIGH[k]: the k most significant bytes of a little-endian word (its last k in memory),
 # of each its low four bits (an ASCII digit's value).
@@ -55,12 +72,48 @@ def fast_values(data: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.n
     allowed: the column counts the table may have; another count falls back (the exact path
     says what was expected).
     """
+    if _USE_C:
+        return c_values(data, allowed)
+    return pure_values(data, allowed)
+
+
+def pure_values(data: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray] | None:
+    """`fast_values` by numpy array operations (the C extension left aside)."""
     try:
         return _parse_plain(data, allowed)
     except (_NotPlain, ValueError, IndexError):
         # Not the plain case; a ValueError or IndexError would be a gap in the checks above,
         # and the exact path is the authority on every file either way.
         return None
+
+
+def c_values(data: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray] | None:
+    """`fast_values` by the C extension (`_plain`, which must be built)."""
+    try:
+        start, line = _c_body(data)
+    except _NotPlain:
+        return None
+    # A line's limit as the pure path's, which counts _PAD bytes more on a block's first.
+    parsed = _plain.parse(data, start, line, allowed, MAX_LINE_BYTES // 2 - _PAD)
+    if parsed is None:
+        return None
+    values, lines, rows, ncols = parsed
+    return np.frombuffer(values, np.float64).reshape(rows, ncols), np.frombuffer(lines, np.int64)
+
+
+def _c_body(data: bytes) -> tuple[int, int]:
+    """(the offset of the body, the count of lines before it) for the C parse, which reads
+    CRLF line ends itself: the header line of names is judged by `_body_start` on the text
+    up to its end alone (CRLF made LF there), without a copy of the file."""
+    base = len(_BOM) if data.startswith(_BOM) else 0
+    offset = _BLANKS.match(data, base).end()
+    newline = data.find(b"\n", offset)
+    end = len(data) if newline < 0 else newline + 1
+    head = data[base:end].replace(b"\r\n", b"\n")
+    if not _body_start(head):
+        return base, 0
+    # The header is the head's last line (a line holding a lone CR is refused above).
+    return end, head.count(b"\n")
 
 
 def _parse_plain(data: bytes, allowed: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
