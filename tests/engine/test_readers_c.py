@@ -46,21 +46,27 @@ def same(left, right) -> bool:
 
 
 def exactly_held(field: str) -> bool:
-    """Whether the C's exactness rule takes a field: its digits (the point left out) below
-    2^53, at most 22 after the point."""
+    """Whether the C's exactness rule takes a field: its digits (the point left out, and the
+    fraction's trailing zeros when there are too many digits with them) below 2^53, at most
+    22 after the point."""
     digits = field.lstrip("-")
     whole, _, fraction = digits.partition(".")
+    if int(whole + fraction) >= 2**53:
+        fraction = fraction.rstrip("0")
     return int(whole + fraction) < 2**53 and len(fraction) <= 22
 
 
 # A field: sign, integer digits, and none, a bare point, or a fraction; up to 22 digits in
 # all, past the 15-16 significant digits a double holds.
 fields = st.builds(
-    lambda sign, whole, point, fraction: sign + whole + (point + fraction if point else ""),
+    lambda sign, whole, point, fraction, zeros: (
+        sign + whole + (point + fraction + "0" * zeros if point else "")
+    ),
     st.sampled_from(["", "", "-"]),
     st.text("0123456789", min_size=1, max_size=12),
     st.sampled_from(["", ".", "."]),
     st.text("0123456789", min_size=0, max_size=10),
+    st.sampled_from([0, 0, 0, 3, 8, 12]),  # printed with more decimals than it has
 )
 separators = st.sampled_from([",", ", ", " ", "\t", "  ", " , ", "\t,"])
 
@@ -130,9 +136,11 @@ def test_plain_tables_parse_as_numpy_does(case):
         "1 2\n3 nan\n",
         "1 2\n3 inf\n",
         "1 2\n3 12345678901234567.5\n",  # more digits than a double holds exactly
+        "1 2\n3 12345678901234567.50000\n",
+        "1 2\n3 123456789012345670\n",
         "1 2\n3 9007199254740992\n",  # 2^53
-        # 184467440738 * 10^8 is 2^64 + 90448384: a mantissa that wrapped around would pass.
-        "1 2\n3 184467440738.00000000\n",
+        # 184467440738 * 10^8 + 1 is 2^64 + 90448385: a mantissa that wrapped around would pass.
+        "1 2\n3 184467440738.00000001\n",
         "1 2\n3 0.00000000000000000000001\n",  # 23 digits after the point
         "x y\nz w\n",  # two lines of names
         "x\x00 y\n1 2\n",  # a control character in the header
@@ -276,11 +284,16 @@ def test_the_real_rawseeds_files_parse_as_the_pure_path_does(rawseeds, folder, n
     assert not isinstance(exact(data, (ncols,)), str)
 
 
-def test_the_real_monocular_estimate_with_22_digit_fields_is_left_to_the_exact_path(rawseeds):
-    # `1223134363.305290000000`: CRLF lines of fields of 22 digits, past 2^53.
+def test_the_real_monocular_estimate_with_trailing_zeros_parses_as_the_exact_path(rawseeds):
+    # `1223134363.3052900000`: CRLF lines of fields of 20 digits, past 2^53 with the
+    # trailing zeros (the pure path falls back), 122313436330529 / 10^5 without them.
     data = (rawseeds / BOVISA / "EKF Monocular.csv").read_bytes()
-    assert b"\r\n" in data
-    assert fast.c_values(data, (4,)) is None and fast.pure_values(data, (4,)) is None
+    assert b"\r\n" in data and b"1223134363.3052900000," in data
+    assert fast.pure_values(data, (4,)) is None
+    c, reference = fast.c_values(data, (4,)), exact(data, (4,))
+    assert c is not None and not isinstance(reference, str), reference
+    assert c[0].tobytes() == reference.values.tobytes()
+    assert c[1].tolist() == [reference.origin.line_of(row) for row in range(len(c[0]))]
 
 
 def _parser_in_a_child(pure: str | None) -> str:

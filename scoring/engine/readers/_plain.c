@@ -12,9 +12,10 @@
    None: anything else (the exact path reads the file and names what is wrong).
 
    Exactness: a field's digits, the point left out, are an integer m with f of them after the
-   point. When m < 2^53 and f <= 22, m and 10^f are exact doubles and one IEEE division gives
-   the correctly rounded m / 10^f, the value strtod (and numpy's reader) gives. Anything
-   larger returns None: never an approximation.
+   point (trailing zeros of the fraction dropped when m would pass 2^53 with them). When
+   m < 2^53 and f <= 22, m and 10^f are exact doubles and one IEEE division gives the
+   correctly rounded m / 10^f, the value strtod (and numpy's reader) gives. Anything larger
+   returns None: never an approximation.
 
    Hostile bytes: every read is checked against the buffer's length, counts stay below it,
    and the output is allocated once from a bound on the rows computed first (a row of ncols
@@ -160,6 +161,35 @@ static int read_digits(const unsigned char *p, Py_ssize_t n, Py_ssize_t *pos, ui
     return 1;
 }
 
+/* A fraction past 2^53 read again without its trailing zeros, which do not change the value
+   (`1223134363.3052900000`, as printed with ten decimals, is m = 122313436330529 over
+   10^5): from p[start] on, *mantissa then `whole` joined to the digits up to the last that is
+   not 0, *count their number, *pos the end of the digits; 0 when even those pass 2^53. */
+static int without_trailing_zeros(const unsigned char *p, Py_ssize_t n, Py_ssize_t start,
+                                  Py_ssize_t *pos, uint64_t whole, uint64_t *mantissa,
+                                  Py_ssize_t *count) {
+    Py_ssize_t end = start, last;
+    while (end < n && is_digit(p[end])) {
+        end++;
+    }
+    for (last = end; last > start && p[last - 1] == '0'; last--) {
+    }
+    *mantissa = whole;
+    *count = 0;
+    for (Py_ssize_t i = start; i < last; i++) {
+        if (*mantissa > LIMITS[1]) {
+            return 0;
+        }
+        *mantissa = *mantissa * 10 + (uint64_t)(p[i] - '0');
+        if (*mantissa >= EXACT_MANTISSA) {
+            return 0;
+        }
+        ++*count;
+    }
+    *pos = end;
+    return 1;
+}
+
 /* One field from p[*pos] (a number byte): its value into *value; 0 when it is not a plain
    decimal that a double holds exactly. */
 static int parse_field(const unsigned char *p, Py_ssize_t n, Py_ssize_t *pos, double *value) {
@@ -173,7 +203,14 @@ static int parse_field(const unsigned char *p, Py_ssize_t n, Py_ssize_t *pos, do
     }
     if (i < n && p[i] == '.') {
         i++;
-        if (!read_digits(p, n, &i, &mantissa, &fraction) || fraction > MAX_FRACTION) {
+        uint64_t whole_mantissa = mantissa;
+        Py_ssize_t fraction_start = i;
+        if (!read_digits(p, n, &i, &mantissa, &fraction) &&
+            !without_trailing_zeros(p, n, fraction_start, &i, whole_mantissa, &mantissa,
+                                    &fraction)) {
+            return 0;
+        }
+        if (fraction > MAX_FRACTION) {
             return 0;
         }
     }

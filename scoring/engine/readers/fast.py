@@ -20,7 +20,8 @@ The same grammar is parsed in C by the `_plain` extension (readers/_plain.c) whe
 built (a compiler at install) and RAWSEEDS_ENGINE_PURE=1 is not set: `fast_values` then takes
 that path (PARSER says which). The header line stays Python's (`_c_body`); the C gives the
 same values and lines, or None, and may accept a little more on exactness alone (each field's
-own m < 2^53 and f ≤ 22, not its column's widest), never an approximation.
+own m < 2^53 and f ≤ 22, not its column's widest; a fraction's trailing zeros dropped when m
+would pass 2^53 with them), never an approximation.
 """
 
 from __future__ import annotations
