@@ -85,4 +85,4 @@ bench-load: $(STAMP) services
 	$(PY) benchmarks/load.py
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis dist
+	rm -rf $(VENV) .pytest_cache .ruff_cache .hypothesis dist build scoring/engine/readers/_plain.*.so
