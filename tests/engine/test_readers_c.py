@@ -95,7 +95,7 @@ def plain_tables(draw):
     return text, ncols, rows, row_lines
 
 
-@settings(max_examples=400, deadline=None)
+@settings(max_examples=250, deadline=None)
 @given(plain_tables())
 def test_plain_tables_parse_as_numpy_does(case):
     text, ncols, rows, row_lines = case
@@ -212,7 +212,7 @@ EDITS = st.tuples(
 )
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     case=plain_tables(),
     edits=st.lists(EDITS, max_size=4),

@@ -237,7 +237,16 @@ static int parse_body(Parse *s) {
         line++;
         while (pos < n) {
             unsigned char c = p[pos];
-            if (c == ' ' || c == '\t') {
+            if (is_number_byte(c)) {
+                if (fields == s->ncols || rows == s->capacity) {
+                    return 0; /* another count of fields */
+                }
+                if (!parse_field(p, n, &pos, &row[fields])) {
+                    return 0;
+                }
+                fields++;
+                after_comma = 0;
+            } else if (c == ' ' || c == '\t') {
                 pos++;
             } else if (c == ',') {
                 if (after_comma) {
@@ -254,15 +263,6 @@ static int parse_body(Parse *s) {
                 }
                 pos += 2;
                 break;
-            } else if (is_number_byte(c)) {
-                if (fields == s->ncols || rows == s->capacity) {
-                    return 0; /* another count of fields */
-                }
-                if (!parse_field(p, n, &pos, &row[fields])) {
-                    return 0;
-                }
-                fields++;
-                after_comma = 0;
             } else {
                 return 0; /* another character: the exact path says which */
             }
