@@ -84,6 +84,8 @@ def run(argv: list[str], cwd: Path) -> Run:
 
 def reported_rmse(command: Command, result: Run) -> str:
     """The headline number each tool printed, to show both computed the same thing."""
+    if command.tool == "floor" and result.returncode == 0:
+        return ""
     if result.returncode != 0:
         tail = (result.stderr.strip().splitlines() or ["?"])[-1]
         return f"FAILED (exit {result.returncode}): {tail[:70]}"
@@ -101,7 +103,11 @@ def reported_rmse(command: Command, result: Run) -> str:
 def commands(python: str, evo_ape: str, evo_rpe: str) -> list[Command]:
     rpe_pairs = ["--delta", "1", "--delta_unit", "f", "--all_pairs"]
     interpolation = ["--sync_method", "interpolation"]
+    # What any numpy program pays here before its first line: the floor under `ate` alone.
+    numpy_import = "import os; os.environ['OPENBLAS_NUM_THREADS'] = '1'; import numpy"
     return [
+        Command("python start (-c pass)", [python, "-c", "pass"], "floor", "python"),
+        Command("python + import numpy", [python, "-c", numpy_import], "floor", "numpy"),
         Command(
             "ours ate --align trajectory",
             [python, "-m", "scoring", "ate", "--gt", "gt.csv", "--est", "estimate.csv"]
@@ -207,9 +213,16 @@ def print_goals(seconds: dict[str, float], cpu: dict[str, float], peaks: dict[st
         f"peak memory, ours {ours_peak:.0f} MiB vs evo {evo_peak:.0f} MiB "
         f"(goal: at most evo's) {'met' if ours_peak <= evo_peak else 'NOT met'}"
     )
+    ate_alone = seconds["ours:ate"]
     print(
-        f"ate alone, whole process: {seconds['ours:ate']:.2f} s wall, {cpu['ours:ate']:.2f} s "
-        f"cpu (goal: at most {ATE_ALONE_TARGET_S} s)"
+        f"ate alone, whole process: {ate_alone:.2f} s wall, {cpu['ours:ate']:.2f} s "
+        f"cpu (goal: at most {ATE_ALONE_TARGET_S} s) "
+        f"{'met' if ate_alone <= ATE_ALONE_TARGET_S else 'NOT met'}"
+    )
+    print(
+        f"  of which the floor, in this run: python's start {seconds['floor:python']:.2f} s, "
+        f"+ import numpy {seconds['floor:numpy'] - seconds['floor:python']:.2f} s; the engine's "
+        f"own imports, reads and ATE {ate_alone - seconds['floor:numpy']:.2f} s"
     )
     parts = seconds["ours:ate"] + seconds["ours:rpe"] + seconds["ours:me"]
     print(

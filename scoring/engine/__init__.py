@@ -6,8 +6,6 @@ the server's numbers. Results are frozen dataclasses, options are enums, inputs 
 changed in place.
 """
 
-import logging
-
 from scoring.engine.align import (
     RT,
     Fit,
@@ -38,7 +36,8 @@ from scoring.engine.stats import Stats, stats
 # Stored with every score: a score computed by another engine version is another score.
 ENGINE_VERSION = "1.0.0"
 
-logging.getLogger(__name__).addHandler(logging.NullHandler())
+# No logger, so no `import logging` (8 ms of every `python -m scoring ate`): the engine
+# reports through its results and exceptions only.
 
 # The map helpers need scipy.spatial, whose import costs a quarter of a second: every
 # `python -m scoring ate` would pay it. They load on first use instead.

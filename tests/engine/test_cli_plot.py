@@ -127,9 +127,9 @@ def test_an_unknown_suffix_or_folder_is_refused_with_exit_2(bicocca, tmp_path, c
 def test_the_command_line_imports_plotly_only_for_a_plot(bicocca):
     # `python -m scoring ate` is timed whole (benchmarks/scoring.py): plotly costs about a
     # second, scipy a quarter, the consistency check and numpy.ma (np.median's NaN check)
-    # about 10 ms each; ATE needs none of them.
+    # about 10 ms each, logging 8 ms; ATE needs none of them.
     gt, est = bicocca
-    unneeded = ["plotly", "scipy", "pyproj", "numpy.ma", "scoring.engine.consistency"]
+    unneeded = ["plotly", "scipy", "pyproj", "numpy.ma", "scoring.engine.consistency", "logging"]
     probe = (
         "import sys; from scoring.engine.cli import main; "
         f"code = main(['ate', '--gt', {str(gt)!r}, '--est', {str(est)!r}]); "
