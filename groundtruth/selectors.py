@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from django.db.models import Count, Max, QuerySet
+from django.db.models import Count, Max, OuterRef, QuerySet, Subquery
 
 from catalog.models import POSE_SOURCE_PRIORITY, Dataset, DatasetComponent, Location
 from groundtruth.models import GroundTruthKind, GroundTruthSeries, GroundTruthVersion
@@ -74,12 +74,19 @@ def dataset_pose_covers(dataset: Dataset) -> list[PoseCover]:
     parsed. The order is POSE_SOURCE_PRIORITY's, so the first is the source the mandatory
     ATE is scored against, as scoring.material.GroundTruth chooses it.
     """
-    versions: dict[str, GroundTruthVersion] = {}
-    series = GroundTruthSeries.objects.filter(dataset=dataset, kind=GroundTruthKind.POSE)
-    for one in series:
-        version = series_current_version(one)
-        if version is not None and one.source in dataset.pose_sources:
-            versions[one.source] = version
+    # Each source's current version in one query (a submission reads them twice).
+    current = (
+        GroundTruthVersion.objects.filter(series=OuterRef("series"))
+        .order_by("-number")
+        .values("number")[:1]
+    )
+    versions = {
+        version.series.source: version
+        for version in GroundTruthVersion.objects.filter(
+            series__dataset=dataset, series__kind=GroundTruthKind.POSE, number=Subquery(current)
+        ).select_related("series")
+        if version.series.source in dataset.pose_sources
+    }
     covers = []
     for source in POSE_SOURCE_PRIORITY:
         if source.value in versions:

@@ -123,16 +123,20 @@ def instance_problems(instance: BPInstance) -> list[str]:
     return [problem] if problem else []
 
 
-def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
+def submission_scoring_problems(
+    submission: Submission, *, rec_read: bool = False
+) -> list[Unscoreable]:
     """Every reason the draft could never be scored, in the order the form asks for them.
 
     Reads the BS's REC file (a small table, and only here and at submit) and the time span its
     trajectory's check stored; a file the engine refuses is left to the item checks, which
-    already name it.
+    already name it. `rec_read`: the REC was uploaded and read in this same transaction,
+    against the BP instance's dataset of now, so it is not read again.
     """
     instance = submission.bp_instance
     problems = [Unscoreable("bp_instance", m) for m in instance_problems(instance)]
-    files = {f.item: f for f in submission.files.filter(item__in=[Item.TRAJECTORY, Item.REC])}
+    # Through .all(): submit has the draft's files prefetched.
+    files = {f.item: f for f in submission.files.all() if f.item in (Item.TRAJECTORY, Item.REC)}
     covers = dataset_pose_covers(instance.dataset)
     dataset_span = Span.union([cover.span for cover in covers])
     trajectory = files.get(Item.TRAJECTORY)
@@ -152,7 +156,7 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
             ]
     problems += _robot_problems(submission)
     rec = files.get(Item.REC)
-    if rec is not None:
+    if rec is not None and not rec_read:
         # Checked on upload against the BP instance's dataset then; the choice may have changed.
         try:
             read_rec(stored_bytes(rec.file), name=rec.original_name, dataset_span=dataset_span)

@@ -195,7 +195,9 @@ def listed_status_of(submission: Submission) -> ListedStatus:
 
 
 def submissions_visible_to(user: AbstractBaseUser | AnonymousUser) -> QuerySet[Submission]:
-    queryset = Submission.objects.select_related("owner", "bp_instance__bp", "bp_instance__dataset")
+    queryset = Submission.objects.select_related(
+        "owner", "bp_instance__bp", "bp_instance__dataset__location"
+    )
     if is_reviewer(user):
         return queryset.filter(~Q(status=Status.DRAFT) | Q(owner=user.pk))
     if user.is_authenticated:
@@ -204,7 +206,9 @@ def submissions_visible_to(user: AbstractBaseUser | AnonymousUser) -> QuerySet[S
 
 
 def submission_get(*, user: AbstractBaseUser | AnonymousUser, pk: int) -> Submission:
-    submission = submissions_visible_to(user).filter(pk=pk).first()
+    # Item 9 comes along: the BS's page and its API answer both name its version.
+    queryset = submissions_visible_to(user).select_related("mapping_gt_version")
+    submission = queryset.filter(pk=pk).first()
     if submission is None:
         raise SubmissionNotFound(pk)
     return submission

@@ -90,21 +90,30 @@ def check_item(
     size before any of it is read. dataset_span: the BP instance's dataset's time span (Unix
     s), which a REC log may use. A trajectory's Checked.detail holds its `time_span`.
     """
+    return read_item(item, source, name, dataset_span=dataset_span)[0]
+
+
+def read_item(
+    item: str, source: bytes | BinaryIO, name: str, *, dataset_span: Span | None = None
+) -> tuple[Checked, object | None]:
+    """`check_item`, and what the engine read of a small table (features: Landmarks,
+    associations: Associations, REC: RecLog; None for every other item), so that a caller
+    that needs the table again (submit's checks) does not read and parse it twice."""
     stream = _stream(source)
     check_size(item, size_of(stream), name)
     if item in ARCHIVE_ITEMS:
-        return check_archive(stream, name)
+        return check_archive(stream, name), None
     if item == Item.TRAJECTORY:
-        return check_localization_run(stream, name)
+        return check_localization_run(stream, name), None
     data = stream.read()  # a document or a small table: within its cap
     stream.seek(0)
     if item in DOCUMENT_ITEMS:
-        return uploads.check_document(data, name)
+        return uploads.check_document(data, name), None
     if item == Item.REC:
         parsed = read_rec(data, name=name, dataset_span=dataset_span)
-        return Checked("text/plain; charset=utf-8", {"records": len(parsed)})
-    parsed = _DATA_READERS[Item(item)](data, name=name)
-    return Checked("text/plain; charset=utf-8", {"records": len(parsed)})
+    else:
+        parsed = _DATA_READERS[Item(item)](data, name=name)
+    return Checked("text/plain; charset=utf-8", {"records": len(parsed)}), parsed
 
 
 def check_localization_run(source: bytes | BinaryIO, name: str) -> Checked:

@@ -34,12 +34,34 @@ class Details:
     given_map: str = ""  # GivenMap, for a BP solved in a given map (self-localization)
 
 
+@dataclass(frozen=True)
+class _Catalog:
+    """What the details name in the catalog, read once for both the rules and the writing:
+    the dataset's sensor streams by key, and the mappingGT version of item 9 (None: none
+    named, or the location has no such version)."""
+
+    streams: dict[str, SensorStream]
+    version: GroundTruthVersion | None
+
+
+def _catalog(details: Details) -> _Catalog | None:
+    if details.bp_instance is None:
+        return None
+    streams = {s.key: s for s in details.bp_instance.dataset.sensor_streams.all()}
+    version = _mapping_version(details) if details.mapping_gt_version is not None else None
+    return _Catalog(streams=streams, version=version)
+
+
 def details_problems(details: Details) -> list[SubmissionError]:
     """Every rule of items 1–4, 9, 15 and the choices that `details` breaks, in form order.
 
     Stores nothing. `details.bp_instance` may be None (not chosen yet): the rules that need
     it are then left for later.
     """
+    return _problems(details, _catalog(details))
+
+
+def _problems(details: Details, catalog: _Catalog | None) -> list[SubmissionError]:
     problems: list[SubmissionError] = []
 
     def problem(message: str, field: str) -> None:
@@ -60,12 +82,12 @@ def details_problems(details: Details) -> list[SubmissionError]:
             "item 3: give both the faculty person's name and email, or neither", "faculty_email"
         )
     problems += _rt_problems(details)
-    if details.bp_instance is None:
+    if details.bp_instance is None or catalog is None:
         return problems
-    streams = _streams_problem(details.bp_instance, details.sensor_streams)
+    streams = _streams_problem(details.bp_instance, details.sensor_streams, catalog.streams)
     if streams is not None:
         problems.append(streams)
-    if details.mapping_gt_version is not None and _mapping_version(details) is None:
+    if details.mapping_gt_version is not None and catalog.version is None:
         dataset = details.bp_instance.dataset
         problem(
             f"item 9: {dataset.location} has no mappingGT version {details.mapping_gt_version}",
@@ -162,9 +184,11 @@ def _mapping_version(details: Details) -> GroundTruthVersion | None:
     ).first()
 
 
-def _streams_problem(instance: BPInstance, streams: list[str]) -> SubmissionError | None:
+def _streams_problem(
+    instance: BPInstance, streams: list[str], of_dataset: dict[str, SensorStream]
+) -> SubmissionError | None:
     dataset = instance.dataset
-    available = sorted(dataset.sensor_streams.values_list("key", flat=True))
+    available = sorted(of_dataset)
     unknown = sorted(set(streams) - set(available))
     if unknown:
         return SubmissionError(
@@ -182,13 +206,13 @@ def _streams_problem(instance: BPInstance, streams: list[str]) -> SubmissionErro
 
 
 def apply_details(submission: Submission, details: Details) -> list[SensorStream]:
-    problems = details_problems(details)
+    catalog = _catalog(details)
+    problems = _problems(details, catalog)
     if problems:
         raise SubmissionInvalid(problems)
     title = details.title.strip()
-    dataset = details.bp_instance.dataset
-    available = {s.key: s for s in dataset.sensor_streams.all()}
-    version = _mapping_version(details) if details.mapping_gt_version is not None else None
+    available = catalog.streams
+    version = catalog.version
     submission.bp_instance = details.bp_instance
     submission.title = title[:200]
     submission.authors = [a.strip() for a in details.authors if a.strip()]

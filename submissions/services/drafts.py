@@ -21,6 +21,7 @@ from submissions.services.details import Details, apply_details
 from submissions.services.errors import SubmissionError
 from submissions.services.files import (
     NO_FILES,
+    Attached,
     RunUpload,
     Upload,
     all_or_nothing,
@@ -39,7 +40,7 @@ def submission_create(*, owner: AbstractBaseUser, details: Details) -> Submissio
     submission = Submission(owner=owner, status=Status.DRAFT)
     streams = apply_details(submission, details)
     submission.save()
-    submission.sensor_streams.set(streams)
+    submission.sensor_streams.add(*streams)  # a new BS has none to compare with, as set() would
     return submission
 
 
@@ -70,13 +71,13 @@ def _create_with_uploads(
     idempotency_key: IdempotencyKey | None,
     stored: list[tuple[object, str]],
     robots: Iterable[RobotUpload] = (),
-) -> Submission:
+) -> tuple[Submission, Attached]:
     submission = submission_create(owner=owner, details=details)
     if idempotency_key is not None:  # before the files: a duplicate waits, unread
         request_key_claim(submission=submission, idempotency_key=idempotency_key)
-    attach_uploads(submission, files, runs, stored)
+    attached = attach_uploads(submission, files, runs, stored)
     attach_robots(submission, robots, stored)
-    return submission
+    return submission, attached
 
 
 def submission_create_draft(
@@ -94,7 +95,7 @@ def submission_create_draft(
     With `idempotency_key`, RequestAnswered if the key's first request already made a BS
     (this one then stores nothing)."""
     with all_or_nothing() as stored:
-        return _create_with_uploads(
+        submission, _ = _create_with_uploads(
             owner=owner,
             details=details,
             files=files,
@@ -103,6 +104,7 @@ def submission_create_draft(
             idempotency_key=idempotency_key,
             stored=stored,
         )
+        return submission
 
 
 def submission_create_complete(
@@ -119,7 +121,7 @@ def submission_create_complete(
     With `idempotency_key`, RequestAnswered if the key's first request already made a BS
     (this one then stores nothing)."""
     with all_or_nothing() as stored:
-        submission = _create_with_uploads(
+        submission, attached = _create_with_uploads(
             owner=owner,
             details=details,
             files=files,
@@ -128,7 +130,9 @@ def submission_create_complete(
             idempotency_key=idempotency_key,
             stored=stored,
         )
-        return submission_submit(submission=submission, user=owner)
+        # Every file of the new BS was checked just now: submit takes the tables those
+        # checks read rather than reading them back from storage and parsing them again.
+        return submission_submit(submission=submission, user=owner, tables=attached.tables)
 
 
 def submission_delete_draft(*, submission: Submission, user: AbstractBaseUser) -> None:

@@ -8,7 +8,7 @@ import hashlib
 import io
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import BinaryIO, TypeVar
 
@@ -27,7 +27,7 @@ from submissions.hashing import HashingReader
 from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
 from submissions.services.errors import SubmissionError
 from submissions.services.ownership import locked_own
-from submissions.validation import check_item, check_localization_run, check_size, size_of
+from submissions.validation import check_localization_run, check_size, read_item, size_of
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
 KIDNAP_TOLERANCE_S = 1e-6
@@ -95,12 +95,13 @@ class RunUpload:
 
 def _store_file(
     submission: Submission, item: str, upload: Upload, stored: list[tuple[object, str]]
-) -> SubmissionFile:
+) -> tuple[SubmissionFile, object | None]:
     """Check and store one item's file; its storage name joins `stored`, so that the caller
-    can delete it if the transaction does not commit (files are not transactional)."""
+    can delete it if the transaction does not commit (files are not transactional). With the
+    record, what the check read of a small table (`read_item`; None for other items)."""
     name = safe_display_name(upload.name)
     span = dataset_time_span(submission.bp_instance.dataset) if item == Item.REC else None
-    checked = upload.checked(lambda stream: check_item(item, stream, name, dataset_span=span))
+    checked, table = upload.checked(lambda stream: read_item(item, stream, name, dataset_span=span))
     record = SubmissionFile(
         submission=submission,
         item=item,
@@ -112,7 +113,7 @@ def _store_file(
     )
     record.file.save(name, File(upload.open()), save=False)
     stored.append((record.file.storage, record.file.name))
-    return record
+    return record, table
 
 
 def discard_stored(stored: list[tuple[object, str]]) -> None:
@@ -148,10 +149,13 @@ def _discard_on_commit(record: SubmissionFile | LocalizationRun) -> None:
 
 @dataclass(frozen=True)
 class Attached:
-    """What one attach stored: the item files in the order given, and the SLE runs."""
+    """What one attach stored: the item files in the order given, and the SLE runs; and
+    `tables`, what the checks read of the small tables stored (item → the engine's Landmarks,
+    Associations or RecLog), which submit's checks take instead of reading them back."""
 
     files: list[SubmissionFile]
     runs: list[LocalizationRun]
+    tables: dict[str, object] = field(default_factory=dict)
 
 
 NO_FILES: Mapping[str, Upload] = MappingProxyType({})
@@ -176,10 +180,12 @@ def attach_uploads(
     )
     for item, upload in files.items():
         old = previous_files.get(item)
-        record = _store_file(submission, item, upload, stored)
+        record, table = _store_file(submission, item, upload, stored)
         if old is not None:
             _delete_on_commit(old)
         attached.files.append(record)
+        if table is not None:
+            attached.tables[item] = table
     # One INSERT for every file and one for every run: a BS with ten SLE runs was twenty-one
     # INSERTs and ten SELECTs, most of an API submission's queries.
     SubmissionFile.objects.bulk_create(attached.files)

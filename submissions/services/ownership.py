@@ -23,7 +23,13 @@ def _check_draft(submission: Submission) -> None:
 def locked_own(submission: Submission, user: AbstractBaseUser, *, draft: bool) -> Submission:
     """The BS's row under a lock (inside the caller's transaction), if `user` owns it and,
     with `draft`, it is still a draft."""
-    locked = Submission.objects.select_for_update().get(pk=submission.pk)
+    # The BP instance comes along, as every check of a change reads it; only the BS's own row
+    # is locked (`of`), never the catalog's, which every other submission reads too.
+    locked = (
+        Submission.objects.select_related("bp_instance__bp", "bp_instance__dataset__location")
+        .select_for_update(of=("self",))
+        .get(pk=submission.pk)
+    )
     _check_owner(locked, user)
     if draft:
         _check_draft(locked)

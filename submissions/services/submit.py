@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+from types import MappingProxyType
+
 from django.contrib.auth import get_user_model
 from django.contrib.auth.models import AbstractBaseUser
 from django.db import transaction
+from django.db.models import prefetch_related_objects
 from django.utils import timezone
 
 from catalog.models import Measure
@@ -13,7 +17,15 @@ from portal.stored import stored_bytes
 from scoring.engine import readers
 from scoring.engine.align import associated_points
 from scoring.engine.errors import ScoringError
-from submissions.models import DATA_ITEMS, GivenMap, Item, RTSource, Status, Submission
+from submissions.models import (
+    DATA_ITEMS,
+    GivenMap,
+    Item,
+    RTSource,
+    Status,
+    Submission,
+    SubmissionFile,
+)
 from submissions.scoreability import submission_scoring_problems
 from submissions.selectors import Quota, quota_of
 from submissions.services.details import text_problems
@@ -154,9 +166,11 @@ def _map_applicable(submission: Submission) -> bool:
     return submission.given_map != GivenMap.MAPPING_GT
 
 
-def _check_map_material(submission: Submission) -> None:
-    """Associations must name known corners and features (D4.1: "each id known")."""
-    files = {f.item: f for f in submission.files.filter(item__in=DATA_ITEMS)}
+def _check_map_material(submission: Submission, tables: Mapping[str, object]) -> None:
+    """Associations must name known corners and features (D4.1: "each id known"). The
+    features and associations are `tables`' where given (read by this transaction's upload
+    checks), else read back from storage."""
+    files = {f.item: f for f in submission.files.all() if f.item in DATA_ITEMS}
     if Item.ASSOCIATIONS not in files or not _map_applicable(submission):
         return
     if submission.mapping_gt_version is None:
@@ -164,18 +178,30 @@ def _check_map_material(submission: Submission) -> None:
             "item 9: name the mappingGT version the associations refer to",
             field="mapping_gt_version",
         )
-    features = readers.read_landmarks(
-        stored_bytes(files[Item.FEATURES].file), name=files[Item.FEATURES].original_name
-    )
-    associations = readers.read_associations(
-        stored_bytes(files[Item.ASSOCIATIONS].file), name=files[Item.ASSOCIATIONS].original_name
-    )
+    features = _table(tables, files[Item.FEATURES], readers.read_landmarks)
+    associations = _table(tables, files[Item.ASSOCIATIONS], readers.read_associations)
     corners = version_parse(submission.mapping_gt_version)
     associated_points(features, corners, associations)  # the engine's own id check
 
 
-def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Submission:
+def _table(tables: Mapping[str, object], record: SubmissionFile, read: Callable) -> object:
+    if record.item in tables:
+        return tables[record.item]
+    return read(stored_bytes(record.file), name=record.original_name)
+
+
+NO_TABLES: Mapping[str, object] = MappingProxyType({})
+
+
+def submission_submit(
+    *, submission: Submission, user: AbstractBaseUser, tables: Mapping[str, object] = NO_TABLES
+) -> Submission:
     """Commit the BS and its state `queued` in one transaction; scoring is enqueued on commit.
+
+    `tables`: what the upload checks of this same transaction read of the draft's small
+    tables (`Attached.tables`: features, associations, REC), which the checks here then take
+    instead of reading the stored files back (only for files attached in this transaction:
+    a stored file's table is read from storage).
 
     Every path that submits (the form, the API's create and submit, the client) comes here,
     so the daily quota is checked here, under a lock of the user's row that is held until
@@ -185,6 +211,8 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
     with transaction.atomic():
         _lock_user(user)  # before the BS's row: always the same order, no deadlock
         locked = locked_own(submission, user, draft=True)
+        # The draft's files, read once for the checks below (missing items, map, scoring).
+        prefetch_related_objects([locked], "files")
         quota = quota_of(user)
         if quota.remaining <= 0:
             raise SubmissionQuotaExceeded(quota)
@@ -197,11 +225,11 @@ def submission_submit(*, submission: Submission, user: AbstractBaseUser) -> Subm
             item, why = missing[0]
             raise SubmissionError(why, field=item, code="incomplete")
         try:
-            _check_map_material(locked)
+            _check_map_material(locked, tables)
         except ScoringError as error:  # a bad file, or an association naming an unknown id
             raise SubmissionError(str(error), field=Item.ASSOCIATIONS) from error
         # What would only fail on the worker, frozen: refused here, as the review page shows.
-        unscoreable = submission_scoring_problems(locked)
+        unscoreable = submission_scoring_problems(locked, rec_read=Item.REC in tables)
         if unscoreable:
             first = unscoreable[0]
             raise SubmissionError(first.message, field=first.field, code="not_scoreable")

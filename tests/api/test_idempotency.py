@@ -44,13 +44,13 @@ def _stored_files(media_root: Path) -> list[Path]:
 def check_item_calls(monkeypatch) -> list[str]:
     """The items whose files the services check (and parse): the costly part of a request."""
     calls: list[str] = []
-    real = service_files.check_item
+    real = service_files.read_item
 
     def spy(item, *args, **kwargs):
         calls.append(item)
         return real(item, *args, **kwargs)
 
-    monkeypatch.setattr(service_files, "check_item", spy)
+    monkeypatch.setattr(service_files, "read_item", spy)
     return calls
 
 
