@@ -78,16 +78,20 @@ def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, st
 
     Two queries for any number of instances (the BP-instance choice lists them all).
     """
-    pose = set(
-        GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.POSE).values_list(
-            "series__dataset_id", "series__source"
+    instances = list(instances)
+    pose_versions = GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.POSE)
+    corner_versions = GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.CORNERS)
+    # Only the instances' own datasets and locations (one BS at submit, not the whole
+    # catalog's ground truth); a multi-robot dataset's are its components', read whole.
+    if not any(instance.dataset.multirobot for instance in instances):
+        pose_versions = pose_versions.filter(
+            series__dataset_id__in={instance.dataset_id for instance in instances}
         )
-    )
-    corners = set(
-        GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.CORNERS).values_list(
-            "series__location_id", flat=True
+        corner_versions = corner_versions.filter(
+            series__location_id__in={instance.dataset.location_id for instance in instances}
         )
-    )
+    pose = set(pose_versions.values_list("series__dataset_id", "series__source"))
+    corners = set(corner_versions.values_list("series__location_id", flat=True))
     notes = {}
     for instance in instances:
         needs_pose, needs_corners = _needs(

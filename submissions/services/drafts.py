@@ -75,7 +75,7 @@ def _create_with_uploads(
     submission = submission_create(owner=owner, details=details)
     if idempotency_key is not None:  # before the files: a duplicate waits, unread
         request_key_claim(submission=submission, idempotency_key=idempotency_key)
-    attached = attach_uploads(submission, files, runs, stored)
+    attached = attach_uploads(submission, files, runs, stored, new=True)
     attach_robots(submission, robots, stored)
     return submission, attached
 

@@ -19,9 +19,9 @@ from django.db import transaction
 from django.utils import timezone
 
 from catalog.models import Dataset
-from groundtruth.models import GroundTruthKind
+from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
-from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
+from groundtruth.selectors import dataset_time_span, version_parse
 from scoring.engine.uploads import safe_display_name
 from submissions.hashing import HashingReader
 from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
@@ -166,17 +166,22 @@ def attach_uploads(
     files: Mapping[str, Upload],
     runs: Iterable[RunUpload],
     stored: list[tuple[object, str]],
+    *,
+    new: bool = False,
 ) -> Attached:
     """Check and store every file and run in `submission` (locked by the caller, or new in
-    its transaction), each replacing the one of its item or kidnap; the storage names join
-    `stored`. The first refused one raises (FormatError, SubmissionError)."""
+    its transaction: `new`, which has nothing to replace), each replacing the one of its item
+    or kidnap; the storage names join `stored`. The first refused one raises (FormatError,
+    SubmissionError)."""
     for item in files:
         if item not in Item.values:
             raise SubmissionError(f"unknown item {item!r}", field=item)
     attached = Attached(files=[], runs=[])
     # One query for the files being replaced, not one per item (a new BS has none).
     previous_files = (
-        {f.item: f for f in submission.files.filter(item__in=list(files))} if files else {}
+        {f.item: f for f in submission.files.filter(item__in=list(files))}
+        if files and not new
+        else {}
     )
     for item, upload in files.items():
         old = previous_files.get(item)
@@ -189,14 +194,14 @@ def attach_uploads(
     # One INSERT for every file and one for every run: a BS with ten SLE runs was twenty-one
     # INSERTs and ten SELECTs, most of an API submission's queries.
     SubmissionFile.objects.bulk_create(attached.files)
-    if attached.files:
+    if attached.files and not new:  # a new BS's updated_at is its creation, just now
         Submission.objects.filter(pk=submission.pk).update(updated_at=timezone.now())
     # A BS's SLE runs come from a few datasets, several kidnaps each: each dataset and its
     # kidnap timestamps are read and parsed once per attach, not once per run.
     kidnap_sets = _KidnapSets()
     runs = list(runs)
     previous_runs: dict[tuple[int, float], list[LocalizationRun]] = {}
-    if runs:
+    if runs and not new:
         for previous in submission.localization_runs.all():
             previous_runs.setdefault((previous.dataset_id, previous.kidnap), []).append(previous)
     new_runs: dict[tuple[int, float], LocalizationRun] = {}
@@ -240,8 +245,15 @@ def submission_file_attach(
 
 
 def _kidnap_set(dataset: Dataset) -> KidnapSet | None:
-    series = dataset.gt_series.filter(kind=GroundTruthKind.KIDNAPS).first()
-    version = series_current_version(series) if series else None
+    # The dataset's one kidnap series (one per dataset and source): its newest version.
+    version = (
+        GroundTruthVersion.objects.filter(
+            series__dataset=dataset, series__kind=GroundTruthKind.KIDNAPS
+        )
+        .select_related("series")
+        .order_by("-number")
+        .first()
+    )
     parsed = version_parse(version) if version else None
     return parsed if isinstance(parsed, KidnapSet) else None
 

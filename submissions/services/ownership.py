@@ -23,10 +23,13 @@ def _check_draft(submission: Submission) -> None:
 def locked_own(submission: Submission, user: AbstractBaseUser, *, draft: bool) -> Submission:
     """The BS's row under a lock (inside the caller's transaction), if `user` owns it and,
     with `draft`, it is still a draft."""
-    # The BP instance comes along, as every check of a change reads it; only the BS's own row
-    # is locked (`of`), never the catalog's, which every other submission reads too.
+    # The BP instance and item 9's version come along, as the checks of a change read them;
+    # only the BS's own row is locked (`of`), never the catalog's or the ground truth's,
+    # which every other submission reads too.
     locked = (
-        Submission.objects.select_related("bp_instance__bp", "bp_instance__dataset__location")
+        Submission.objects.select_related(
+            "bp_instance__bp", "bp_instance__dataset__location", "mapping_gt_version__series"
+        )
         .select_for_update(of=("self",))
         .get(pk=submission.pk)
     )

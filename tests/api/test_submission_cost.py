@@ -18,7 +18,7 @@ pytestmark = pytest.mark.django_db
 SOLUTIONS = "/api/v1/solutions/"
 # The queries of the demo BS's submission through the API (ten SLE runs) on PostgreSQL: 57
 # before the tables were passed on to submit and the catalog reads were shared.
-QUERIES = 45
+QUERIES = 38
 
 
 @pytest.fixture
