@@ -78,16 +78,20 @@ def instance_ground_truth_notes(instances: Iterable[BPInstance]) -> dict[int, st
 
     Two queries for any number of instances (the BP-instance choice lists them all).
     """
-    pose = set(
-        GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.POSE).values_list(
-            "series__dataset_id", "series__source"
+    instances = list(instances)
+    pose_versions = GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.POSE)
+    corner_versions = GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.CORNERS)
+    # Only the instances' own datasets and locations (one BS at submit, not the whole
+    # catalog's ground truth); a multi-robot dataset's are its components', read whole.
+    if not any(instance.dataset.multirobot for instance in instances):
+        pose_versions = pose_versions.filter(
+            series__dataset_id__in={instance.dataset_id for instance in instances}
         )
-    )
-    corners = set(
-        GroundTruthVersion.objects.filter(series__kind=GroundTruthKind.CORNERS).values_list(
-            "series__location_id", flat=True
+        corner_versions = corner_versions.filter(
+            series__location_id__in={instance.dataset.location_id for instance in instances}
         )
-    )
+    pose = set(pose_versions.values_list("series__dataset_id", "series__source"))
+    corners = set(corner_versions.values_list("series__location_id", flat=True))
     notes = {}
     for instance in instances:
         needs_pose, needs_corners = _needs(
@@ -123,16 +127,20 @@ def instance_problems(instance: BPInstance) -> list[str]:
     return [problem] if problem else []
 
 
-def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
+def submission_scoring_problems(
+    submission: Submission, *, rec_read: bool = False
+) -> list[Unscoreable]:
     """Every reason the draft could never be scored, in the order the form asks for them.
 
     Reads the BS's REC file (a small table, and only here and at submit) and the time span its
     trajectory's check stored; a file the engine refuses is left to the item checks, which
-    already name it.
+    already name it. `rec_read`: the REC was uploaded and read in this same transaction,
+    against the BP instance's dataset of now, so it is not read again.
     """
     instance = submission.bp_instance
     problems = [Unscoreable("bp_instance", m) for m in instance_problems(instance)]
-    files = {f.item: f for f in submission.files.filter(item__in=[Item.TRAJECTORY, Item.REC])}
+    # Through .all(): submit has the draft's files prefetched.
+    files = {f.item: f for f in submission.files.all() if f.item in (Item.TRAJECTORY, Item.REC)}
     covers = dataset_pose_covers(instance.dataset)
     dataset_span = Span.union([cover.span for cover in covers])
     trajectory = files.get(Item.TRAJECTORY)
@@ -152,7 +160,7 @@ def submission_scoring_problems(submission: Submission) -> list[Unscoreable]:
             ]
     problems += _robot_problems(submission)
     rec = files.get(Item.REC)
-    if rec is not None:
+    if rec is not None and not rec_read:
         # Checked on upload against the BP instance's dataset then; the choice may have changed.
         try:
             read_rec(stored_bytes(rec.file), name=rec.original_name, dataset_span=dataset_span)

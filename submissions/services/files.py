@@ -8,7 +8,7 @@ import hashlib
 import io
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import BinaryIO, TypeVar
 
@@ -19,15 +19,15 @@ from django.db import transaction
 from django.utils import timezone
 
 from catalog.models import Dataset
-from groundtruth.models import GroundTruthKind
+from groundtruth.models import GroundTruthKind, GroundTruthVersion
 from groundtruth.parsing import KidnapSet
-from groundtruth.selectors import dataset_time_span, series_current_version, version_parse
+from groundtruth.selectors import dataset_time_span, version_parse
 from scoring.engine.uploads import safe_display_name
 from submissions.hashing import HashingReader
 from submissions.models import Item, LocalizationRun, Submission, SubmissionFile
 from submissions.services.errors import SubmissionError
 from submissions.services.ownership import locked_own
-from submissions.validation import check_item, check_localization_run, check_size, size_of
+from submissions.validation import check_localization_run, check_size, read_item, size_of
 
 # Kidnap timestamps are typed by hand into manifests: a microsecond is the same instant.
 KIDNAP_TOLERANCE_S = 1e-6
@@ -95,12 +95,13 @@ class RunUpload:
 
 def _store_file(
     submission: Submission, item: str, upload: Upload, stored: list[tuple[object, str]]
-) -> SubmissionFile:
+) -> tuple[SubmissionFile, object | None]:
     """Check and store one item's file; its storage name joins `stored`, so that the caller
-    can delete it if the transaction does not commit (files are not transactional)."""
+    can delete it if the transaction does not commit (files are not transactional). With the
+    record, what the check read of a small table (`read_item`; None for other items)."""
     name = safe_display_name(upload.name)
     span = dataset_time_span(submission.bp_instance.dataset) if item == Item.REC else None
-    checked = upload.checked(lambda stream: check_item(item, stream, name, dataset_span=span))
+    checked, table = upload.checked(lambda stream: read_item(item, stream, name, dataset_span=span))
     record = SubmissionFile(
         submission=submission,
         item=item,
@@ -112,7 +113,7 @@ def _store_file(
     )
     record.file.save(name, File(upload.open()), save=False)
     stored.append((record.file.storage, record.file.name))
-    return record
+    return record, table
 
 
 def discard_stored(stored: list[tuple[object, str]]) -> None:
@@ -148,10 +149,13 @@ def _discard_on_commit(record: SubmissionFile | LocalizationRun) -> None:
 
 @dataclass(frozen=True)
 class Attached:
-    """What one attach stored: the item files in the order given, and the SLE runs."""
+    """What one attach stored: the item files in the order given, and the SLE runs; and
+    `tables`, what the checks read of the small tables stored (item → the engine's Landmarks,
+    Associations or RecLog), which submit's checks take instead of reading them back."""
 
     files: list[SubmissionFile]
     runs: list[LocalizationRun]
+    tables: dict[str, object] = field(default_factory=dict)
 
 
 NO_FILES: Mapping[str, Upload] = MappingProxyType({})
@@ -162,35 +166,42 @@ def attach_uploads(
     files: Mapping[str, Upload],
     runs: Iterable[RunUpload],
     stored: list[tuple[object, str]],
+    *,
+    new: bool = False,
 ) -> Attached:
     """Check and store every file and run in `submission` (locked by the caller, or new in
-    its transaction), each replacing the one of its item or kidnap; the storage names join
-    `stored`. The first refused one raises (FormatError, SubmissionError)."""
+    its transaction: `new`, which has nothing to replace), each replacing the one of its item
+    or kidnap; the storage names join `stored`. The first refused one raises (FormatError,
+    SubmissionError)."""
     for item in files:
         if item not in Item.values:
             raise SubmissionError(f"unknown item {item!r}", field=item)
     attached = Attached(files=[], runs=[])
     # One query for the files being replaced, not one per item (a new BS has none).
     previous_files = (
-        {f.item: f for f in submission.files.filter(item__in=list(files))} if files else {}
+        {f.item: f for f in submission.files.filter(item__in=list(files))}
+        if files and not new
+        else {}
     )
     for item, upload in files.items():
         old = previous_files.get(item)
-        record = _store_file(submission, item, upload, stored)
+        record, table = _store_file(submission, item, upload, stored)
         if old is not None:
             _delete_on_commit(old)
         attached.files.append(record)
+        if table is not None:
+            attached.tables[item] = table
     # One INSERT for every file and one for every run: a BS with ten SLE runs was twenty-one
     # INSERTs and ten SELECTs, most of an API submission's queries.
     SubmissionFile.objects.bulk_create(attached.files)
-    if attached.files:
+    if attached.files and not new:  # a new BS's updated_at is its creation, just now
         Submission.objects.filter(pk=submission.pk).update(updated_at=timezone.now())
     # A BS's SLE runs come from a few datasets, several kidnaps each: each dataset and its
     # kidnap timestamps are read and parsed once per attach, not once per run.
     kidnap_sets = _KidnapSets()
     runs = list(runs)
     previous_runs: dict[tuple[int, float], list[LocalizationRun]] = {}
-    if runs:
+    if runs and not new:
         for previous in submission.localization_runs.all():
             previous_runs.setdefault((previous.dataset_id, previous.kidnap), []).append(previous)
     new_runs: dict[tuple[int, float], LocalizationRun] = {}
@@ -234,8 +245,15 @@ def submission_file_attach(
 
 
 def _kidnap_set(dataset: Dataset) -> KidnapSet | None:
-    series = dataset.gt_series.filter(kind=GroundTruthKind.KIDNAPS).first()
-    version = series_current_version(series) if series else None
+    # The dataset's one kidnap series (one per dataset and source): its newest version.
+    version = (
+        GroundTruthVersion.objects.filter(
+            series__dataset=dataset, series__kind=GroundTruthKind.KIDNAPS
+        )
+        .select_related("series")
+        .order_by("-number")
+        .first()
+    )
     parsed = version_parse(version) if version else None
     return parsed if isinstance(parsed, KidnapSet) else None
 
