@@ -22,7 +22,7 @@ from scoring.engine.ate import ate
 from scoring.engine.cli_all import add_all_command
 from scoring.engine.cli_compare import add_compare_command
 from scoring.engine.cli_consistency import add_consistency_command
-from scoring.engine.cli_outputs import add_output_options, keep, wants_plot
+from scoring.engine.cli_outputs import add_output_options, keep, keeps, wants_plot
 from scoring.engine.data import Trajectory
 from scoring.engine.errors import MeasureError, ScoringError
 from scoring.engine.gps import GPSConvention, gps_frame
@@ -185,11 +185,12 @@ def _cmd_me(args: argparse.Namespace) -> dict[str, object]:
             ["%s", "%s", "%.9f", "%.9f", "%.12f"],
         )
     summary = result.summary()
-    rt = _map_rt(args, features, corners, associations) if wants_plot(args) else None
-    output = me_output(
-        result, summary, features=features, corners=corners, associations=associations, rt=rt
-    )
-    keep(args, output)
+    if keeps(args):  # the output's per-pair ids are made only for a plot or a results file
+        rt = _map_rt(args, features, corners, associations) if wants_plot(args) else None
+        output = me_output(
+            result, summary, features=features, corners=corners, associations=associations, rt=rt
+        )
+        keep(args, output)
     return summary
 
 

@@ -41,9 +41,14 @@ def add_output_options(command: argparse.ArgumentParser) -> None:
     )
 
 
+def keeps(args: argparse.Namespace) -> bool:
+    """Whether a measure's output is kept: a plot or a results file was asked for."""
+    return bool(getattr(args, "plot", None) or getattr(args, "save_results", None))
+
+
 def keep(args: argparse.Namespace, output: MeasureOutput) -> None:
     """Keep a measure's output for the plot and the results file (when either is asked)."""
-    if getattr(args, "plot", None) or getattr(args, "save_results", None):
+    if keeps(args):
         args.outputs.append(output)
 
 

@@ -10,6 +10,7 @@ least-squares similarity of the associated features onto their corners (the same
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -24,17 +25,34 @@ class MEResult:
     """ME over k = n(n−1)/2 pairs of n associations.
 
     Per-pair arrays, (k,): gt_a, gt_b (corner ids of the pair), d_gt and d (m), normalized (N).
+    gt_ids: (n,) the associations' corner ids, in order; the pairs are its upper triangle
+    (`np.triu_indices(n, k=1)`), as the distances are.
     """
 
     normalized: Stats
     pairs: int
     associations: int
     scale: float
-    gt_a: np.ndarray
-    gt_b: np.ndarray
+    gt_ids: np.ndarray
     d_gt: np.ndarray
     d: np.ndarray
     normalized_values: np.ndarray
+
+    # The pairs' ids are text: at 2,000 associations two gathers of 2M ids were 80 MB and
+    # 50 ms of every ME (the score needs none of them). Made when first asked for (a chart,
+    # the per-pair file), then kept.
+    @cached_property
+    def gt_a(self) -> np.ndarray:
+        return self._pair_ids(0)
+
+    @cached_property
+    def gt_b(self) -> np.ndarray:
+        return self._pair_ids(1)
+
+    def _pair_ids(self, side: int) -> np.ndarray:
+        ids = self.gt_ids[np.triu_indices(len(self.gt_ids), k=1)[side]]
+        ids.setflags(write=False)
+        return ids
 
     @property
     def vector(self) -> tuple[float, float | None, float | None, float | None]:
@@ -87,8 +105,7 @@ def me(
         pairs=len(normalized),
         associations=len(associations),
         scale=factor,
-        gt_a=associations.gt_ids[a],
-        gt_b=associations.gt_ids[b],
+        gt_ids=associations.gt_ids,
         d_gt=d_gt,
         d=d,
         normalized_values=normalized,

@@ -118,3 +118,30 @@ def test_me_and_the_rt_fit_with_token_ids_equal_them_with_numbers(data, n, scale
 
 def canonical(token: str) -> str:
     return str(id_array([token])[0])
+
+
+def test_a_large_me_keeps_its_pairs_figures_and_makes_their_ids_when_asked():
+    """At n associations ME has n(n−1)/2 pairs: their text ids (two gathers of strings) were
+    most of its memory and a sixth of its time, and the score needs none of them."""
+    import tracemalloc
+
+    n = 1000
+    rng = np.random.default_rng(5)
+    xy = rng.uniform(0.0, 50.0, size=(n, 2))
+    ids = [f"corner{i}" for i in range(n)]
+    corners = Landmarks(ids=ids, xy=xy)
+    features = Landmarks(ids=[f"f{i}" for i in range(n)], xy=xy + rng.normal(0, 0.01, (n, 2)))
+    associations = Associations(gt_ids=ids, rec_ids=[f"f{i}" for i in range(n)])
+    tracemalloc.start()
+    try:
+        result = me(features, corners, associations)
+        kept, _ = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    pairs = n * (n - 1) // 2
+    assert result.pairs == pairs
+    assert kept < 1.2 * 3 * pairs * 8  # d_gt, d and normalized: float64 a pair each
+    a, b = np.triu_indices(n, k=1)
+    np.testing.assert_array_equal(result.gt_a, np.array(ids)[a])
+    np.testing.assert_array_equal(result.gt_b, np.array(ids)[b])
+    assert result.gt_a is result.gt_a and not result.gt_a.flags.writeable
