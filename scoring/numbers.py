@@ -12,6 +12,7 @@ SIGNIFICANT_DIGITS = 4
 # reads better than 1.235e+04); beyond them in scientific notation.
 PLAIN_FROM = 1e4
 PLAIN_BELOW = 1e6
+_SIGNIFICANT = f".{SIGNIFICANT_DIGITS}g"  # the format, made once: a table page asks ~11,000
 
 
 def figure_text(value: float | None) -> str:
@@ -24,7 +25,7 @@ def figure_text(value: float | None) -> str:
     value = value + 0.0  # no "-0"
     if PLAIN_FROM <= abs(value) < PLAIN_BELOW:
         return f"{value:.1f}"
-    return f"{value:.{SIGNIFICANT_DIGITS}g}"
+    return format(value, _SIGNIFICANT)
 
 
 _EXPONENT = re.compile(r"^(-?[0-9.]+)e([+-])0*([0-9]+)$")

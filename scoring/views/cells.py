@@ -39,12 +39,15 @@ class Cell:
     key: str = ""  # its column's
 
 
+_NUMBER_TYPES = (int, float)  # a tuple: `int | float` would make a union at every item
+
+
 def vector_items(column: Column, vector: object) -> tuple[tuple[str, str], ...]:
     if not isinstance(vector, list):
         return ()
     labels = REC_VECTOR_LABELS if column.vector == "rec" else VECTOR_LABELS
     return tuple(
-        (label, figure_text(item) if isinstance(item, int | float) else str(item))
+        (label, figure_text(item) if isinstance(item, _NUMBER_TYPES) else str(item))
         for label, item in zip(labels, vector, strict=False)
     )
 
@@ -102,7 +105,8 @@ def first_author(authors: str) -> str:
 
 # reverse() costs ~15 µs, and a page of 500 rows asked it twice a row (a tenth of its time).
 # A row's two links are one pattern with its id put in, and one per BP instance: both are
-# reversed once per script prefix and URLconf (what reverse() itself depends on).
+# reversed once per script prefix and URLconf (what reverse() itself depends on), which a
+# page reads once (`Links`): each read is a thread-local lookup.
 _ID_MARK = 987654321
 
 
@@ -117,27 +121,44 @@ def _compare_url(prefix: str, urlconf: str, bp: str, dataset: str) -> str:
     return reverse("scoring:compare", args=[bp, dataset])
 
 
-def _reversing() -> tuple[str, str]:
-    return get_script_prefix(), get_urlconf() or settings.ROOT_URLCONF
+@dataclass(frozen=True)
+class Links:
+    """The table's links as reverse() makes them now (its script prefix and URLconf)."""
+
+    prefix: str = field(default_factory=get_script_prefix)
+    urlconf: str = field(default_factory=lambda: get_urlconf() or settings.ROOT_URLCONF)
+
+    def submission(self, submission_id: int) -> str:
+        """reverse("submissions:detail", args=[submission_id]), without its cost a row."""
+        before, after = _detail_url_pattern(self.prefix, self.urlconf)
+        return f"{before}{int(submission_id)}{after}"
+
+    def compare(self, bp: str, dataset: str) -> str:
+        """reverse("scoring:compare", args=[bp, dataset]), once a BP instance."""
+        return _compare_url(self.prefix, self.urlconf, bp, dataset)
 
 
 def submission_url(submission_id: int) -> str:
-    """reverse("submissions:detail", args=[submission_id]), without its cost a row."""
-    before, after = _detail_url_pattern(*_reversing())
-    return f"{before}{int(submission_id)}{after}"
+    return Links().submission(submission_id)
 
 
 def compare_url(bp: str, dataset: str) -> str:
-    """reverse("scoring:compare", args=[bp, dataset]), once a BP instance."""
-    return _compare_url(*_reversing(), bp, dataset)
+    return Links().compare(bp, dataset)
 
 
-def row_view(row: TableRow, best: dict[str, Best] | None = None, *, source: str = "") -> RowView:
-    compare = compare_url(row.bp, row.dataset)
+def row_view(
+    row: TableRow,
+    best: dict[str, Best] | None = None,
+    *,
+    source: str = "",
+    links: Links | None = None,
+) -> RowView:
+    links = links or Links()
+    compare = links.compare(row.bp, row.dataset)
     query = urlencode([("bs", row.submission_id), *([("source", source)] if source else [])])
     return RowView(
         row=row,
-        url=submission_url(row.submission_id),
+        url=links.submission(row.submission_id),
         compare_url=f"{compare}?{query}",
         figures=[figure_cell(row, column, best) for column in figure_columns_for(source)],
     )
@@ -253,13 +274,14 @@ def headers(params: TableParams, rows: list[TableRow] | None = None) -> list[Hea
 def group_views(table: ScoreTable, params: TableParams) -> list[GroupView]:
     instance_levels = {"bp", "dataset"} == set(table.group_by)
     source = table.source
+    links = Links()
 
     def group_compare_url(group: Group, rows: list[TableRow]) -> str:
         if not instance_levels or not rows:
             return ""
         ids = [str(b.submission_id) for b in group.best.values()]
         ids = list(dict.fromkeys(ids))[:MAX_COMPARE]
-        base = compare_url(rows[0].bp, rows[0].dataset)
+        base = links.compare(rows[0].bp, rows[0].dataset)
         return f"{base}?" + urlencode(
             [*(("bs", i) for i in ids), *([("source", source)] if source else [])]
         )
@@ -273,13 +295,17 @@ def group_views(table: ScoreTable, params: TableParams) -> list[GroupView]:
                     GroupView(
                         child.group,
                         best_cells(child.group, source),
-                        rows=[row_view(row, child.group.best, source=source) for row in child.rows],
+                        rows=[
+                            row_view(row, child.group.best, source=source, links=links)
+                            for row in child.rows
+                        ],
                         compare_url=group_compare_url(child.group, child.rows),
                     )
                 )
         else:
             view.rows = [
-                row_view(row, page_group.group.best, source=source) for row in page_group.rows
+                row_view(row, page_group.group.best, source=source, links=links)
+                for row in page_group.rows
             ]
             view.compare_url = group_compare_url(page_group.group, page_group.rows)
         views.append(view)

@@ -32,7 +32,7 @@ from scoring.score_table import (
 from scoring.score_table.caching import TABLE_CACHE_S, public_cache_key
 from scoring.score_table.visibility import table_user_sees_public_rows_only
 from scoring.table import table_version
-from scoring.views.cells import best_cells, group_views, headers, row_view
+from scoring.views.cells import Links, best_cells, group_views, headers, row_view
 from scoring.views.exports import export_response
 from scoring.views.rows_html import rows_html
 
@@ -160,8 +160,9 @@ def _table_html(params: TableParams, common: dict) -> str:
     table = score_table(**common, page=params.page, page_size=params.page_size)
     if table.page != params.page:  # past the last page: the links say which page it is
         params = replace(params, page=table.page)
+    links = Links()
     flat_rows = (
-        [row_view(row, table.overall.best, source=table.source) for row in table.rows]
+        [row_view(row, table.overall.best, source=table.source, links=links) for row in table.rows]
         if not table.group_by
         else []
     )
