@@ -24,9 +24,10 @@ import statistics
 import sys
 import tempfile
 import time
-import tomllib
 from collections.abc import Callable
 from pathlib import Path
+
+from demo_request import demo_submission  # beside this script
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = ROOT / "examples" / "demo-submission"
@@ -36,30 +37,9 @@ MULTIPART = f"multipart/form-data; boundary={BOUNDARY}"
 
 def _submission() -> tuple[dict, dict]:
     """The locustfile's request: details, item files and SLE runs (bytes)."""
-    manifest = tomllib.loads((DEMO / "manifest.toml").read_text())
-    rt = manifest["rt"]
-    details = {
-        "title": manifest["title"],
-        "authors": manifest["authors"],
-        "corresponding": manifest["contact"]["corresponding"],
-        "faculty": None,
-        "bp": manifest["bp"],
-        "dataset": manifest["dataset"],
-        "sensors": manifest["sensors"],
-        "scale_known": manifest["scale_known"],
-        "features_derived": "feature_procedure" in manifest["files"],
-        "trajectory_interpolated": "interpolation" in manifest["files"],
-        "rt": {"source": rt["source"], "x": rt["x"], "y": rt["y"], "theta": rt["theta"]},
-        "mapping_gt_version": manifest["mapping_gt_version"],
-        "draft": False,
-    }
-    uploads = list(manifest["files"].items())
-    uploads.append(("sle_algorithm", manifest["sle"]["algorithm"]))
-    runs = manifest["sle"]["runs"]
-    uploads += [(f"sle_run_{n}", run["trajectory"]) for n, run in enumerate(runs)]
-    files = {name: (Path(path).name, (DEMO / path).read_bytes()) for name, path in uploads}
-    sle_runs = json.dumps([{"dataset": r["dataset"], "kidnap": r["kidnap"]} for r in runs])
-    return details, {"files": files, "sle_runs": sle_runs}
+    details, files, sle_runs = demo_submission(DEMO)
+    uploads = {field: (name, data) for field, name, data in files}
+    return details, {"files": uploads, "sle_runs": sle_runs}
 
 
 def _arguments() -> argparse.Namespace:

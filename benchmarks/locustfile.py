@@ -27,9 +27,9 @@ import json
 import os
 import random
 import time
-import tomllib
 from pathlib import Path
 
+from demo_request import demo_submission  # beside this file: locust puts it on the path
 from locust import FastHttpUser, HttpUser, between, constant, events, task
 
 PLAN = json.loads(Path(os.environ["LOAD_PLAN"]).read_text())
@@ -77,34 +77,9 @@ def _write(**kwargs):
 
 def _submission() -> tuple[dict, list[tuple[str, tuple[str, bytes, str]]], str]:
     """examples/demo-submission as the API takes it: details, files, SLE runs (read once)."""
-    folder = Path(PLAN["submission"])
-    manifest = tomllib.loads((folder / "manifest.toml").read_text())
-    rt = manifest["rt"]
-    details = {
-        "title": manifest["title"],
-        "authors": manifest["authors"],
-        "corresponding": manifest["contact"]["corresponding"],
-        "faculty": None,
-        "bp": manifest["bp"],
-        "dataset": manifest["dataset"],
-        "sensors": manifest["sensors"],
-        "scale_known": manifest["scale_known"],
-        "features_derived": "feature_procedure" in manifest["files"],
-        "trajectory_interpolated": "interpolation" in manifest["files"],
-        "rt": {"source": rt["source"], "x": rt["x"], "y": rt["y"], "theta": rt["theta"]},
-        "mapping_gt_version": manifest["mapping_gt_version"],
-        "draft": False,
-    }
-    uploads = [(item, path) for item, path in manifest["files"].items()]
-    uploads.append(("sle_algorithm", manifest["sle"]["algorithm"]))
-    runs = manifest["sle"]["runs"]
-    uploads += [(f"sle_run_{n}", run["trajectory"]) for n, run in enumerate(runs)]
-    files = [
-        (name, (Path(path).name, (folder / path).read_bytes(), "application/octet-stream"))
-        for name, path in uploads
-    ]
-    sle_runs = json.dumps([{"dataset": r["dataset"], "kidnap": r["kidnap"]} for r in runs])
-    return details, files, sle_runs
+    details, files, sle_runs = demo_submission(Path(PLAN["submission"]))
+    octets = "application/octet-stream"
+    return details, [(field, (name, data, octets)) for field, name, data in files], sle_runs
 
 
 DETAILS, FILES, SLE_RUNS = _submission()
