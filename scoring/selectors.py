@@ -25,10 +25,21 @@ def headline_scores(submission: Submission, *, with_versions: bool = False) -> d
         queryset = queryset.prefetch_related(
             "gt_versions__series__dataset", "gt_versions__series__location"
         )
-    scores: dict[str, Score] = {}
-    for score in queryset.order_by("measure", "-created_at", "-pk"):
-        scores.setdefault(score.measure, score)
-    return scores
+    return headline_of(queryset)
+
+
+def headline_of(scores: Iterable[Score]) -> dict[str, Score]:
+    """Of `scores` (a BS's, already read), the headline score of each measure as
+    `headline_scores` chooses it: the newest, the last stored on a tie of `created_at`."""
+    chosen: dict[str, Score] = {}
+    newest_first = sorted(
+        (score for score in scores if score.headline),
+        key=lambda score: (score.created_at, score.pk),
+        reverse=True,
+    )
+    for score in newest_first:
+        chosen.setdefault(score.measure, score)
+    return chosen
 
 
 def version_rescoring(*, version: GroundTruthVersion) -> Rescoring | None:

@@ -268,9 +268,8 @@ def _cells_of_view(
     published = _Cells(_filtered(cells.filter(published=True), filters))
     if visibility == PUBLIC:
         return published
+    # No question first whether they have any: aggregating none costs the same one query.
     own = TableEntry.objects.filter(published=False, owner_id_copy=user.pk)
-    if not own.exists():
-        return published
     return _Cells(published.cells, _filtered(own, filters))
 
 

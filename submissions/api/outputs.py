@@ -18,7 +18,7 @@ from groundtruth.models import GroundTruthKind
 from portal.links import absolute_url
 from scoring import measures
 from scoring.models import Score
-from scoring.selectors import current_scores, source_rank, submission_scores
+from scoring.selectors import current_scores, headline_of, source_rank, submission_scores
 from submissions.api.inputs import SolutionDetailsSerializer, details_json
 from submissions.models import (
     Item,
@@ -341,16 +341,8 @@ class SolutionSerializer(SolutionSummarySerializer):
     def get_scores(self, submission: Submission) -> dict[str, dict[str, object]]:
         """The headline score of each measure (the score table's default figures)."""
         request = self.context.get("request")
-        # From the scores the other fields read (no query of its own): the newest headline
-        # score of each measure, the last stored on a tie, as `headline_scores` chooses.
-        newest_first = sorted(
-            (score for score in self._scores(submission) if score.headline),
-            key=lambda score: (score.created_at, score.pk),
-            reverse=True,
-        )
-        headline: dict[str, Score] = {}
-        for score in newest_first:
-            headline.setdefault(score.measure, score)
+        # From the scores the other fields read: no query of its own.
+        headline = headline_of(self._scores(submission))
         scores = {measure: score_json(score, request) for measure, score in headline.items()}
         return {m: scores[m] for m in sorted(scores, key=measures.rank)}
 
